@@ -1,0 +1,293 @@
+"""The ``apo-kb`` command: thin subcommands over the library.
+
+Results go to stdout, progress and logs to stderr.  Exit codes: 0 clean,
+1 findings (diagnostics with errors), 2 usage, 3 internal error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import traceback
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, TextIO
+
+from apo_kb import __version__
+from apo_kb.configuration import LoadedConfiguration, load_configuration
+from apo_kb.contact import ContactAnalysis, analyse
+from apo_kb.diagnostics import Diagnostic, has_errors
+from apo_kb.kb import default_catalog, load_catalog
+from apo_kb.rules import check
+from apo_kb.transitions.enumerate import RULE_SETS, enumerate_transitions
+from apo_kb.transitions.graph import TransitionTable, transition_table
+from apo_kb.transitions.groups import group_key
+from apo_kb.transitions.paper import GroupNames, group_names
+from apo_kb.transitions.vision import classify
+from apo_kb.transitions.vocabulary import extended_vocabulary, polyhedral_vocabulary
+
+__all__ = ["main"]
+
+EXIT_OK, EXIT_FINDINGS, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
+
+
+def _vec(row: Sequence[float]) -> str:
+    return "[" + ", ".join(f"{x:.6g}" for x in (v + 0.0 for v in row)) + "]"
+
+
+def _basis(rows: Any) -> str:
+    return " ".join(_vec(r) for r in rows) if len(rows) else "-"
+
+
+def _sextuplet(s: Sequence[int]) -> str:
+    if len(s) == 6:
+        return "({}, {}, {}; {}, {}, {})".format(*s)
+    return "({}, {}, {})".format(*s)
+
+
+def _emit_diagnostics(diagnostics: list[Diagnostic], out: TextIO) -> None:
+    for d in diagnostics:
+        print(d, file=out)
+
+
+def _load(path: str) -> LoadedConfiguration:
+    return load_configuration(Path(path), path)
+
+
+# --- analyse -----------------------------------------------------------------------------
+
+
+def _analysis_text(path: str, result: ContactAnalysis) -> str:
+    t = result.translation
+    return "\n".join(
+        [
+            f"{path}: {_sextuplet(result.sextuplet)}  {t.region}, rotation {result.rotation.kind}"
+            + ("" if result.exact else "  (float arithmetic)"),
+            f"  maintaining   {_basis(t.maintaining)}",
+            f"  detaching     {_basis(t.detaching)}",
+            f"  constraining  {_basis(t.constraining)}",
+        ]
+    )
+
+
+def cmd_analyse(args: argparse.Namespace, out: TextIO) -> int:
+    """Analyse contact-configuration files: sextuplet, subspaces, region."""
+    status = EXIT_OK
+    for path in args.files:
+        loaded = _load(path)
+        if loaded.contacts is None:
+            status = EXIT_FINDINGS
+            if args.format == "json":
+                record = {"path": path, "diagnostics": [d.to_dict() for d in loaded.diagnostics]}
+                print(json.dumps(record), file=out)
+            else:
+                _emit_diagnostics(loaded.diagnostics, out)
+            continue
+        result = analyse(loaded.contacts)
+        if args.format == "json":
+            print(json.dumps({"path": path, **result.to_dict()}), file=out)
+        else:
+            print(_analysis_text(path, result), file=out)
+    return status
+
+
+# --- classify ----------------------------------------------------------------------------
+
+
+def cmd_classify(args: argparse.Namespace, out: TextIO) -> int:
+    """Apply the vision rule to a transition between two configuration files."""
+    initial, final = _load(args.initial), _load(args.final)
+    problems = initial.diagnostics + final.diagnostics
+    if initial.contacts is None or final.contacts is None:
+        if args.format == "json":
+            print(json.dumps({"diagnostics": [d.to_dict() for d in problems]}), file=out)
+        else:
+            _emit_diagnostics(problems, out)
+        return EXIT_FINDINGS
+    need = classify(analyse(initial.contacts), analyse(final.contacts))
+    names = group_names(load_catalog(Path(args.catalog)))
+    group = names.name(group_key(need))
+    if args.format == "json":
+        print(json.dumps({**need.to_dict(), "group": group}), file=out)
+        return EXIT_OK
+    change = need.translation_change
+    lines = [
+        f"{_sextuplet(need.initial.sextuplet)} -> {_sextuplet(need.final.sextuplet)}",
+        f"  translation: {change.maintaining_to_detaching} maintaining->detaching, "
+        f"{change.detaching_to_constraining} detaching->constraining, "
+        f"{change.maintaining_to_constraining} maintaining->constraining",
+        f"  observe translation: {_basis(need.observe_translation)}",
+        f"  observe rotation:    {'yes' if need.observe_rotation else 'no'}",
+        f"  needs vision:        {'yes' if need.needs_vision else 'no'}",
+        f"  group:               {group or '-'}",
+    ]
+    print("\n".join(lines), file=out)
+    return EXIT_OK
+
+
+# --- transitions -------------------------------------------------------------------------
+
+
+def _paper_counts(catalog: Path, extended: bool) -> dict[str, int | None]:
+    kb = load_catalog(catalog)
+    for ref in kb.references.values():
+        counts = ref.value.extended if extended else ref.value.polyhedral
+        return counts.model_dump()
+    return {}
+
+
+def _table_text(table: TransitionTable, names: GroupNames, paper: dict[str, int | None]) -> str:
+    e = table.enumeration
+    lines = [
+        f"analysis: {e.vocabulary.name}; rules: {e.rules.name} ({e.rules.description})",
+        "",
+        f"{'initial':<22} {'final':<22} {'vision':<6} {'observe':<9} {'group':<7} "
+        f"{'found':>5}  example",
+    ]
+    for c in table.cases:
+        observe = f"{c.observe_translations}T" + ("+R" if c.observe_rotation else "")
+        example = f"{'+'.join(sorted(c.example.initial)) or 'free'}: {c.example.motion}"
+        lines.append(
+            f"{_sextuplet(c.initial):<22} {_sextuplet(c.final):<22} "
+            f"{'yes' if c.needs_vision else 'no':<6} {observe if c.needs_vision else '-':<9} "
+            f"{names.name(c.group) or '-':<7} {c.realisations:>5}  {example}"
+        )
+    counts = table.counts()
+    lines += ["", f"{'':<26}{'derived':>8}{'paper':>8}"]
+    for count, label in [
+        ("states", "states"),
+        ("transitions", "transitions"),
+        ("vision", "transitions needing vision"),
+        ("groups", "groups"),
+    ]:
+        published = paper.get(count)
+        lines.append(f"{label:<26}{counts[count]:>8}{'-' if published is None else published:>8}")
+    if table.groups:
+        lines += ["", "groups (key: translations observed, rotation before-after):"]
+        by_name = sorted(table.groups.items(), key=lambda kv: names.name(kv[0]) or "")
+        for key, cases in by_name:
+            pairs = ", ".join(f"{_sextuplet(c.initial)}->{_sextuplet(c.final)}" for c in cases)
+            label = f"({names.letters[key]}) {key.name}" if key in names.letters else key.name
+            lines.append(f"  {label}: {len(cases)}: {pairs}")
+    return "\n".join(lines)
+
+
+def cmd_transitions(args: argparse.Namespace, out: TextIO) -> int:
+    """Enumerate the possible transitions, classify them, print the table."""
+    vocab = extended_vocabulary(args.arc) if args.extended else polyhedral_vocabulary()
+    print(f"enumerating {vocab.name} transitions ...", file=sys.stderr)
+    catalog = Path(args.catalog)
+    names = group_names(load_catalog(catalog))
+    table = transition_table(enumerate_transitions(vocab, RULE_SETS[args.rules]), names)
+    paper = _paper_counts(catalog, args.extended)
+    if args.format == "json":
+        print(json.dumps({**table.to_dict(names), "paper": paper}), file=out)
+    else:
+        print(_table_text(table, names, paper), file=out)
+    if args.graphml:
+        Path(args.graphml).write_text(table.graphml(), encoding="utf-8")
+    if args.node_link:
+        Path(args.node_link).write_text(table.node_link() + "\n", encoding="utf-8")
+    return EXIT_OK
+
+
+# --- validate ----------------------------------------------------------------------------
+
+
+def cmd_validate(args: argparse.Namespace, out: TextIO) -> int:
+    """Validate a catalogue folder (or one file): schema, geometry and cross-entry rules."""
+    kb = load_catalog(Path(args.path))
+    diagnostics = kb.diagnostics + check(kb)
+    if args.format == "json":
+        record = {
+            "path": args.path,
+            "files": len(kb.documents),
+            "diagnostics": [d.to_dict() for d in diagnostics],
+        }
+        print(json.dumps(record), file=out)
+    else:
+        _emit_diagnostics(diagnostics, out)
+        errors = sum(1 for d in diagnostics if d.severity == "error")
+        print(f"{len(kb.documents)} files, {errors} errors", file=sys.stderr)
+    return EXIT_FINDINGS if has_errors(diagnostics) else EXIT_OK
+
+
+# --- parser ------------------------------------------------------------------------------
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="apo-kb", description="Task-oriented visual sensing strategies for robot assembly."
+    )
+    parser.add_argument("--version", action="version", version=f"apo-kb {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    fmt = argparse.ArgumentParser(add_help=False)
+    fmt.add_argument("--format", choices=("text", "json"), default="text", help="output format")
+    cat = argparse.ArgumentParser(add_help=False)
+    cat.add_argument(
+        "--catalog", default=str(default_catalog()), help="catalogue folder (default: bundled)"
+    )
+
+    p = sub.add_parser("analyse", parents=[fmt], help=cmd_analyse.__doc__)
+    p.add_argument("files", nargs="+", metavar="FILE", help="contact-configuration YAML files")
+    p.set_defaults(func=cmd_analyse)
+
+    p = sub.add_parser("classify", parents=[fmt, cat], help=cmd_classify.__doc__)
+    p.add_argument("initial", metavar="INITIAL", help="initial contact-configuration file")
+    p.add_argument("final", metavar="FINAL", help="final contact-configuration file")
+    p.set_defaults(func=cmd_classify)
+
+    p = sub.add_parser("transitions", parents=[fmt, cat], help=cmd_transitions.__doc__)
+    p.add_argument(
+        "--extended",
+        action="store_true",
+        help="planar and cylindrical surfaces with one rotation (default: polyhedral, translation)",
+    )
+    p.add_argument(
+        "--rules",
+        choices=sorted(RULE_SETS),
+        default="physical",
+        help="enumeration rule set (default: physical)",
+    )
+    p.add_argument(
+        "--arc",
+        choices=("open", "closed"),
+        default="open",
+        help="half cylinder contact model for --extended (default: open)",
+    )
+    p.add_argument("--graphml", metavar="FILE", help="also write the graph as GraphML")
+    p.add_argument("--node-link", metavar="FILE", help="also write the graph as node-link JSON")
+    p.set_defaults(func=cmd_transitions)
+
+    p = sub.add_parser("validate", parents=[fmt], help=cmd_validate.__doc__)
+    p.add_argument(
+        "path",
+        nargs="?",
+        default=str(default_catalog()),
+        help="catalogue folder or file (default: the bundled catalogue)",
+    )
+    p.set_defaults(func=cmd_validate)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
+    """Run ``apo-kb`` with ``argv``; return the exit code."""
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as stop:  # argparse: --help (0) or usage error (2)
+        return int(stop.code or 0)
+    func: Callable[[argparse.Namespace, TextIO], int] = args.func
+    try:
+        return func(args, out or sys.stdout)
+    except BrokenPipeError:
+        return EXIT_OK
+    except Exception:
+        print("apo-kb: internal error (please report it with this trace):", file=sys.stderr)
+        traceback.print_exc(file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

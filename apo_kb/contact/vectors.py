@@ -1,0 +1,213 @@
+"""Checked 3-vectors, and the exact integer form of decimal directions.
+
+Every contact question is decided by the sign of a polynomial in the input
+coordinates (see :mod:`apo_kb.tolerance`).  This module turns user vectors into
+the arrays those polynomials are evaluated on.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from functools import lru_cache
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from apo_kb.tolerance import TOL
+
+__all__ = [
+    "DegenerateGeometryError",
+    "as_directions",
+    "as_points",
+    "cross",
+    "decimal_integers",
+    "exact_integer_rows",
+    "pair_indices",
+    "primitive_integer_rows",
+    "unit_rows",
+]
+
+FloatArray = NDArray[np.float64]
+
+# Largest magnitude whose product with the decimal scale is still an exact integer in float64.
+_MAX_EXACT_MAGNITUDE = 2.0**52 / TOL.decimal_scale
+
+
+class DegenerateGeometryError(ValueError):
+    """Geometry that has no meaning: a zero or non-finite vector, coincident points, ...
+
+    Attributes:
+        code: The diagnostic code's second part (``zero-vector``, ``non-finite``,
+            ``coincident-points``, ``collinear``, ``non-planar``, ``parallel``,
+            ``bad-size``), so loaders can report it as ``geometry/<code>``.
+        field: Name of the offending input (``normal``, ``polygon``, ...), if known.
+        index: Position of the offending item in its list, when there is one.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        index: int | None = None,
+        *,
+        code: str = "zero-vector",
+        field: str | None = None,
+    ) -> None:
+        super().__init__(message)
+        self.index = index
+        self.code = code
+        self.field = field
+
+
+def _as_rows(values: ArrayLike | Sequence[Sequence[float]], what: str) -> FloatArray:
+    try:
+        array = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise DegenerateGeometryError(
+            f"{what}s must be numbers: {error}", code="non-finite", field=what
+        ) from error
+    if array.size == 0:
+        return np.zeros((0, 3))
+    if array.ndim == 1:
+        array = array.reshape(1, -1)
+    if array.ndim != 2 or array.shape[1] != 3:
+        raise DegenerateGeometryError(
+            f"{what}s must be 3-vectors, got shape {array.shape}", code="non-finite", field=what
+        )
+    bad = ~np.isfinite(array).all(axis=1)
+    if bad.any():
+        index = int(np.argmax(bad))
+        raise DegenerateGeometryError(
+            f"{what} {index} is not finite: {array[index].tolist()}",
+            index,
+            code="non-finite",
+            field=what,
+        )
+    return array
+
+
+def as_points(values: ArrayLike, what: str = "point") -> FloatArray:
+    """Return ``values`` as a ``(k, 3)`` float array of finite points.
+
+    Raises:
+        DegenerateGeometryError: when a row is not a finite 3-vector.
+
+    Example:
+        >>> as_points([[0, 0, 1]]).shape
+        (1, 3)
+    """
+    return _as_rows(values, what)
+
+
+def as_directions(values: ArrayLike, what: str = "normal") -> FloatArray:
+    """Return ``values`` as a ``(k, 3)`` float array of finite, non-zero directions.
+
+    A direction shorter than :attr:`~apo_kb.tolerance.Tolerance.length` is zero.
+
+    Raises:
+        DegenerateGeometryError: when a row is not finite or is (nearly) zero.
+
+    Example:
+        >>> as_directions([[0, 0, 2]]).tolist()
+        [[0.0, 0.0, 2.0]]
+    """
+    array = _as_rows(values, what)
+    norms = np.sqrt(np.einsum("ij,ij->i", array, array))
+    short = norms <= TOL.length
+    if short.any():
+        index = int(np.argmax(short))
+        raise DegenerateGeometryError(
+            f"{what} {index} is a zero vector: {array[index].tolist()}",
+            index,
+            code="zero-vector",
+            field=what,
+        )
+    return array
+
+
+@lru_cache(maxsize=64)
+def pair_indices(count: int) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Indices ``(i, j)`` of all pairs ``i < j`` of ``count`` items (cached).
+
+    Example:
+        >>> [a.tolist() for a in pair_indices(3)]
+        [[0, 0, 1], [1, 2, 2]]
+    """
+    first, second = np.triu_indices(count, 1)
+    first.flags.writeable = False
+    second.flags.writeable = False
+    return first, second
+
+
+def cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Cross product of 3-vectors along the last axis, with broadcasting (a lean np.cross).
+
+    Example:
+        >>> cross(np.array([1.0, 0, 0]), np.array([0.0, 1, 0])).tolist()
+        [0.0, 0.0, 1.0]
+    """
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def unit_rows(array: FloatArray) -> FloatArray:
+    """Scale each non-zero row to unit length (zero rows stay zero).
+
+    Example:
+        >>> unit_rows(np.array([[3.0, 4.0, 0.0]])).tolist()
+        [[0.6, 0.8, 0.0]]
+    """
+    norms = np.sqrt(np.einsum("ij,ij->i", array, array))[:, None]
+    unit: FloatArray = np.divide(array, norms, out=np.zeros_like(array), where=norms > 0)
+    return unit
+
+
+def decimal_integers(array: FloatArray) -> FloatArray | None:
+    """``array`` times :attr:`Tolerance.decimal_scale` when that is exactly integer, else None.
+
+    Example:
+        >>> decimal_integers(np.array([0.25, -3.0])).tolist()
+        [250000.0, -3000000.0]
+    """
+    if array.size == 0:
+        return array.copy()
+    if float(np.abs(array).max()) >= _MAX_EXACT_MAGNITUDE:
+        return None
+    scaled = array * TOL.decimal_scale
+    exact: FloatArray = scaled
+    return exact if np.array_equal(scaled, np.rint(scaled)) else None
+
+
+def exact_integer_rows(array: FloatArray, max_entry: int) -> FloatArray | None:
+    """Positive multiples of each row with small integer entries, or None.
+
+    Each row is read as a decimal (at most six digits after the point), scaled
+    by a positive factor to a primitive integer vector (greatest common divisor
+    one), and returned as integer-valued float64.  When any row is not such a
+    decimal, or an entry of a primitive row exceeds ``max_entry``, there is no
+    exact form and the result is None.  Zero rows stay zero.
+
+    Example:
+        >>> exact_integer_rows(np.array([[0.6, 0.8, 0.0], [0.0, 0.0, -2.5]]), 4096).tolist()
+        [[3.0, 4.0, 0.0], [0.0, 0.0, -1.0]]
+    """
+    integers = decimal_integers(array)
+    return None if integers is None else primitive_integer_rows(integers, max_entry)
+
+
+def primitive_integer_rows(integers: FloatArray, max_entry: int) -> FloatArray | None:
+    """Divide each integer-valued row by the gcd of its entries; None if an entry exceeds max_entry.
+
+    Example:
+        >>> primitive_integer_rows(np.array([[4.0, -6.0, 0.0]]), 10).tolist()
+        [[2.0, -3.0, 0.0]]
+    """
+    if integers.size == 0:
+        return integers.copy()
+    values = integers.astype(np.int64)
+    divisor = np.gcd.reduce(np.abs(values), axis=1)
+    divisor[divisor == 0] = 1
+    values //= divisor[:, None]
+    if int(np.abs(values).max()) > max_entry:
+        return None
+    return values.astype(np.float64)

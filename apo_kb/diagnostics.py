@@ -1,0 +1,122 @@
+"""Diagnostics: every problem in user input, with its position and a stable code.
+
+A diagnostic prints as ``path:line:col: severity code: message [json-pointer]``.
+Codes are a contract: each is registered in :data:`CODES` with a one-line
+meaning, documented in ``docs/errors.md`` (a test keeps the two in step), and
+never renamed.
+
+Example:
+    >>> d = Diagnostic("a.yaml", 3, 5, "error", "yaml/duplicate-key", "key 'x' again", "/x")
+    >>> str(d)
+    "a.yaml:3:5: error yaml/duplicate-key: key 'x' again [/x]"
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any, Final, Literal
+
+__all__ = ["CODES", "Diagnostic", "Severity", "escape_pointer", "has_errors"]
+
+Severity = Literal["error", "warning"]
+
+CODES: Final[dict[str, str]] = {
+    # reading files
+    "io/unreadable": "the file cannot be read (missing, a directory, no permission)",
+    "io/encoding": "the file is not valid UTF-8",
+    # YAML
+    "yaml/syntax": "the text is not well-formed YAML",
+    "yaml/duplicate-key": "a mapping has the same key twice",
+    "yaml/key-type": "a mapping key is not a plain string",
+    "yaml/multiple-documents": "a file holds more than one YAML document",
+    "yaml/recursive-alias": "an alias refers to a node that contains it",
+    "yaml/empty": "the file holds no YAML document",
+    # structure (pydantic error types, kept stable here)
+    "schema/missing": "a required field is absent",
+    "schema/extra-forbidden": "a field that the model does not have (often a typo)",
+    "schema/type": "a value of the wrong type (number, string, list, mapping, boolean)",
+    "schema/too-short": "a list with fewer items than required",
+    "schema/too-long": "a list with more items than allowed",
+    "schema/literal": "a value outside the allowed set of words",
+    "schema/range": "a number outside its allowed range",
+    "schema/pattern": "a string that does not match the required pattern (ids are snake_case)",
+    "schema/invalid": "a value that fails a model-level check; the message says which",
+    "schema/unknown-kind": "the envelope's kind is not one apo_kb knows",
+    "schema/version": "the envelope's schema_version is not supported",
+    # geometry
+    "geometry/non-finite": "a coordinate is NaN or infinite",
+    "geometry/zero-vector": "a normal, axis or direction of length zero",
+    "geometry/coincident-points": "two consecutive polygon vertices coincide",
+    "geometry/collinear": "a contact polygon has no area",
+    "geometry/non-planar": "a contact polygon is not planar or not perpendicular to its normal",
+    "geometry/parallel": "a direction that must not be parallel to an axis is",
+    "geometry/bad-size": "a radius or length that must be positive is not",
+    # the catalogue as a whole
+    "catalog/empty": "the catalogue folder holds no YAML file",
+    "ref/unknown": "a reference to an id that no entry of that kind has",
+    "ref/duplicate-id": "two entries of one kind have the same id",
+    "ref/missing-id": "a catalogue entry without an id",
+    # the engine's checks of catalogue data
+    "state/mismatch": "a contact state's example does not have the triplet or region it declares",
+    "state/missing": "a contact state of the ten is absent from the catalogue",
+    "state/duplicate": "two catalogue entries declare the same contact state",
+    "paper/group-mismatch": "a Fig. 5 group's example pair does not give its printed sextuplets",
+    "paper/group-ambiguous": "two Fig. 5 groups' examples fall into the same derived group",
+    # command line
+    "cli/usage": "the command line is wrong",
+}
+"""Every diagnostic code apo_kb emits, with its meaning."""
+
+
+@dataclass(frozen=True)
+class Diagnostic:
+    """One finding about user input."""
+
+    path: str
+    """File the finding is in (as given on the command line)."""
+
+    line: int
+    """1-based line; 0 when the finding is about the whole file."""
+
+    column: int
+    """1-based column; 0 when the finding is about the whole file."""
+
+    severity: Severity
+    """``error`` (the input is rejected) or ``warning``."""
+
+    code: str
+    """Stable code, one of :data:`CODES`."""
+
+    message: str
+    """What is wrong, in words, with a hint where one helps."""
+
+    pointer: str = ""
+    """JSON pointer (RFC 6901) of the offending value inside the file."""
+
+    def __post_init__(self) -> None:
+        if self.code not in CODES:
+            raise ValueError(f"unregistered diagnostic code {self.code!r}")
+
+    def __str__(self) -> str:
+        where = f"{self.path}:{self.line}:{self.column}"
+        tail = f" [{self.pointer}]" if self.pointer else ""
+        return f"{where}: {self.severity} {self.code}: {self.message}{tail}"
+
+    def to_dict(self) -> dict[str, Any]:
+        """The diagnostic as JSON-ready data."""
+        return asdict(self)
+
+
+def has_errors(diagnostics: list[Diagnostic]) -> bool:
+    """Whether any diagnostic is an error."""
+    return any(d.severity == "error" for d in diagnostics)
+
+
+def escape_pointer(token: str | int) -> str:
+    """Escape one JSON-pointer reference token (RFC 6901).
+
+    Example:
+        >>> escape_pointer("a/b~c")
+        'a~1b~0c'
+    """
+    return str(token).replace("~", "~0").replace("/", "~1")

@@ -1,0 +1,64 @@
+"""The one place where numerical tolerances live.
+
+apo_kb decides every contact question (is this direction feasible, is this
+normal an implicit equality, do these vectors span a plane) by the sign of a
+polynomial in the input coordinates.  Two arithmetics are used:
+
+* **Exact.**  When every vector of a question is, up to a positive factor, an
+  integer vector whose entries are small enough (see :data:`TOL`), the
+  polynomials are evaluated on those integers in float64, where every
+  intermediate value is an integer below 2**53 and therefore exact.  The
+  comparison threshold is then zero: no tolerance is involved at all.
+  Decimal inputs such as ``0.6`` count as exact (``0.6`` is read as 3/5),
+  so a user's typed ``[0.6, 0.8, 0]`` is treated as the direction (3, 4, 0).
+* **Float.**  Otherwise vectors are normalised to unit length and a value is
+  taken as zero when its magnitude is at most :attr:`Tolerance.zero`, which is
+  relative because all vectors involved are unit vectors.
+
+Example:
+    >>> from apo_kb.tolerance import TOL
+    >>> TOL.zero
+    1e-09
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["TOL", "Tolerance"]
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """Numerical thresholds used by the geometry code, documented once."""
+
+    zero: float = 1e-9
+    """Float arithmetic: a dot, cross or triple product of unit vectors whose
+    magnitude is at most this is zero.  1e-9 rad is far below any machining
+    tolerance and far above float64 round-off for the products involved."""
+
+    decimal_scale: int = 10**6
+    """A coordinate counts as an exact decimal when it is an integer multiple
+    of ``1 / decimal_scale`` (six digits after the point)."""
+
+    exact_max_translation: int = 4096
+    """Largest integer entry allowed on the exact path of the translational
+    analysis.  Its highest-degree test is a degree-4 polynomial of at most 12
+    terms, so 12 * 4096**4 < 2**53 keeps every value exact in float64."""
+
+    exact_max_rotation: int = 2**16
+    """Largest integer entry allowed on the exact path of the rotational test,
+    a triple product (6 terms of degree 3): 6 * 2**48 < 2**53."""
+
+    planarity: float = 1e-6
+    """A face contact polygon is planar and perpendicular to its normal when no
+    vertex is farther than this, relative to the polygon's size, from the plane
+    through its first vertex.  A modelling tolerance for typed coordinates."""
+
+    length: float = 1e-9
+    """Relative length below which two points coincide or a length is zero
+    (relative to the size of the geometry involved)."""
+
+
+TOL = Tolerance()
+"""The tolerances in force.  Nothing else in apo_kb spells a threshold."""
