@@ -147,7 +147,11 @@ def _table_text(table: TransitionTable, names: GroupNames, paper: dict[str, int 
     ]
     for c in table.cases:
         observe = f"{c.observe_translations}T" + ("+R" if c.observe_rotation else "")
-        example = f"{'+'.join(sorted(c.example.initial)) or 'free'}: {c.example.motion}"
+        added = sorted(c.example.final - c.example.initial)
+        example = (
+            f"{'+'.join(sorted(c.example.initial)) or 'free'}: {c.example.motion}"
+            f" -> {'stop ' if c.example.stop else ''}{'+'.join(added)}"
+        )
         lines.append(
             f"{_sextuplet(c.initial):<22} {_sextuplet(c.final):<22} "
             f"{'yes' if c.needs_vision else 'no':<6} {observe if c.needs_vision else '-':<9} "

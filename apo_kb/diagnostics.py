@@ -62,8 +62,6 @@ CODES: Final[dict[str, str]] = {
     "state/duplicate": "two catalogue entries declare the same contact state",
     "paper/group-mismatch": "a Fig. 5 group's example pair does not give its printed sextuplets",
     "paper/group-ambiguous": "two Fig. 5 groups' examples fall into the same derived group",
-    # command line
-    "cli/usage": "the command line is wrong",
 }
 """Every diagnostic code apo_kb emits, with its meaning."""
 

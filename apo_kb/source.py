@@ -114,7 +114,7 @@ def load_text(text: str, path: str = "<string>") -> Document:
     source = SourceMap(path)
     diagnostics: list[Diagnostic] = []
     try:
-        nodes = list(yaml.compose_all(text, Loader=yaml.SafeLoader))
+        nodes = list(yaml.compose_all(text, Loader=_Loader))
     except yaml.MarkedYAMLError as error:
         mark = error.problem_mark or error.context_mark
         line, column = (mark.line + 1, mark.column + 1) if mark else (1, 1)
@@ -145,6 +145,18 @@ def load_text(text: str, path: str = "<string>") -> Document:
     builder = _Builder(source, diagnostics)
     data = builder.build(nodes[0], "", set())
     return Document(data, source, diagnostics)
+
+
+_PLAIN = "tag:apo-kb,2026:plain"
+
+
+class _Loader(yaml.SafeLoader):
+    """Composes only; marks untagged plain scalars so that this module resolves them (YAML 1.2)."""
+
+    def resolve(self, kind: Any, value: Any, implicit: Any) -> Any:
+        if kind is yaml.ScalarNode and implicit[0]:
+            return _PLAIN
+        return super().resolve(kind, value, implicit)  # type: ignore[no-untyped-call]
 
 
 class _Builder:
@@ -180,9 +192,13 @@ class _Builder:
             key_mark = (key_node.start_mark.line + 1, key_node.start_mark.column + 1)
             if not isinstance(key, str):
                 self.diagnostics.append(
-                    self.source.diagnostic(
+                    Diagnostic(
+                        self.source.path,
+                        key_mark[0],
+                        key_mark[1],
+                        "error",
                         "yaml/key-type",
-                        "mapping keys must be plain strings; quote the key if it is a number",
+                        f"mapping key {key_node.value!r} is not a string; quote it",
                         pointer,
                     )
                 )
@@ -210,7 +226,7 @@ class _Builder:
 def _scalar(node: yaml.ScalarNode) -> Any:
     """YAML 1.2 core-schema value of a scalar; quoted and explicitly tagged str stay strings."""
     text: str = node.value
-    if node.style is not None or node.tag == "tag:yaml.org,2002:str":
+    if node.tag != _PLAIN:  # quoted, block, or explicitly tagged: a string
         return text
     if text in _NULL:
         return None

@@ -145,9 +145,12 @@ def cross(a: FloatArray, b: FloatArray) -> FloatArray:
         >>> cross(np.array([1.0, 0, 0]), np.array([0.0, 1, 0])).tolist()
         [0.0, 0.0, 1.0]
     """
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    result: FloatArray = a[..., _NEXT] * b[..., _AFTER] - a[..., _AFTER] * b[..., _NEXT]
+    return result
+
+
+_NEXT = np.array([1, 2, 0])
+_AFTER = np.array([2, 0, 1])
 
 
 def unit_rows(array: FloatArray) -> FloatArray:
@@ -175,7 +178,7 @@ def decimal_integers(array: FloatArray) -> FloatArray | None:
         return None
     scaled = array * TOL.decimal_scale
     exact: FloatArray = scaled
-    return exact if np.array_equal(scaled, np.rint(scaled)) else None
+    return exact if (scaled == np.rint(scaled)).all() else None
 
 
 def exact_integer_rows(array: FloatArray, max_entry: int) -> FloatArray | None:

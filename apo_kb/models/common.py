@@ -22,7 +22,7 @@ class Model(BaseModel):
 
     model_config = ConfigDict(
         extra="forbid",
-        strict=False,
+        strict=True,  # YAML gives real types; "1" or true is never a number
         use_attribute_docstrings=True,
         validate_default=False,
         frozen=True,

@@ -61,12 +61,26 @@ def _diagnostic(document: Document, model: type[BaseModel], error: Any) -> Diagn
     # A discriminated union repeats the tag in loc; keep only real keys of the data.
     pointer = _data_pointer(document.data, loc)
     code = _code(error["type"])
+    if loc == ("schema_version",) and error["type"] == "literal_error":
+        code = "schema/version"
+    elif loc == ("kind",) and error["type"] == "literal_error":
+        code = "schema/unknown-kind"
     message = str(error["msg"])
     if error["type"] == "extra_forbidden":
         names = fields_at(model, loc[:-1])
         message = f"unknown field {loc[-1]!r}" + did_you_mean(str(loc[-1]), names)
     elif error["type"] == "missing":
         message = f"missing required field {loc[-1]!r}"
+    elif error["type"] in ("too_short", "too_long"):
+        ctx = error.get("ctx", {})
+        bound = ctx.get("min_length" if error["type"] == "too_short" else "max_length")
+        word = "at least" if error["type"] == "too_short" else "at most"
+        message = f"expected {word} {bound} items, got {ctx.get('actual_length')}"
+    elif error["type"] in ("value_error", "assertion_error"):
+        message = message.removeprefix("Value error, ").removeprefix("Assertion failed, ")
+    elif error["type"] == "model_type" and not loc:
+        got = _describe(error.get("input"))
+        message = f"the file must be a mapping with schema_version and kind, got {got}"
     elif code == "schema/type":
         message = f"{message}, got {_describe(error.get('input'))}"
     return document.source.diagnostic(

@@ -17,6 +17,7 @@ Example:
 
 from __future__ import annotations
 
+import io
 import json
 from collections import defaultdict
 from dataclasses import dataclass
@@ -158,8 +159,10 @@ class TransitionTable:
         return json.dumps(data, indent=1, sort_keys=True)
 
     def graphml(self) -> str:
-        """The graph as GraphML."""
-        return "\n".join(nx.generate_graphml(self.graph))
+        """The graph as a GraphML document."""
+        buffer = io.BytesIO()
+        nx.write_graphml(self.graph, buffer)
+        return buffer.getvalue().decode("utf-8")
 
 
 def transition_table(enumeration: Enumeration, names: GroupNames | None = None) -> TransitionTable:
@@ -201,7 +204,15 @@ def transition_table(enumeration: Enumeration, names: GroupNames | None = None) 
     return TransitionTable(enumeration, cases, graph)
 
 
+_AXIS_MOTIONS = [(0, 0, -1), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1)]
+
+
 def _simplicity(r: Realisation) -> tuple[int, int, int, str]:
-    """Prefer few initial contacts, few new ones, a motion along an axis, then a stable order."""
-    moving = sum(1 for v in r.motion.direction if v) if r.motion.kind == "translation" else 1
-    return (len(r.initial), len(r.final), moving, str(sorted(r.final)) + str(r.motion))
+    """Prefer few contacts, then insertion downwards or along an axis, rotations, the rest."""
+    if r.motion.kind == "rotation":
+        motion = len(_AXIS_MOTIONS) + (0 if r.motion.sense > 0 else 1)
+    elif r.motion.direction in _AXIS_MOTIONS:
+        motion = _AXIS_MOTIONS.index(r.motion.direction)
+    else:
+        motion = len(_AXIS_MOTIONS) + 2
+    return (len(r.initial), len(r.final), motion, str(sorted(r.final)))

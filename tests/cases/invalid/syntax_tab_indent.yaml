@@ -1,0 +1,4 @@
+schema_version: 1
+kind: contact-configuration
+contacts:
+	- point: [0, 0, 0]

@@ -1,0 +1,4 @@
+schema_version: 1
+kind: contact-configuration
+rotation_axes: [0, 0, 1]
+contacts: []

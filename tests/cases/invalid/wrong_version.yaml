@@ -1,0 +1,3 @@
+schema_version: 2
+kind: contact-configuration
+contacts: []

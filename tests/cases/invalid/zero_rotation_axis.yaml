@@ -1,0 +1,4 @@
+schema_version: 1
+kind: contact-configuration
+rotation_axis: [0, 0, 0]
+contacts: []
