@@ -166,6 +166,12 @@ class _Builder:
         self.source = source
         self.diagnostics = diagnostics
 
+    def _at(self, mark: tuple[int, int], code: str, message: str, pointer: str) -> None:
+        line, column = mark
+        self.diagnostics.append(
+            Diagnostic(self.source.path, line, column, "error", code, message, pointer)
+        )
+
     def build(self, node: yaml.Node, pointer: str, active: set[int]) -> Any:
         self.source.positions.setdefault(
             pointer, (node.start_mark.line + 1, node.start_mark.column + 1)
@@ -191,32 +197,14 @@ class _Builder:
             key = _scalar(key_node) if isinstance(key_node, yaml.ScalarNode) else None
             key_mark = (key_node.start_mark.line + 1, key_node.start_mark.column + 1)
             if not isinstance(key, str):
-                self.diagnostics.append(
-                    Diagnostic(
-                        self.source.path,
-                        key_mark[0],
-                        key_mark[1],
-                        "error",
-                        "yaml/key-type",
-                        f"mapping key {key_node.value!r} is not a string; quote it",
-                        pointer,
-                    )
-                )
+                message = f"mapping key {key_node.value!r} is not a string; quote it"
+                self._at(key_mark, "yaml/key-type", message, pointer)
                 continue
             child = f"{pointer}/{escape_pointer(key)}"
             if key in result:
                 first = self.source.key_positions.get(child, (0, 0))
-                self.diagnostics.append(
-                    Diagnostic(
-                        self.source.path,
-                        key_mark[0],
-                        key_mark[1],
-                        "error",
-                        "yaml/duplicate-key",
-                        f"key {key!r} appears twice (first at line {first[0]})",
-                        child,
-                    )
-                )
+                message = f"key {key!r} appears twice (first at line {first[0]})"
+                self._at(key_mark, "yaml/duplicate-key", message, child)
                 continue
             self.source.key_positions[child] = key_mark
             result[key] = self.build(value_node, child, active)

@@ -73,16 +73,20 @@ def _as_rows(values: ArrayLike | Sequence[Sequence[float]], what: str) -> FloatA
         raise DegenerateGeometryError(
             f"{what}s must be 3-vectors, got shape {array.shape}", code="non-finite", field=what
         )
-    bad = ~np.isfinite(array).all(axis=1)
+    finite = np.asarray(np.isfinite(array).all(axis=1))
+    _reject_first(array, ~finite, what, "non-finite", "is not finite")
+    return array
+
+
+def _reject_first(
+    array: FloatArray, bad: NDArray[np.bool_], what: str, code: str, problem: str
+) -> None:
+    """Raise for the first row flagged in ``bad``, if any."""
     if bad.any():
         index = int(np.argmax(bad))
         raise DegenerateGeometryError(
-            f"{what} {index} is not finite: {array[index].tolist()}",
-            index,
-            code="non-finite",
-            field=what,
+            f"{what} {index} {problem}: {array[index].tolist()}", index, code=code, field=what
         )
-    return array
 
 
 def as_points(values: ArrayLike, what: str = "point") -> FloatArray:
@@ -112,15 +116,7 @@ def as_directions(values: ArrayLike, what: str = "normal") -> FloatArray:
     """
     array = _as_rows(values, what)
     norms = np.sqrt(np.einsum("ij,ij->i", array, array))
-    short = norms <= TOL.length
-    if short.any():
-        index = int(np.argmax(short))
-        raise DegenerateGeometryError(
-            f"{what} {index} is a zero vector: {array[index].tolist()}",
-            index,
-            code="zero-vector",
-            field=what,
-        )
+    _reject_first(array, norms <= TOL.length, what, "zero-vector", "is a zero vector")
     return array
 
 
