@@ -20,6 +20,7 @@ from apo_kb.contact import ContactAnalysis, analyse
 from apo_kb.diagnostics import Diagnostic, has_errors
 from apo_kb.kb import default_catalog, load_catalog
 from apo_kb.rules import check
+from apo_kb.schemas import check_schemas, default_schema_dir, write_schemas
 from apo_kb.transitions.enumerate import RULE_SETS, enumerate_transitions
 from apo_kb.transitions.graph import TransitionTable, transition_table
 from apo_kb.transitions.groups import group_key
@@ -201,11 +202,12 @@ def cmd_transitions(args: argparse.Namespace, out: TextIO) -> int:
 
 def cmd_validate(args: argparse.Namespace, out: TextIO) -> int:
     """Validate a catalogue folder (or one file): schema, geometry and cross-entry rules."""
-    kb = load_catalog(Path(args.path))
+    paths = [Path(p) for p in args.paths or [str(default_catalog())]]
+    kb = load_catalog(*paths)
     diagnostics = kb.diagnostics + check(kb)
     if args.format == "json":
         record = {
-            "path": args.path,
+            "paths": [str(p) for p in paths],
             "files": len(kb.documents),
             "diagnostics": [d.to_dict() for d in diagnostics],
         }
@@ -215,6 +217,22 @@ def cmd_validate(args: argparse.Namespace, out: TextIO) -> int:
         errors = sum(1 for d in diagnostics if d.severity == "error")
         print(f"{len(kb.documents)} files, {errors} errors", file=sys.stderr)
     return EXIT_FINDINGS if has_errors(diagnostics) else EXIT_OK
+
+
+# --- schema ----------------------------------------------------------------------------
+
+
+def cmd_schema(args: argparse.Namespace, out: TextIO) -> int:
+    """Export the JSON Schemas of the file kinds (or check them for drift)."""
+    folder = Path(args.out) if args.out else default_schema_dir()
+    if args.check:
+        drifted = check_schemas(folder)
+        for path in drifted:
+            print(f"{path}: out of date; run 'apo-kb schema export'", file=out)
+        return EXIT_FINDINGS if drifted else EXIT_OK
+    for path in write_schemas(folder):
+        print(f"wrote {path}", file=out)
+    return EXIT_OK
 
 
 # --- parser ------------------------------------------------------------------------------
@@ -264,12 +282,19 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--node-link", metavar="FILE", help="also write the graph as node-link JSON")
     p.set_defaults(func=cmd_transitions)
 
+    p = sub.add_parser("schema", help=cmd_schema.__doc__)
+    schema_sub = p.add_subparsers(dest="action", required=True)
+    e = schema_sub.add_parser("export", help="write schemas/<kind>/v1.json for every kind")
+    e.add_argument("--check", action="store_true", help="fail on drift instead of writing")
+    e.add_argument("--out", metavar="DIR", help="folder to write to (default: schemas/)")
+    e.set_defaults(func=cmd_schema)
+
     p = sub.add_parser("validate", parents=[fmt], help=cmd_validate.__doc__)
     p.add_argument(
-        "path",
-        nargs="?",
-        default=str(default_catalog()),
-        help="catalogue folder or file (default: the bundled catalogue)",
+        "paths",
+        nargs="*",
+        metavar="PATH",
+        help="catalogue folders or files, loaded together (default: the bundled catalogue)",
     )
     p.set_defaults(func=cmd_validate)
     return parser

@@ -13,10 +13,11 @@ Example:
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import asdict, dataclass
 from typing import Any, Final, Literal
 
-__all__ = ["CODES", "Diagnostic", "Severity", "escape_pointer", "has_errors"]
+__all__ = ["CODES", "Diagnostic", "Severity", "did_you_mean", "escape_pointer", "has_errors"]
 
 Severity = Literal["error", "warning"]
 
@@ -56,6 +57,27 @@ CODES: Final[dict[str, str]] = {
     "ref/unknown": "a reference to an id that no entry of that kind has",
     "ref/duplicate-id": "two entries of one kind have the same id",
     "ref/missing-id": "a catalogue entry without an id",
+    # expressions in templates
+    "expr/syntax": "an expression that does not parse",
+    "expr/unknown-name": "an expression uses an unknown name or function",
+    "expr/arity": "a function called with the wrong number of arguments",
+    "expr/unsupported": "an operation expressions do not allow (comparison, attribute, ...)",
+    "expr/type": "a constant that is not a number (a string, a boolean)",
+    "expr/domain": "an expression has no value for some parameter values in their range",
+    # sensing knowledge
+    "sensing/rank": "a sensing task model's features cannot measure all its DOFs to observe",
+    "sensing/unobservable": "a sensing primitive's sensor cannot observe its feature kind",
+    "sensing/feature-geometry": "a feature lacks the geometry its primitive needs",
+    "sensing/unknown-slot": "a feature or binding names a slot the task model does not have",
+    "sensing/sextuplet-mismatch": "a declared sextuplet change is not what the engine derives",
+    "sensing/observe-mismatch": "declared DOFs to observe are not what the vision rule gives",
+    "sensing/empty-feasible-set": "a template's feasible set is empty for some parameters in range",
+    "sensing/missing-dimension": "an instance lacks a dimension that its template needs",
+    "sensing/out-of-range": "an instance's dimension is outside its template's parameter range",
+    "sensing/group-mismatch": "a template's group is not the derived group of its task models",
+    "scene/unknown-object": "a binding names an object the scene does not have",
+    "scene/mesh-missing": "a scene's mesh file does not exist",
+    "scene/duplicate-object": "two objects of one scene have the same id",
     # the engine's checks of catalogue data
     "state/mismatch": "a contact state's example does not have the triplet or region it declares",
     "state/missing": "a contact state of the ten is absent from the catalogue",
@@ -108,6 +130,17 @@ class Diagnostic:
 def has_errors(diagnostics: list[Diagnostic]) -> bool:
     """Whether any diagnostic is an error."""
     return any(d.severity == "error" for d in diagnostics)
+
+
+def did_you_mean(word: str, names: list[str]) -> str:
+    """A "did you mean" hint for ``word`` among ``names``, or "".
+
+    Example:
+        >>> did_you_mean("nromal", ["normal", "point"])
+        "; did you mean 'normal'?"
+    """
+    close = difflib.get_close_matches(word, names, n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
 
 
 def escape_pointer(token: str | int) -> str:

@@ -2,39 +2,57 @@
 
 Every ``*.yaml`` file below the folder is one envelope (``schema_version``,
 ``kind``, then the entries).  Files are loaded with positions, validated with the
-model of their kind, and indexed by id per kind.  Problems become diagnostics;
-loading never raises for bad input.
+model of their kind, and indexed by id per kind.  Expressions in templates are
+compiled as they are loaded.  Problems become diagnostics; loading never raises
+for bad input and never writes anything.
 
 Example:
-    >>> from pathlib import Path
-    >>> kb = load_catalog(Path(__file__).parent.parent / "catalog")
+    >>> kb = load_catalog(default_catalog())
     >>> sorted(kb.states)[:2]
     ['blind_hole', 'closed_slot']
 """
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, TypeVar, cast
 
 from pydantic import BaseModel
 
-from apo_kb.diagnostics import Diagnostic
+from apo_kb.diagnostics import Diagnostic, did_you_mean
+from apo_kb.expressions import Compiled, compile_expression
 from apo_kb.models import ContactConfiguration
+from apo_kb.models.common import ExpressionMark
 from apo_kb.models.contact_state import ContactState, ContactStates
 from apo_kb.models.paper_reference import PaperReference, PaperReferences
-from apo_kb.models.validation import did_you_mean, validate_document
+from apo_kb.models.primitive import SensingPrimitive, SensingPrimitives
+from apo_kb.models.scene import Scene, Scenes
+from apo_kb.models.sensing_task import SensingTaskModel, SensingTaskModels
+from apo_kb.models.sensor import Sensor, Sensors
+from apo_kb.models.task_instance import TaskInstance, TaskInstances
+from apo_kb.models.task_model import TaskModel, TaskModels
+from apo_kb.models.validation import validate_document
+from apo_kb.models.walk import marked_values
 from apo_kb.source import Document, SourceMap, load_file
 
-__all__ = ["KINDS", "KnowledgeBase", "Located", "default_catalog", "load_catalog"]
+__all__ = ["FILE_KINDS", "KnowledgeBase", "Located", "default_catalog", "load_catalog"]
 
-KINDS: dict[str, type[BaseModel]] = {
+FILE_KINDS: dict[str, type[BaseModel]] = {
     "contact-configuration": ContactConfiguration,
     "contact-states": ContactStates,
     "paper-reference": PaperReferences,
+    "sensor": Sensors,
+    "sensing-primitive": SensingPrimitives,
+    "task-model": TaskModels,
+    "task-instance": TaskInstances,
+    "sensing-task-model": SensingTaskModels,
+    "scene": Scenes,
 }
-"""Every file kind, with its model."""
+"""Every file kind, with the model of the whole file."""
+
+_ENTRY_KIND = {"contact-states": "contact-state"}  # file kind → kind of its entries, if different
 
 T = TypeVar("T")
 
@@ -59,19 +77,16 @@ class Located(Generic[T]):
 
 @dataclass
 class KnowledgeBase:
-    """The catalogue: entries by kind and id, and what was wrong with the files."""
+    """The catalogue: entries by kind and id, compiled expressions, and what was wrong."""
 
     root: Path
-    """The catalogue folder."""
+    """The catalogue folder (or file)."""
 
-    configurations: dict[str, Located[ContactConfiguration]] = field(default_factory=dict)
-    """Contact configurations by id."""
+    entries: dict[str, dict[str, Located[Any]]] = field(default_factory=dict)
+    """Entry kind → id → entry."""
 
-    states: dict[str, Located[ContactState]] = field(default_factory=dict)
-    """The contact states by id."""
-
-    references: dict[str, Located[PaperReference]] = field(default_factory=dict)
-    """Paper references by id."""
+    expressions: dict[tuple[str, str], Compiled] = field(default_factory=dict)
+    """(entry id, JSON pointer inside the entry) → compiled expression."""
 
     diagnostics: list[Diagnostic] = field(default_factory=list)
     """Problems found while loading (the rules add theirs separately)."""
@@ -79,14 +94,77 @@ class KnowledgeBase:
     documents: list[Document] = field(default_factory=list)
     """Every file loaded, in path order."""
 
+    timings: dict[str, float] = field(default_factory=lambda: {"parse": 0.0, "models": 0.0})
+    """Seconds spent reading YAML (with positions) and validating models while loading."""
+
+    cache: dict[str, Any] = field(default_factory=dict)
+    """Results derived from the entries (analyses), kept by the functions that compute them."""
+
+    def table(self, kind: str) -> dict[str, Located[Any]]:
+        """The entries of one kind by id (empty if none)."""
+        return self.entries.get(kind, {})
+
+    @property
+    def configurations(self) -> dict[str, Located[ContactConfiguration]]:
+        """Contact configurations by id."""
+        return cast(dict[str, Located[ContactConfiguration]], self.table("contact-configuration"))
+
+    @property
+    def states(self) -> dict[str, Located[ContactState]]:
+        """The contact states by id."""
+        return cast(dict[str, Located[ContactState]], self.table("contact-state"))
+
+    @property
+    def references(self) -> dict[str, Located[PaperReference]]:
+        """Paper references by id."""
+        return cast(dict[str, Located[PaperReference]], self.table("paper-reference"))
+
+    @property
+    def sensors(self) -> dict[str, Located[Sensor]]:
+        """Sensor models by id."""
+        return cast(dict[str, Located[Sensor]], self.table("sensor"))
+
+    @property
+    def primitives(self) -> dict[str, Located[SensingPrimitive]]:
+        """Sensing primitives by id."""
+        return cast(dict[str, Located[SensingPrimitive]], self.table("sensing-primitive"))
+
+    @property
+    def task_models(self) -> dict[str, Located[TaskModel]]:
+        """Abstract task models by id."""
+        return cast(dict[str, Located[TaskModel]], self.table("task-model"))
+
+    @property
+    def instances(self) -> dict[str, Located[TaskInstance]]:
+        """Instantiated task models by id."""
+        return cast(dict[str, Located[TaskInstance]], self.table("task-instance"))
+
+    @property
+    def sensing_tasks(self) -> dict[str, Located[SensingTaskModel]]:
+        """Abstract sensing task models by id."""
+        return cast(dict[str, Located[SensingTaskModel]], self.table("sensing-task-model"))
+
+    @property
+    def scenes(self) -> dict[str, Located[Scene]]:
+        """Scenes by id."""
+        return cast(dict[str, Located[Scene]], self.table("scene"))
+
+    def resolve(self, kind: str, ref: str, at: Located[Any], sub: str) -> Any | Diagnostic:
+        """The entry of ``kind`` with id ``ref``, or a ``ref/unknown`` diagnostic at ``sub``."""
+        table = self.table(kind)
+        if ref in table:
+            return table[ref].value
+        hint = did_you_mean(ref, list(table))
+        return at.diagnostic("ref/unknown", f"no {kind} has id {ref!r}{hint}", sub)
+
     def configuration(
         self, ref: str, at: Located[Any], sub: str
     ) -> ContactConfiguration | Diagnostic:
-        """Resolve a reference to a contact configuration, or a ``ref/unknown`` diagnostic."""
-        if ref in self.configurations:
-            return self.configurations[ref].value
-        hint = did_you_mean(ref, list(self.configurations))
-        return at.diagnostic("ref/unknown", f"no contact-configuration has id {ref!r}{hint}", sub)
+        """Resolve a reference to a contact configuration."""
+        found: ContactConfiguration | Diagnostic = self.resolve(
+            "contact-configuration", ref, at, sub
+        )
+        return found
 
 
 def default_catalog() -> Path:
@@ -101,58 +179,67 @@ def _display(path: Path) -> str:
         return str(path)
 
 
-def load_catalog(root: Path) -> KnowledgeBase:
-    """Load every YAML file below ``root``."""
+def load_catalog(root: Path, *more: Path) -> KnowledgeBase:
+    """Load every YAML file below ``root`` and ``more`` (folders, or single files)."""
     kb = KnowledgeBase(root)
-    paths = sorted(root.rglob("*.yaml")) if root.is_dir() else [root]
-    if not paths:
-        kb.diagnostics.append(
-            Diagnostic(str(root), 0, 0, "error", "catalog/empty", "no *.yaml file in the folder")
-        )
+    paths: list[Path] = []
+    for folder in (root, *more):
+        found = sorted(folder.rglob("*.yaml")) if folder.is_dir() else [folder]
+        if not found:
+            kb.diagnostics.append(
+                Diagnostic(str(folder), 0, 0, "error", "catalog/empty", "no *.yaml file there")
+            )
+        paths += found
     for path in paths:
+        start = time.perf_counter()
         document = load_file(path, _display(path))
+        kb.timings["parse"] += time.perf_counter() - start
         kb.documents.append(document)
         kb.diagnostics.extend(document.diagnostics)
-        if document.diagnostics:
-            continue
-        _index(kb, document)
+        if not document.diagnostics:
+            start = time.perf_counter()
+            _index(kb, document)
+            kb.timings["models"] += time.perf_counter() - start
     return kb
 
 
 def _index(kb: KnowledgeBase, document: Document) -> None:
     data = document.data
     kind = data.get("kind") if isinstance(data, dict) else None
-    if kind not in KINDS:
-        hint = did_you_mean(str(kind), list(KINDS)) if isinstance(kind, str) else ""
+    if kind not in FILE_KINDS:
+        hint = did_you_mean(str(kind), list(FILE_KINDS)) if isinstance(kind, str) else ""
+        where = "/kind" if isinstance(data, dict) and "kind" in data else ""
         kb.diagnostics.append(
             document.source.diagnostic(
                 "schema/unknown-kind",
-                f"kind {kind!r} is not one of {', '.join(sorted(KINDS))}{hint}",
-                "/kind" if isinstance(data, dict) and "kind" in data else "",
+                f"kind {kind!r} is not one of {', '.join(sorted(FILE_KINDS))}{hint}",
+                where,
             )
         )
         return
-    model, problems = validate_document(document, KINDS[kind])
+    assert isinstance(kind, str)
+    model, problems = validate_document(document, FILE_KINDS[kind])
     kb.diagnostics.extend(problems)
     if model is None:
         return
     src = document.source
+    entry_kind = _ENTRY_KIND.get(kind, kind)
     if isinstance(model, ContactConfiguration):
         if model.id is None:
             kb.diagnostics.append(
                 src.diagnostic("ref/missing-id", "a catalogue configuration needs an 'id'", "")
             )
             return
-        _add(kb, kb.configurations, model.id, Located(model, src, ""))
-    elif isinstance(model, ContactStates):
-        for i, state in enumerate(model.entries):
-            _add(kb, kb.states, state.id, Located(state, src, f"/entries/{i}"))
-    elif isinstance(model, PaperReferences):
-        for i, ref in enumerate(model.entries):
-            _add(kb, kb.references, ref.id, Located(ref, src, f"/entries/{i}"))
+        _add(kb, entry_kind, model.id, Located(model, src, ""))
+        return
+    for index, entry in enumerate(getattr(model, "entries")):  # noqa: B009
+        located = Located(entry, src, f"/entries/{index}")
+        if _add(kb, entry_kind, entry.id, located):
+            _compile(kb, located)
 
 
-def _add(kb: KnowledgeBase, table: dict[str, Located[Any]], key: str, item: Located[Any]) -> None:
+def _add(kb: KnowledgeBase, kind: str, key: str, item: Located[Any]) -> bool:
+    table = kb.entries.setdefault(kind, {})
     if key in table:
         first = table[key]
         line = first.source.position(first.pointer)[0]
@@ -163,5 +250,30 @@ def _add(kb: KnowledgeBase, table: dict[str, Located[Any]], key: str, item: Loca
                 "/id",
             )
         )
-        return
+        return False
     table[key] = item
+    return True
+
+
+def _compile(kb: KnowledgeBase, located: Located[Any]) -> None:
+    """Compile every expression of an entry; names are the entry's ``parameters``."""
+    entry = located.value
+    names = set(getattr(entry, "parameters", {}) or {})
+    for pointer, text, _ in marked_values(entry, ExpressionMark):
+        compiled, problems = compile_expression(text, names)
+        if compiled is not None:
+            kb.expressions[(entry.id, pointer)] = compiled
+        full = located.pointer + pointer
+        for problem in problems:
+            line, column = located.source.text_position(full, problem.offset)
+            kb.diagnostics.append(
+                Diagnostic(
+                    located.source.path,
+                    line,
+                    column,
+                    "error",
+                    problem.code,
+                    f"in {text!r}: {problem.message}",
+                    full,
+                )
+            )

@@ -49,11 +49,24 @@ class SourceMap:
     path: str
     """The file, as the user named it."""
 
+    file: Path | None = None
+    """The file on disk, when the text came from one."""
+
     positions: dict[str, tuple[int, int]] = field(default_factory=dict)
     """JSON pointer → (line, column) of the value (for mapping keys: of the key)."""
 
     key_positions: dict[str, tuple[int, int]] = field(default_factory=dict)
     """JSON pointer of a mapping entry → (line, column) of its key."""
+
+    text_columns: dict[str, int] = field(default_factory=dict)
+    """For one-line scalars: the column of the first character of the text (after a quote)."""
+
+    def text_position(self, pointer: str, offset: int) -> tuple[int, int]:
+        """Position of character ``offset`` of the scalar at ``pointer`` (its start if unknown)."""
+        line, column = self.position(pointer)
+        if pointer in self.text_columns:
+            return line, self.text_columns[pointer] + offset
+        return line, column
 
     def position(self, pointer: str) -> tuple[int, int]:
         """Position of the value at ``pointer``, or of its nearest ancestor that exists."""
@@ -102,7 +115,9 @@ def load_file(path: Path | str, display: str | None = None) -> Document:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as error:
         return _failed(name, "io/encoding", f"not UTF-8 (byte {error.start}): {error.reason}")
-    return load_text(text, name)
+    document = load_text(text, name)
+    document.source.file = Path(path)
+    return document
 
 
 def _failed(name: str, code: str, message: str) -> Document:
@@ -114,7 +129,10 @@ def load_text(text: str, path: str = "<string>") -> Document:
     source = SourceMap(path)
     diagnostics: list[Diagnostic] = []
     try:
-        nodes = list(yaml.compose_all(text, Loader=_Loader))
+        try:
+            nodes = list(yaml.compose_all(text, Loader=_FastLoader))
+        except yaml.YAMLError:
+            nodes = list(yaml.compose_all(text, Loader=_Loader))  # raises with a clearer message
     except yaml.MarkedYAMLError as error:
         mark = error.problem_mark or error.context_mark
         line, column = (mark.line + 1, mark.column + 1) if mark else (1, 1)
@@ -150,13 +168,23 @@ def load_text(text: str, path: str = "<string>") -> Document:
 _PLAIN = "tag:apo-kb,2026:plain"
 
 
-class _Loader(yaml.SafeLoader):
-    """Composes only; marks untagged plain scalars so that this module resolves them (YAML 1.2)."""
+def _plain_resolve(self: Any, kind: Any, value: Any, implicit: Any) -> Any:
+    """Mark untagged plain scalars so that this module resolves them (YAML 1.2)."""
+    if kind is yaml.ScalarNode and implicit[0]:
+        return _PLAIN
+    return yaml.resolver.Resolver.resolve(self, kind, value, implicit)  # type: ignore[no-untyped-call]
 
-    def resolve(self, kind: Any, value: Any, implicit: Any) -> Any:
-        if kind is yaml.ScalarNode and implicit[0]:
-            return _PLAIN
-        return super().resolve(kind, value, implicit)  # type: ignore[no-untyped-call]
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's pure-Python composer: its error messages are the clearer ones."""
+
+    resolve = _plain_resolve
+
+
+class _FastLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
+    """libyaml's composer when PyYAML has it: about ten times faster, the same marks."""
+
+    resolve = _plain_resolve
 
 
 class _Builder:
@@ -184,6 +212,9 @@ class _Builder:
             )
             return None
         if isinstance(node, yaml.ScalarNode):
+            if node.start_mark.line == node.end_mark.line:
+                quoted = 1 if node.style in ("'", '"') else 0
+                self.source.text_columns[pointer] = node.start_mark.column + 1 + quoted
             return _scalar(node)
         active = active | {id(node)}
         if isinstance(node, yaml.SequenceNode):

@@ -6,8 +6,11 @@ import shutil
 from pathlib import Path
 
 import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
-from apo_kb.kb import load_catalog
+from apo_kb.kb import FILE_KINDS, load_catalog
 from apo_kb.rules import RULES, check
 from tests.conftest import CATALOG, run_cli
 
@@ -89,3 +92,69 @@ def test_every_rule_is_documented_and_uses_registered_codes() -> None:
     for registered in RULES.values():
         assert registered.doc, registered.id
         assert registered.codes
+
+
+_KEYS = [
+    "schema_version",
+    "kind",
+    "entries",
+    "id",
+    "sensor",
+    "sensors",
+    "feature",
+    "measures",
+    "task_models",
+    "task_model",
+    "transition",
+    "initial",
+    "final",
+    "features",
+    "parameters",
+    "feasible_positions",
+    "theta_deg",
+    "min",
+    "max",
+    "objects",
+    "shape",
+    "type",
+    "observe",
+]
+_LEAF = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(-3, 60),
+    st.floats(allow_nan=True),
+    st.text(max_size=10),
+    st.sampled_from(
+        [
+            "lrf",
+            "straight_edge",
+            "insert_round_peg",
+            "peg_free",
+            "r * 2",
+            "asin(r)",
+            "mesh",
+            "box",
+            "d",
+            "1",
+        ]
+    ),
+)
+_TREE = st.recursive(
+    _LEAF,
+    lambda c: st.one_of(
+        st.lists(c, max_size=3), st.dictionaries(st.sampled_from(_KEYS), c, max_size=5)
+    ),
+    max_leaves=25,
+)
+
+
+@settings(
+    max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(st.sampled_from(sorted(FILE_KINDS)), st.lists(_TREE, max_size=3))
+def test_random_catalogue_files_never_raise(tmp_path: Path, kind: str, entries: list) -> None:
+    path = tmp_path / "random.yaml"
+    path.write_text(yaml.safe_dump({"schema_version": 1, "kind": kind, "entries": entries}))
+    kb = load_catalog(CATALOG, path)
+    check(kb)  # findings or not, never an exception

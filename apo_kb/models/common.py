@@ -2,19 +2,56 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field
 
-__all__ = ["Id", "Model", "Vec3"]
+__all__ = [
+    "Angle",
+    "Expression",
+    "FiniteFloat",
+    "Id",
+    "Model",
+    "NonNegative",
+    "Positive",
+    "RefTo",
+    "Vec3",
+]
 
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+"""A finite number (NaN and infinities are errors)."""
+
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+"""A finite number > 0."""
+
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+"""A finite number >= 0."""
+
+Angle = Annotated[float, Field(ge=-360, le=360, allow_inf_nan=False)]
+"""An angle in degrees, within ±360."""
 
 Vec3 = Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)]
 """A 3-vector as a list of three finite numbers (a list, not a tuple, for editors)."""
 
 Id = Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$", max_length=80)]
 """An entry id: snake_case, starting with a letter."""
+
+
+@dataclass(frozen=True)
+class RefTo:
+    """Marks a string field as a reference to an entry of ``kind``, resolved by id."""
+
+    kind: str
+
+
+@dataclass(frozen=True)
+class ExpressionMark:
+    """Marks a string field as an arithmetic expression over the entry's parameters."""
+
+
+Expression = Annotated[str, ExpressionMark(), Field(min_length=1, max_length=500)]
+"""An arithmetic expression over named parameters, e.g. ``"r + 2 * clearance"``."""
 
 
 class Model(BaseModel):

@@ -10,7 +10,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field
 
-from apo_kb.models.common import Id, Model
+from apo_kb.models.common import Id, Model, RefTo
 from apo_kb.models.envelope import Entry
 
 __all__ = ["PaperCounts", "PaperGroup", "PaperReference", "PaperReferences"]
@@ -47,10 +47,10 @@ class PaperGroup(Model):
     final: Sextuplet
     """Typical final sextuplet, as printed."""
 
-    example_initial: Id
+    example_initial: Annotated[Id, RefTo("contact-configuration")]
     """Id of a contact-configuration in the catalogue realising the initial state."""
 
-    example_final: Id
+    example_final: Annotated[Id, RefTo("contact-configuration")]
     """Id of a contact-configuration realising the final state."""
 
     description: str

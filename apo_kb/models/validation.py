@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-import difflib
 from types import UnionType
 from typing import Annotated, Any, Final, TypeVar, Union, get_args, get_origin
 
 from pydantic import BaseModel, Tag, ValidationError
 
-from apo_kb.diagnostics import Diagnostic, escape_pointer
+from apo_kb.diagnostics import Diagnostic, did_you_mean, escape_pointer
 from apo_kb.source import Document
 
-__all__ = ["did_you_mean", "fields_at", "validate_document"]
+__all__ = ["fields_at", "validate_document"]
 
 M = TypeVar("M", bound=BaseModel)
 
@@ -38,7 +37,9 @@ _TYPE_CODES: Final[dict[str, str]] = {
 def _code(error_type: str) -> str:
     if error_type in _TYPE_CODES:
         return _TYPE_CODES[error_type]
-    if error_type.endswith(("_type", "_parsing")) or error_type in {"union_tag_invalid"}:
+    if error_type == "union_tag_invalid":
+        return "schema/literal"
+    if error_type.endswith(("_type", "_parsing")):
         return "schema/type"
     return "schema/invalid"
 
@@ -75,7 +76,13 @@ def _diagnostic(document: Document, model: type[BaseModel], error: Any) -> Diagn
         ctx = error.get("ctx", {})
         bound = ctx.get("min_length" if error["type"] == "too_short" else "max_length")
         word = "at least" if error["type"] == "too_short" else "at most"
-        message = f"expected {word} {bound} items, got {ctx.get('actual_length')}"
+        noun = "item" if bound == 1 else "items"
+        message = f"expected {word} {bound} {noun}, got {ctx.get('actual_length')}"
+    elif error["type"] == "union_tag_invalid":
+        ctx = error.get("ctx", {})
+        field = str(ctx.get("discriminator", "")).strip("'")
+        message = f"{field} {ctx.get('tag')!r} is not one of {ctx.get('expected_tags')}"
+        pointer += f"/{escape_pointer(field)}" if field else ""
     elif error["type"] in ("value_error", "assertion_error"):
         message = message.removeprefix("Value error, ").removeprefix("Assertion failed, ")
     elif error["type"] == "model_type" and not loc:
@@ -92,7 +99,10 @@ def _data_pointer(data: Any, loc: tuple[int | str, ...]) -> str:
     """Pointer of ``loc`` in the data, skipping loc parts that are union tags, not keys."""
     tokens: list[str] = []
     node = data
-    for part in loc:
+    for index, part in enumerate(loc):
+        following = loc[index + 1] if index + 1 < len(loc) else None
+        if isinstance(node, dict) and part not in node and following in node:
+            continue  # a discriminated union's tag value, not a key
         if isinstance(node, dict) and isinstance(part, str) and part in node:
             tokens.append(escape_pointer(part))
             node = node[part]
@@ -105,17 +115,6 @@ def _data_pointer(data: Any, loc: tuple[int | str, ...]) -> str:
             tokens.append(escape_pointer(part))
             node = None
     return "".join(f"/{t}" for t in tokens)
-
-
-def did_you_mean(word: str, names: list[str]) -> str:
-    """A "did you mean" hint for ``word`` among ``names``, or "".
-
-    Example:
-        >>> did_you_mean("nromal", ["normal", "point"])
-        "; did you mean 'normal'?"
-    """
-    close = difflib.get_close_matches(word, names, n=1, cutoff=0.6)
-    return f"; did you mean {close[0]!r}?" if close else ""
 
 
 def fields_at(model: type[BaseModel], loc: tuple[int | str, ...]) -> list[str]:

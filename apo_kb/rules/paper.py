@@ -8,8 +8,8 @@ from apo_kb.rules.registry import rule
 from apo_kb.transitions.paper import classify_paper_groups
 
 
-@rule("paper-groups-match", "ref/unknown", "paper/group-mismatch", "paper/group-ambiguous")
+@rule("paper-groups-match", "paper/group-mismatch", "paper/group-ambiguous")
 def paper_groups_match(kb: KnowledgeBase) -> list[Diagnostic]:
-    """Each Fig. 5 example pair exists, gives the printed sextuplets and needs vision, and no
-    two groups' examples fall into the same derived group."""
+    """Each Fig. 5 example pair gives the printed sextuplets and needs vision, and no two
+    groups' examples fall into the same derived group."""
     return [d for ref in kb.references.values() for d in classify_paper_groups(kb, ref)[1]]

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from apo_kb.configuration import contact_set_of
-from apo_kb.contact import ContactAnalysis, analyse
+from apo_kb.configuration import analyse_configuration
+from apo_kb.contact import ContactAnalysis
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.kb import KnowledgeBase, Located
 from apo_kb.models.paper_reference import PaperGroup, PaperReference
@@ -38,17 +38,9 @@ class GroupNames:
         return self.letters.get(key, key.name)
 
 
-def _analysis(
-    kb: KnowledgeBase, ref: Located[PaperReference], index: int, field: str, target: str
-) -> ContactAnalysis | Diagnostic:
-    sub = f"/groups/{index}/{field}"
-    config = kb.configuration(target, ref, sub)
-    if isinstance(config, Diagnostic):
-        return config
-    contacts, problems = contact_set_of(config, kb.configurations[target].source)
-    if contacts is None:
-        return problems[0]
-    return analyse(contacts)
+def _analysis(kb: KnowledgeBase, target: str) -> ContactAnalysis | None:
+    """None when the configuration is unknown or degenerate (other rules report both)."""
+    return analyse_configuration(kb, target)
 
 
 def classify_paper_groups(
@@ -59,10 +51,9 @@ def classify_paper_groups(
     examples: dict[str, VisionNeed] = {}
     found: list[Diagnostic] = []
     for index, group in enumerate(ref.value.groups):
-        initial = _analysis(kb, ref, index, "example_initial", group.example_initial)
-        final = _analysis(kb, ref, index, "example_final", group.example_final)
-        if isinstance(initial, Diagnostic) or isinstance(final, Diagnostic):
-            found.extend(d for d in (initial, final) if isinstance(d, Diagnostic))
+        initial = _analysis(kb, group.example_initial)
+        final = _analysis(kb, group.example_final)
+        if initial is None or final is None:
             continue
         need = classify(initial, final)
         problem = _mismatch(group, need)

@@ -1,0 +1,142 @@
+"""The ``sensing-task-model`` file: abstract sensing task models, parameterised templates."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from apo_kb.models.common import Expression, FiniteFloat, Id, Model, RefTo, Vec3
+from apo_kb.models.envelope import Entry
+from apo_kb.models.task_model import Sextuplet, ShapeFamily
+
+__all__ = [
+    "Bounds",
+    "FeasiblePositions",
+    "Feature",
+    "Observe",
+    "Parameter",
+    "SensingTaskModel",
+    "SensingTaskModels",
+]
+
+
+class Parameter(Model):
+    """A template parameter, bound at planning time to a dimension of the instance."""
+
+    dimension: Id
+    """Name of the instance's dimension that gives the value."""
+
+    min: FiniteFloat
+    """Smallest value the template is valid for."""
+
+    max: FiniteFloat
+    """Largest value the template is valid for."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Parameter:
+        if self.min > self.max:
+            raise ValueError("min must not exceed max")
+        return self
+
+
+class Observe(Model):
+    """The DOFs to observe."""
+
+    translation: list[Vec3]
+    """Directions spanning the translational DOFs to observe (empty: none)."""
+
+    rotation: bool
+    """Whether the rotation about the vertical must be observed."""
+
+
+class Feature(Model):
+    """One feature of the feature set, with the geometry its primitive needs."""
+
+    id: Id
+    """Name of the feature (the paper's ``e1``, ``f2``)."""
+
+    primitive: Annotated[Id, RefTo("sensing-primitive")]
+    """The sensing primitive that observes it."""
+
+    on: Id
+    """The task model slot the feature belongs to."""
+
+    direction: Vec3 | None = None
+    """Straight edge: the edge direction."""
+
+    plane_normal: Vec3 | None = None
+    """Straight or circular edge: normal of the plane it lies in; planar face: its normal."""
+
+    axis: Vec3 | None = None
+    """Cylindrical face: its axis."""
+
+
+class Bounds(Model):
+    """A range given by two expressions over the parameters."""
+
+    min: Expression
+    """Lower bound."""
+
+    max: Expression
+    """Upper bound."""
+
+
+class FeasiblePositions(Model):
+    """The feasible sensor positions, as functions of the parameters (the paper's Fig. 8)."""
+
+    theta_deg: Bounds
+    """Angle of the laser about the vertical, measured from the task's x axis."""
+
+    standoff_mm: Bounds
+    """Distance from the sensor to the features along its view direction."""
+
+    elevation_deg: Bounds
+    """Angle of the view direction below the horizontal."""
+
+    scan_length_mm: Expression
+    """How far the sensor moves, parallel to the insertion direction, while it measures."""
+
+
+class SensingTaskModel(Entry):
+    """An abstract sensing task model: what to observe, with what, from where."""
+
+    sensor: Annotated[Id, RefTo("sensor")]
+    """The sensor the template is for."""
+
+    group: Annotated[str, Field(pattern=r"^([a-f]|[0-3]t(-[mdc]-[mdc])?)$")]
+    """The transition group (a Fig. 5 letter, or a derived group name)."""
+
+    shape_family: ShapeFamily
+    """Shape of the manipulated object the template is parameterised for."""
+
+    task_models: Annotated[list[Annotated[Id, RefTo("task-model")]], Field(min_length=1)]
+    """The abstract task models the template serves."""
+
+    sextuplet_change: Annotated[list[Sextuplet], Field(min_length=2, max_length=2)]
+    """Sextuplets before and after; must be its task models'."""
+
+    observe: Observe
+    """DOFs to observe; must be what the vision rule gives for its task models."""
+
+    parameters: dict[Id, Parameter] = {}
+    """Named parameters of the expressions below."""
+
+    features: Annotated[list[Feature], Field(min_length=1)]
+    """The feature set; the directions its primitives measure must span ``observe``."""
+
+    feasible_positions: FeasiblePositions
+    """The feasible sensor position set, as a function of the parameters."""
+
+
+class SensingTaskModels(Model):
+    """A file of sensing task models."""
+
+    schema_version: Literal[1]
+    """Version of this file format."""
+
+    kind: Literal["sensing-task-model"]
+    """Always ``sensing-task-model``."""
+
+    entries: list[SensingTaskModel]
+    """The templates."""

@@ -1,0 +1,1 @@
+"""Planning: instantiation, feature selection, candidates, evaluation, selection."""

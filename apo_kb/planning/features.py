@@ -1,0 +1,104 @@
+"""What a feature measures, through its sensing primitive (the paper's section 3).
+
+A primitive names *how* its directions follow from the feature's geometry
+(:data:`apo_kb.models.features.Measures`); this module computes them, and
+decides whether a feature set measures a set of DOFs: the stacked measured
+directions must span the translational DOFs to observe, and some feature must
+fix the rotation when the rotation is observed.
+
+Example:
+    >>> import numpy as np
+    >>> d, rotation = measured("perpendicular_in_plane", direction=[1, 0, 0],
+    ...                        plane_normal=[0, 0, 1])
+    >>> d.tolist(), rotation
+    ([[0.0, 1.0, 0.0]], True)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from apo_kb.contact.subspace import complement_basis, float_rank, span_basis
+from apo_kb.contact.vectors import DegenerateGeometryError, as_directions, cross, unit_rows
+from apo_kb.models.features import Measures
+from apo_kb.tolerance import TOL
+
+__all__ = ["FeatureGeometryError", "measured", "measures_all", "missing_directions"]
+
+FloatArray = NDArray[np.float64]
+_VERTICAL = np.array([0.0, 0.0, 1.0])
+
+
+class FeatureGeometryError(ValueError):
+    """A feature lacks the geometry its primitive needs, or the geometry is degenerate."""
+
+
+def _unit(vector: Sequence[float] | None, name: str, measures: str) -> FloatArray:
+    if vector is None:
+        raise FeatureGeometryError(f"a feature measured by '{measures}' needs '{name}'")
+    try:
+        unit: FloatArray = unit_rows(as_directions([list(vector)], name))[0]
+    except DegenerateGeometryError as error:
+        raise FeatureGeometryError(str(error)) from error
+    return unit
+
+
+def measured(
+    measures: Measures,
+    *,
+    direction: Sequence[float] | None = None,
+    plane_normal: Sequence[float] | None = None,
+    axis: Sequence[float] | None = None,
+    rotation_axis: Sequence[float] = (0.0, 0.0, 1.0),
+) -> tuple[FloatArray, bool]:
+    """Directions a feature measures (rows, orthonormal) and whether it fixes the rotation.
+
+    Raises:
+        FeatureGeometryError: when the geometry the primitive needs is missing,
+            zero, or inconsistent (an edge direction not in its plane).
+    """
+    a = unit_rows(np.array([rotation_axis], dtype=np.float64))[0]
+    if measures == "perpendicular_in_plane":
+        e = _unit(direction, "direction", measures)
+        n = _unit(plane_normal, "plane_normal", measures)
+        if abs(float(e @ n)) > TOL.planarity:
+            raise FeatureGeometryError("the edge direction does not lie in its plane")
+        across = cross(n, e)
+        rotation = float(np.linalg.norm(cross(e, a))) > TOL.planarity  # edge not along the axis
+        return span_basis(across[None, :], 1), rotation
+    if measures == "centre_in_plane":
+        n = _unit(plane_normal, "plane_normal", measures)
+        return complement_basis(2, n[None, :]), False
+    if measures == "normal_offset":
+        n = _unit(plane_normal, "plane_normal", measures)
+        rotation = float(np.linalg.norm(cross(n, a))) > TOL.planarity
+        return span_basis(n[None, :], 1), rotation
+    c = _unit(axis, "axis", measures)
+    rotation = float(np.linalg.norm(cross(c, a))) > TOL.planarity
+    return complement_basis(2, c[None, :]), rotation
+
+
+def missing_directions(directions: FloatArray, observe: FloatArray) -> FloatArray:
+    """Orthonormal basis of the part of ``span(observe)`` that ``directions`` do not measure."""
+    if len(observe) == 0:
+        return np.zeros((0, 3))
+    obs = span_basis(np.asarray(observe, dtype=np.float64), float_rank(np.asarray(observe)))
+    if len(directions) == 0:
+        return obs
+    meas = span_basis(directions, float_rank(directions))
+    residual = obs - (obs @ meas.T) @ meas
+    rank = float_rank(residual) if np.abs(residual).max() > TOL.planarity else 0
+    return span_basis(residual, rank) if rank else np.zeros((0, 3))
+
+
+def measures_all(
+    parts: Sequence[tuple[FloatArray, bool]], observe: FloatArray, rotation: bool
+) -> bool:
+    """Whether the features' measured directions span ``observe`` (and fix the rotation)."""
+    stacked = np.concatenate([d for d, _ in parts]) if parts else np.zeros((0, 3))
+    if len(missing_directions(stacked, observe)):
+        return False
+    return not rotation or any(r for _, r in parts)

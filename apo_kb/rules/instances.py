@@ -1,0 +1,101 @@
+"""Rules on instantiated task models and scenes."""
+
+from __future__ import annotations
+
+from apo_kb.diagnostics import Diagnostic
+from apo_kb.kb import KnowledgeBase
+from apo_kb.rules.registry import rule
+
+
+@rule("scenes-consistent", "scene/duplicate-object", "scene/mesh-missing")
+def scenes_consistent(kb: KnowledgeBase) -> list[Diagnostic]:
+    """Object ids are unique within each scene, and every mesh file exists (relative to the
+    scene file)."""
+    found = []
+    for located in kb.scenes.values():
+        seen: set[str] = set()
+        for index, obj in enumerate(located.value.objects):
+            if obj.id in seen:
+                found.append(
+                    located.diagnostic(
+                        "scene/duplicate-object",
+                        f"object id {obj.id!r} is used twice",
+                        f"/objects/{index}/id",
+                    )
+                )
+            seen.add(obj.id)
+            if obj.shape.type == "mesh" and located.source.file is not None:
+                path = located.source.file.parent / obj.shape.path
+                if not path.is_file():
+                    found.append(
+                        located.diagnostic(
+                            "scene/mesh-missing",
+                            f"mesh file {obj.shape.path!r} does not exist (looked for {path})",
+                            f"/objects/{index}/shape/path",
+                        )
+                    )
+    return found
+
+
+@rule(
+    "instances-bind",
+    "sensing/unknown-slot",
+    "scene/unknown-object",
+    "sensing/missing-dimension",
+    "sensing/out-of-range",
+)
+def instances_bind(kb: KnowledgeBase) -> list[Diagnostic]:
+    """Each instance binds slots of its task model to objects of its scene, and has every
+    dimension, within range, that the sensing task models for its task model and sensor need."""
+    found = []
+    templates: dict[tuple[str, str], list[str]] = {}
+    for template_id, template in kb.sensing_tasks.items():
+        for task_id in template.value.task_models:
+            templates.setdefault((task_id, template.value.sensor), []).append(template_id)
+    for located in kb.instances.values():
+        instance = located.value
+        task = kb.task_models.get(instance.task_model)
+        scene = kb.scenes.get(instance.scene)
+        slots = {s.name for s in task.value.slots} if task else None
+        objects = {o.id for o in scene.value.objects} if scene else None
+        for index, binding in enumerate(instance.bindings):
+            if slots is not None and binding.slot not in slots:
+                found.append(
+                    located.diagnostic(
+                        "sensing/unknown-slot",
+                        f"task model {instance.task_model!r} has no slot {binding.slot!r} "
+                        f"({', '.join(sorted(slots))})",
+                        f"/bindings/{index}/slot",
+                    )
+                )
+            if objects is not None and binding.object not in objects:
+                found.append(
+                    located.diagnostic(
+                        "scene/unknown-object",
+                        f"scene {instance.scene!r} has no object {binding.object!r}",
+                        f"/bindings/{index}/object",
+                    )
+                )
+        for template_id in templates.get((instance.task_model, instance.sensor), []):
+            t = kb.sensing_tasks[template_id].value
+            for name, parameter in t.parameters.items():
+                value = instance.dimensions.get(parameter.dimension)
+                if value is None:
+                    found.append(
+                        located.diagnostic(
+                            "sensing/missing-dimension",
+                            f"template {template_id!r} needs dimension {parameter.dimension!r} "
+                            f"for its parameter {name!r}",
+                            "/dimensions",
+                        )
+                    )
+                elif not parameter.min <= value <= parameter.max:
+                    found.append(
+                        located.diagnostic(
+                            "sensing/out-of-range",
+                            f"{parameter.dimension} = {value:g} is outside the range "
+                            f"[{parameter.min:g}, {parameter.max:g}] of template {template_id!r}",
+                            f"/dimensions/{parameter.dimension}",
+                        )
+                    )
+    return found

@@ -1,0 +1,281 @@
+"""Rules on the sensing knowledge: primitives, task models and sensing task models."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from apo_kb.configuration import analyse_configuration
+from apo_kb.diagnostics import Diagnostic
+from apo_kb.expressions import ExpressionDomainError
+from apo_kb.kb import KnowledgeBase, Located
+from apo_kb.models.sensing_task import SensingTaskModel
+from apo_kb.planning.features import FeatureGeometryError, measured, measures_all
+from apo_kb.rules.registry import rule
+from apo_kb.transitions.groups import group_key
+from apo_kb.transitions.paper import group_names
+from apo_kb.transitions.vision import VisionNeed, classify
+
+GRID = 5
+"""Values per parameter at which a template's feasible set is checked (min to max)."""
+
+
+@rule("primitives-observable", "sensing/unobservable")
+def primitives_observable(kb: KnowledgeBase) -> list[Diagnostic]:
+    """Each sensing primitive's sensors can observe the primitive's feature kind."""
+    found = []
+    for located in kb.primitives.values():
+        primitive = located.value
+        for index, sensor_id in enumerate(primitive.sensors):
+            sensor = kb.sensors.get(sensor_id)
+            if sensor is not None and primitive.feature not in sensor.value.observes:
+                found.append(
+                    located.diagnostic(
+                        "sensing/unobservable",
+                        f"sensor {sensor_id!r} does not observe {primitive.feature!r} "
+                        f"(it observes {', '.join(sensor.value.observes)})",
+                        f"/sensors/{index}",
+                    )
+                )
+    return found
+
+
+def task_need(kb: KnowledgeBase, task_id: str) -> VisionNeed | None:
+    """The vision rule applied to a task model's transition (None if it cannot be analysed)."""
+    task = kb.task_models.get(task_id)
+    if task is None:
+        return None
+    initial = analyse_configuration(kb, task.value.transition.initial)
+    final = analyse_configuration(kb, task.value.transition.final)
+    if initial is None or final is None:
+        return None
+    return classify(initial, final)
+
+
+@rule("task-transitions-derived", "sensing/sextuplet-mismatch")
+def task_transitions_derived(kb: KnowledgeBase) -> list[Diagnostic]:
+    """Each task model's declared sextuplet change is what the engine derives from its
+    initial and final contact configurations."""
+    found = []
+    for task_id, located in kb.task_models.items():
+        need = task_need(kb, task_id)
+        declared = located.value.transition.sextuplet_change
+        if need is None:
+            continue
+        derived = [list(need.initial.sextuplet), list(need.final.sextuplet)]
+        if derived != declared:
+            found.append(
+                located.diagnostic(
+                    "sensing/sextuplet-mismatch",
+                    f"the configurations give {derived[0]} -> {derived[1]}, "
+                    f"declared {declared[0]} -> {declared[1]}",
+                    "/transition/sextuplet_change",
+                )
+            )
+    return found
+
+
+@rule(
+    "templates-match-tasks",
+    "sensing/sextuplet-mismatch",
+    "sensing/observe-mismatch",
+    "sensing/group-mismatch",
+    "sensing/unknown-slot",
+)
+def templates_match_tasks(kb: KnowledgeBase) -> list[Diagnostic]:
+    """Each sensing task model agrees with each of its task models: the same sextuplet change,
+    the DOFs to observe that the vision rule gives, the derived group, and features on the
+    task model's slots."""
+    found: list[Diagnostic] = []
+    names = group_names(kb)
+    for located in kb.sensing_tasks.values():
+        template = located.value
+        for task_id in template.task_models:
+            task = kb.task_models.get(task_id)
+            if task is None:
+                continue
+            declared = task.value.transition.sextuplet_change
+            if declared != template.sextuplet_change:
+                found.append(
+                    located.diagnostic(
+                        "sensing/sextuplet-mismatch",
+                        f"task model {task_id!r} declares {declared}, "
+                        f"the template {template.sextuplet_change}",
+                        "/sextuplet_change",
+                    )
+                )
+            slots = {s.name for s in task.value.slots}
+            for f_index, feature in enumerate(template.features):
+                if feature.on not in slots:
+                    found.append(
+                        located.diagnostic(
+                            "sensing/unknown-slot",
+                            f"feature {feature.id!r} is on {feature.on!r}, not a slot of "
+                            f"{task_id!r} ({', '.join(sorted(slots))})",
+                            f"/features/{f_index}/on",
+                        )
+                    )
+            need = task_need(kb, task_id)
+            if need is None:
+                continue
+            found.extend(_observe_mismatch(located, need))
+            derived_group = names.name(group_key(need))
+            resolvable = template.group in names.letters.values() or "t" in template.group
+            if resolvable and derived_group != template.group:
+                found.append(
+                    located.diagnostic(
+                        "sensing/group-mismatch",
+                        f"task model {task_id!r} is in group {derived_group!r}, "
+                        f"not {template.group!r}",
+                        "/group",
+                    )
+                )
+    return found
+
+
+def _observe_mismatch(located: Located[SensingTaskModel], need: VisionNeed) -> list[Diagnostic]:
+    template = located.value
+    declared = np.array(template.observe.translation, dtype=np.float64).reshape(-1, 3)
+    derived = need.observe_translation
+    same_dim = (
+        np.linalg.matrix_rank(declared) == len(derived) if len(declared) else not len(derived)
+    )
+    same = same_dim and (
+        len(derived) == 0
+        or np.linalg.matrix_rank(np.concatenate([declared, derived])) == len(derived)
+    )
+    problems = []
+    if not same:
+        basis = [[round(float(x), 6) + 0.0 for x in row] for row in derived]
+        problems.append(
+            located.diagnostic(
+                "sensing/observe-mismatch",
+                f"the vision rule asks to observe the translations spanned by {basis}, "
+                f"the template declares {template.observe.translation}",
+                "/observe/translation",
+            )
+        )
+    if template.observe.rotation != need.observe_rotation:
+        problems.append(
+            located.diagnostic(
+                "sensing/observe-mismatch",
+                f"the vision rule {'does' if need.observe_rotation else 'does not'} ask to observe "
+                "the rotation",
+                "/observe/rotation",
+            )
+        )
+    return problems
+
+
+@rule(
+    "features-measure-observed", "sensing/rank", "sensing/feature-geometry", "sensing/unobservable"
+)
+def features_measure_observed(kb: KnowledgeBase) -> list[Diagnostic]:
+    """The directions a sensing task model's features measure, through their primitives, span
+    its DOFs to observe (a rank condition), some feature fixes the rotation when it is
+    observed, and the template's sensor carries out every primitive."""
+    found = []
+    for located in kb.sensing_tasks.values():
+        template = located.value
+        parts = []
+        for index, feature in enumerate(template.features):
+            primitive = kb.primitives.get(feature.primitive)
+            if primitive is None:
+                continue
+            if template.sensor in kb.sensors and template.sensor not in primitive.value.sensors:
+                found.append(
+                    located.diagnostic(
+                        "sensing/unobservable",
+                        f"primitive {feature.primitive!r} is not carried out by sensor "
+                        f"{template.sensor!r}",
+                        f"/features/{index}/primitive",
+                    )
+                )
+            try:
+                parts.append(
+                    measured(
+                        primitive.value.measures,
+                        direction=feature.direction,
+                        plane_normal=feature.plane_normal,
+                        axis=feature.axis,
+                    )
+                )
+            except FeatureGeometryError as error:
+                found.append(
+                    located.diagnostic(
+                        "sensing/feature-geometry",
+                        f"feature {feature.id!r}: {error}",
+                        f"/features/{index}",
+                    )
+                )
+                parts = []
+                break
+        if not parts:
+            continue
+        observe = np.array(template.observe.translation, dtype=np.float64).reshape(-1, 3)
+        if not measures_all(parts, observe, template.observe.rotation):
+            found.append(
+                located.diagnostic(
+                    "sensing/rank",
+                    "the features measure the directions "
+                    f"{_rows(np.concatenate([d for d, _ in parts]))}"
+                    f"{' and fix the rotation' if any(r for _, r in parts) else ''}, which do not "
+                    f"span the DOFs to observe ({template.observe.translation}"
+                    f"{' and the rotation' if template.observe.rotation else ''})",
+                    "/features",
+                )
+            )
+    return found
+
+
+def _rows(rows: np.ndarray) -> list[list[float]]:
+    return [[round(float(x), 6) + 0.0 for x in row] for row in rows]
+
+
+@rule("feasible-sets-nonempty", "sensing/empty-feasible-set", "expr/domain")
+def feasible_sets_nonempty(kb: KnowledgeBase) -> list[Diagnostic]:
+    """For parameter values across each template's declared ranges (a grid of GRID values per
+    parameter), every bound has a value and each range's min does not exceed its max."""
+    found = []
+    for template_id, located in kb.sensing_tasks.items():
+        template = located.value
+        names = sorted(template.parameters)
+        axes = [
+            np.linspace(template.parameters[n].min, template.parameters[n].max, GRID) for n in names
+        ]
+        bounds = [
+            (name, getattr(template.feasible_positions, name))
+            for name in ("theta_deg", "standoff_mm", "elevation_deg")
+        ]
+        reported: set[str] = set()
+        for values in itertools.product(*axes):
+            point = dict(zip(names, map(float, values), strict=True))
+            for name, _ in bounds:
+                if name in reported:
+                    continue
+                low = kb.expressions.get((template_id, f"/feasible_positions/{name}/min"))
+                high = kb.expressions.get((template_id, f"/feasible_positions/{name}/max"))
+                if low is None or high is None:
+                    continue  # did not compile: reported when loaded
+                where = ", ".join(f"{k} = {v:g}" for k, v in point.items()) or "always"
+                try:
+                    lo, hi = low.evaluate(point), high.evaluate(point)
+                except ExpressionDomainError as error:
+                    found.append(
+                        located.diagnostic(
+                            "expr/domain", f"{error} ({where})", f"/feasible_positions/{name}"
+                        )
+                    )
+                    reported.add(name)
+                    continue
+                if lo > hi:
+                    found.append(
+                        located.diagnostic(
+                            "sensing/empty-feasible-set",
+                            f"{name} is empty at {where}: min {lo:g} > max {hi:g}",
+                            f"/feasible_positions/{name}",
+                        )
+                    )
+                    reported.add(name)
+    return found

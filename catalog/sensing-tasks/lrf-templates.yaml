@@ -1,0 +1,135 @@
+# yaml-language-server: $schema=../../schemas/sensing-task-model/v1.json
+# Abstract sensing task models for the laser range finder, one per vision group of Fig. 5.
+# Angles in degrees; theta is the direction of the laser line about the vertical, measured
+# from the task's x axis.  Bounds are expressions over the parameters, which planning binds
+# to the instance's dimensions.
+schema_version: 1
+kind: sensing-task-model
+entries:
+  - id: lrf_block_into_hole
+    title: Block into a rectangular hole (group a)
+    description: >-
+      Both horizontal positions and the rotation: a pair of neighbouring hole edges
+      (the paper's section 3.2).  The laser line must cut both edges obliquely.
+    sensor: lrf
+    group: a
+    shape_family: rectangular_block
+    task_models: [insert_block_into_hole]
+    sextuplet_change: [[3, 0, 0, 1, 0, 0], [1, 0, 2, 0, 0, 1]]
+    observe: {translation: [[1, 0, 0], [0, 1, 0]], rotation: true}
+    parameters:
+      w: {dimension: block_width_mm, min: 5, max: 100}
+    features:
+      - {id: e1, primitive: straight_edge, on: hole, direction: [1, 0, 0], plane_normal: [0, 0, 1]}
+      - {id: e2, primitive: straight_edge, on: hole, direction: [0, 1, 0], plane_normal: [0, 0, 1]}
+    feasible_positions:
+      theta_deg: {min: "20", max: "70"}
+      standoff_mm: {min: "150", max: "400"}
+      elevation_deg: {min: "30", max: "60"}
+      scan_length_mm: "w"
+  - id: lrf_block_along_wall_into_hole
+    title: Block along a wall into a hole (group b)
+    description: >-
+      Only the position along the wall: one hole edge perpendicular to the movable
+      direction is enough (the paper's section 3.2).
+    sensor: lrf
+    group: b
+    shape_family: rectangular_block
+    task_models: [slide_block_along_wall_into_hole]
+    sextuplet_change: [[2, 1, 0, 0, 0, 1], [1, 0, 2, 0, 0, 1]]
+    observe: {translation: [[0, 1, 0]], rotation: false}
+    parameters:
+      w: {dimension: block_width_mm, min: 5, max: 100}
+    features:
+      - {id: e1, primitive: straight_edge, on: hole, direction: [1, 0, 0], plane_normal: [0, 0, 1]}
+    feasible_positions:
+      theta_deg: {min: "60", max: "120"}
+      standoff_mm: {min: "150", max: "400"}
+      elevation_deg: {min: "30", max: "60"}
+      scan_length_mm: "w"
+  - id: lrf_screwdriver_on_bolt
+    title: Screwdriver tip into a bolt's slot (group c, the paper's Fig. 12)
+    description: >-
+      The position across the slot and the rotation.  The screwdriver and the bolt
+      cannot be observed at once, so only the bolt's slot edges e1' and e2' are
+      measured; the bolt's positional uncertainty is the larger one.
+    sensor: lrf
+    group: c
+    shape_family: blade
+    task_models: [put_screwdriver_on_bolt]
+    sextuplet_change: [[3, 0, 0, 1, 0, 0], [2, 0, 1, 0, 0, 1]]
+    observe: {translation: [[0, 1, 0]], rotation: true}
+    parameters:
+      b: {dimension: bolt_head_radius_mm, min: 2, max: 20}
+    features:
+      - {id: e1p, primitive: straight_edge, on: bolt, direction: [1, 0, 0], plane_normal: [0, 0, 1]}
+      - {id: e2p, primitive: straight_edge, on: bolt, direction: [1, 0, 0], plane_normal: [0, 0, 1]}
+    feasible_positions:
+      theta_deg: {min: "60", max: "120"}
+      standoff_mm: {min: "150", max: "400"}
+      elevation_deg: {min: "40", max: "70"}
+      scan_length_mm: "2 * b"
+  - id: lrf_round_peg_into_hole
+    title: Round peg into a round hole (group d, the paper's Fig. 8)
+    description: >-
+      Both horizontal positions: the hole's circular edge e1 and the peg's cylindrical
+      face f1.  The gripper's fingers hold the peg from the +y and -y sides; theta is
+      limited so that the laser plane through the peg's axis passes beside the fingers,
+      whose angular half-width seen from the axis is atan(g / (2 r)).
+    sensor: lrf
+    group: d
+    shape_family: cylinder
+    task_models: [insert_round_peg]
+    sextuplet_change: [[3, 0, 0, 1, 0, 0], [1, 0, 2, 1, 0, 0]]
+    observe: {translation: [[1, 0, 0], [0, 1, 0]], rotation: false}
+    parameters:
+      r: {dimension: radius_mm, min: 1, max: 50}
+      g: {dimension: gripper_width_mm, min: 2, max: 60}
+    features:
+      - {id: e1, primitive: circular_edge, on: hole, plane_normal: [0, 0, 1]}
+      - {id: f1, primitive: cylindrical_face, on: peg, axis: [0, 0, 1]}
+    feasible_positions:
+      theta_deg: {min: "-90 + atan(g / (2 * r))", max: "90 - atan(g / (2 * r))"}
+      standoff_mm: {min: "150", max: "400"}
+      elevation_deg: {min: "30", max: "60"}
+      scan_length_mm: "4 * r"
+  - id: lrf_gear_mating
+    title: Gear into mesh (group e, the paper's Fig. 14)
+    description: >-
+      The rotation only: two virtual edges, one on the cog (or gap) of the gear nearest
+      the line joining the gear centres, one on the matching gap (or cog) of the fixed gear.
+    sensor: lrf
+    group: e
+    shape_family: gear
+    task_models: [mate_gears]
+    sextuplet_change: [[1, 0, 2, 1, 0, 0], [1, 0, 2, 0, 0, 1]]
+    observe: {translation: [], rotation: true}
+    parameters:
+      p: {dimension: pitch_radius_mm, min: 5, max: 100}
+    features:
+      - {id: e1, primitive: straight_edge, on: gear, direction: [1, 0, 0], plane_normal: [0, 0, 1]}
+      - {id: e1p, primitive: straight_edge, on: fixed_gear, direction: [1, 0, 0], plane_normal: [0, 0, 1]}
+    feasible_positions:
+      theta_deg: {min: "60", max: "120"}
+      standoff_mm: {min: "150", max: "400"}
+      elevation_deg: {min: "40", max: "70"}
+      scan_length_mm: "p / 2"
+  - id: lrf_pin_into_groove
+    title: Pinned shaft turned into a groove (group f)
+    description: "The axial position, from the groove's lower wall and the pin's lower face."
+    sensor: lrf
+    group: f
+    shape_family: pinned_shaft
+    task_models: [turn_pin_into_groove]
+    sextuplet_change: [[1, 0, 2, 1, 0, 0], [0, 0, 3, 1, 0, 0]]
+    observe: {translation: [[0, 0, 1]], rotation: false}
+    parameters:
+      s: {dimension: shaft_radius_mm, min: 2, max: 40}
+    features:
+      - {id: f1, primitive: planar_face, on: housing, plane_normal: [0, 0, 1]}
+      - {id: f2, primitive: planar_face, on: shaft, plane_normal: [0, 0, 1]}
+    feasible_positions:
+      theta_deg: {min: "-180", max: "180"}
+      standoff_mm: {min: "150", max: "400"}
+      elevation_deg: {min: "10", max: "40"}
+      scan_length_mm: "2 * s"

@@ -1,0 +1,86 @@
+# yaml-language-server: $schema=../../schemas/task-model/v1.json
+# Abstract task models: the operations of the paper's experiments (screwdriver on a bolt,
+# gear mating) and one typical operation of each vision group of Fig. 5.  Each declares
+# its sextuplet change; `apo-kb validate` checks it against the contact analysis of the
+# two configurations.
+schema_version: 1
+kind: task-model
+entries:
+  - id: insert_block_into_hole
+    title: Insert a rectangular block into a rectangular hole (group a)
+    task: insert
+    transition:
+      initial: free_block
+      final: block_in_rectangular_hole
+      sextuplet_change: [[3, 0, 0, 1, 0, 0], [1, 0, 2, 0, 0, 1]]
+    slots:
+      - {name: block, role: manipulated, shape_family: rectangular_block}
+      - {name: hole, role: environment, shape_family: rectangular_block}
+    relations:
+      - {type: face_contact, between: [block, hole]}
+    motion_macro: {name: approach_insert, parameters: [grasp, approach, depart]}
+  - id: slide_block_along_wall_into_hole
+    title: Slide a block held against a wall down into a hole beside it (group b)
+    task: insert
+    transition:
+      initial: block_on_wall
+      final: block_in_rectangular_hole
+      sextuplet_change: [[2, 1, 0, 0, 0, 1], [1, 0, 2, 0, 0, 1]]
+    slots:
+      - {name: block, role: manipulated, shape_family: rectangular_block}
+      - {name: hole, role: environment, shape_family: rectangular_block}
+    relations:
+      - {type: face_contact, between: [block, hole]}
+    motion_macro: {name: approach_push, parameters: [grasp, approach, depart]}
+  - id: put_screwdriver_on_bolt
+    title: Put the tip of a screwdriver into the slot of a bolt head (group c, Fig. 12)
+    task: mate
+    transition:
+      initial: screwdriver_free
+      final: screwdriver_in_bolt_slot
+      sextuplet_change: [[3, 0, 0, 1, 0, 0], [2, 0, 1, 0, 0, 1]]
+    slots:
+      - {name: screwdriver, role: manipulated, shape_family: blade}
+      - {name: bolt, role: environment, shape_family: cylinder}
+    relations:
+      - {type: face_contact, between: [screwdriver, bolt]}
+    motion_macro: {name: approach_insert, parameters: [grasp, approach, depart]}
+  - id: insert_round_peg
+    title: Insert a round peg into a round hole (group d, Fig. 8)
+    task: insert
+    transition:
+      initial: peg_free
+      final: peg_in_round_hole
+      sextuplet_change: [[3, 0, 0, 1, 0, 0], [1, 0, 2, 1, 0, 0]]
+    slots:
+      - {name: peg, role: manipulated, shape_family: cylinder}
+      - {name: hole, role: environment, shape_family: cylinder}
+    relations:
+      - {type: coaxial, between: [peg, hole]}
+    motion_macro: {name: approach_insert, parameters: [grasp, approach, depart]}
+  - id: mate_gears
+    title: Slide a gear down its shaft into mesh with a fixed gear (group e, Fig. 14)
+    task: mate
+    transition:
+      initial: gear_on_shaft
+      final: gear_meshed
+      sextuplet_change: [[1, 0, 2, 1, 0, 0], [1, 0, 2, 0, 0, 1]]
+    slots:
+      - {name: gear, role: manipulated, shape_family: gear}
+      - {name: fixed_gear, role: environment, shape_family: gear}
+    relations:
+      - {type: in_mesh, between: [gear, fixed_gear]}
+    motion_macro: {name: approach_insert, parameters: [grasp, approach, depart]}
+  - id: turn_pin_into_groove
+    title: Turn a pinned shaft so that its pin enters a circumferential groove (group f)
+    task: turn
+    transition:
+      initial: bayonet_pin_in_hole
+      final: bayonet_pin_in_groove
+      sextuplet_change: [[1, 0, 2, 1, 0, 0], [0, 0, 3, 1, 0, 0]]
+    slots:
+      - {name: shaft, role: manipulated, shape_family: pinned_shaft}
+      - {name: housing, role: environment, shape_family: cylinder}
+    relations:
+      - {type: coaxial, between: [shaft, housing]}
+    motion_macro: {name: approach_rotate, parameters: [grasp, approach, depart]}

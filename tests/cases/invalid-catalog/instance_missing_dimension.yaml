@@ -1,0 +1,13 @@
+schema_version: 1
+kind: task-instance
+entries:
+  - id: instance_missing_dimension
+    task_model: insert_round_peg
+    scene: peg_cell
+    sensor: lrf
+    bindings:
+      - {slot: peg, object: peg}
+      - {slot: hole, object: hole_block}
+    dimensions: {radius_mm: 5}
+    clearance_mm: 0.05
+    uncertainty: {object_position_sigma_mm: 0.3, robot_position_sigma_mm: 0.05}
