@@ -235,6 +235,26 @@ def cmd_schema(args: argparse.Namespace, out: TextIO) -> int:
     return EXIT_OK
 
 
+# --- docs ------------------------------------------------------------------------------
+
+
+def cmd_docs(args: argparse.Namespace, out: TextIO) -> int:
+    """Build the static HTML catalogue (pages, figures, validation report, schemas)."""
+    from apo_kb.docgen import build_site
+
+    paths = [Path(p) for p in args.paths or [str(default_catalog())]]
+    print(f"building the catalogue site in {args.out} ...", file=sys.stderr)
+    result = build_site(paths, Path(args.out), label=" ".join(args.paths) or "catalog/")
+    errors = sum(1 for d in result.diagnostics if d.severity == "error")
+    print(
+        f"wrote {len(result.files)} files to {result.out}; open {result.out / 'index.html'}",
+        file=out,
+    )
+    if errors:
+        print(f"the catalogue has {errors} errors; they are shown in report.html", file=out)
+    return EXIT_FINDINGS if errors else EXIT_OK
+
+
 # --- parser ------------------------------------------------------------------------------
 
 
@@ -288,6 +308,18 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--check", action="store_true", help="fail on drift instead of writing")
     e.add_argument("--out", metavar="DIR", help="folder to write to (default: schemas/)")
     e.set_defaults(func=cmd_schema)
+
+    p = sub.add_parser("docs", help=cmd_docs.__doc__)
+    docs_sub = p.add_subparsers(dest="action", required=True)
+    b = docs_sub.add_parser("build", help="generate the site")
+    b.add_argument(
+        "paths",
+        nargs="*",
+        metavar="CATALOG",
+        help="catalogue folders or files (default: the bundled catalogue)",
+    )
+    b.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
+    b.set_defaults(func=cmd_docs)
 
     p = sub.add_parser("validate", parents=[fmt], help=cmd_validate.__doc__)
     p.add_argument(

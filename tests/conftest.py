@@ -25,3 +25,17 @@ def run_cli(*argv: str) -> tuple[int, str]:
 @pytest.fixture
 def cli() -> object:
     return run_cli
+
+
+def pytest_terminal_summary(terminalreporter: object) -> None:
+    """Say loudly when the browser test did not run."""
+    skipped = terminalreporter.stats.get("skipped", [])  # type: ignore[attr-defined]
+    if any("BROWSER TEST SKIPPED" in str(getattr(r, "longrepr", "")) for r in skipped):
+        bar = "!" * 78
+        terminalreporter.write_line(bar, red=True, bold=True)  # type: ignore[attr-defined]
+        terminalreporter.write_line(  # type: ignore[attr-defined]
+            "THE BROWSER TEST WAS SKIPPED: chromium is not installed. Run tools/ensure-browser.sh",
+            red=True,
+            bold=True,
+        )
+        terminalreporter.write_line(bar, red=True, bold=True)  # type: ignore[attr-defined]

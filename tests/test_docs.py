@@ -29,4 +29,4 @@ def test_every_command_is_documented() -> None:
     parser = _parser()
     commands = parser._subparsers._group_actions[0].choices  # type: ignore[union-attr]
     for name in commands:
-        assert f"## `apo-kb {name}`" in text, name
+        assert re.search(rf"^## `apo-kb {name}[` ]", text, flags=re.M), name
