@@ -157,15 +157,6 @@ class KnowledgeBase:
         hint = did_you_mean(ref, list(table))
         return at.diagnostic("ref/unknown", f"no {kind} has id {ref!r}{hint}", sub)
 
-    def configuration(
-        self, ref: str, at: Located[Any], sub: str
-    ) -> ContactConfiguration | Diagnostic:
-        """Resolve a reference to a contact configuration."""
-        found: ContactConfiguration | Diagnostic = self.resolve(
-            "contact-configuration", ref, at, sub
-        )
-        return found
-
 
 def default_catalog() -> Path:
     """The bundled catalogue folder (``catalog/`` beside the package)."""

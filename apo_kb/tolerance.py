@@ -55,6 +55,14 @@ class Tolerance:
     vertex is farther than this, relative to the polygon's size, from the plane
     through its first vertex.  A modelling tolerance for typed coordinates."""
 
+    round_off: float = 1e-12
+    """Relative size of float64 round-off in the linear algebra here: basis entries below it
+    are zero, and two candidate axes within it of each other are a tie."""
+
+    lp_feasibility: float = 1e-7
+    """The LP reference formulation: an optimum at most this is zero (HiGHS's default
+    feasibility tolerance)."""
+
     length: float = 1e-9
     """Relative length below which two points coincide or a length is zero
     (relative to the size of the geometry involved)."""

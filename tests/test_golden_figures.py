@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
+from apo_kb.tolerance import TOL
 from tests.conftest import CONFIGURATIONS, ROOT, run_cli
 
 GOLDEN = yaml.safe_load((ROOT / "tests" / "golden" / "paper_figures.yaml").read_text())
@@ -32,7 +33,7 @@ def _same_subspace(got: list[list[float]], expected: list[list[float]]) -> bool:
     if len(a) == 0:
         return True
     b = b / np.linalg.norm(b, axis=1, keepdims=True)
-    return bool(np.allclose(a.T @ a, b.T @ b, atol=1e-9))
+    return bool(np.allclose(a.T @ a, b.T @ b, atol=TOL.zero))
 
 
 @pytest.mark.parametrize("case", GOLDEN["fig3"], ids=lambda c: c["name"])

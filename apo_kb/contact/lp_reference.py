@@ -22,10 +22,9 @@ from numpy.typing import ArrayLike
 
 from apo_kb.contact.subspace import float_rank
 from apo_kb.contact.vectors import unit_rows
+from apo_kb.tolerance import TOL
 
 __all__ = ["lp_triplet"]
-
-_LP_ZERO = 1e-7  # HiGHS's default feasibility tolerance is 1e-7
 
 
 def lp_triplet(normals: ArrayLike) -> tuple[int, int, int]:
@@ -41,6 +40,6 @@ def lp_triplet(normals: ArrayLike) -> tuple[int, int, int]:
         result = linprog(-row, A_ub=-n, b_ub=np.zeros(len(n)), bounds=[(-1, 1)] * 3, method="highs")
         if result.fun is None:  # cannot happen: v = 0 is always feasible and the box bounds it
             raise RuntimeError(f"HiGHS found no optimum: {result.message}")
-        implicit.append(-result.fun <= _LP_ZERO)
+        implicit.append(-result.fun <= TOL.lp_feasibility)
     dim_k = float_rank(n[np.array(implicit)]) if any(implicit) else 0
     return (dim_l, 3 - dim_l - dim_k, dim_k)

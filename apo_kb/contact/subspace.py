@@ -45,11 +45,11 @@ def canonical_basis(proj: FloatArray, dim: int) -> FloatArray:
         for row in rows:
             residuals = residuals - np.outer(row, row @ residuals)
         norms = np.linalg.norm(residuals, axis=0)
-        best = int(np.argmax(norms >= norms.max() * (1.0 - 1e-12)))
+        best = int(np.argmax(norms >= norms.max() * (1.0 - TOL.round_off)))
         vector = residuals[:, best] / norms[best]
         rows.append(vector)
     basis = np.array(rows).reshape(dim, 3)
-    basis[np.abs(basis) <= TOL.zero * 1e-3] = 0.0
+    basis[np.abs(basis) <= TOL.round_off] = 0.0
     return basis + 0.0  # turns -0.0 into 0.0
 
 

@@ -9,6 +9,7 @@ observed, the group, how many realisations the enumeration found, and one
 example realisation.
 
 Example:
+    >>> from apo_kb.transitions.enumerate import enumerate_transitions
     >>> from apo_kb.transitions.vocabulary import polyhedral_vocabulary
     >>> table = transition_table(enumerate_transitions(polyhedral_vocabulary()))
     >>> table.graph.number_of_nodes()
@@ -25,12 +26,12 @@ from typing import Any
 
 import networkx as nx
 
-from apo_kb.transitions.enumerate import Enumeration, Realisation, StateKey, enumerate_transitions
+from apo_kb.transitions.enumerate import Enumeration, Realisation, StateKey
 from apo_kb.transitions.groups import GroupKey, group_key
 from apo_kb.transitions.paper import GroupNames
 from apo_kb.transitions.vision import VisionNeed
 
-__all__ = ["TransitionCase", "TransitionTable", "enumerate_transitions", "transition_table"]
+__all__ = ["TransitionCase", "TransitionTable", "transition_table"]
 
 
 def _label(state: StateKey) -> str:

@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from apo_kb.contact import ContactAnalysis, ContactSet, analyse
 from apo_kb.contact.subspace import projector
+from apo_kb.tolerance import TOL
 
 small = st.integers(-2, 2)
 vector = st.tuples(small, small, small)
@@ -50,7 +51,7 @@ def test_rigid_rotation_rotates_subspaces_and_keeps_triplets(config: list, q: tu
     for name in ("maintaining", "detaching", "constraining"):
         p_before = projector(getattr(before.translation, name))
         p_after = projector(getattr(after.translation, name))
-        assert np.allclose(p_after, r @ p_before @ r.T, atol=1e-7), name
+        assert np.allclose(p_after, r @ p_before @ r.T, atol=TOL.zero), name
 
 
 @settings(max_examples=300, deadline=None)
@@ -60,8 +61,8 @@ def test_permutation_changes_nothing(config: list, rnd: object) -> None:
     rnd.shuffle(shuffled)  # type: ignore[attr-defined]
     a, b = _analyse(config), _analyse(shuffled)
     assert a.sextuplet == b.sextuplet
-    assert np.allclose(a.translation.maintaining, b.translation.maintaining, atol=1e-12)
-    assert np.allclose(a.translation.constraining, b.translation.constraining, atol=1e-12)
+    assert np.allclose(a.translation.maintaining, b.translation.maintaining, atol=TOL.round_off)
+    assert np.allclose(a.translation.constraining, b.translation.constraining, atol=TOL.round_off)
 
 
 @settings(max_examples=300, deadline=None)

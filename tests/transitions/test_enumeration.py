@@ -10,6 +10,7 @@ import pytest
 
 from apo_kb.contact.lp_reference import lp_triplet
 from apo_kb.kb import default_catalog, load_catalog
+from apo_kb.tolerance import TOL
 from apo_kb.transitions.enumerate import RULE_SETS, Enumeration, enumerate_transitions
 from apo_kb.transitions.graph import transition_table
 from apo_kb.transitions.paper import group_names
@@ -45,8 +46,8 @@ def test_every_realisation_obeys_the_rules(extended: Enumeration) -> None:
             assert np.allclose(_normals(vocab, r.initial) @ t, 0)  # rule M: keeps old contacts
             for element in new:
                 rates = vocab.by_id[element].normals @ t
-                assert (rates <= 1e-12).all()  # rule P
-                assert (rates < -1e-12).any() == (element == r.stop)
+                assert (rates <= 0).all()  # rule P (integer normals and motions: exact)
+                assert (rates < 0).any() == (element == r.stop)
 
 
 @cache
@@ -57,7 +58,7 @@ def _lp_implicit(normals: tuple[tuple[float, ...], ...], direction: tuple[float,
     result = linprog(
         -np.array(direction), A_ub=-n, b_ub=np.zeros(len(n)), bounds=[(-1, 1)] * 3, method="highs"
     )
-    return bool(-result.fun <= 1e-7)
+    return bool(-result.fun <= TOL.lp_feasibility)
 
 
 def test_entries_are_held_checked_by_lp(polyhedral: Enumeration) -> None:
