@@ -23,6 +23,7 @@ from apo_kb.contact import (
     cylinder_contacts,
     face_contacts,
 )
+from apo_kb.contact.vectors import as_directions
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.contact_configuration import (
@@ -103,13 +104,10 @@ def contact_set_of(
         points.append(p)
         normals.append(n)
     try:
-        ContactSet.from_arrays([[0, 0, 0]], [model.rotation_axis])
+        as_directions([model.rotation_axis], "rotation_axis")
     except DegenerateGeometryError as error:
-        diagnostics.append(
-            source.diagnostic(
-                f"geometry/{error.code}", "rotation_axis is a zero vector", "/rotation_axis"
-            )
-        )
+        message = str(error).replace("rotation_axis 0 ", "rotation_axis ")
+        diagnostics.append(source.diagnostic(f"geometry/{error.code}", message, "/rotation_axis"))
     if diagnostics:
         return None, diagnostics
     contacts = ContactSet.from_arrays(
