@@ -19,6 +19,7 @@ Example:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -64,6 +65,15 @@ class RotationAnalysis:
         return int(self.signs[self.signs != 0][0])
 
 
+@lru_cache(maxsize=32)
+def _exact_axis(axis: tuple[float, ...]) -> FloatArray | None:
+    """Integer form of an axis (cached: configurations usually share one axis)."""
+    rows = exact_integer_rows(np.array([axis], dtype=np.float64), TOL.exact_max_rotation)
+    if rows is not None:
+        rows.flags.writeable = False
+    return rows
+
+
 def rotation_rates(
     points: FloatArray,
     normals: FloatArray,
@@ -83,7 +93,7 @@ def rotation_rates(
         return np.zeros(0), 0.0, True
     limit = TOL.exact_max_rotation
     n = exact_normals if exact_normals is not None else exact_integer_rows(normals, limit)
-    a = exact_integer_rows(axis[None, :], limit) if n is not None else None
+    a = _exact_axis(tuple(axis.tolist())) if n is not None else None
     scaled = (
         decimal_integers(np.concatenate([points, reference[None, :]])) if a is not None else None
     )

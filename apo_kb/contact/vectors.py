@@ -73,8 +73,9 @@ def _as_rows(values: ArrayLike | Sequence[Sequence[float]], what: str) -> FloatA
         raise DegenerateGeometryError(
             f"{what}s must be 3-vectors, got shape {array.shape}", code="non-finite", field=what
         )
-    finite = np.asarray(np.isfinite(array).all(axis=1))
-    _reject_first(array, ~finite, what, "non-finite", "is not finite")
+    if not np.isfinite(array).all():  # the common case costs one reduction
+        finite = np.asarray(np.isfinite(array).all(axis=1))
+        _reject_first(array, ~finite, what, "non-finite", "is not finite")
     return array
 
 

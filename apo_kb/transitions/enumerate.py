@@ -46,7 +46,7 @@ Example:
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -316,14 +316,13 @@ def _combine(
     vocab: Vocabulary,
     rules: Rules,
     result: Enumeration,
-    analysis: object,
+    analysis: Callable[[Config], ContactAnalysis],
     config: Config,
     motion: Motion,
     stops: list[Element],
     entries: list[tuple[Element, set[tuple[float, ...]]]],
     kept: set[tuple[float, ...]],
 ) -> None:
-    assert callable(analysis)
     stop_choices: list[Element | None] = [None]
     if rules.max_stops >= 1:
         stop_choices += stops
