@@ -14,11 +14,15 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
+import yaml
+
 from apo_kb import __version__
 from apo_kb.configuration import LoadedConfiguration, load_configuration
 from apo_kb.contact import ContactAnalysis, analyse
 from apo_kb.diagnostics import Diagnostic, has_errors
 from apo_kb.kb import default_catalog, load_catalog
+from apo_kb.planning.evaluation import EVALUATORS
+from apo_kb.planning.strategy import Strategy
 from apo_kb.rules import check
 from apo_kb.schemas import check_schemas, default_schema_dir, write_schemas
 from apo_kb.transitions.enumerate import RULE_SETS, enumerate_transitions
@@ -33,7 +37,7 @@ __all__ = ["main"]
 EXIT_OK, EXIT_FINDINGS, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
 
 
-def _vec(row: Sequence[float]) -> str:
+def _vec(row: Sequence[float] | Any) -> str:
     return "[" + ", ".join(f"{x:.6g}" for x in (v + 0.0 for v in row)) + "]"
 
 
@@ -235,6 +239,178 @@ def cmd_schema(args: argparse.Namespace, out: TextIO) -> int:
     return EXIT_OK
 
 
+# --- plan ------------------------------------------------------------------------------
+
+
+def _plan_row(s: Strategy) -> str:
+    chosen = s.chosen
+    feats = ",".join(f.id for f in s.features)
+    feasible = sum(1 for c in s.candidates if c.feasible)
+    where = (
+        f"{chosen.pose.theta_deg:7.1f} {chosen.pose.elevation_deg:5.1f}"
+        if chosen
+        else f"{'-':>7} {'-':>5}"
+    )
+    prob = f"{chosen.probability:.4f}" if chosen and chosen.probability is not None else "-"
+    return (
+        f"{s.operation.instance_id:<24} {s.operation.group or '-':<6} {s.path:<9} "
+        f"{feats:<22} {where} {feasible:>4}/{len(s.candidates):<4} {prob:>8}"
+    )
+
+
+def _plan_text(s: Strategy) -> str:
+    d = s.to_dict()
+    lines = [
+        f"operation {d['operation']} (task model {d['task_model']}, group {d['group']})",
+        f"  path: {s.path}" + (f", template {s.template}" if s.template else ""),
+        "  why: " + "; ".join(s.reasons),
+    ]
+    lines += [f"  not matched: {r['template']}: {r['reason']}" for r in d["templates_rejected"]]
+    lines.append(
+        f"  observe translation: {_basis(s.operation.need.observe_translation)}; "
+        f"rotation: {'yes' if s.operation.need.observe_rotation else 'no'}"
+    )
+    for f in s.features:
+        lines.append(
+            f"  feature {f.id}: {f.kind} on {f.slot} at {_vec(f.centre)}, measures "
+            f"{_basis(f.directions)}{' and the rotation' if f.fixes_rotation else ''}"
+        )
+    chosen = s.chosen
+    if chosen is None:
+        lines.append("  no feasible candidate; the reasons:")
+    else:
+        lines.append(
+            f"  chosen: theta {chosen.pose.theta_deg:g} deg, elevation "
+            f"{chosen.pose.elevation_deg:g} deg, standoff {chosen.pose.standoff_mm:g} mm, "
+            f"predicted success {chosen.probability:.4f}"
+        )
+        lines.append(
+            "  predicted sigma after sensing: "
+            + ", ".join(f"{k} {v:.4g}" for k, v in chosen.sigma.items())
+        )
+    reasons: dict[str, int] = {}
+    for c in s.candidates:
+        if not c.feasible:
+            reasons[c.rejected] = reasons.get(c.rejected, 0) + 1
+    for reason, count in sorted(reasons.items(), key=lambda kv: (-kv[1], kv[0])):
+        lines.append(f"  rejected x{count}: {reason}")
+    return "\n".join(lines)
+
+
+def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
+    """Plan sensing strategies for instantiated task models (default: every bundled one)."""
+    from apo_kb.planning.geometry import SceneGeometry
+    from apo_kb.planning.instantiate import PlanningError
+    from apo_kb.planning.strategy import plan, strategy_svg
+
+    extra = [Path(i) for i in args.instances if i.endswith((".yaml", ".yml"))]
+    kb = load_catalog(*[Path(p) for p in args.catalog or [str(default_catalog())]], *extra)
+    diagnostics = kb.diagnostics + check(kb)
+    if has_errors(diagnostics):
+        _emit_diagnostics(diagnostics, out)
+        print("the catalogue has errors; fix them before planning", file=out)
+        return EXIT_FINDINGS
+    ids = [i for i in args.instances if not i.endswith((".yaml", ".yml"))]
+    for path in extra:
+        ids += [i for i, loc in kb.instances.items() if loc.source.file == path]
+    ids = ids or sorted(kb.instances)
+    unknown = [i for i in ids if i not in kb.instances]
+    if unknown:
+        from apo_kb.diagnostics import did_you_mean
+
+        for i in unknown:
+            print(
+                f"apo-kb plan: no task-instance has id {i!r}{did_you_mean(i, list(kb.instances))}",
+                file=out,
+            )
+        return EXIT_FINDINGS
+    if args.sweep:
+        return _sweep(kb, ids, args.sweep, out)
+    strategies, status, records = [], EXIT_OK, []
+    for instance_id in ids:
+        try:
+            s = plan(kb, instance_id, scratch=args.scratch, evaluator=args.evaluate)
+        except PlanningError as error:
+            print(f"{instance_id}: cannot plan: {error}", file=out)
+            records.append({"operation": instance_id, "error": str(error)})
+            status = EXIT_FINDINGS
+            continue
+        strategies.append(s)
+        records.append(s.to_dict())
+        if s.chosen is None:
+            status = EXIT_FINDINGS
+        if args.svg and len(ids) == 1:
+            scene = kb.scenes[s.operation.instance.scene]
+            folder = scene.source.file.parent if scene.source.file else None
+            _write_if_allowed(
+                Path(args.svg),
+                strategy_svg(s, SceneGeometry(scene.value, folder)),
+                s.chosen is not None,
+                out,
+            )
+    if args.format == "text":
+        if len(ids) == 1 and strategies:
+            print(_plan_text(strategies[0]), file=out)
+        else:
+            print(
+                f"{'operation':<24} {'group':<6} {'path':<9} {'features':<22} {'theta':>7} "
+                f"{'elev':>5} {'feasible':>9} {'P':>8}",
+                file=out,
+            )
+            for s in strategies:
+                print(_plan_row(s), file=out)
+    else:
+        payload = records[0] if len(records) == 1 else {"strategies": records}
+        text = (
+            json.dumps(payload, indent=1)
+            if args.format == "json"
+            else yaml.safe_dump(payload, sort_keys=False)
+        )
+        if args.out:
+            _write_if_allowed(Path(args.out), text, status == EXIT_OK, out)
+        else:
+            print(text, file=out)
+    return status
+
+
+def _sweep(kb: Any, ids: list[str], spec: str, out: TextIO) -> int:
+    """Feasible azimuths as one dimension varies (the paper's Fig. 8: theta against r)."""
+    from apo_kb.planning.candidates import THETA_STEP_DEG
+    from apo_kb.planning.instantiate import PlanningError
+    from apo_kb.planning.strategy import plan, theta_intervals
+
+    name, _, values = spec.partition("=")
+    try:
+        numbers = [float(v) for v in values.split(",") if v]
+    except ValueError:
+        print(f"apo-kb plan: --sweep takes NAME=V1,V2,..., got {spec!r}", file=out)
+        return EXIT_USAGE
+    if len(ids) != 1 or not name or not numbers:
+        print("apo-kb plan: --sweep needs one instance and NAME=V1,V2,...", file=out)
+        return EXIT_USAGE
+    print(
+        f"{name:>12}  template theta range      feasible theta (collision-free, visible)", file=out
+    )
+    for value in numbers:
+        try:
+            s = plan(kb, ids[0], dimensions={name: value})
+        except PlanningError as error:
+            print(f"{value:>12g}  cannot plan: {error}", file=out)
+            continue
+        low, high = s.feasible.theta_deg
+        free = ", ".join(f"[{a:g}, {b:g}]" for a, b in theta_intervals(s, THETA_STEP_DEG)) or "none"
+        print(f"{value:>12g}  [{low:7.2f}, {high:7.2f}]        {free}", file=out)
+    return EXIT_OK
+
+
+def _write_if_allowed(path: Path, text: str, succeeded: bool, out: TextIO) -> None:
+    """Write ``path``; after a failed run only when it does not exist yet (nothing is lost)."""
+    if path.exists() and not succeeded:
+        print(f"{path}: kept as it was (the run did not succeed)", file=out)
+        return
+    path.write_text(text, encoding="utf-8")
+
+
 # --- docs ------------------------------------------------------------------------------
 
 
@@ -308,6 +484,38 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--check", action="store_true", help="fail on drift instead of writing")
     e.add_argument("--out", metavar="DIR", help="folder to write to (default: schemas/)")
     e.set_defaults(func=cmd_schema)
+
+    p = sub.add_parser("plan", help=cmd_plan.__doc__)
+    p.add_argument(
+        "instances",
+        nargs="*",
+        metavar="INSTANCE",
+        help="task-instance ids, or task-instance YAML files (default: all)",
+    )
+    p.add_argument(
+        "--catalog",
+        action="append",
+        metavar="PATH",
+        help="catalogue folder or file (repeatable; default: the bundled one)",
+    )
+    p.add_argument(
+        "--scratch", action="store_true", help="plan from scratch, without sensing task models"
+    )
+    p.add_argument(
+        "--evaluate",
+        choices=sorted(EVALUATORS),
+        default="success-probability",
+        help="evaluation function (default: success-probability)",
+    )
+    p.add_argument("--format", choices=("text", "json", "yaml"), default="text")
+    p.add_argument("-o", "--out", metavar="FILE", help="write the strategy (json or yaml) here")
+    p.add_argument("--svg", metavar="FILE", help="one instance: draw the candidates from above")
+    p.add_argument(
+        "--sweep",
+        metavar="DIM=V1,V2,...",
+        help="one instance: the feasible theta as dimension DIM takes each value",
+    )
+    p.set_defaults(func=cmd_plan)
 
     p = sub.add_parser("docs", help=cmd_docs.__doc__)
     docs_sub = p.add_subparsers(dest="action", required=True)

@@ -63,6 +63,10 @@ class Tolerance:
     """The LP reference formulation: an optimum at most this is zero (HiGHS's default
     feasibility tolerance)."""
 
+    visibility: float = 1e-3
+    """A ray from the sensor that first hits the scene within this fraction of its length
+    before a feature point hits the point's own surface: the point is visible."""
+
     length: float = 1e-9
     """Relative length below which two points coincide or a length is zero
     (relative to the size of the geometry involved)."""

@@ -289,6 +289,9 @@ def _entry_page(site: _Site, kb: KnowledgeBase, e: EntryView, kind_title: str) -
             )
             site.write(src, sphere_svg(result.translation, alt))
             figures.append({"src": f"../../{src}", "alt": alt})
+    strategy: list[str] = []
+    if e.kind == "task-instance" and not e.diagnostics:
+        strategy = _strategy_lines(site, kb, e.id, figures)
     site.page(
         page_path(e.kind, e.id),
         "entry.html.j2",
@@ -297,4 +300,48 @@ def _entry_page(site: _Site, kb: KnowledgeBase, e: EntryView, kind_title: str) -
         kind_title=kind_title,
         figures=figures,
         file_kind=_FILE_KIND_OF.get(e.kind, e.kind),
+        strategy=strategy,
     )
+
+
+def _strategy_lines(
+    site: _Site, kb: KnowledgeBase, instance_id: str, figures: list[dict[str, str]]
+) -> list[str]:
+    """The planned strategy of an instance, in a few lines, and its candidates' SVG."""
+    from apo_kb.planning.geometry import SceneGeometry, SceneGeometryError
+    from apo_kb.planning.instantiate import PlanningError
+    from apo_kb.planning.strategy import plan, strategy_svg
+
+    try:
+        s = plan(kb, instance_id)
+        scene = kb.scenes[s.operation.instance.scene]
+        folder = scene.source.file.parent if scene.source.file else None
+        svg = strategy_svg(s, SceneGeometry(scene.value, folder))
+    except (PlanningError, SceneGeometryError) as error:
+        return [f"Cannot plan: {error}"]
+    src = f"figures/plan-{instance_id}.svg"
+    site.write(src, svg)
+    figures.append(
+        {
+            "src": f"../../{src}",
+            "alt": f"{instance_id}: sensor candidates from above "
+            "(green feasible, red rejected, the chosen one circled)",
+        }
+    )
+    lines = [
+        f"Group {s.operation.group}, through "
+        + (f"template {s.template}" if s.template else "no template (from scratch)"),
+        "Features: " + ", ".join(f"{f.id} ({f.kind} on {f.slot})" for f in s.features),
+    ]
+    chosen = s.chosen
+    feasible = sum(1 for c in s.candidates if c.feasible)
+    if chosen is None:
+        lines.append(f"No feasible candidate among {len(s.candidates)}.")
+    else:
+        lines.append(
+            f"Chosen: theta {chosen.pose.theta_deg:g}°, elevation "
+            f"{chosen.pose.elevation_deg:g}°, predicted success "
+            f"{chosen.probability:.4f} ({feasible} of {len(s.candidates)} "
+            "candidates feasible)"
+        )
+    return lines

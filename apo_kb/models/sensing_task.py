@@ -49,6 +49,16 @@ class Observe(Model):
     rotation: bool
     """Whether the rotation about the vertical must be observed."""
 
+    rotation_lever_mm: Expression | None = None
+    """When the rotation is observed: the radius at which an angular error becomes a
+    positional one at the mating faces (the clearance in rotation is clearance / lever)."""
+
+    @model_validator(mode="after")
+    def _lever_with_rotation(self) -> Observe:
+        if self.rotation and self.rotation_lever_mm is None:
+            raise ValueError("an observed rotation needs 'rotation_lever_mm'")
+        return self
+
 
 class Feature(Model):
     """One feature of the feature set, with the geometry its primitive needs."""
@@ -70,6 +80,13 @@ class Feature(Model):
 
     axis: Vec3 | None = None
     """Cylindrical face: its axis."""
+
+    at_mm: Annotated[list[Expression], Field(min_length=3, max_length=3)] = ["0", "0", "0"]
+    """Centre of the feature in the task frame (origin at the mating point, z up)."""
+
+    size_mm: Expression
+    """Length of a straight edge, radius of a circular edge or cylindrical face, side of a
+    planar face patch."""
 
 
 class Bounds(Model):

@@ -16,17 +16,27 @@ Example:
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
 
 from apo_kb.contact.subspace import complement_basis, float_rank, span_basis
 from apo_kb.contact.vectors import DegenerateGeometryError, as_directions, cross, unit_rows
-from apo_kb.models.features import Measures
+from apo_kb.models.features import FeatureKind, Measures
 from apo_kb.tolerance import TOL
 
-__all__ = ["FeatureGeometryError", "measured", "measures_all", "missing_directions"]
+__all__ = [
+    "FeatureGeometryError",
+    "PlannedFeature",
+    "measured",
+    "measures_all",
+    "missing_directions",
+    "smallest_spanning",
+]
 
 FloatArray = NDArray[np.float64]
 _VERTICAL = np.array([0.0, 0.0, 1.0])
@@ -102,3 +112,86 @@ def measures_all(
     if len(missing_directions(stacked, observe)):
         return False
     return not rotation or any(r for _, r in parts)
+
+
+@dataclass(frozen=True, eq=False)
+class PlannedFeature:
+    """A feature with its place in the task frame, ready for candidate checks."""
+
+    id: str
+    """Feature name (the paper's ``e1``)."""
+
+    slot: str
+    """The task model slot it belongs to."""
+
+    kind: FeatureKind
+    """Feature kind."""
+
+    primitive: str
+    """Sensing primitive id."""
+
+    directions: FloatArray
+    """Orthonormal directions (rows) it measures."""
+
+    fixes_rotation: bool
+    """Whether it measures the rotation about the vertical."""
+
+    centre: FloatArray
+    """Its centre."""
+
+    size: float
+    """Edge length, radius, or patch side."""
+
+    direction: FloatArray | None = None
+    """Straight edge direction."""
+
+    normal: FloatArray | None = None
+    """Plane normal of an edge or face; axis of a cylinder."""
+
+    min_points: int = 2
+    """Fewest points the primitive needs."""
+
+    @cached_property
+    def sampled(self) -> tuple[FloatArray, FloatArray]:
+        """:meth:`samples`, computed once."""
+        return self.samples()
+
+    def samples(self) -> tuple[FloatArray, FloatArray]:
+        """Sample points on the feature and the surface normal at each (for incidence)."""
+        c, n = self.centre, self.normal if self.normal is not None else np.array([0.0, 0, 1])
+        if self.kind == "straight_edge" and self.direction is not None:
+            t = np.linspace(-0.5, 0.5, 7)[:, None] * self.size
+            return c + t * self.direction, np.tile(n, (7, 1))
+        if self.kind in ("circular_edge", "cylindrical_face"):
+            u = complement_basis(2, unit_rows(n[None, :]))
+            angles = np.radians(np.arange(0, 360, 30))
+            radial = np.cos(angles)[:, None] * u[0] + np.sin(angles)[:, None] * u[1]
+            points = c + self.size * radial
+            return points, (radial if self.kind == "cylindrical_face" else np.tile(n, (12, 1)))
+        u = complement_basis(2, unit_rows(n[None, :]))
+        grid = np.array([(a, b) for a in (-0.4, 0.0, 0.4) for b in (-0.4, 0.0, 0.4)]) * self.size
+        return c + grid @ u, np.tile(n, (9, 1))
+
+    def signature(self, observe: FloatArray) -> tuple[str, str, tuple[float, ...], bool]:
+        """What the feature contributes to measuring ``observe``: slot, kind, the measured
+        part of the observed subspace (as a rounded projector), and the rotation flag."""
+        if len(observe):
+            q = span_basis(observe, float_rank(observe))
+            m = (q @ self.directions.T) @ (self.directions @ q.T)
+            proj = tuple(np.round(q.T @ m @ q, 6).ravel().tolist())
+        else:
+            proj = ()
+        return (self.slot, self.kind, proj, self.fixes_rotation)
+
+
+def smallest_spanning(
+    features: Sequence[PlannedFeature], observe: FloatArray, rotation: bool
+) -> list[PlannedFeature] | None:
+    """The smallest subset (first in order among equals) that measures ``observe`` and, when
+    asked, fixes the rotation; None when no subset does."""
+    for size in range(1, len(features) + 1):
+        for subset in itertools.combinations(features, size):
+            parts = [(f.directions, f.fixes_rotation) for f in subset]
+            if measures_all(parts, observe, rotation):
+                return list(subset)
+    return None

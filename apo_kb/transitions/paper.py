@@ -90,7 +90,12 @@ def _mismatch(group: PaperGroup, need: VisionNeed) -> str:
 
 
 def group_names(kb: KnowledgeBase) -> GroupNames:
-    """Letters from the first paper reference of the catalogue (none when it has none)."""
-    for ref in kb.references.values():
-        return classify_paper_groups(kb, ref)[0]
-    return GroupNames({}, {})
+    """Letters from the first paper reference of the catalogue (none when it has none), cached."""
+    if "group_names" not in kb.cache:
+        names = GroupNames({}, {})
+        for ref in kb.references.values():
+            names = classify_paper_groups(kb, ref)[0]
+            break
+        kb.cache["group_names"] = names
+    cached: GroupNames = kb.cache["group_names"]
+    return cached

@@ -18,7 +18,7 @@ entries:
       grasp: [0, 0, 40]
       approach: [0, 0, 5]
       depart: [0, 0, 80]
-    uncertainty: {object_position_sigma_mm: 0.3, robot_position_sigma_mm: 0.05}
+    uncertainty: {object_position_sigma_mm: 0.08, robot_position_sigma_mm: 0.02}
   - id: screwdriver_on_m8_bolt
     title: A 6 mm screwdriver blade into the 1.2 mm slot of an M8 bolt head
     task_model: put_screwdriver_on_bolt
@@ -51,3 +51,40 @@ entries:
       depart: [0, 0, 50]
     uncertainty: {object_position_sigma_mm: 0.02, robot_position_sigma_mm: 0.02,
                   object_rotation_sigma_deg: 4}
+  - id: block_into_hole_w20
+    title: A 20 mm block into a rectangular hole with 0.1 mm clearance per side (group a)
+    task_model: insert_block_into_hole
+    scene: block_cell
+    sensor: lrf
+    bindings:
+      - {slot: block, object: block}
+      - {slot: hole, object: hole_block}
+    dimensions: {block_width_mm: 20}
+    clearance_mm: 0.1
+    motion: {grasp: [0, 0, 22], approach: [0, 0, 3], depart: [0, 0, 80]}
+    uncertainty: {object_position_sigma_mm: 0.12, robot_position_sigma_mm: 0.03,
+                  object_rotation_sigma_deg: 1}
+  - id: block_along_wall_w20
+    title: A 20 mm block held against a wall, into the hole beside it (group b)
+    task_model: slide_block_along_wall_into_hole
+    scene: wall_cell
+    sensor: lrf
+    bindings:
+      - {slot: block, object: block}
+      - {slot: hole, object: hole_block}
+    dimensions: {block_width_mm: 20}
+    clearance_mm: 0.1
+    motion: {grasp: [0, 0, 22], approach: [0, 0, 3], depart: [0, 0, 80]}
+    uncertainty: {object_position_sigma_mm: 0.3, robot_position_sigma_mm: 0.05}
+  - id: pin_into_groove_s6
+    title: A 12 mm shaft turned so that its pin enters a 2.1 mm groove (group f)
+    task_model: turn_pin_into_groove
+    scene: bayonet_cell
+    sensor: lrf
+    bindings:
+      - {slot: shaft, object: shaft}
+      - {slot: housing, object: housing}
+    dimensions: {shaft_radius_mm: 6}
+    clearance_mm: 0.05
+    motion: {grasp: [0, 0, 50], approach: [0, 0, 0], depart: [0, 0, 80]}
+    uncertainty: {object_position_sigma_mm: 0.1, robot_position_sigma_mm: 0.03}

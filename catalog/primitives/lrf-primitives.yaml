@@ -34,4 +34,4 @@ entries:
     feature: cylindrical_face
     sensors: [lrf]
     measures: axis_position
-    min_points: 5
+    min_points: 3

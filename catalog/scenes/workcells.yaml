@@ -39,3 +39,40 @@ entries:
          pose: {position_mm: [0, 0, 10]}}
       - {id: shaft, role: fixture, shape: {type: cylinder, radius_mm: 4, height_mm: 60},
          pose: {position_mm: [0, 0, 0]}}
+  - id: block_cell
+    title: A 20 mm block above a rectangular hole in a fixture
+    objects:
+      - {id: table, role: fixture, shape: {type: box, size_mm: [600, 600, 20]},
+         pose: {position_mm: [0, 0, -70]}}
+      - {id: hole_block, role: part, shape: {type: box, size_mm: [100, 100, 60]},
+         pose: {position_mm: [0, 0, -30]}}
+      - {id: block, role: part, shape: {type: box, size_mm: [20, 20, 20]},
+         pose: {position_mm: [0, 0, 12]}}
+      - {id: gripper, role: robot, shape: {type: box, size_mm: [30, 40, 40]},
+         pose: {position_mm: [0, 0, 42]}}
+      - {id: second_robot, role: robot, shape: {type: box, size_mm: [150, 150, 400]},
+         pose: {position_mm: [250, 250, 130]}}
+  - id: wall_cell
+    title: A 20 mm block held against a wall beside a rectangular hole
+    objects:
+      - {id: table, role: fixture, shape: {type: box, size_mm: [600, 600, 20]},
+         pose: {position_mm: [0, 0, -70]}}
+      - {id: hole_block, role: part, shape: {type: box, size_mm: [100, 100, 60]},
+         pose: {position_mm: [0, 0, -30]}}
+      - {id: wall, role: fixture, shape: {type: box, size_mm: [10, 100, 80]},
+         pose: {position_mm: [15, 0, 40]}}
+      - {id: block, role: part, shape: {type: box, size_mm: [20, 20, 20]},
+         pose: {position_mm: [0, 0, 12]}}
+      - {id: gripper, role: robot, shape: {type: box, size_mm: [30, 40, 40]},
+         pose: {position_mm: [0, 0, 42]}}
+  - id: bayonet_cell
+    title: A pinned shaft in its housing, the pin in the axial slot above the groove
+    objects:
+      - {id: housing, role: part, shape: {type: box, size_mm: [80, 80, 40]},
+         pose: {position_mm: [0, 0, -20]}}
+      - {id: shaft, role: part, shape: {type: cylinder, radius_mm: 6, height_mm: 60},
+         pose: {position_mm: [0, 0, 10]}}
+      - {id: pin, role: part, shape: {type: box, size_mm: [4, 2, 2]},
+         pose: {position_mm: [8, 0, 5]}}
+      - {id: gripper, role: robot, shape: {type: box, size_mm: [30, 30, 30]},
+         pose: {position_mm: [0, 0, 55]}}

@@ -1,7 +1,10 @@
 # yaml-language-server: $schema=../../schemas/sensing-task-model/v1.json
 # Abstract sensing task models for the laser range finder, one per vision group of Fig. 5.
-# Angles in degrees; theta is the direction of the laser line about the vertical, measured
-# from the task's x axis.  Bounds are expressions over the parameters, which planning binds
+# Angles in degrees; theta is the azimuth of the laser's direction (from the sensor towards
+# the features) about the vertical, measured from the task's x axis; the laser line is
+# horizontal and perpendicular to it, so it crosses edges along x when theta is near 0 or 180.
+# As in the paper (section 5), theta is the one free parameter of a template's sensor
+# position: each template fixes the elevation (and the standoff is the middle of its range).  Bounds are expressions over the parameters, which planning binds
 # to the instance's dimensions.
 schema_version: 1
 kind: sensing-task-model
@@ -16,16 +19,22 @@ entries:
     shape_family: rectangular_block
     task_models: [insert_block_into_hole]
     sextuplet_change: [[3, 0, 0, 1, 0, 0], [1, 0, 2, 0, 0, 1]]
-    observe: {translation: [[1, 0, 0], [0, 1, 0]], rotation: true}
+    observe: {translation: [[1, 0, 0], [0, 1, 0]], rotation: true, rotation_lever_mm: "w / 2"}
     parameters:
       w: {dimension: block_width_mm, min: 5, max: 100}
     features:
-      - {id: e1, primitive: straight_edge, on: hole, direction: [1, 0, 0], plane_normal: [0, 0, 1]}
-      - {id: e2, primitive: straight_edge, on: hole, direction: [0, 1, 0], plane_normal: [0, 0, 1]}
+      - {id: e1, primitive: straight_edge, on: hole, direction: [1, 0, 0], plane_normal: [0, 0, 1],
+         at_mm: ["0", "-w / 2", "0"], size_mm: "w"}
+      - {id: e2, primitive: straight_edge, on: hole, direction: [0, 1, 0], plane_normal: [0, 0, 1],
+         at_mm: ["-w / 2", "0", "0"], size_mm: "w"}
+      - {id: f1, primitive: planar_face, on: block, plane_normal: [0, -1, 0],
+         at_mm: ["0", "-w / 2", "w / 2"], size_mm: "w"}
+      - {id: f2, primitive: planar_face, on: block, plane_normal: [-1, 0, 0],
+         at_mm: ["-w / 2", "0", "w / 2"], size_mm: "w"}
     feasible_positions:
       theta_deg: {min: "20", max: "70"}
       standoff_mm: {min: "150", max: "400"}
-      elevation_deg: {min: "30", max: "60"}
+      elevation_deg: {min: "30", max: "30"}
       scan_length_mm: "w"
   - id: lrf_block_along_wall_into_hole
     title: Block along a wall into a hole (group b)
@@ -41,11 +50,12 @@ entries:
     parameters:
       w: {dimension: block_width_mm, min: 5, max: 100}
     features:
-      - {id: e1, primitive: straight_edge, on: hole, direction: [1, 0, 0], plane_normal: [0, 0, 1]}
+      - {id: e1, primitive: straight_edge, on: hole, direction: [1, 0, 0], plane_normal: [0, 0, 1],
+         at_mm: ["0", "-w / 2", "0"], size_mm: "w"}
     feasible_positions:
-      theta_deg: {min: "60", max: "120"}
+      theta_deg: {min: "-30", max: "30"}
       standoff_mm: {min: "150", max: "400"}
-      elevation_deg: {min: "30", max: "60"}
+      elevation_deg: {min: "45", max: "45"}
       scan_length_mm: "w"
   - id: lrf_screwdriver_on_bolt
     title: Screwdriver tip into a bolt's slot (group c, the paper's Fig. 12)
@@ -58,16 +68,19 @@ entries:
     shape_family: blade
     task_models: [put_screwdriver_on_bolt]
     sextuplet_change: [[3, 0, 0, 1, 0, 0], [2, 0, 1, 0, 0, 1]]
-    observe: {translation: [[0, 1, 0]], rotation: true}
+    observe: {translation: [[0, 1, 0]], rotation: true, rotation_lever_mm: "b"}
     parameters:
       b: {dimension: bolt_head_radius_mm, min: 2, max: 20}
+      s: {dimension: slot_width_mm, min: 0.3, max: 5}
     features:
-      - {id: e1p, primitive: straight_edge, on: bolt, direction: [1, 0, 0], plane_normal: [0, 0, 1]}
-      - {id: e2p, primitive: straight_edge, on: bolt, direction: [1, 0, 0], plane_normal: [0, 0, 1]}
+      - {id: e1p, primitive: straight_edge, on: bolt, direction: [1, 0, 0], plane_normal: [0, 0, 1],
+         at_mm: ["0", "-s / 2", "0"], size_mm: "2 * b"}
+      - {id: e2p, primitive: straight_edge, on: bolt, direction: [1, 0, 0], plane_normal: [0, 0, 1],
+         at_mm: ["0", "s / 2", "0"], size_mm: "2 * b"}
     feasible_positions:
-      theta_deg: {min: "60", max: "120"}
+      theta_deg: {min: "-30", max: "30"}
       standoff_mm: {min: "150", max: "400"}
-      elevation_deg: {min: "40", max: "70"}
+      elevation_deg: {min: "40", max: "40"}
       scan_length_mm: "2 * b"
   - id: lrf_round_peg_into_hole
     title: Round peg into a round hole (group d, the paper's Fig. 8)
@@ -86,12 +99,13 @@ entries:
       r: {dimension: radius_mm, min: 1, max: 50}
       g: {dimension: gripper_width_mm, min: 2, max: 60}
     features:
-      - {id: e1, primitive: circular_edge, on: hole, plane_normal: [0, 0, 1]}
-      - {id: f1, primitive: cylindrical_face, on: peg, axis: [0, 0, 1]}
+      - {id: e1, primitive: circular_edge, on: hole, plane_normal: [0, 0, 1], size_mm: "r"}
+      - {id: f1, primitive: cylindrical_face, on: peg, axis: [0, 0, 1], at_mm: ["0", "0", "2 * r"],
+         size_mm: "r"}
     feasible_positions:
       theta_deg: {min: "-90 + atan(g / (2 * r))", max: "90 - atan(g / (2 * r))"}
       standoff_mm: {min: "150", max: "400"}
-      elevation_deg: {min: "30", max: "60"}
+      elevation_deg: {min: "45", max: "45"}
       scan_length_mm: "4 * r"
   - id: lrf_gear_mating
     title: Gear into mesh (group e, the paper's Fig. 14)
@@ -103,20 +117,22 @@ entries:
     shape_family: gear
     task_models: [mate_gears]
     sextuplet_change: [[1, 0, 2, 1, 0, 0], [1, 0, 2, 0, 0, 1]]
-    observe: {translation: [], rotation: true}
+    observe: {translation: [], rotation: true, rotation_lever_mm: "p"}
     parameters:
       p: {dimension: pitch_radius_mm, min: 5, max: 100}
     features:
-      - {id: e1, primitive: straight_edge, on: gear, direction: [1, 0, 0], plane_normal: [0, 0, 1]}
-      - {id: e1p, primitive: straight_edge, on: fixed_gear, direction: [1, 0, 0], plane_normal: [0, 0, 1]}
+      - {id: e1, primitive: straight_edge, on: gear, direction: [1, 0, 0], plane_normal: [0, 0, 1],
+         at_mm: ["p - 2", "0", "15"], size_mm: "4"}
+      - {id: e1p, primitive: straight_edge, on: fixed_gear, direction: [1, 0, 0], plane_normal: [0, 0, 1],
+         at_mm: ["p + 2", "0", "-20"], size_mm: "4"}
     feasible_positions:
-      theta_deg: {min: "60", max: "120"}
+      theta_deg: {min: "150", max: "210"}
       standoff_mm: {min: "150", max: "400"}
-      elevation_deg: {min: "40", max: "70"}
+      elevation_deg: {min: "70", max: "70"}
       scan_length_mm: "p / 2"
   - id: lrf_pin_into_groove
     title: Pinned shaft turned into a groove (group f)
-    description: "The axial position, from the groove's lower wall and the pin's lower face."
+    description: "The axial position, from the housing's top face beside the groove and the pin's top face."
     sensor: lrf
     group: f
     shape_family: pinned_shaft
@@ -126,10 +142,12 @@ entries:
     parameters:
       s: {dimension: shaft_radius_mm, min: 2, max: 40}
     features:
-      - {id: f1, primitive: planar_face, on: housing, plane_normal: [0, 0, 1]}
-      - {id: f2, primitive: planar_face, on: shaft, plane_normal: [0, 0, 1]}
+      - {id: f1, primitive: planar_face, on: housing, plane_normal: [0, 0, 1],
+         at_mm: ["s + 8", "0", "0"], size_mm: "6"}
+      - {id: f2, primitive: planar_face, on: shaft, plane_normal: [0, 0, 1],
+         at_mm: ["s + 2", "0", "6"], size_mm: "2"}
     feasible_positions:
-      theta_deg: {min: "-180", max: "180"}
+      theta_deg: {min: "135", max: "225"}
       standoff_mm: {min: "150", max: "400"}
-      elevation_deg: {min: "10", max: "40"}
+      elevation_deg: {min: "60", max: "60"}
       scan_length_mm: "2 * s"

@@ -11,7 +11,7 @@ entries:
     parameters:
       r: {dimension: radius_mm, min: 1, max: 50}
     features:
-      - {id: e1, primitive: circular_edge, on: hole, plane_normal: [0, 0, 1]}
+      - {id: e1, primitive: circular_edge, on: hole, plane_normal: [0, 0, 1], size_mm: "r"}
     feasible_positions:
       theta_deg: {min: "-60", max: "80 - 4 * r"}
       standoff_mm: {min: "150", max: "400"}

@@ -1,0 +1,151 @@
+"""Scene geometry for planning: trimesh meshes, collision checking and ray casting.
+
+Collision uses trimesh's collision manager (python-fcl).  Ray casting uses
+Embree through embreex when it is installed and trimesh's own ray engine
+otherwise; both answer the same question (the first hit along each ray).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property, lru_cache
+from pathlib import Path
+
+import numpy as np
+import trimesh
+from numpy.typing import NDArray
+
+from apo_kb.models.scene import Scene, SceneObject
+
+__all__ = ["RayEngine", "SceneGeometry", "SceneGeometryError", "pose_matrix"]
+
+FloatArray = NDArray[np.float64]
+
+
+class SceneGeometryError(ValueError):
+    """A scene object whose geometry cannot be built (unreadable or empty mesh file)."""
+
+
+def pose_matrix(position: list[float], rotation_deg: list[float]) -> FloatArray:
+    """4x4 transform: rotations about fixed x, y, z (degrees), then the translation."""
+    rx, ry, rz = np.radians(rotation_deg)
+    matrix: FloatArray = trimesh.transformations.euler_matrix(rx, ry, rz, axes="sxyz")
+    matrix[:3, 3] = position
+    return matrix
+
+
+def _object_mesh(obj: SceneObject, folder: Path | None) -> trimesh.Trimesh:
+    shape = obj.shape
+    if shape.type == "box":
+        mesh = trimesh.creation.box(extents=shape.size_mm)
+    elif shape.type == "cylinder":
+        mesh = trimesh.creation.cylinder(
+            radius=shape.radius_mm, height=shape.height_mm, sections=48
+        )
+    else:
+        path = (folder or Path.cwd()) / shape.path
+        try:
+            loaded = trimesh.load(path, force="mesh")
+        except Exception as error:  # trimesh raises many kinds for bad files
+            raise SceneGeometryError(f"object {obj.id!r}: cannot read {path}: {error}") from error
+        if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
+            raise SceneGeometryError(f"object {obj.id!r}: {path} holds no triangles")
+        mesh = loaded.copy()
+        mesh.apply_scale(shape.scale)
+    mesh.apply_transform(pose_matrix(obj.pose.position_mm, obj.pose.rotation_deg))
+    return mesh
+
+
+RayEngine = str
+"""``"embree"`` or ``"trimesh"``."""
+
+
+@dataclass
+class SceneGeometry:
+    """The meshes of a scene, with their collision manager and a ray engine."""
+
+    scene: Scene
+    """The scene model."""
+
+    folder: Path | None = None
+    """Folder of the scene file, for mesh paths."""
+
+    engine: RayEngine = field(
+        default_factory=lambda: "embree" if trimesh.ray.has_embree else "trimesh"
+    )
+    """Which ray engine to use."""
+
+    @cached_property
+    def meshes(self) -> dict[str, trimesh.Trimesh]:
+        """Mesh of each object, in the task frame.
+
+        Raises:
+            SceneGeometryError: for a mesh file that cannot be read.
+        """
+        return {obj.id: _object_mesh(obj, self.folder) for obj in self.scene.objects}
+
+    @cached_property
+    def combined(self) -> tuple[trimesh.Trimesh, NDArray[np.intp]]:
+        """All objects as one mesh, and the object index of each face."""
+        meshes = list(self.meshes.values())
+        owner: NDArray[np.intp] = np.concatenate(
+            [np.full(len(m.faces), i, dtype=np.intp) for i, m in enumerate(meshes)]
+        )
+        mesh = trimesh.util.concatenate(meshes)
+        assert isinstance(mesh, trimesh.Trimesh)
+        return mesh, owner
+
+    @cached_property
+    def collision(self) -> trimesh.collision.CollisionManager:
+        """A collision manager holding every object."""
+        manager = trimesh.collision.CollisionManager()
+        for name, mesh in self.meshes.items():
+            manager.add_object(name, mesh)
+        return manager
+
+    @cached_property
+    def _intersector(self) -> object:
+        mesh, _ = self.combined
+        if self.engine == "embree":
+            from trimesh.ray.ray_pyembree import RayMeshIntersector as Embree
+
+            return Embree(mesh)
+        return trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
+
+    @property
+    def object_ids(self) -> list[str]:
+        """Object ids in mesh order."""
+        return list(self.meshes)
+
+    def first_hits(
+        self, origins: FloatArray, directions: FloatArray
+    ) -> tuple[FloatArray, list[str | None]]:
+        """Distance to the first hit along each ray (inf: none) and the object hit."""
+        distances = np.full(len(origins), np.inf)
+        owners = np.full(len(origins), -1)
+        if len(origins):
+            _, owner = self.combined
+            locations, rays, faces = self._intersector.intersects_location(  # type: ignore[attr-defined]
+                origins, directions, multiple_hits=False
+            )
+            if len(rays):
+                d = np.linalg.norm(locations - origins[rays], axis=1)
+                order = np.lexsort((d, rays))  # per ray, the nearest hit first
+                first = order[np.r_[True, rays[order][1:] != rays[order][:-1]]]
+                distances[rays[first]] = d[first]
+                owners[rays[first]] = owner[faces[first]]
+        ids = self.object_ids
+        return distances, [ids[o] if o >= 0 else None for o in owners.tolist()]
+
+    def collides(self, box_size: list[float], transform: FloatArray) -> list[str]:
+        """Objects a box of ``box_size`` at ``transform`` intersects (sorted)."""
+        hit, names = self.collision.in_collision_single(
+            _box(tuple(box_size)), transform=transform, return_names=True
+        )
+        return sorted(names) if hit else []
+
+
+@lru_cache(maxsize=16)
+def _box(size: tuple[float, ...]) -> trimesh.Trimesh:
+    """A box mesh, built once per size (the collision manager caches its BVH by mesh)."""
+    return trimesh.creation.box(extents=size)

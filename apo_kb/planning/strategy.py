@@ -1,0 +1,311 @@
+"""Planning a sensing strategy for one instantiated task model (the paper's section 4.4).
+
+``plan`` runs the three steps — instantiation, candidate generation, selection —
+through a matching template, or from scratch when none matches (or when asked),
+and returns a :class:`Strategy` that says what was tried: the matched template
+and why the others did not match, the DOFs and features, every candidate with
+its verdict, and the chosen pose with its predicted success probability.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+from xml.sax.saxutils import escape
+
+import numpy as np
+
+from apo_kb.kb import KnowledgeBase
+from apo_kb.planning.candidates import Candidate, candidates
+from apo_kb.planning.evaluation import EVALUATORS, Context, observe_basis, predict
+from apo_kb.planning.features import PlannedFeature
+from apo_kb.planning.geometry import SceneGeometry, SceneGeometryError
+from apo_kb.planning.instantiate import Feasible, Operation, PlanningError, bind_template, operation
+from apo_kb.planning.scratch import scratch_feasible, select
+from apo_kb.tolerance import TOL
+
+__all__ = ["Strategy", "plan", "strategy_svg", "theta_intervals"]
+
+Path_ = Literal["template", "scratch"]
+
+
+@dataclass
+class Strategy:
+    """A planned sensing strategy, or the record of a failed attempt."""
+
+    operation: Operation
+    """The operation."""
+
+    path: Path_
+    """``template`` or ``scratch``."""
+
+    template: str | None
+    """The matched sensing task model, if any."""
+
+    reasons: list[str]
+    """Why the template matched (or why planning went from scratch)."""
+
+    features: list[PlannedFeature]
+    """The feature set."""
+
+    feasible: Feasible
+    """The feasible position set used."""
+
+    evaluator: str
+    """The evaluation function."""
+
+    candidates: list[Candidate] = field(default_factory=list)
+    """Every candidate, feasible ones ranked best first, then the rejected."""
+
+    lever_mm: float | None = None
+    """Lever of the rotation, when observed."""
+
+    @property
+    def chosen(self) -> Candidate | None:
+        """The best feasible candidate (None when none is feasible)."""
+        return self.candidates[0] if self.candidates and self.candidates[0].feasible else None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The strategy as JSON/YAML-ready data."""
+        op = self.operation
+
+        def cand(c: Candidate) -> dict[str, Any]:
+            out: dict[str, Any] = {"theta_deg": round(c.pose.theta_deg, 3)}
+            if c.feasible:
+                out["probability"] = round(c.probability or 0.0, 6)
+                out["sigma"] = {k: round(v, 6) for k, v in c.sigma.items()}
+            else:
+                out["rejected"] = c.rejected
+            return out
+
+        chosen = self.chosen
+        return {
+            "operation": op.instance_id,
+            "task_model": op.task.id,
+            "group": op.group,
+            "path": self.path,
+            "template": self.template,
+            "reasons": self.reasons,
+            "templates_rejected": [{"template": t, "reason": r} for t, r in op.rejected],
+            "observe": {
+                "translation": [
+                    [round(float(x), 9) + 0.0 for x in row] for row in op.need.observe_translation
+                ],
+                "rotation": op.need.observe_rotation,
+            },
+            "features": [
+                {
+                    "id": f.id,
+                    "on": f.slot,
+                    "kind": f.kind,
+                    "primitive": f.primitive,
+                    "centre_mm": [round(float(x), 6) for x in f.centre],
+                    "measures": [[round(float(x), 9) + 0.0 for x in row] for row in f.directions],
+                    "fixes_rotation": f.fixes_rotation,
+                }
+                for f in self.features
+            ],
+            "feasible_positions": {
+                "theta_deg": list(self.feasible.theta_deg),
+                "standoff_mm": list(self.feasible.standoff_mm),
+                "elevation_deg": list(self.feasible.elevation_deg),
+                "scan_length_mm": self.feasible.scan_length_mm,
+            },
+            "evaluator": self.evaluator,
+            "chosen": None
+            if chosen is None
+            else {
+                **cand(chosen),
+                "elevation_deg": chosen.pose.elevation_deg,
+                "standoff_mm": chosen.pose.standoff_mm,
+                "laser_origin_mm": [round(float(x), 3) for x in chosen.pose.origin],
+                "view": [round(float(x), 6) + 0.0 for x in chosen.pose.view],
+                "scan_positions_mm": [[round(float(x), 3) for x in p] for p in chosen.pose.scan],
+            },
+            "runners_up": [cand(c) for c in self.candidates[1:4] if c.feasible],
+            "feasible_theta_deg": [
+                round(c.pose.theta_deg, 3) for c in self.candidates if c.feasible
+            ],
+            "rejected": [cand(c) for c in self.candidates if not c.feasible],
+        }
+
+
+def plan(
+    kb: KnowledgeBase,
+    instance_id: str,
+    *,
+    scratch: bool = False,
+    evaluator: str = "success-probability",
+    geometry: SceneGeometry | None = None,
+    dimensions: dict[str, float] | None = None,
+) -> Strategy:
+    """Plan the sensing strategy of one instance.
+
+    ``dimensions`` overrides some of the instance's dimensions (for sweeps).
+
+    Raises:
+        PlanningError: the instance cannot be planned (unknown entries, an empty feasible
+            set, unreadable scene geometry); the message says why.
+    """
+    op = operation(kb, instance_id)
+    if dimensions:  # a what-if: the same operation with other dimensions
+        merged = {**op.instance.dimensions, **dimensions}
+        op.instance = op.instance.model_copy(update={"dimensions": merged})
+    if not op.need.needs_vision:
+        raise PlanningError(f"{instance_id}: the operation needs no vision (compliant motion)")
+    match = None if scratch else bind_template(kb, op)
+    if match is not None:
+        strategy = Strategy(
+            op,
+            "template",
+            match.template_id,
+            match.reasons,
+            match.features,
+            match.feasible,
+            evaluator,
+            lever_mm=match.rotation_lever_mm,
+        )
+    else:
+        features = select(kb, op)
+        why = ["asked to plan from scratch"] if scratch else ["no sensing task model matches"]
+        lever = _scratch_lever(features) if op.need.observe_rotation else None
+        strategy = Strategy(
+            op,
+            "scratch",
+            None,
+            why,
+            features,
+            scratch_feasible(kb, op, features),
+            evaluator,
+            lever_mm=lever,
+        )
+    sensor = kb.sensors[op.instance.sensor].value
+    scene_located = kb.scenes[op.instance.scene]
+    if geometry is None:
+        folder = scene_located.source.file.parent if scene_located.source.file else None
+        geometry = SceneGeometry(scene_located.value, folder)
+    try:
+        found = candidates(strategy.features, strategy.feasible, sensor, geometry)
+    except SceneGeometryError as error:
+        raise PlanningError(str(error)) from error
+    ctx = Context(
+        strategy.features,
+        sensor,
+        observe_basis(op.need.observe_translation),
+        op.need.observe_rotation,
+        strategy.lever_mm,
+        op.instance.clearance_mm,
+        op.instance.uncertainty.robot_position_sigma_mm,
+        op.instance.uncertainty.object_position_sigma_mm,
+        op.manipulated,
+    )
+    score = EVALUATORS[evaluator]
+    scores: dict[int, float] = {}
+    for c in found:
+        if c.feasible:
+            p = predict(c, ctx)
+            c.probability = p.probability
+            names = [f"translation {i + 1}" for i in range(len(p.sigma_mm))]
+            c.sigma = dict(zip(names, p.sigma_mm, strict=True))
+            if p.sigma_rotation_deg is not None:
+                c.sigma["rotation_deg"] = p.sigma_rotation_deg
+            scores[id(c)] = score(c, ctx, p)
+    found.sort(
+        key=lambda c: (
+            not c.feasible,
+            -scores.get(id(c), 0.0),
+            c.pose.theta_deg,
+            c.pose.elevation_deg,
+        )
+    )
+    strategy.candidates = found
+    return strategy
+
+
+def theta_intervals(strategy: Strategy, step: float) -> list[tuple[float, float]]:
+    """The feasible azimuths of a strategy as closed intervals (candidates ``step`` apart)."""
+    values = sorted({round(c.pose.theta_deg, 6) for c in strategy.candidates if c.feasible})
+    intervals: list[tuple[float, float]] = []
+    for v in values:
+        if intervals and v - intervals[-1][1] <= step + TOL.round_off:
+            intervals[-1] = (intervals[-1][0], v)
+        else:
+            intervals.append((v, v))
+    return intervals
+
+
+def _scratch_lever(features: list[PlannedFeature]) -> float:
+    """Lever of the rotation without a template: the farthest feature from the axis."""
+    return max(
+        (float(np.hypot(f.centre[0], f.centre[1])) + f.size / 2 for f in features), default=1.0
+    )
+
+
+def strategy_svg(strategy: Strategy, geometry: SceneGeometry, size: int = 480) -> str:
+    """The scene from above, candidates coloured by outcome, the chosen one marked."""
+    meshes = geometry.meshes
+    bounds = np.array([m.bounds for m in meshes.values()])
+    poses = [c.pose.origin for c in strategy.candidates]
+    xy = (
+        np.concatenate([bounds[:, :, :2].reshape(-1, 2), np.array(poses)[:, :2]])
+        if poses
+        else bounds[:, :, :2].reshape(-1, 2)
+    )
+    low, high = xy.min(axis=0) - 20, xy.max(axis=0) + 20
+    scale = (size - 40) / float(max(high - low))
+
+    def sx(x: float) -> float:
+        return float(20 + (x - low[0]) * scale)
+
+    def sy(y: float) -> float:
+        return float(size - 20 - (y - low[1]) * scale)
+
+    title = f"{strategy.operation.instance_id}: sensor candidates seen from above"
+    parts = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{size}" height="{size}" '
+        f'viewBox="0 0 {size} {size}" role="img" aria-label="{escape(title)}">',
+        f"<title>{escape(title)}</title>",
+        f'<rect width="{size}" height="{size}" fill="#ffffff"/>',
+    ]
+    for name, mesh in sorted(meshes.items(), key=lambda kv: kv[1].bounds[1][2]):
+        (x0, y0, _), (x1, y1, _) = mesh.bounds
+        parts.append(
+            f'<rect x="{sx(x0):.1f}" y="{sy(y1):.1f}" width="{(x1 - x0) * scale:.1f}" '
+            f'height="{(y1 - y0) * scale:.1f}" fill="#dfe6ec" stroke="#7f8c8d" '
+            f'fill-opacity="0.6"><title>{escape(name)}</title></rect>'
+        )
+    for f in strategy.features:
+        parts.append(
+            f'<circle cx="{sx(f.centre[0]):.1f}" cy="{sy(f.centre[1]):.1f}" r="3" '
+            f'fill="#8e44ad"><title>feature {escape(f.id)}</title></circle>'
+        )
+    chosen = strategy.chosen
+    for c in sorted(strategy.candidates, key=lambda c: c.pose.theta_deg):
+        x, y = c.pose.origin[:2]
+        colour = "#27ae60" if c.feasible else "#c0392b"
+        tip = f"theta {c.pose.theta_deg:g}: " + (
+            f"P = {c.probability:.4f}" if c.feasible else c.rejected
+        )
+        parts.append(
+            f'<circle cx="{sx(x):.1f}" cy="{sy(y):.1f}" r="4" fill="{colour}">'
+            f"<title>{escape(tip)}</title></circle>"
+        )
+    if chosen is not None:
+        x, y = chosen.pose.origin[:2]
+        tx, ty = (chosen.pose.origin + chosen.pose.standoff_mm * chosen.pose.view)[:2]
+        parts.append(
+            f'<line x1="{sx(x):.1f}" y1="{sy(y):.1f}" x2="{sx(tx):.1f}" y2="{sy(ty):.1f}" '
+            'stroke="#2c3e50" stroke-width="1.5" stroke-dasharray="4 3"/>'
+        )
+        parts.append(
+            f'<circle cx="{sx(x):.1f}" cy="{sy(y):.1f}" r="8" fill="none" '
+            'stroke="#2c3e50" stroke-width="2"><title>chosen</title></circle>'
+        )
+    legend = [("#27ae60", "feasible"), ("#c0392b", "rejected"), ("#8e44ad", "feature")]
+    for i, (colour, label) in enumerate(legend):
+        parts.append(
+            f'<circle cx="{30 + i * 90}" cy="16" r="5" fill="{colour}"/>'
+            f'<text x="{40 + i * 90}" y="20" font-size="12">{label}</text>'
+        )
+    parts.append("</svg>")
+    return "\n".join(parts) + "\n"

@@ -1,0 +1,43 @@
+"""Scene geometry: collision and the two ray engines."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from apo_kb.kb import load_catalog
+from apo_kb.planning.geometry import SceneGeometry, pose_matrix
+from tests.conftest import CATALOG
+
+
+@pytest.fixture(scope="module")
+def scene() -> object:
+    return load_catalog(CATALOG).scenes["peg_cell"].value
+
+
+def test_embree_and_trimesh_engines_agree(scene: object) -> None:
+    pytest.importorskip("embreex")
+    rng = np.random.default_rng(3)
+    origins = np.tile([-200.0, -150.0, 200.0], (300, 1))
+    targets = rng.uniform([-40, -40, -10], [40, 40, 50], size=(300, 3))
+    directions = (targets - origins) / np.linalg.norm(targets - origins, axis=1)[:, None]
+    fast = SceneGeometry(scene, engine="embree").first_hits(origins, directions)  # type: ignore[arg-type]
+    slow = SceneGeometry(scene, engine="trimesh").first_hits(origins, directions)  # type: ignore[arg-type]
+    finite = np.isfinite(slow[0])
+    assert np.array_equal(np.isfinite(fast[0]), finite)
+    assert np.allclose(fast[0][finite], slow[0][finite], rtol=1e-4)
+    assert fast[1] == slow[1]
+
+
+def test_a_ray_straight_down_hits_the_peg_first(scene: object) -> None:
+    distances, objects = SceneGeometry(scene).first_hits(  # type: ignore[arg-type]
+        np.array([[0.0, 0.0, 300.0]]), np.array([[0.0, 0.0, -1.0]])
+    )
+    assert objects == ["gripper"]  # the gripper holds the peg from above: 300 - 80 = 220
+    assert distances[0] == pytest.approx(220.0)
+
+
+def test_collision_of_a_box(scene: object) -> None:
+    g = SceneGeometry(scene)  # type: ignore[arg-type]
+    assert g.collides([10, 10, 10], pose_matrix([-250, 0, 100], [0, 0, 0])) == ["second_robot"]
+    assert g.collides([10, 10, 10], pose_matrix([0, 200, 200], [0, 0, 0])) == []

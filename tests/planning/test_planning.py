@@ -1,0 +1,212 @@
+"""Planning: the paper's choices on the bundled examples, template against scratch, bad input."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from apo_kb.kb import KnowledgeBase, load_catalog
+from apo_kb.planning.candidates import Candidate, pose
+from apo_kb.planning.evaluation import Context, predict
+from apo_kb.planning.features import PlannedFeature, measured, smallest_spanning
+from apo_kb.planning.strategy import Strategy, plan
+from tests.conftest import CATALOG, run_cli
+
+
+@pytest.fixture(scope="module")
+def kb() -> KnowledgeBase:
+    return load_catalog(CATALOG)
+
+
+@pytest.fixture(scope="module")
+def plans(kb: KnowledgeBase) -> dict[str, Strategy]:
+    return {i: plan(kb, i) for i in sorted(kb.instances)}
+
+
+def test_every_bundled_example_has_a_feasible_strategy(plans: dict[str, Strategy]) -> None:
+    groups = {s.operation.group for s in plans.values()}
+    assert groups == set("abcdef")
+    for s in plans.values():
+        assert s.path == "template"
+        assert s.chosen is not None and 0 < (s.chosen.probability or 0) < 1
+
+
+def _edge(s: Strategy, fid: str) -> PlannedFeature:
+    return next(f for f in s.features if f.id == fid)
+
+
+def test_screwdriver_observes_only_the_bolt_slot_edges(plans: dict[str, Strategy]) -> None:
+    s = plans["screwdriver_on_m8_bolt"]
+    assert [(f.id, f.slot, f.kind) for f in s.features] == [
+        ("e1p", "bolt", "straight_edge"),
+        ("e2p", "bolt", "straight_edge"),
+    ]
+    assert s.operation.need.observe_rotation
+
+
+def test_gear_mating_observes_the_rotation_only(plans: dict[str, Strategy]) -> None:
+    s = plans["gear_mating_m1"]
+    assert len(s.operation.need.observe_translation) == 0 and s.operation.need.observe_rotation
+    assert {f.slot for f in s.features} == {"gear", "fixed_gear"}
+    assert all(f.kind == "straight_edge" and f.fixes_rotation for f in s.features)
+
+
+def test_group_b_one_hole_edge_perpendicular_to_the_movable_direction(
+    plans: dict[str, Strategy],
+) -> None:
+    s = plans["block_along_wall_w20"]
+    (movable,) = s.operation.need.observe_translation
+    (edge,) = s.features
+    assert edge.kind == "straight_edge" and abs(float(edge.direction @ movable)) < 1e-12
+
+
+def test_group_a_a_pair_of_neighbouring_hole_edges(plans: dict[str, Strategy]) -> None:
+    s = plans["block_into_hole_w20"]
+    edges = [f for f in s.features if f.slot == "hole"]
+    assert len(edges) == 2 and abs(float(edges[0].direction @ edges[1].direction)) < 1e-12
+
+
+def test_template_and_scratch_reach_the_same_dofs_and_features(kb: KnowledgeBase) -> None:
+    for instance in sorted(kb.instances):
+        template, scratch = plan(kb, instance), plan(kb, instance, scratch=True)
+        observe = template.operation.need.observe_translation
+        assert np.allclose(observe, scratch.operation.need.observe_translation)
+        assert {f.signature(observe) for f in template.features} == {
+            f.signature(observe) for f in scratch.features
+        }, instance
+
+
+def test_rejections_name_their_cause(plans: dict[str, Strategy]) -> None:
+    reasons = {c.rejected for c in plans["peg_in_hole_r5"].candidates if not c.feasible}
+    assert "sensor body collides with second_robot" in reasons
+
+
+def test_smallest_spanning_set_of_four_hole_edges() -> None:
+    def edge(name: str, d: list[float]) -> PlannedFeature:
+        dirs, rot = measured("perpendicular_in_plane", direction=d, plane_normal=[0, 0, 1])
+        return PlannedFeature(
+            name,
+            "hole",
+            "straight_edge",
+            "straight_edge",
+            dirs,
+            rot,
+            np.zeros(3),
+            10.0,
+            np.array(d, float),
+            np.array([0.0, 0, 1]),
+        )
+
+    edges = [
+        edge("ex1", [1, 0, 0]),
+        edge("ex2", [-1, 0, 0]),
+        edge("ey1", [0, 1, 0]),
+        edge("ey2", [0, -1, 0]),
+    ]
+    y = np.array([[0.0, 1.0, 0.0]])
+    assert [f.id for f in smallest_spanning(edges, y, False) or []] == ["ex1"]
+    xy = np.array([[1.0, 0, 0], [0, 1.0, 0]])
+    assert [f.id for f in smallest_spanning(edges, xy, True) or []] == ["ex1", "ey1"]
+    assert smallest_spanning(edges[:2], xy, False) is None
+
+
+def test_prediction_matches_the_formula_for_one_face(kb: KnowledgeBase) -> None:
+    """One face seen head-on: sigma^2 = sigma_range^2 / n + 2 sigma_robot^2 (manipulated
+    object not observed, plus the correcting motion)."""
+    sensor = kb.sensors["lrf"].value
+    dirs, _ = measured("normal_offset", plane_normal=[-1, 0, 0])
+    face = PlannedFeature(
+        "f",
+        "hole",
+        "planar_face",
+        "planar_face",
+        dirs,
+        True,
+        np.zeros(3),
+        10.0,
+        None,
+        np.array([-1.0, 0, 0]),
+    )
+    p = pose(np.zeros(3), 0.0, 0.0, 200.0, sensor, 10.0)
+    c = Candidate(p, seen={"f": 9}, incidence_deg={"f": 0.0})
+    ctx = Context([face], sensor, np.array([[1.0, 0, 0]]), False, None, 0.1, 0.02, 0.3, "peg")
+    prediction = predict(c, ctx)
+    n = 11 * 20  # lines per scan x points per line, every sample point seen
+    expected = math.sqrt(sensor.noise.sigma_range_mm**2 / n + 2 * 0.02**2)
+    assert prediction.sigma_mm == pytest.approx([expected])
+    assert prediction.probability == pytest.approx(math.erf(0.1 / (math.sqrt(2) * expected)))
+
+
+def test_plan_table_and_json_are_deterministic(tmp_path: Path) -> None:
+    code, table = run_cli("plan")
+    assert code == 0 and table.splitlines()[0].startswith("operation")
+    first = run_cli("plan", "peg_in_hole_r5", "--format", "json")[1]
+    assert first == run_cli("plan", "peg_in_hole_r5", "--format", "json")[1]
+    record = json.loads(first)
+    assert record["template"] == "lrf_round_peg_into_hole" and record["chosen"]["probability"] > 0
+
+
+def test_svg_of_the_candidates(tmp_path: Path, plans: dict[str, Strategy]) -> None:
+    svg = tmp_path / "peg.svg"
+    code, _ = run_cli("plan", "peg_in_hole_r5", "--svg", str(svg))
+    assert code == 0
+    text = svg.read_text()
+    s = plans["peg_in_hole_r5"]
+    feasible = sum(c.feasible for c in s.candidates)
+    assert text.startswith("<svg") and "<title>chosen</title>" in text
+    assert text.count('fill="#27ae60">') == feasible  # one green dot per feasible candidate
+    assert text.count('fill="#c0392b">') == len(s.candidates) - feasible
+
+
+def test_no_feasible_candidate_is_reported_and_keeps_an_existing_output(tmp_path: Path) -> None:
+    out = tmp_path / "strategy.json"
+    out.write_text("previous")
+    code, text = run_cli(
+        "plan", "pin_into_groove_s6", "--scratch", "--format", "json", "-o", str(out)
+    )
+    assert code == 1 and out.read_text() == "previous"
+    assert "kept as it was" in text
+    fresh = tmp_path / "fresh.json"
+    run_cli("plan", "pin_into_groove_s6", "--scratch", "--format", "json", "-o", str(fresh))
+    record = json.loads(fresh.read_text())
+    assert record["chosen"] is None and record["rejected"]
+    assert all(r["rejected"] for r in record["rejected"])
+
+
+def test_unknown_instance_and_broken_catalogue(monkeypatch: pytest.MonkeyPatch) -> None:
+    code, text = run_cli("plan", "peg_in_hole_r6")
+    assert code == 1 and "did you mean 'peg_in_hole_r5'?" in text
+    bad = "tests/cases/invalid-catalog/instance_unknown_object.yaml"
+    monkeypatch.chdir(CATALOG.parent)
+    code, text = run_cli("plan", bad)
+    assert code == 1 and "scene/unknown-object" in text
+
+
+def test_unreadable_mesh_is_a_clear_error(tmp_path: Path) -> None:
+    (tmp_path / "robot.stl").write_text("this is not an STL file")
+    scene = tmp_path / "scene.yaml"
+    scene.write_text(
+        "schema_version: 1\nkind: scene\nentries:\n  - id: broken_cell\n    objects:\n"
+        "      - {id: hole_block, role: part, shape: {type: box, size_mm: [80, 80, 60]},\n"
+        "         pose: {position_mm: [0, 0, -30]}}\n"
+        "      - {id: peg, role: part, shape: {type: cylinder, radius_mm: 5, height_mm: 40},\n"
+        "         pose: {position_mm: [0, 0, 25]}}\n"
+        "      - {id: robot, role: robot, shape: {type: mesh, path: robot.stl},\n"
+        "         pose: {position_mm: [-200, 0, 0]}}\n"
+    )
+    instance = tmp_path / "instance.yaml"
+    instance.write_text(
+        "schema_version: 1\nkind: task-instance\nentries:\n  - id: peg_in_broken_cell\n"
+        "    task_model: insert_round_peg\n    scene: broken_cell\n    sensor: lrf\n"
+        "    bindings: [{slot: peg, object: peg}, {slot: hole, object: hole_block}]\n"
+        "    dimensions: {radius_mm: 5, gripper_width_mm: 8}\n    clearance_mm: 0.05\n"
+        "    uncertainty: {object_position_sigma_mm: 0.08, robot_position_sigma_mm: 0.02}\n"
+    )
+    code, text = run_cli("plan", "--catalog", str(CATALOG), "--catalog", str(scene), str(instance))
+    assert code == 1
+    assert "peg_in_broken_cell: cannot plan: object 'robot': " in text
+    assert "robot.stl holds no triangles" in text or "cannot read" in text
