@@ -275,6 +275,7 @@ def _plan_text(s: Strategy) -> str:
             f"  feature {f.id}: {f.kind} on {f.slot} at {_vec(f.centre)}, measures "
             f"{_basis(f.directions)}{' and the rotation' if f.fixes_rotation else ''}"
         )
+    lines += [f"  warning: {w}" for w in s.warnings]
     chosen = s.chosen
     if chosen is None:
         lines.append("  no feasible candidate; the reasons:")

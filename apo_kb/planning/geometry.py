@@ -52,6 +52,7 @@ def _object_mesh(obj: SceneObject, folder: Path | None) -> trimesh.Trimesh:
             raise SceneGeometryError(f"object {obj.id!r}: {path} holds no triangles")
         mesh = loaded.copy()
         mesh.apply_scale(shape.scale)
+        mesh.metadata["apo_kb_watertight"] = bool(mesh.is_watertight)
     mesh.apply_transform(pose_matrix(obj.pose.position_mm, obj.pose.rotation_deg))
     return mesh
 
@@ -111,6 +112,16 @@ class SceneGeometry:
 
             return Embree(mesh)
         return trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
+
+    @property
+    def warnings(self) -> list[str]:
+        """Caveats about the geometry (a mesh that is not watertight)."""
+        return [
+            f"mesh of {name!r} is not watertight: a sensor body wholly inside it is not "
+            "detected as a collision"
+            for name, mesh in self.meshes.items()
+            if mesh.metadata.get("apo_kb_watertight") is False
+        ]
 
     @property
     def object_ids(self) -> list[str]:

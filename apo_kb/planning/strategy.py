@@ -60,6 +60,9 @@ class Strategy:
     lever_mm: float | None = None
     """Lever of the rotation, when observed."""
 
+    warnings: list[str] = field(default_factory=list)
+    """Caveats (e.g. a mesh that is not watertight)."""
+
     @property
     def chosen(self) -> Candidate | None:
         """The best feasible candidate (None when none is feasible)."""
@@ -112,6 +115,7 @@ class Strategy:
                 "scan_length_mm": self.feasible.scan_length_mm,
             },
             "evaluator": self.evaluator,
+            "warnings": self.warnings,
             "chosen": None
             if chosen is None
             else {
@@ -186,6 +190,7 @@ def plan(
         geometry = SceneGeometry(scene_located.value, folder)
     try:
         found = candidates(strategy.features, strategy.feasible, sensor, geometry)
+        strategy.warnings = geometry.warnings
     except SceneGeometryError as error:
         raise PlanningError(str(error)) from error
     ctx = Context(

@@ -210,3 +210,47 @@ def test_unreadable_mesh_is_a_clear_error(tmp_path: Path) -> None:
     assert code == 1
     assert "peg_in_broken_cell: cannot plan: object 'robot': " in text
     assert "robot.stl holds no triangles" in text or "cannot read" in text
+
+
+def test_an_empty_feasible_set_for_the_dimensions_is_an_error(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import shutil
+
+    from apo_kb.planning.instantiate import PlanningError
+
+    catalog = tmp_path / "catalog"
+    shutil.copytree(CATALOG, catalog)
+    templates = catalog / "sensing-tasks" / "lrf-templates.yaml"
+    text = templates.read_text().replace('min: "-90 + atan(g / (2 * r))"', 'min: "-90 + 25 * r"')
+    templates.write_text(text)
+    kb = load_catalog(catalog)
+    assert plan(kb, "peg_in_hole_r5").chosen is not None  # r = 5: theta from 35 to 51.3
+    with pytest.raises(PlanningError, match="theta_deg is empty for r = 7, g = 8"):
+        plan(kb, "peg_in_hole_r5", dimensions={"radius_mm": 7})
+
+
+def test_a_mesh_that_is_not_watertight_is_flagged(tmp_path: Path) -> None:
+    import trimesh
+
+    from apo_kb.models.scene import Scene
+    from apo_kb.planning.geometry import SceneGeometry
+
+    box = trimesh.creation.box(extents=[10, 10, 10])
+    box.update_faces(np.arange(len(box.faces) - 2))  # drop one side: not watertight
+    box.export(tmp_path / "open.stl")
+    scene = Scene.model_validate(
+        {
+            "id": "s",
+            "objects": [
+                {
+                    "id": "open_box",
+                    "role": "obstacle",
+                    "shape": {"type": "mesh", "path": "open.stl"},
+                    "pose": {"position_mm": [0, 0, 0]},
+                }
+            ],
+        }
+    )
+    warnings = SceneGeometry(scene, tmp_path).warnings
+    assert warnings and "'open_box' is not watertight" in warnings[0]
