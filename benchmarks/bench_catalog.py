@@ -62,8 +62,9 @@ TEMPLATE = """  - id: template_{i}
       r: {{dimension: radius_mm, min: 1, max: 50}}
       g: {{dimension: gripper_width_mm, min: 2, max: 60}}
     features:
-      - {{id: e1, primitive: circular_edge, on: hole, plane_normal: [0, 0, 1]}}
-      - {{id: f1, primitive: cylindrical_face, on: peg, axis: [0, 0, 1]}}
+      - {{id: e1, primitive: circular_edge, on: hole, plane_normal: [0, 0, 1], size_mm: "r"}}
+      - {{id: f1, primitive: cylindrical_face, on: peg, axis: [0, 0, 1], size_mm: "r",
+         at_mm: ["0", "0", "2 * r"]}}
     feasible_positions:
       theta_deg: {{min: "-90 + atan(g / (2 * r))", max: "90 - atan(g / (2 * r))"}}
       standoff_mm: {{min: "150", max: "400"}}

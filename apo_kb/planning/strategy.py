@@ -26,7 +26,7 @@ from apo_kb.tolerance import TOL
 
 __all__ = ["Strategy", "plan", "strategy_svg", "theta_intervals"]
 
-Path_ = Literal["template", "scratch"]
+PlanPath = Literal["template", "scratch"]
 
 
 @dataclass
@@ -36,7 +36,7 @@ class Strategy:
     operation: Operation
     """The operation."""
 
-    path: Path_
+    path: PlanPath
     """``template`` or ``scratch``."""
 
     template: str | None
