@@ -73,7 +73,10 @@ class Strategy:
         op = self.operation
 
         def cand(c: Candidate) -> dict[str, Any]:
-            out: dict[str, Any] = {"theta_deg": round(c.pose.theta_deg, 3)}
+            out: dict[str, Any] = {
+                "theta_deg": round(c.pose.theta_deg, 3),
+                "elevation_deg": round(c.pose.elevation_deg, 3),
+            }
             if c.feasible:
                 out["probability"] = round(c.probability or 0.0, 6)
                 out["sigma"] = {k: round(v, 6) for k, v in c.sigma.items()}
@@ -120,7 +123,6 @@ class Strategy:
             if chosen is None
             else {
                 **cand(chosen),
-                "elevation_deg": chosen.pose.elevation_deg,
                 "standoff_mm": chosen.pose.standoff_mm,
                 "laser_origin_mm": [round(float(x), 3) for x in chosen.pose.origin],
                 "view": [round(float(x), 6) + 0.0 for x in chosen.pose.view],
@@ -183,6 +185,8 @@ def plan(
             evaluator,
             lever_mm=lever,
         )
+    if op.instance.sensor not in kb.sensors or op.instance.scene not in kb.scenes:
+        raise PlanningError(f"{instance_id}: its sensor or scene is not in the catalogue")
     sensor = kb.sensors[op.instance.sensor].value
     scene_located = kb.scenes[op.instance.scene]
     if geometry is None:
