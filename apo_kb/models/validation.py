@@ -101,7 +101,11 @@ def _data_pointer(data: Any, loc: tuple[int | str, ...]) -> str:
     node = data
     for index, part in enumerate(loc):
         following = loc[index + 1] if index + 1 < len(loc) else None
-        if isinstance(node, dict) and part not in node and following in node:
+        if (
+            isinstance(node, dict)
+            and part not in node
+            and (following in node or node.get("type") == part)
+        ):
             continue  # a discriminated union's tag value, not a key
         if isinstance(node, dict) and isinstance(part, str) and part in node:
             tokens.append(escape_pointer(part))
@@ -126,6 +130,8 @@ def fields_at(model: type[BaseModel], loc: tuple[int | str, ...]) -> list[str]:
             args = get_args(current)
             current = args[0] if get_origin(current) is list and args else None
         elif isinstance(current, type) and issubclass(current, BaseModel):
+            if part not in current.model_fields and _literal_type(current) == part:
+                continue  # the union member chosen by its tag, not a field
             field = current.model_fields.get(part)
             current = field.annotation if field is not None else None
         if current is None:
@@ -147,12 +153,23 @@ def _unwrap(annotation: Any, tag: int | str | None) -> Any:
             tagged = [m for m in members if _tag_of(m) == tag]
             if tagged:
                 return get_args(tagged[0])[0]
+            literal = [m for m in members if _literal_type(m) == tag]  # discriminator "type"
+            if literal:
+                return literal[0]
             if len(members) == 1:
                 annotation = members[0]
             else:
                 return annotation
         else:
             return annotation
+
+
+def _literal_type(member: Any) -> Any:
+    """The value of a model's ``type: Literal[...]`` field, if it has one."""
+    if isinstance(member, type) and issubclass(member, BaseModel) and "type" in member.model_fields:
+        args = get_args(member.model_fields["type"].annotation)
+        return args[0] if len(args) == 1 else None
+    return None
 
 
 def _tag_of(member: Any) -> str | None:

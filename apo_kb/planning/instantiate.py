@@ -154,15 +154,22 @@ def bind_template(kb: KnowledgeBase, op: Operation) -> TemplateMatch | None:
         PlanningError: when the matching template's expressions have no value for the
             instance's dimensions, or its feasible set is empty for them.
     """
+    matching = []
     for template_id, located in sorted(kb.sensing_tasks.items()):
-        template = located.value
-        reason = _reject(template, op)
+        reason = _reject(located.value, op)
         if reason:
             op.rejected.append((template_id, reason))
-            continue
-        values = {n: op.instance.dimensions[p.dimension] for n, p in template.parameters.items()}
-        return _bind(kb, template_id, template, op, values)
-    return None
+        else:
+            matching.append(template_id)
+    if not matching:
+        return None
+    chosen, *others = matching
+    template = kb.sensing_tasks[chosen].value
+    values = {n: op.instance.dimensions[p.dimension] for n, p in template.parameters.items()}
+    match = _bind(kb, chosen, template, op, values)
+    if others:
+        match.reasons.append(f"first by id of the matching templates {', '.join(matching)}")
+    return match
 
 
 def _value(kb: KnowledgeBase, template_id: str, pointer: str, values: dict[str, float]) -> float:

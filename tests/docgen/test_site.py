@@ -71,9 +71,25 @@ def test_entry_page_has_field_docs_source_and_links(site: Path) -> None:
 
 
 def test_transitions_page_shows_counts_beside_the_paper(site: Path) -> None:
+    """The page shows the engine's derived counts next to the catalogue's published ones."""
+    from apo_kb.kb import load_catalog
+    from apo_kb.transitions.enumerate import enumerate_transitions
+    from apo_kb.transitions.graph import transition_table
+    from apo_kb.transitions.vocabulary import extended_vocabulary, polyhedral_vocabulary
+
     page = (site / "transitions.html").read_text()
-    assert "<td>transitions needing vision</td><td>19</td><td>19</td>" in page
-    assert "<td>transitions</td><td>15</td><td>13</td>" in page
+    paper = next(iter(load_catalog(CATALOG).references.values())).value
+    for vocab, published in (
+        (polyhedral_vocabulary(), paper.polyhedral),
+        (extended_vocabulary(), paper.extended),
+    ):
+        derived = transition_table(enumerate_transitions(vocab)).counts()
+        for key, label in (
+            ("transitions", "transitions"),
+            ("vision", "transitions needing vision"),
+        ):
+            row = f"<td>{label}</td><td>{derived[key]}</td><td>{getattr(published, key)}</td>"
+            assert row in page, row
 
 
 def test_build_is_deterministic(site: Path, tmp_path: Path) -> None:
