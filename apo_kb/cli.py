@@ -184,7 +184,12 @@ def _table_text(table: TransitionTable, names: GroupNames, paper: dict[str, int 
 
 def cmd_transitions(args: argparse.Namespace, out: TextIO) -> int:
     """Enumerate the possible transitions, classify them, print the table."""
-    vocab = extended_vocabulary(args.arc) if args.extended else polyhedral_vocabulary()
+    if args.rich and not args.extended:
+        print("apo-kb transitions: --rich goes with --extended", file=out)
+        return EXIT_USAGE
+    vocab = (
+        extended_vocabulary(args.arc, rich=args.rich) if args.extended else polyhedral_vocabulary()
+    )
     print(f"enumerating {vocab.name} transitions ...", file=sys.stderr)
     catalog = Path(args.catalog)
     names = group_names(load_catalog(catalog))
@@ -474,6 +479,11 @@ def _parser() -> argparse.ArgumentParser:
         choices=("open", "closed"),
         default="open",
         help="half cylinder contact model for --extended (default: open)",
+    )
+    p.add_argument(
+        "--rich",
+        action="store_true",
+        help="with --extended: side faces may also touch on one half (slower)",
     )
     p.add_argument("--graphml", metavar="FILE", help="also write the graph as GraphML")
     p.add_argument("--node-link", metavar="FILE", help="also write the graph as node-link JSON")

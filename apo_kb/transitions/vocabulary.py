@@ -23,7 +23,7 @@ Example:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
@@ -143,14 +143,50 @@ def polyhedral_vocabulary() -> Vocabulary:
     return Vocabulary("polyhedral", tuple(_block_faces()), rotation=False)
 
 
-def extended_vocabulary(arc: HalfArc = "open") -> Vocabulary:
+def _half_faces(faces: list[Element], half: float = 1.0) -> list[Element]:
+    """Each side face of the block also touching only on one half (a face overhanging a ledge):
+    off the rotation axis, such a contact detaches the rotation instead of constraining it."""
+    result: list[Element] = []
+    for face in faces:
+        n = face.normals[0]
+        if abs(n[2]) > 0:
+            continue  # a top or bottom face: rotation keeps it either way
+        tangent = np.cross([0.0, 0.0, 1.0], n)
+        halves = []
+        for sign, label in ((1.0, "a"), (-1.0, "b")):
+            centre = -half * n
+            polygon = [
+                centre + t * tangent + z * np.array([0.0, 0, 1])
+                for t, z in ((0, -half), (sign * half, -half), (sign * half, half), (0, half))
+            ]
+            points, normals = face_contacts(n, polygon)
+            halves.append(
+                Element(
+                    f"{face.id}_half_{label}",
+                    f"{face.description}, one half only",
+                    points,
+                    normals,
+                    exclusive=face.id,
+                )
+            )
+        result.append(replace(face, exclusive=face.id, supersedes=frozenset(h.id for h in halves)))
+        result += halves
+    return result
+
+
+def extended_vocabulary(arc: HalfArc = "open", *, rich: bool = False) -> Vocabulary:
     """Block faces plus the contact cases of a vertical peg on the rotation axis (Fig. 4).
 
     Args:
         arc: How half contact of the cylinder is modelled (see
             :func:`apo_kb.contact.cylinder_contacts`); ``open`` is the paper's reading.
+        rich: Also let each side face touch on one half only (a sensitivity study of the
+            vocabulary: such contacts detach the rotation, a state the default cannot reach).
     """
     elements = _block_faces()
+    if rich:
+        vertical = [f for f in elements if abs(f.normals[0][2]) > 0]
+        elements = [*vertical, *_half_faces(elements)]
     base, axis, radius, length = [0.0, 0.0, -3.0], [0.0, 0.0, 1.0], 0.5, 2.0
     halves = []
     for name in ("px", "nx", "py", "ny"):
@@ -177,4 +213,6 @@ def extended_vocabulary(arc: HalfArc = "open") -> Vocabulary:
         supersedes=frozenset(h.id for h in halves),
         revolution=True,
     )
-    return Vocabulary("extended", (*elements, *halves, full), rotation=True)
+    return Vocabulary(
+        "extended-rich" if rich else "extended", (*elements, *halves, full), rotation=True
+    )

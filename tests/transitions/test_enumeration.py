@@ -152,3 +152,24 @@ def test_closed_half_arcs_give_the_closed_states() -> None:
     closed = enumerate_transitions(extended_vocabulary("closed"))
     assert (1, 1, 1, 1, 0, 0) in closed.state_keys  # a lone closed half contact
     assert (1, 1, 1, 1, 0, 0) not in enumerate_transitions(extended_vocabulary()).state_keys
+
+
+def test_the_rich_vocabulary_only_adds(extended: Enumeration) -> None:
+    """Letting side faces touch on one half adds states and transitions; every default
+    transition stays, and the transitions in the six Fig. 5 groups are the same."""
+    names = group_names(load_catalog(default_catalog()))
+    default = transition_table(extended, names)
+    rich = transition_table(enumerate_transitions(extended_vocabulary(rich=True)), names)
+    assert set(default.pairs) <= set(rich.pairs)
+    assert set(default.enumeration.state_keys) < set(rich.enumeration.state_keys)
+
+    def lettered(table: object) -> set[tuple[object, ...]]:
+        return {
+            (c.initial, c.final, names.name(c.group))
+            for c in table.cases  # type: ignore[attr-defined]
+            if c.group in names.letters
+        }
+
+    assert lettered(rich) == lettered(default)
+    extra = {names.name(key) for key in rich.groups} - {names.name(key) for key in default.groups}
+    assert extra and all("-d" in name for name in extra)  # the new groups: a detaching rotation
