@@ -20,7 +20,7 @@ from apo_kb import __version__
 from apo_kb.configuration import LoadedConfiguration, load_configuration
 from apo_kb.contact import ContactAnalysis, analyse
 from apo_kb.diagnostics import Diagnostic, has_errors
-from apo_kb.kb import default_catalog, load_catalog
+from apo_kb.kb import KnowledgeBase, default_catalog, load_catalog
 from apo_kb.planning.evaluation import EVALUATORS
 from apo_kb.planning.strategy import Strategy
 from apo_kb.rules import check
@@ -134,8 +134,7 @@ def cmd_classify(args: argparse.Namespace, out: TextIO) -> int:
 # --- transitions -------------------------------------------------------------------------
 
 
-def _paper_counts(catalog: Path, extended: bool) -> dict[str, int | None]:
-    kb = load_catalog(catalog)
+def _paper_counts(kb: KnowledgeBase, extended: bool) -> dict[str, int | None]:
     for ref in kb.references.values():
         counts = ref.value.extended if extended else ref.value.polyhedral
         return counts.model_dump()
@@ -192,9 +191,10 @@ def cmd_transitions(args: argparse.Namespace, out: TextIO) -> int:
     )
     print(f"enumerating {vocab.name} transitions ...", file=sys.stderr)
     catalog = Path(args.catalog)
-    names = group_names(load_catalog(catalog))
+    kb = load_catalog(catalog)
+    names = group_names(kb)
     table = transition_table(enumerate_transitions(vocab, RULE_SETS[args.rules]), names)
-    paper = _paper_counts(catalog, args.extended)
+    paper = _paper_counts(kb, args.extended)
     if args.format == "json":
         print(json.dumps({**table.to_dict(names), "paper": paper}), file=out)
     else:
@@ -305,7 +305,6 @@ def _plan_text(s: Strategy) -> str:
 
 def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
     """Plan sensing strategies for instantiated task models (default: every bundled one)."""
-    from apo_kb.planning.geometry import SceneGeometry
     from apo_kb.planning.instantiate import PlanningError
     from apo_kb.planning.strategy import plan, strategy_svg
 
@@ -346,14 +345,7 @@ def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
         if s.chosen is None:
             status = EXIT_FINDINGS
         if args.svg and len(ids) == 1:
-            scene = kb.scenes[s.operation.instance.scene]
-            folder = scene.source.file.parent if scene.source.file else None
-            _write_if_allowed(
-                Path(args.svg),
-                strategy_svg(s, SceneGeometry(scene.value, folder)),
-                s.chosen is not None,
-                out,
-            )
+            _write_if_allowed(Path(args.svg), strategy_svg(s), s.chosen is not None, out)
     if args.format == "text":
         if len(ids) == 1 and strategies:
             print(_plan_text(strategies[0]), file=out)

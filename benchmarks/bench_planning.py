@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 from apo_kb.kb import default_catalog, load_catalog
-from apo_kb.planning.geometry import SceneGeometry
+from apo_kb.planning.geometry import SceneGeometry, scene_geometry
 from apo_kb.planning.strategy import plan
 
 
@@ -31,7 +31,7 @@ def main() -> int:
     args = parser.parse_args()
     kb = load_catalog(default_catalog())
     ids = sorted(kb.instances)
-    geometry = {s: SceneGeometry(kb.scenes[s].value) for s in kb.scenes}
+    geometry = {s: scene_geometry(kb, s) for s in kb.scenes}
 
     def run(scratch: bool) -> float:
         times = []

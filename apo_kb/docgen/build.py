@@ -308,15 +308,13 @@ def _strategy_lines(
     site: _Site, kb: KnowledgeBase, instance_id: str, figures: list[dict[str, str]]
 ) -> list[str]:
     """The planned strategy of an instance, in a few lines, and its candidates' SVG."""
-    from apo_kb.planning.geometry import SceneGeometry, SceneGeometryError
+    from apo_kb.planning.geometry import SceneGeometryError
     from apo_kb.planning.instantiate import PlanningError
     from apo_kb.planning.strategy import plan, strategy_svg
 
     try:
         s = plan(kb, instance_id)
-        scene = kb.scenes[s.operation.instance.scene]
-        folder = scene.source.file.parent if scene.source.file else None
-        svg = strategy_svg(s, SceneGeometry(scene.value, folder))
+        svg = strategy_svg(s)
     except (PlanningError, SceneGeometryError) as error:
         return [f"Cannot plan: {error}"]
     src = f"figures/plan-{instance_id}.svg"

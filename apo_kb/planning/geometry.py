@@ -15,9 +15,10 @@ import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
+from apo_kb.kb import KnowledgeBase
 from apo_kb.models.scene import Scene, SceneObject
 
-__all__ = ["RayEngine", "SceneGeometry", "SceneGeometryError", "pose_matrix"]
+__all__ = ["RayEngine", "SceneGeometry", "SceneGeometryError", "pose_matrix", "scene_geometry"]
 
 FloatArray = NDArray[np.float64]
 
@@ -160,3 +161,10 @@ class SceneGeometry:
 def _box(size: tuple[float, ...]) -> trimesh.Trimesh:
     """A box mesh, built once per size (the collision manager caches its BVH by mesh)."""
     return trimesh.creation.box(extents=size)
+
+
+def scene_geometry(kb: KnowledgeBase, scene_id: str) -> SceneGeometry:
+    """The geometry of a catalogue scene, with mesh paths relative to its file."""
+    located = kb.scenes[scene_id]
+    folder = located.source.file.parent if located.source.file else None
+    return SceneGeometry(located.value, folder)

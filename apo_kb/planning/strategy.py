@@ -19,7 +19,7 @@ from apo_kb.kb import KnowledgeBase
 from apo_kb.planning.candidates import Candidate, candidates
 from apo_kb.planning.evaluation import EVALUATORS, Context, observe_basis, predict
 from apo_kb.planning.features import PlannedFeature
-from apo_kb.planning.geometry import SceneGeometry, SceneGeometryError
+from apo_kb.planning.geometry import SceneGeometry, SceneGeometryError, scene_geometry
 from apo_kb.planning.instantiate import Feasible, Operation, PlanningError, bind_template, operation
 from apo_kb.planning.scratch import scratch_feasible, select
 from apo_kb.tolerance import TOL
@@ -62,6 +62,9 @@ class Strategy:
 
     warnings: list[str] = field(default_factory=list)
     """Caveats (e.g. a mesh that is not watertight)."""
+
+    geometry: SceneGeometry | None = None
+    """The scene geometry the candidates were checked against."""
 
     @property
     def chosen(self) -> Candidate | None:
@@ -188,10 +191,8 @@ def plan(
     if op.instance.sensor not in kb.sensors or op.instance.scene not in kb.scenes:
         raise PlanningError(f"{instance_id}: its sensor or scene is not in the catalogue")
     sensor = kb.sensors[op.instance.sensor].value
-    scene_located = kb.scenes[op.instance.scene]
-    if geometry is None:
-        folder = scene_located.source.file.parent if scene_located.source.file else None
-        geometry = SceneGeometry(scene_located.value, folder)
+    geometry = geometry or scene_geometry(kb, op.instance.scene)
+    strategy.geometry = geometry
     try:
         found = candidates(strategy.features, strategy.feasible, sensor, geometry)
         strategy.warnings = geometry.warnings
@@ -250,9 +251,10 @@ def _scratch_lever(features: list[PlannedFeature]) -> float:
     )
 
 
-def strategy_svg(strategy: Strategy, geometry: SceneGeometry, size: int = 480) -> str:
+def strategy_svg(strategy: Strategy, size: int = 480) -> str:
     """The scene from above, candidates coloured by outcome, the chosen one marked."""
-    meshes = geometry.meshes
+    assert strategy.geometry is not None, "a planned strategy has its geometry"
+    meshes = strategy.geometry.meshes
     bounds = np.array([m.bounds for m in meshes.values()])
     poses = [c.pose.origin for c in strategy.candidates]
     xy = (
