@@ -1,0 +1,1 @@
+"""Sensor simulation and feature fitting (groundwork for simulated execution)."""

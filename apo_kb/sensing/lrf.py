@@ -1,0 +1,141 @@
+"""A simulated slit-laser range finder: laser and camera rays cast against the scene's meshes.
+
+Each scan position gives one laser line: rays fan out in the laser plane (the plane of
+the view direction and the slit), across the slit's width at the standoff.  A ray
+measures the first surface it hits when that point is within range and the camera, at
+the sensor's baseline, sees it (its own ray to the point is not blocked).  Measured
+points get Gaussian noise from the sensor model: ``σ_range`` along the laser ray and
+``σ_lateral`` along the slit.  The random generator is passed in, so runs repeat.
+
+Objects can be displaced from their nominal poses (the truth of a trial) by a rigid
+transform each; rays are then cast against the nominal mesh in the object's own frame.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import trimesh
+from numpy.typing import NDArray
+
+from apo_kb.models.sensor import Sensor
+from apo_kb.planning.candidates import Pose
+from apo_kb.tolerance import TOL
+
+__all__ = ["RAYS_PER_LINE", "ScanLine", "SimulatedLRF"]
+
+FloatArray = NDArray[np.float64]
+
+RAYS_PER_LINE = 241
+"""Rays per laser line, spread over the slit's width at the standoff."""
+
+
+@dataclass(frozen=True)
+class ScanLine:
+    """One laser line of a scan."""
+
+    origin: FloatArray
+    """Laser origin of the line."""
+
+    along: FloatArray
+    """Position of each ray along the slit at the standoff (mm), in order."""
+
+    points: FloatArray
+    """Measured points (rows), NaN where the ray gave no point."""
+
+    directions: FloatArray
+    """Unit direction of each ray (rows)."""
+
+    @property
+    def valid(self) -> NDArray[np.bool_]:
+        """Rays that gave a point."""
+        return np.asarray(~np.isnan(self.points[:, 0]))
+
+
+@dataclass
+class SimulatedLRF:
+    """A laser range finder over a set of meshes."""
+
+    sensor: Sensor
+    """The sensor model (range, noise, slit width, baseline)."""
+
+    meshes: Mapping[str, trimesh.Trimesh]
+    """Scene meshes at their nominal poses, by object id."""
+
+    engine: str = field(default_factory=lambda: "embree" if trimesh.ray.has_embree else "trimesh")
+    """Ray engine: ``embree`` or ``trimesh``."""
+
+    @cached_property
+    def _intersectors(self) -> dict[str, object]:
+        if self.engine == "embree":
+            from trimesh.ray.ray_pyembree import RayMeshIntersector as Embree
+
+            return {k: Embree(m) for k, m in self.meshes.items()}
+        return {k: trimesh.ray.ray_triangle.RayMeshIntersector(m) for k, m in self.meshes.items()}
+
+    def first_hits(
+        self,
+        origins: FloatArray,
+        directions: FloatArray,
+        offsets: Mapping[str, FloatArray] | None = None,
+    ) -> FloatArray:
+        """Distance to the first surface along each unit ray (inf: none), objects displaced
+        by ``offsets`` (4x4 rigid transforms from their nominal poses)."""
+        best = np.full(len(origins), np.inf)
+        for name, intersector in self._intersectors.items():
+            transform = (offsets or {}).get(name)
+            o, d = origins, directions
+            if transform is not None:
+                inverse = np.linalg.inv(transform)
+                o = origins @ inverse[:3, :3].T + inverse[:3, 3]
+                d = directions @ inverse[:3, :3].T
+            locations, rays, _ = intersector.intersects_location(o, d, multiple_hits=False)  # type: ignore[attr-defined]
+            if len(rays):
+                dist = np.linalg.norm(locations - o[rays], axis=1)
+                np.minimum.at(best, rays, dist)
+        return best
+
+    def scan(
+        self,
+        pose: Pose,
+        rng: np.random.Generator,
+        offsets: Mapping[str, FloatArray] | None = None,
+    ) -> list[ScanLine]:
+        """The laser lines of a scan at ``pose``, with noise."""
+        rng_model, noise = self.sensor.range, self.sensor.noise
+        width = rng_model.slit_width_mm or 2 * pose.standoff_mm * np.tan(
+            np.radians(rng_model.fov_deg / 2)
+        )
+        along = np.linspace(-width / 2, width / 2, RAYS_PER_LINE)
+        directions = pose.view[None, :] + (along / pose.standoff_mm)[:, None] * pose.slit[None, :]
+        directions /= np.linalg.norm(directions, axis=1)[:, None]
+        camera_offset = pose.camera - pose.origin
+        lines = []
+        for origin in pose.scan:
+            origins = np.tile(origin, (RAYS_PER_LINE, 1))
+            dist = self.first_hits(origins, directions, offsets)
+            points = origins + directions * dist[:, None]
+            ok = np.isfinite(dist) & (dist >= rng_model.min_distance_mm)
+            ok &= dist <= rng_model.max_distance_mm
+            camera = origin + camera_offset
+            to_point = points - camera
+            length = np.linalg.norm(to_point, axis=1)
+            seen = np.zeros(RAYS_PER_LINE, dtype=bool)
+            idx = np.flatnonzero(ok)
+            if len(idx):
+                hits = self.first_hits(
+                    np.tile(camera, (len(idx), 1)), to_point[idx] / length[idx, None], offsets
+                )
+                seen[idx] = hits >= length[idx] * (1 - TOL.visibility)
+            ok &= seen
+            noisy = (
+                points
+                + rng.normal(0, noise.sigma_range_mm, (RAYS_PER_LINE, 1)) * directions
+                + rng.normal(0, noise.sigma_lateral_mm, (RAYS_PER_LINE, 1)) * pose.slit
+            )
+            noisy[~ok] = np.nan
+            lines.append(ScanLine(origin, along, noisy, directions))
+        return lines

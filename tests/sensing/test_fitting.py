@@ -1,0 +1,122 @@
+"""The simulated range finder and the fits, against known geometry."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import trimesh
+
+from apo_kb.kb import load_catalog
+from apo_kb.planning.candidates import pose
+from apo_kb.planning.geometry import pose_matrix
+from apo_kb.sensing.fitting import (
+    FittingError,
+    edge_points,
+    fit_circle,
+    fit_line,
+    fit_plane,
+    near_circle,
+    near_line,
+)
+from apo_kb.sensing.lrf import SimulatedLRF
+from tests.conftest import CATALOG
+
+SENSOR = load_catalog(CATALOG).sensors["lrf"].value
+
+
+def _box(size: list[float], centre: list[float]) -> trimesh.Trimesh:
+    return trimesh.creation.box(extents=size, transform=pose_matrix(centre, [0, 0, 0]))
+
+
+def test_a_straight_edge_is_recovered_within_its_fitted_uncertainty() -> None:
+    """A 40 mm block on a table, displaced by (0.3, -0.2) mm and 0.5 degrees; its top edge at
+    y = -20 is found from eleven laser lines crossing it."""
+    meshes = {"table": _box([300, 300, 10], [0, 0, -25]), "block": _box([40, 40, 20], [0, 0, -10])}
+    truth = pose_matrix([0.3, -0.2, 0.0], [0.0, 0.0, 0.5])
+    lrf = SimulatedLRF(SENSOR, meshes)
+    p = pose(np.array([0.0, -20.0, 0.0]), 0.0, 45.0, 250.0, SENSOR, 12.0)
+    lines = lrf.scan(p, np.random.default_rng(1), {"block": truth})
+    edges = near_line(
+        edge_points(lines, min_step_mm=2.0),
+        np.array([0.0, -20, 0]),
+        np.array([1.0, 0, 0]),
+        window=1.5,
+    )
+    fit = fit_line(edges)
+    assert fit.count == len(lines)  # one edge point per line
+    true_direction = truth[:3, 0][:2]
+    true_point = (truth @ np.array([0.0, -20.0, 0.0, 1.0]))[:2]
+    angle = math.acos(min(1.0, abs(float(fit.direction @ true_direction))))
+    offset_error = abs(float(fit.normal @ (true_point - fit.point)))
+    assert offset_error < 4 * fit.sigma_offset + 1e-3
+    assert angle < 4 * fit.sigma_angle + 1e-4
+    assert fit.sigma_offset < 0.1  # far below the 0.3 mm displacement it must see
+
+
+def test_a_hole_rim_circle_is_recovered_within_its_fitted_uncertainty() -> None:
+    """A 5 mm hole in a plate, displaced by (0.25, 0.4) mm: its rim from one oblique scan."""
+    plate = trimesh.creation.annulus(
+        r_min=5.0,
+        r_max=40.0,
+        height=20.0,
+        sections=256,
+        transform=pose_matrix([0, 0, -10], [0, 0, 0]),
+    )
+    meshes = {"plate": plate, "floor": _box([300, 300, 10], [0, 0, -25])}
+    truth = pose_matrix([0.25, 0.4, 0.0], [0, 0, 0])
+    lrf = SimulatedLRF(SENSOR, meshes)
+    p = pose(np.zeros(3), 0.0, 45.0, 250.0, SENSOR, 20.0)
+    lines = lrf.scan(p, np.random.default_rng(2), {"plate": truth})
+    rim = near_circle(edge_points(lines, min_step_mm=2.0), np.zeros(3), 5.0, window=1.5)
+    fit = fit_circle(rim)
+    sigma = np.sqrt(np.diag(fit.covariance))
+    assert np.all(np.abs(fit.centre - truth[:2, 3]) < 4 * sigma[:2] + 1e-3)
+    assert abs(fit.radius - 5.0) < 4 * sigma[2] + 0.02  # the mesh's 256-gon is 0.0004 mm short
+    assert (rim[:, 1] < 0).any() and (rim[:, 1] > 0).any()  # where each line enters and leaves
+
+
+def test_a_plane_offset_is_recovered() -> None:
+    meshes = {"block": _box([40, 40, 20], [0, 0, -10])}
+    truth = pose_matrix([0.0, 0.0, 0.15], [0, 0, 0])
+    lines = SimulatedLRF(SENSOR, meshes).scan(
+        pose(np.zeros(3), 0.0, 45.0, 250.0, SENSOR, 10.0),
+        np.random.default_rng(3),
+        {"block": truth},
+    )
+    points = np.concatenate([line.points[line.valid] for line in lines])
+    fit = fit_plane(points)
+    assert fit.count > 100
+    assert abs(fit.offset - 0.15) < 4 * fit.sigma_offset + 1e-6
+    assert fit.normal[2] == pytest.approx(1.0, abs=1e-3)
+
+
+def test_the_scan_is_repeatable_and_noisy() -> None:
+    meshes = {"block": _box([40, 40, 20], [0, 0, -10])}
+    lrf = SimulatedLRF(SENSOR, meshes)
+    p = pose(np.zeros(3), 0.0, 45.0, 250.0, SENSOR, 10.0)
+    a = lrf.scan(p, np.random.default_rng(7))
+    b = lrf.scan(p, np.random.default_rng(7))
+    c = lrf.scan(p, np.random.default_rng(8))
+    assert all(
+        np.array_equal(x.points, y.points, equal_nan=True) for x, y in zip(a, b, strict=True)
+    )
+    assert not all(
+        np.array_equal(x.points, y.points, equal_nan=True) for x, y in zip(a, c, strict=True)
+    )
+    z = np.concatenate([line.points[line.valid][:, 2] for line in a])
+    assert (
+        0.5 * SENSOR.noise.sigma_range_mm
+        < np.std(z) / math.sin(math.radians(45))
+        < 2 * SENSOR.noise.sigma_range_mm
+    )
+
+
+def test_too_few_points_are_a_fitting_error() -> None:
+    with pytest.raises(FittingError):
+        fit_line(np.zeros((2, 3)))
+    with pytest.raises(FittingError):
+        fit_circle(np.array([[0.0, 0], [1, 1], [2, 2], [3, 3]]))
+    with pytest.raises(FittingError):
+        fit_plane(np.array([[0.0, 0, 0], [1, 1, 1], [2, 2, 2]]))
