@@ -4,12 +4,23 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from apo_kb.models.common import Angle, Id, Model, Positive, Vec3
 from apo_kb.models.envelope import Entry
 
-__all__ = ["Box", "CylinderShape", "MeshShape", "Pose", "Scene", "SceneObject", "Scenes", "Shape"]
+__all__ = [
+    "AnnulusShape",
+    "Box",
+    "CylinderShape",
+    "FrameShape",
+    "MeshShape",
+    "Pose",
+    "Scene",
+    "SceneObject",
+    "Scenes",
+    "Shape",
+]
 
 
 class Pose(Model):
@@ -45,6 +56,50 @@ class CylinderShape(Model):
     """Height along z."""
 
 
+class AnnulusShape(Model):
+    """A cylinder with a round hole through it along its local z axis (a plate with a hole)."""
+
+    type: Literal["annulus"]
+    """Always ``annulus``."""
+
+    inner_radius_mm: Positive
+    """Radius of the hole."""
+
+    outer_radius_mm: Positive
+    """Outer radius."""
+
+    height_mm: Positive
+    """Height along z."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> AnnulusShape:
+        if self.inner_radius_mm >= self.outer_radius_mm:
+            raise ValueError("inner_radius_mm must be less than outer_radius_mm")
+        return self
+
+
+class FrameShape(Model):
+    """A box with a rectangular opening through it along z (a rectangular hole or a slot)."""
+
+    type: Literal["frame"]
+    """Always ``frame``."""
+
+    size_mm: Annotated[list[Positive], Field(min_length=3, max_length=3)]
+    """Outer size along x, y, z."""
+
+    opening_mm: Annotated[list[Positive], Field(min_length=2, max_length=2)]
+    """Size of the opening along x and y; equal to the outer size, it runs right through
+    (two blocks with a slot between them)."""
+
+    @model_validator(mode="after")
+    def _inside(self) -> FrameShape:
+        if any(o > s for o, s in zip(self.opening_mm, self.size_mm[:2], strict=True)):
+            raise ValueError("the opening must fit inside the outer size")
+        if all(o == s for o, s in zip(self.opening_mm, self.size_mm[:2], strict=True)):
+            raise ValueError("an opening as large as the frame leaves nothing")
+        return self
+
+
 class MeshShape(Model):
     """A triangle mesh read from a file (STL, OBJ or GLB)."""
 
@@ -58,7 +113,9 @@ class MeshShape(Model):
     """Factor from the file's units to millimetres."""
 
 
-Shape = Annotated[Box | CylinderShape | MeshShape, Field(discriminator="type")]
+Shape = Annotated[
+    Box | CylinderShape | AnnulusShape | FrameShape | MeshShape, Field(discriminator="type")
+]
 """A parametric shape or a mesh."""
 
 

@@ -46,7 +46,7 @@ from apo_kb.planning.candidates import SCAN_POSITIONS, Candidate
 from apo_kb.planning.features import PlannedFeature
 from apo_kb.tolerance import TOL
 
-__all__ = ["EVALUATORS", "Context", "Prediction", "predict"]
+__all__ = ["EVALUATORS", "Context", "Prediction", "measurement_rows", "predict"]
 
 FloatArray = NDArray[np.float64]
 
@@ -113,6 +113,22 @@ class Prediction:
     """Predicted success probability (independent form)."""
 
 
+def measurement_rows(f: PlannedFeature, q: FloatArray, rotation: bool) -> list[FloatArray]:
+    """How a feature's measurements depend on its object's displacement.
+
+    Unknowns: the displacement in the observed directions ``q`` (rows) and, when
+    ``rotation``, the rotation about the vertical (radians).  One row per direction the
+    feature measures (the feature moves by ``t + θ z × c``), then, for a straight edge
+    that fixes the rotation, a row for its direction's angle.  The simulated execution
+    estimates displacements with the same rows.
+    """
+    lever = cross(_UP, f.centre)  # displacement of the feature per radian about the axis
+    rows = [np.array(list(q @ m) + ([float(m @ lever)] if rotation else [])) for m in f.directions]
+    if rotation and f.kind == "straight_edge" and f.fixes_rotation:
+        rows.append(np.array([0.0] * len(q) + [1.0]))
+    return rows
+
+
 def _rows(
     f: PlannedFeature, c: Candidate, ctx: Context, q: FloatArray
 ) -> tuple[list[FloatArray], list[float]]:
@@ -123,18 +139,15 @@ def _rows(
         return [], []
     cos_i = max(math.cos(math.radians(c.incidence_deg.get(f.id, 0.0))), 0.05)
     noise = ctx.sensor.noise
-    lever = cross(_UP, f.centre)  # displacement of the feature per radian about the axis
-    rows, weights = [], []
+    weights = []
     for m in f.directions:
         var = (noise.sigma_range_mm * float(c.pose.view @ m) / cos_i) ** 2
         var += (noise.sigma_lateral_mm * float(c.pose.slit @ m)) ** 2
-        row = list(q @ m) + ([float(m @ lever)] if ctx.rotation else [])
-        rows.append(np.array(row))
         weights.append(n / max(var, TOL.round_off))
-    if ctx.rotation and f.kind == "straight_edge" and f.fixes_rotation:
+    rows = measurement_rows(f, q, ctx.rotation)
+    if len(rows) > len(weights):
         # the edge's direction: a line fit over length l from n points
         var = 12.0 * noise.sigma_lateral_mm**2 / (n * max(f.size, TOL.length) ** 2)
-        rows.append(np.array([0.0] * len(q) + [1.0]))
         weights.append(1.0 / max(var, TOL.round_off))
     return rows, weights
 

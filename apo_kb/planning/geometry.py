@@ -43,6 +43,15 @@ def _object_mesh(obj: SceneObject, folder: Path | None) -> trimesh.Trimesh:
         mesh = trimesh.creation.cylinder(
             radius=shape.radius_mm, height=shape.height_mm, sections=48
         )
+    elif shape.type == "annulus":
+        mesh = trimesh.creation.annulus(
+            r_min=shape.inner_radius_mm,
+            r_max=shape.outer_radius_mm,
+            height=shape.height_mm,
+            sections=128,
+        )
+    elif shape.type == "frame":
+        mesh = _frame(shape.size_mm, shape.opening_mm)
     else:
         path = (folder or Path.cwd()) / shape.path
         try:
@@ -55,6 +64,36 @@ def _object_mesh(obj: SceneObject, folder: Path | None) -> trimesh.Trimesh:
         mesh.apply_scale(shape.scale)
         mesh.metadata["apo_kb_watertight"] = bool(mesh.is_watertight)
     mesh.apply_transform(pose_matrix(obj.pose.position_mm, obj.pose.rotation_deg))
+    return mesh
+
+
+def _frame(size: list[float], opening: list[float]) -> trimesh.Trimesh:
+    """A box with a rectangular opening, as up to four boxes around it."""
+    (sx, sy, sz), (ox, oy) = size, opening
+    parts = []
+    side_x, side_y = (sx - ox) / 2, (sy - oy) / 2
+    if side_y > 0:  # the two sides along x, full length
+        for sign in (-1, 1):
+            parts.append(
+                trimesh.creation.box(
+                    extents=[sx, side_y, sz],
+                    transform=trimesh.transformations.translation_matrix(
+                        [0, sign * (oy + side_y) / 2, 0]
+                    ),
+                )
+            )
+    if side_x > 0:  # the two ends along y, between the sides
+        for sign in (-1, 1):
+            parts.append(
+                trimesh.creation.box(
+                    extents=[side_x, oy, sz],
+                    transform=trimesh.transformations.translation_matrix(
+                        [sign * (ox + side_x) / 2, 0, 0]
+                    ),
+                )
+            )
+    mesh = trimesh.util.concatenate(parts)
+    assert isinstance(mesh, trimesh.Trimesh)
     return mesh
 
 

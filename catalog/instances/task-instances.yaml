@@ -59,7 +59,7 @@ entries:
     bindings:
       - {slot: block, object: block}
       - {slot: hole, object: hole_block}
-    dimensions: {block_width_mm: 20}
+    dimensions: {block_width_mm: 20, hole_width_mm: 20.2}
     clearance_mm: 0.1
     motion: {grasp: [0, 0, 22], approach: [0, 0, 3], depart: [0, 0, 80]}
     uncertainty: {object_position_sigma_mm: 0.12, robot_position_sigma_mm: 0.03,
@@ -72,7 +72,7 @@ entries:
     bindings:
       - {slot: block, object: block}
       - {slot: hole, object: hole_block}
-    dimensions: {block_width_mm: 20}
+    dimensions: {block_width_mm: 20, hole_width_mm: 20.2}
     clearance_mm: 0.1
     motion: {grasp: [0, 0, 22], approach: [0, 0, 3], depart: [0, 0, 80]}
     uncertainty: {object_position_sigma_mm: 0.3, robot_position_sigma_mm: 0.05}

@@ -1,6 +1,7 @@
 # yaml-language-server: $schema=../../schemas/scene/v1.json
 # Work cells of the bundled examples, in millimetres; the task frame's origin is at the
 # mating point, z up.  The second robot of each cell is an obstacle the sensor must avoid.
+# Holes are modelled (annulus, frame) so that a simulated range finder sees their rims.
 schema_version: 1
 kind: scene
 entries:
@@ -9,7 +10,8 @@ entries:
     objects:
       - {id: table, role: fixture, shape: {type: box, size_mm: [600, 600, 20]},
          pose: {position_mm: [0, 0, -70]}}
-      - {id: hole_block, role: part, shape: {type: box, size_mm: [80, 80, 60]},
+      - {id: hole_block, role: part,
+         shape: {type: annulus, inner_radius_mm: 5.05, outer_radius_mm: 40, height_mm: 60},
          pose: {position_mm: [0, 0, -30]}}
       - {id: peg, role: part, shape: {type: cylinder, radius_mm: 5, height_mm: 40},
          pose: {position_mm: [0, 0, 25]}}
@@ -22,7 +24,7 @@ entries:
     objects:
       - {id: plate, role: fixture, shape: {type: box, size_mm: [400, 400, 10]},
          pose: {position_mm: [0, 0, -15]}}
-      - {id: bolt, role: part, shape: {type: cylinder, radius_mm: 6, height_mm: 4},
+      - {id: bolt, role: part, shape: {type: frame, size_mm: [12, 12, 4], opening_mm: [12, 1.2]},
          pose: {position_mm: [0, 0, -2]}}
       - {id: screwdriver, role: part, shape: {type: cylinder, radius_mm: 3, height_mm: 120},
          pose: {position_mm: [0, 0, 65]}}
@@ -44,7 +46,8 @@ entries:
     objects:
       - {id: table, role: fixture, shape: {type: box, size_mm: [600, 600, 20]},
          pose: {position_mm: [0, 0, -70]}}
-      - {id: hole_block, role: part, shape: {type: box, size_mm: [100, 100, 60]},
+      - {id: hole_block, role: part,
+         shape: {type: frame, size_mm: [100, 100, 60], opening_mm: [20.2, 20.2]},
          pose: {position_mm: [0, 0, -30]}}
       - {id: block, role: part, shape: {type: box, size_mm: [20, 20, 20]},
          pose: {position_mm: [0, 0, 12]}}
@@ -57,7 +60,8 @@ entries:
     objects:
       - {id: table, role: fixture, shape: {type: box, size_mm: [600, 600, 20]},
          pose: {position_mm: [0, 0, -70]}}
-      - {id: hole_block, role: part, shape: {type: box, size_mm: [100, 100, 60]},
+      - {id: hole_block, role: part,
+         shape: {type: frame, size_mm: [100, 100, 60], opening_mm: [20.2, 20.2]},
          pose: {position_mm: [0, 0, -30]}}
       - {id: wall, role: fixture, shape: {type: box, size_mm: [10, 100, 80]},
          pose: {position_mm: [15, 0, 40]}}

@@ -22,11 +22,12 @@ entries:
     observe: {translation: [[1, 0, 0], [0, 1, 0]], rotation: true, rotation_lever_mm: "w / 2"}
     parameters:
       w: {dimension: block_width_mm, min: 5, max: 100}
+      h: {dimension: hole_width_mm, min: 5, max: 101}
     features:
       - {id: e1, primitive: straight_edge, on: hole, direction: [1, 0, 0], plane_normal: [0, 0, 1],
-         at_mm: ["0", "-w / 2", "0"], size_mm: "w"}
+         at_mm: ["0", "-h / 2", "0"], size_mm: "h"}
       - {id: e2, primitive: straight_edge, on: hole, direction: [0, 1, 0], plane_normal: [0, 0, 1],
-         at_mm: ["-w / 2", "0", "0"], size_mm: "w"}
+         at_mm: ["-h / 2", "0", "0"], size_mm: "h"}
       - {id: f1, primitive: planar_face, on: block, plane_normal: [0, -1, 0],
          at_mm: ["0", "-w / 2", "w / 2"], size_mm: "w"}
       - {id: f2, primitive: planar_face, on: block, plane_normal: [-1, 0, 0],
@@ -49,9 +50,10 @@ entries:
     observe: {translation: [[0, 1, 0]], rotation: false}
     parameters:
       w: {dimension: block_width_mm, min: 5, max: 100}
+      h: {dimension: hole_width_mm, min: 5, max: 101}
     features:
       - {id: e1, primitive: straight_edge, on: hole, direction: [1, 0, 0], plane_normal: [0, 0, 1],
-         at_mm: ["0", "-w / 2", "0"], size_mm: "w"}
+         at_mm: ["0", "-h / 2", "0"], size_mm: "h"}
     feasible_positions:
       theta_deg: {min: "-30", max: "30"}
       standoff_mm: {min: "150", max: "400"}
