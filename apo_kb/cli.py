@@ -409,6 +409,89 @@ def _write_if_allowed(path: Path, text: str, succeeded: bool, out: TextIO) -> No
     path.write_text(text, encoding="utf-8")
 
 
+# --- simulate --------------------------------------------------------------------------
+
+
+def _progress(done: int, total: int) -> None:
+    if done == total or done % 10 == 0:
+        width = 30
+        filled = int(width * done / max(total, 1))
+        print(
+            f"\r  [{'#' * filled}{'.' * (width - filled)}] {done}/{total} trials",
+            end="",
+            file=sys.stderr,
+            flush=True,
+        )
+        if done == total:
+            print(file=sys.stderr)
+
+
+def cmd_simulate(args: argparse.Namespace, out: TextIO) -> int:
+    """Simulate execution: Monte Carlo trials of the planned strategies (predicted vs observed)."""
+    from apo_kb.planning.instantiate import PlanningError
+    from apo_kb.sensing.simulate import prediction_plot, simulate
+
+    kb = load_catalog(*[Path(p) for p in args.catalog or [str(default_catalog())]])
+    diagnostics = kb.diagnostics + check(kb)
+    if has_errors(diagnostics):
+        _emit_diagnostics(diagnostics, out)
+        return EXIT_FINDINGS
+    ids = args.instances or sorted(kb.instances)
+    reports, sims, status = [], [], EXIT_OK
+    for instance_id in ids:
+        if instance_id not in kb.instances:
+            print(f"apo-kb simulate: no task-instance has id {instance_id!r}", file=out)
+            status = EXIT_FINDINGS
+            continue
+        print(f"simulating {instance_id} ...", file=sys.stderr)
+        try:
+            sim = simulate(
+                kb,
+                instance_id,
+                trials=args.trials,
+                seed=args.seed,
+                max_observations=args.max_observations,
+                candidates=args.candidates,
+                progress=_progress,
+            )
+        except PlanningError as error:
+            print(f"{instance_id}: cannot plan: {error}", file=out)
+            status = EXIT_FINDINGS
+            continue
+        sims.append(sim)
+        reports.append(sim.to_dict())
+    if args.format == "json":
+        print(
+            json.dumps({"seed": args.seed, "trials": args.trials, "operations": reports}, indent=1),
+            file=out,
+        )
+    else:
+        print(
+            f"{'operation':<24} {'theta':>6} {'elev':>5} {'predicted':>9} "
+            f"{'single shot (95% CI)':>24} {'loop':>6} {'obs':>5}  failures",
+            file=out,
+        )
+        for report in reports:
+            for c in report["candidates"]:
+                low, high = c["single_shot"]["ci95"]
+                fails = "; ".join(f"{k} x{v}" for k, v in c["failures"].items()) or "-"
+                print(
+                    f"{report['operation']:<24} {c['theta_deg']:6.1f} {c['elevation_deg']:5.1f} "
+                    f"{c['predicted']:9.3f} {c['single_shot']['rate']:8.3f} "
+                    f"[{low:.3f}, {high:.3f}] "
+                    f"{c['loop']['rate']:6.3f} {c['loop']['mean_observations']:5.2f}  {fails}",
+                    file=out,
+                )
+    if args.out:
+        Path(args.out).write_text(
+            json.dumps({"seed": args.seed, "trials": args.trials, "operations": reports}, indent=1),
+            encoding="utf-8",
+        )
+    if args.svg:
+        Path(args.svg).write_text(prediction_plot(sims), encoding="utf-8")
+    return status
+
+
 # --- docs ------------------------------------------------------------------------------
 
 
@@ -519,6 +602,35 @@ def _parser() -> argparse.ArgumentParser:
         help="one instance: the feasible theta as dimension DIM takes each value",
     )
     p.set_defaults(func=cmd_plan)
+
+    p = sub.add_parser("simulate", help=cmd_simulate.__doc__)
+    p.add_argument(
+        "instances",
+        nargs="*",
+        metavar="INSTANCE",
+        help="task-instance ids (default: every bundled one)",
+    )
+    p.add_argument(
+        "--catalog",
+        action="append",
+        metavar="PATH",
+        help="catalogue folder or file (repeatable; default: the bundled one)",
+    )
+    p.add_argument("--trials", type=int, default=200, help="trials per candidate (default 200)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument(
+        "--max-observations", type=int, default=3, help="observations the loop may make (default 3)"
+    )
+    p.add_argument(
+        "--candidates",
+        type=int,
+        default=3,
+        help="the chosen pose and this many minus one runners-up (default 3)",
+    )
+    p.add_argument("--format", choices=("text", "json"), default="text")
+    p.add_argument("-o", "--out", metavar="FILE", help="also write the report as JSON")
+    p.add_argument("--svg", metavar="FILE", help="plot predicted against observed success")
+    p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("docs", help=cmd_docs.__doc__)
     docs_sub = p.add_subparsers(dest="action", required=True)

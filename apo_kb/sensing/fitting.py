@@ -20,6 +20,7 @@ Example:
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -32,9 +33,11 @@ from apo_kb.tolerance import TOL
 
 __all__ = [
     "CircleFit",
+    "EdgeEvents",
     "FittingError",
     "LineFit",
     "PlaneFit",
+    "edge_events",
     "edge_points",
     "fit_circle",
     "fit_line",
@@ -165,6 +168,50 @@ def near_line(
     n = np.array([-u[1], u[0]])
     chosen: FloatArray = points[np.abs((points[:, :2] - np.asarray(point)[:2]) @ n) <= window]
     return chosen
+
+
+@dataclass(frozen=True)
+class EdgeEvents:
+    """Every step along the laser lines, with both of its sides, for model-based matching."""
+
+    points: FloatArray
+    """Edge point estimates (rows)."""
+
+    line: NDArray[np.intp]
+    """Index of the laser line of each point."""
+
+    ray: NDArray[np.intp]
+    """Index, along its line, of the last ray on the point's own surface."""
+
+    side: NDArray[np.intp]
+    """+1 when the ray index grows across the step from this point, -1 when it falls."""
+
+
+def edge_events(lines: Sequence[ScanLine], min_step_mm: float) -> EdgeEvents:
+    """Both sides of every height step and of every run of rays without points (a slot, a
+    hole, a shadow), each estimated as in :func:`edge_points` at its own height.  Which of
+    them belong to a feature is decided by matching with a predicted scan."""
+    points, line_of, ray_of, side_of = [], [], [], []
+    for k, line in enumerate(lines):
+        idx = np.flatnonzero(line.valid)
+        for ia, ib in itertools.pairwise(idx):
+            a, b = line.points[ia], line.points[ib]
+            if ib - ia == 1 and abs(a[2] - b[2]) <= min_step_mm:
+                continue  # the same surface, or one too gently stepped
+            for point, own, beside, sign in ((a, ia, ia + 1, 1), (b, ib, ib - 1, -1)):
+                ray = line.directions[beside]
+                if abs(ray[2]) > 0:
+                    meet = line.origin + ray * (point[2] - line.origin[2]) / ray[2]
+                    points.append(0.5 * (point + meet))
+                    line_of.append(k)
+                    ray_of.append(own)
+                    side_of.append(sign)
+    return EdgeEvents(
+        np.array(points).reshape(-1, 3),
+        np.array(line_of, dtype=np.intp),
+        np.array(ray_of, dtype=np.intp),
+        np.array(side_of, dtype=np.intp),
+    )
 
 
 def fit_line(points: FloatArray) -> LineFit:

@@ -1,0 +1,484 @@
+"""Simulated execution: Monte Carlo trials of the observe–adjust–insert loop (section 6.1).
+
+A trial draws the truth: the environment object displaced by its localisation error
+(``object_position_sigma_mm`` per horizontal axis, ``object_rotation_sigma_deg`` about
+the vertical) and the manipulated object by the robot's positioning error
+(``robot_position_sigma_mm`` per axis).  The peg waits just before the hole; the range
+finder scans from the candidate pose (:mod:`apo_kb.sensing.lrf`, rays against the
+displaced meshes, with noise); each feature is fitted (:mod:`apo_kb.sensing.fitting`) to
+the points near where it is expected; the fits give each object's displacement in the
+DOFs to observe by weighted least squares, with the same measurement rows as the
+prediction (:func:`apo_kb.planning.evaluation.measurement_rows`).
+
+Two procedures are run on the same truths:
+
+* **single shot** — observe once, move the peg by the estimated relative error (the
+  robot adds its error), insert.  This is what the predicted probability models.
+* **loop** — observe; if the estimated relative error is within the clearance in every
+  observed DOF, insert; otherwise move the peg by it and observe again, up to
+  ``max_observations``; a loop that is still outside then ends as not converged.
+
+Insertion succeeds when the true relative error is within the clearance in every
+observed DOF (and the rotation, when observed).  A feature that cannot be fitted ends
+the trial with its reason, counted in the report.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from apo_kb.kb import KnowledgeBase
+from apo_kb.planning.candidates import Candidate
+from apo_kb.planning.evaluation import measurement_rows, observe_basis
+from apo_kb.planning.features import PlannedFeature
+from apo_kb.planning.geometry import pose_matrix
+from apo_kb.planning.strategy import Strategy, plan
+from apo_kb.sensing.fitting import (
+    EdgeEvents,
+    FittingError,
+    edge_events,
+    fit_circle,
+    fit_line,
+    fit_plane,
+)
+from apo_kb.sensing.lrf import RAYS_PER_LINE, ScanLine, SimulatedLRF
+from apo_kb.tolerance import TOL
+
+__all__ = ["CandidateOutcome", "Simulation", "prediction_plot", "simulate", "wilson_interval"]
+
+FloatArray = NDArray[np.float64]
+
+EDGE_STEP_MM = 1.0
+"""Height step along a laser line that counts as an edge."""
+
+
+def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float, float]:
+    """The 95 % Wilson score interval of a success rate.
+
+    Example:
+        >>> [round(x, 3) for x in wilson_interval(80, 100)]
+        [0.711, 0.867]
+    """
+    if trials == 0:
+        return (0.0, 1.0)
+    p = successes / trials
+    denominator = 1 + z * z / trials
+    centre = (p + z * z / (2 * trials)) / denominator
+    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denominator
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+@dataclass
+class CandidateOutcome:
+    """What the trials of one candidate pose gave."""
+
+    theta_deg: float
+    """The pose's azimuth."""
+
+    elevation_deg: float
+    """The pose's elevation."""
+
+    predicted: float
+    """Predicted success probability."""
+
+    trials: int = 0
+    """Trials run."""
+
+    single_shot: int = 0
+    """Single-shot successes."""
+
+    loop: int = 0
+    """Loop successes."""
+
+    observations: int = 0
+    """Observations made by the loop, summed over its trials."""
+
+    failures: Counter[str] = field(default_factory=Counter)
+    """Reasons the trials that failed ended with (the loop's)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary."""
+        low, high = wilson_interval(self.single_shot, self.trials)
+        l_low, l_high = wilson_interval(self.loop, self.trials)
+        return {
+            "theta_deg": self.theta_deg,
+            "elevation_deg": self.elevation_deg,
+            "predicted": round(self.predicted, 6),
+            "trials": self.trials,
+            "single_shot": {
+                "rate": self.single_shot / max(self.trials, 1),
+                "ci95": [round(low, 6), round(high, 6)],
+            },
+            "loop": {
+                "rate": self.loop / max(self.trials, 1),
+                "ci95": [round(l_low, 6), round(l_high, 6)],
+                "mean_observations": self.observations / max(self.trials, 1),
+            },
+            "failures": dict(sorted(self.failures.items())),
+            "agrees": low <= self.predicted <= high,
+        }
+
+
+@dataclass
+class Simulation:
+    """The simulated execution of one operation's strategy."""
+
+    strategy: Strategy
+    """The planned strategy."""
+
+    outcomes: list[CandidateOutcome]
+    """Per candidate simulated: the chosen one first, then runners-up."""
+
+    seed: int
+    """The seed."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready report."""
+        return {
+            "operation": self.strategy.operation.instance_id,
+            "seed": self.seed,
+            "candidates": [o.to_dict() for o in self.outcomes],
+        }
+
+
+class _Trial:
+    """The truth of one trial and the machinery to observe it."""
+
+    def __init__(self, s: Strategy, lrf: SimulatedLRF, rng: np.random.Generator) -> None:
+        op = s.operation
+        u = op.instance.uncertainty
+        self.s, self.lrf, self.rng = s, lrf, rng
+        self.q = observe_basis(op.need.observe_translation)
+        self.rotation = op.need.observe_rotation
+        self.lever = s.lever_mm or 1.0
+        env = op.environment
+        self.env_objects = [b.object for b in op.instance.bindings if b.slot != op.manipulated]
+        self.manip_objects = [b.object for b in op.instance.bindings if b.slot == op.manipulated]
+        self.env_slot, self.manip_slot = env, op.manipulated
+        self.sigma_robot = u.robot_position_sigma_mm
+        self.t_env = np.array([*rng.normal(0, u.object_position_sigma_mm, 2), 0.0])
+        self.r_env = (
+            rng.normal(0, math.radians(u.object_rotation_sigma_deg)) if self.rotation else 0.0
+        )
+        self.t_manip = rng.normal(0, self.sigma_robot, 3)
+        self.r_manip = rng.normal(0, self.sigma_robot / self.lever) if self.rotation else 0.0
+        self.window = 3 * max(u.object_position_sigma_mm, self.sigma_robot) + 1.0
+        width = lrf.sensor.range.slit_width_mm or 80.0
+        self.spacing_rays = math.ceil(self.window / (width / (RAYS_PER_LINE - 1)))
+
+    def _offsets(self) -> dict[str, FloatArray]:
+        env = pose_matrix(list(self.t_env), [0.0, 0.0, math.degrees(self.r_env)])
+        manip = pose_matrix(list(self.t_manip), [0.0, 0.0, math.degrees(self.r_manip)])
+        return {**{o: env for o in self.env_objects}, **{o: manip for o in self.manip_objects}}
+
+    def true_error(self) -> FloatArray:
+        """Relative error in the observed DOFs (environment minus manipulated), then rotation."""
+        t = self.q @ (self.t_env - self.t_manip)
+        return np.array([*t, self.r_env - self.r_manip]) if self.rotation else t
+
+    def within(self, error: FloatArray) -> bool:
+        c = self.s.operation.instance.clearance_mm
+        k = len(self.q)
+        ok = bool(np.all(np.abs(error[:k]) <= c))
+        return ok and (not self.rotation or abs(float(error[k])) <= c / self.lever)
+
+    def observe(self, c: Candidate, expected: dict[str, list[tuple[int, int, int]]]) -> FloatArray:
+        """Estimated relative error from one scan.
+
+        Raises:
+            FittingError: a feature could not be fitted (its reason is the message).
+        """
+        lines = self.lrf.scan(c.pose, self.rng, self._offsets())
+        edges = _match(edge_events(lines, EDGE_STEP_MM), expected, self.spacing_rays)
+        estimates = {}
+        for slot in {f.slot for f in self.s.features}:
+            rows, values, weights = [], [], []
+            for f in (f for f in self.s.features if f.slot == slot):
+                r, v, w = _measure(
+                    f, lines, edges.get(f.id, np.zeros((0, 3))), self.window, self.q, self.rotation
+                )
+                rows += r
+                values += v
+                weights += w
+            a, b, w_arr = np.array(rows), np.array(values), np.array(weights)
+            info = a.T @ (w_arr[:, None] * a)
+            # what the features do not fix stays at its prior mean (no displacement), as in
+            # the prediction, which keeps the prior there
+            estimates[slot] = np.linalg.pinv(info) @ (a.T @ (w_arr * b))
+        dim = len(self.q) + (1 if self.rotation else 0)
+        env = estimates.get(self.env_slot, np.zeros(dim))
+        manip = estimates.get(self.manip_slot, np.zeros(dim))
+        return np.asarray(env - manip)
+
+    def move(self, correction: FloatArray) -> None:
+        """The robot moves the peg by ``correction`` (in the observed DOFs), with its error."""
+        k = len(self.q)
+        self.t_manip = (
+            self.t_manip + self.q.T @ correction[:k] + self.rng.normal(0, self.sigma_robot, 3)
+        )
+        if self.rotation:
+            self.r_manip += float(correction[k]) + self.rng.normal(0, self.sigma_robot / self.lever)
+
+
+def _edge_distance(f: PlannedFeature, points: FloatArray) -> FloatArray:
+    """Distance of edge points from a feature's nominal edge (inf for non-edge features)."""
+    height = np.abs(points[:, 2] - f.centre[2])
+    if f.kind == "straight_edge" and f.direction is not None:
+        u = f.direction[:2] / np.linalg.norm(f.direction[:2])
+        rel = points[:, :2] - f.centre[:2]
+        across = np.abs(rel @ np.array([-u[1], u[0]]))
+        beyond = np.maximum(np.abs(rel @ u) - f.size / 2, 0.0)
+        return np.asarray(np.hypot(np.hypot(across, beyond), height))
+    if f.kind == "circular_edge":
+        radial = np.abs(np.linalg.norm(points[:, :2] - f.centre[:2], axis=1) - f.size)
+        return np.asarray(np.hypot(radial, height))
+    return np.full(len(points), np.inf)
+
+
+EXPECTED_MM = 0.3
+"""A nominal edge event belongs to a feature when it lies this close to the feature."""
+
+
+def expected_events(
+    lrf: SimulatedLRF, c: Candidate, features: list[PlannedFeature]
+) -> dict[str, list[tuple[int, int, int]]]:
+    """Model-based prediction: the edge events of each feature in a noise-free scan of the
+    nominal scene from the same pose, as (line, ray, side)."""
+    clean = SimulatedLRF(
+        lrf.sensor.model_copy(
+            update={
+                "noise": lrf.sensor.noise.model_copy(
+                    update={"sigma_range_mm": 0.0, "sigma_lateral_mm": 0.0}
+                )
+            }
+        ),
+        lrf.meshes,
+        lrf.engine,
+    )
+    events = edge_events(clean.scan(c.pose, np.random.default_rng(0)), EDGE_STEP_MM)
+    out = {}
+    for f in features:
+        if f.kind in ("straight_edge", "circular_edge") and len(events.points):
+            near = np.flatnonzero(_edge_distance(f, events.points) <= EXPECTED_MM)
+            out[f.id] = [
+                (int(events.line[i]), int(events.ray[i]), int(events.side[i])) for i in near
+            ]
+    return out
+
+
+def _match(
+    events: EdgeEvents, expected: dict[str, list[tuple[int, int, int]]], reach: int
+) -> dict[str, FloatArray]:
+    """For each expected event, the observed event of the same line and side nearest to it
+    along the line (within ``reach`` rays)."""
+    out = {}
+    for fid, wanted in expected.items():
+        chosen = []
+        for line, ray, side in wanted:
+            same = np.flatnonzero((events.line == line) & (events.side == side))
+            if len(same):
+                best = same[np.argmin(np.abs(events.ray[same] - ray))]
+                if abs(int(events.ray[best]) - ray) <= reach:
+                    chosen.append(events.points[best])
+        out[fid] = np.array(chosen).reshape(-1, 3)
+    return out
+
+
+def _measure(
+    f: PlannedFeature,
+    lines: list[ScanLine],
+    edges: FloatArray,
+    window: float,
+    q: FloatArray,
+    rotation: bool,
+) -> tuple[list[FloatArray], list[float], list[float]]:
+    """Rows, measured values and weights of one feature, from the scan."""
+    rows = measurement_rows(f, q, rotation)
+    c = f.centre
+    if f.kind == "straight_edge":
+        assert f.direction is not None
+        line = fit_line(edges[_edge_distance(f, edges) <= window])
+        d = line.direction if line.direction @ f.direction[:2] >= 0 else -line.direction
+        closest = line.point + d * float((c[:2] - line.point) @ d)
+        values = [float(m[:2] @ (closest - c[:2])) for m in f.directions]
+        weights = [1.0 / line.sigma_offset**2] * len(f.directions)
+        if len(rows) > len(values):
+            nominal = f.direction[:2] / np.linalg.norm(f.direction[:2])
+            values.append(math.atan2(nominal[0] * d[1] - nominal[1] * d[0], float(nominal @ d)))
+            weights.append(1.0 / line.sigma_angle**2)
+        return rows, values, weights
+    if f.kind == "circular_edge":
+        circle = fit_circle(edges[_edge_distance(f, edges) <= window])
+        values = [float(m[:2] @ (circle.centre - c[:2])) for m in f.directions]
+        return (
+            rows,
+            values,
+            [
+                1.0 / max(float(circle.covariance[0, 0]), TOL.round_off),
+                1.0 / max(float(circle.covariance[1, 1]), TOL.round_off),
+            ][: len(values)],
+        )
+    points = np.concatenate([line.points[line.valid] for line in lines]).reshape(-1, 3)
+    assert f.normal is not None
+    if f.kind == "planar_face":
+        n = f.normal
+        rel = points - c
+        in_plane = rel - np.outer(rel @ n, n)
+        chosen = points[
+            (np.abs(rel @ n) <= window) & (np.linalg.norm(in_plane, axis=1) <= f.size / 2 + window)
+        ]
+        plane = fit_plane(chosen)
+        normal = plane.normal if plane.normal @ n >= 0 else -plane.normal
+        offset = plane.offset if plane.normal @ n >= 0 else -plane.offset
+        return rows, [offset - float(normal @ c)], [1.0 / plane.sigma_offset**2]
+    radial = np.linalg.norm(points[:, :2] - c[:2], axis=1)
+    chosen = points[
+        (np.abs(radial - f.size) <= window) & (np.abs(points[:, 2] - c[2]) <= 0.8 * f.size)
+    ]
+    circle = fit_circle(chosen)
+    values = [float(m[:2] @ (circle.centre - c[:2])) for m in f.directions]
+    return (
+        rows,
+        values,
+        [
+            1.0 / max(float(circle.covariance[0, 0]), TOL.round_off),
+            1.0 / max(float(circle.covariance[1, 1]), TOL.round_off),
+        ][: len(values)],
+    )
+
+
+def simulate(
+    kb: KnowledgeBase,
+    instance_id: str,
+    *,
+    trials: int,
+    seed: int,
+    max_observations: int = 3,
+    candidates: int = 3,
+    progress: Callable[[int, int], None] | None = None,
+    engine: str | None = None,
+) -> Simulation:
+    """Run ``trials`` trials on the chosen candidate and up to ``candidates - 1`` runners-up
+    (``engine``: ``embree`` or ``trimesh``; default the fastest installed).
+
+    Raises:
+        PlanningError: the operation cannot be planned.
+    """
+    s = plan(kb, instance_id)
+    assert s.geometry is not None
+    sensor = kb.sensors[s.operation.instance.sensor].value
+    lrf = (
+        SimulatedLRF(sensor, s.geometry.meshes, engine)
+        if engine
+        else SimulatedLRF(sensor, s.geometry.meshes)
+    )
+    feasible = [c for c in s.candidates if c.feasible][:candidates]
+    outcomes = []
+    total, done = trials * len(feasible), 0
+    for index, c in enumerate(feasible):
+        outcome = CandidateOutcome(c.pose.theta_deg, c.pose.elevation_deg, c.probability or 0.0)
+        expected = expected_events(lrf, c, s.features)
+        for trial in range(trials):
+            rng = np.random.default_rng([seed, index, trial])
+            _run(_Trial(s, lrf, rng), c, expected, outcome, max_observations)
+            done += 1
+            if progress:
+                progress(done, total)
+        outcomes.append(outcome)
+    return Simulation(s, outcomes, seed)
+
+
+def _run(
+    t: _Trial,
+    c: Candidate,
+    expected: dict[str, list[tuple[int, int, int]]],
+    outcome: CandidateOutcome,
+    limit: int,
+) -> None:
+    outcome.trials += 1
+    state = (t.t_manip.copy(), t.r_manip)
+    try:  # single shot: observe, correct, insert
+        t.move(t.observe(c, expected))
+        outcome.single_shot += t.within(t.true_error())
+    except FittingError:
+        pass  # counted below, by the loop on the same truth
+    t.t_manip, t.r_manip = state
+    for count in range(1, limit + 1):
+        try:
+            estimate = t.observe(c, expected)
+        except FittingError as error:
+            outcome.observations += count
+            outcome.failures[f"fit failed: {error}"] += 1
+            return
+        if t.within(estimate):
+            outcome.observations += count
+            if t.within(t.true_error()):
+                outcome.loop += 1
+            else:
+                outcome.failures["inserted outside the clearance"] += 1
+            return
+        t.move(estimate)
+    outcome.observations += limit
+    outcome.failures[f"not within the clearance after {limit} observations"] += 1
+
+
+def prediction_plot(simulations: list[Simulation], size: int = 420) -> str:
+    """SVG: observed single-shot success (with its 95 % interval) against predicted, one point
+    per simulated candidate, and the diagonal where they agree."""
+    pad = 50
+    span = size - 2 * pad
+
+    def x(v: float) -> float:
+        return pad + v * span
+
+    def y(v: float) -> float:
+        return size - pad - v * span
+
+    parts = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{size}" height="{size}" '
+        f'viewBox="0 0 {size} {size}" role="img" aria-label="predicted against observed success">',
+        "<title>Predicted against observed success (single shot, 95 % Wilson intervals)</title>",
+        f'<rect width="{size}" height="{size}" fill="#ffffff"/>',
+        f'<rect x="{pad}" y="{pad}" width="{span}" height="{span}" fill="none" stroke="#7f8c8d"/>',
+        f'<line x1="{x(0)}" y1="{y(0)}" x2="{x(1)}" y2="{y(1)}" stroke="#bdc3c7" '
+        'stroke-dasharray="4 3"/>',
+        f'<text x="{size / 2}" y="{size - 12}" font-size="12" '
+        'text-anchor="middle">predicted</text>',
+        f'<text x="14" y="{size / 2}" font-size="12" text-anchor="middle" '
+        f'transform="rotate(-90 14 {size / 2})">observed</text>',
+    ]
+    for tick in (0.0, 0.5, 1.0):
+        parts.append(
+            f'<text x="{x(tick):.1f}" y="{size - pad + 16}" font-size="10" '
+            f'text-anchor="middle">{tick:g}</text>'
+        )
+        parts.append(
+            f'<text x="{pad - 8}" y="{y(tick) + 3:.1f}" font-size="10" '
+            f'text-anchor="end">{tick:g}</text>'
+        )
+    for sim in simulations:
+        for o in sim.outcomes:
+            rate = o.single_shot / max(o.trials, 1)
+            low, high = wilson_interval(o.single_shot, o.trials)
+            colour = "#27ae60" if low <= o.predicted <= high else "#c0392b"
+            tip = (
+                f"{sim.strategy.operation.instance_id} theta {o.theta_deg:g}: predicted "
+                f"{o.predicted:.3f}, observed {rate:.3f} [{low:.3f}, {high:.3f}]"
+            )
+            parts.append(
+                f'<line x1="{x(o.predicted):.1f}" y1="{y(low):.1f}" '
+                f'x2="{x(o.predicted):.1f}" y2="{y(high):.1f}" stroke="{colour}"/>'
+            )
+            parts.append(
+                f'<circle cx="{x(o.predicted):.1f}" cy="{y(rate):.1f}" r="4" '
+                f'fill="{colour}"><title>{tip}</title></circle>'
+            )
+    parts.append("</svg>")
+    return "\n".join(parts) + "\n"

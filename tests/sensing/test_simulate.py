@@ -1,0 +1,61 @@
+"""Simulated execution: repeatable trials, recorded failures, the report and its plot."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from apo_kb.kb import KnowledgeBase, load_catalog
+from apo_kb.sensing.simulate import simulate, wilson_interval
+from tests.conftest import CATALOG, run_cli
+
+
+@pytest.fixture(scope="module")
+def kb() -> KnowledgeBase:
+    return load_catalog(CATALOG)
+
+
+def test_trials_repeat_with_the_seed(kb: KnowledgeBase) -> None:
+    a = simulate(kb, "block_along_wall_w20", trials=8, seed=3, candidates=1).to_dict()
+    b = simulate(kb, "block_along_wall_w20", trials=8, seed=3, candidates=1).to_dict()
+    assert a == b
+    assert a["candidates"][0]["trials"] == 8
+
+
+def test_every_bundled_example_runs_and_failures_are_counted(kb: KnowledgeBase) -> None:
+    for instance in sorted(kb.instances):
+        outcome = simulate(kb, instance, trials=3, seed=0, candidates=1).outcomes[0]
+        failed = outcome.trials - outcome.loop
+        assert sum(outcome.failures.values()) == failed, instance
+    gear = simulate(kb, "gear_mating_m1", trials=3, seed=0, candidates=1).outcomes[0]
+    # the gear meshes have no teeth, so the virtual edges give no points: recorded, not raised
+    assert gear.loop == 0 and any("fit failed" in k for k in gear.failures)
+
+
+def test_wilson_interval_bounds() -> None:
+    assert wilson_interval(0, 10)[0] == 0.0
+    assert wilson_interval(10, 10)[1] == 1.0
+    low, high = wilson_interval(50, 100)
+    assert low < 0.5 < high and high - low < 0.2
+
+
+def test_cli_report_and_plot(tmp_path: Path) -> None:
+    report, plot = tmp_path / "sim.json", tmp_path / "sim.svg"
+    code, out = run_cli(
+        "simulate",
+        "block_along_wall_w20",
+        "--trials",
+        "5",
+        "--candidates",
+        "2",
+        "-o",
+        str(report),
+        "--svg",
+        str(plot),
+    )
+    assert code == 0 and out.splitlines()[0].startswith("operation")
+    data = json.loads(report.read_text())
+    assert len(data["operations"][0]["candidates"]) == 2
+    assert plot.read_text().count("<circle") == 2
