@@ -41,6 +41,7 @@ from apo_kb.planning.features import PlannedFeature
 from apo_kb.planning.geometry import pose_matrix
 from apo_kb.planning.strategy import Strategy, plan
 from apo_kb.sensing.fitting import (
+    CircleFit,
     EdgeEvents,
     FittingError,
     edge_events,
@@ -291,6 +292,13 @@ def _match(
     return out
 
 
+def _centre(circle: CircleFit, f: PlannedFeature) -> tuple[list[float], list[float]]:
+    """A fitted circle's centre displacement along the feature's measured directions."""
+    values = [float(m[:2] @ (circle.centre - f.centre[:2])) for m in f.directions]
+    variances = np.diag(circle.covariance)[: len(values)]
+    return values, [1.0 / max(float(v), TOL.round_off) for v in variances]
+
+
 def _measure(
     f: PlannedFeature,
     lines: list[ScanLine],
@@ -315,16 +323,7 @@ def _measure(
             weights.append(1.0 / line.sigma_angle**2)
         return rows, values, weights
     if f.kind == "circular_edge":
-        circle = fit_circle(edges[_edge_distance(f, edges) <= window])
-        values = [float(m[:2] @ (circle.centre - c[:2])) for m in f.directions]
-        return (
-            rows,
-            values,
-            [
-                1.0 / max(float(circle.covariance[0, 0]), TOL.round_off),
-                1.0 / max(float(circle.covariance[1, 1]), TOL.round_off),
-            ][: len(values)],
-        )
+        return (rows, *_centre(fit_circle(edges[_edge_distance(f, edges) <= window]), f))
     points = np.concatenate([line.points[line.valid] for line in lines]).reshape(-1, 3)
     assert f.normal is not None
     if f.kind == "planar_face":
@@ -342,16 +341,7 @@ def _measure(
     chosen = points[
         (np.abs(radial - f.size) <= window) & (np.abs(points[:, 2] - c[2]) <= 0.8 * f.size)
     ]
-    circle = fit_circle(chosen)
-    values = [float(m[:2] @ (circle.centre - c[:2])) for m in f.directions]
-    return (
-        rows,
-        values,
-        [
-            1.0 / max(float(circle.covariance[0, 0]), TOL.round_off),
-            1.0 / max(float(circle.covariance[1, 1]), TOL.round_off),
-        ][: len(values)],
-    )
+    return (rows, *_centre(fit_circle(chosen), f))
 
 
 def simulate(
