@@ -303,32 +303,45 @@ def _plan_text(s: Strategy) -> str:
     return "\n".join(lines)
 
 
-def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
-    """Plan sensing strategies for instantiated task models (default: every bundled one)."""
-    from apo_kb.planning.instantiate import PlanningError
-    from apo_kb.planning.strategy import plan, strategy_svg
+def _load_operations(
+    args: argparse.Namespace, out: TextIO, command: str
+) -> tuple[KnowledgeBase, list[str]] | int:
+    """Load the catalogue plus any task-instance files named on the command line.
+
+    Returns the knowledge base and the task-instance ids to work on, or an exit
+    status after reporting catalogue diagnostics or unknown ids.
+    """
+    from apo_kb.diagnostics import did_you_mean
 
     extra = [Path(i) for i in args.instances if i.endswith((".yaml", ".yml"))]
     kb = load_catalog(*[Path(p) for p in args.catalog or [str(default_catalog())]], *extra)
     diagnostics = kb.diagnostics + check(kb)
     if has_errors(diagnostics):
         _emit_diagnostics(diagnostics, out)
-        print("the catalogue has errors; fix them before planning", file=out)
+        print(f"the catalogue has errors; fix them before running {command}", file=out)
         return EXIT_FINDINGS
     ids = [i for i in args.instances if not i.endswith((".yaml", ".yml"))]
     for path in extra:
         ids += [i for i, loc in kb.instances.items() if loc.source.file == path]
     ids = ids or sorted(kb.instances)
     unknown = [i for i in ids if i not in kb.instances]
-    if unknown:
-        from apo_kb.diagnostics import did_you_mean
+    for i in unknown:
+        print(
+            f"apo-kb {command}: no task-instance has id {i!r}{did_you_mean(i, list(kb.instances))}",
+            file=out,
+        )
+    return EXIT_FINDINGS if unknown else (kb, ids)
 
-        for i in unknown:
-            print(
-                f"apo-kb plan: no task-instance has id {i!r}{did_you_mean(i, list(kb.instances))}",
-                file=out,
-            )
-        return EXIT_FINDINGS
+
+def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
+    """Plan sensing strategies for instantiated task models (default: every bundled one)."""
+    from apo_kb.planning.instantiate import PlanningError
+    from apo_kb.planning.strategy import plan, strategy_svg
+
+    loaded = _load_operations(args, out, "plan")
+    if isinstance(loaded, int):
+        return loaded
+    kb, ids = loaded
     if args.sweep:
         return _sweep(kb, ids, args.sweep, out)
     strategies, status, records = [], EXIT_OK, []
@@ -431,18 +444,12 @@ def cmd_simulate(args: argparse.Namespace, out: TextIO) -> int:
     from apo_kb.planning.instantiate import PlanningError
     from apo_kb.sensing.simulate import prediction_plot, simulate
 
-    kb = load_catalog(*[Path(p) for p in args.catalog or [str(default_catalog())]])
-    diagnostics = kb.diagnostics + check(kb)
-    if has_errors(diagnostics):
-        _emit_diagnostics(diagnostics, out)
-        return EXIT_FINDINGS
-    ids = args.instances or sorted(kb.instances)
+    loaded = _load_operations(args, out, "simulate")
+    if isinstance(loaded, int):
+        return loaded
+    kb, ids = loaded
     reports, sims, status = [], [], EXIT_OK
     for instance_id in ids:
-        if instance_id not in kb.instances:
-            print(f"apo-kb simulate: no task-instance has id {instance_id!r}", file=out)
-            status = EXIT_FINDINGS
-            continue
         print(f"simulating {instance_id} ...", file=sys.stderr)
         try:
             sim = simulate(
@@ -571,19 +578,21 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--out", metavar="DIR", help="folder to write to (default: schemas/)")
     e.set_defaults(func=cmd_schema)
 
-    p = sub.add_parser("plan", help=cmd_plan.__doc__)
-    p.add_argument(
+    ops = argparse.ArgumentParser(add_help=False)
+    ops.add_argument(
         "instances",
         nargs="*",
         metavar="INSTANCE",
         help="task-instance ids, or task-instance YAML files (default: all)",
     )
-    p.add_argument(
+    ops.add_argument(
         "--catalog",
         action="append",
         metavar="PATH",
         help="catalogue folder or file (repeatable; default: the bundled one)",
     )
+
+    p = sub.add_parser("plan", parents=[ops], help=cmd_plan.__doc__)
     p.add_argument(
         "--scratch", action="store_true", help="plan from scratch, without sensing task models"
     )
@@ -603,19 +612,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=cmd_plan)
 
-    p = sub.add_parser("simulate", help=cmd_simulate.__doc__)
-    p.add_argument(
-        "instances",
-        nargs="*",
-        metavar="INSTANCE",
-        help="task-instance ids (default: every bundled one)",
-    )
-    p.add_argument(
-        "--catalog",
-        action="append",
-        metavar="PATH",
-        help="catalogue folder or file (repeatable; default: the bundled one)",
-    )
+    p = sub.add_parser("simulate", parents=[ops], help=cmd_simulate.__doc__)
     p.add_argument("--trials", type=int, default=200, help="trials per candidate (default 200)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument(

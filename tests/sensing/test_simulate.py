@@ -59,3 +59,14 @@ def test_cli_report_and_plot(tmp_path: Path) -> None:
     data = json.loads(report.read_text())
     assert len(data["operations"][0]["candidates"]) == 2
     assert plot.read_text().count("<circle") == 2
+
+
+def test_cli_shares_the_operation_arguments_with_plan(monkeypatch: pytest.MonkeyPatch) -> None:
+    code, text = run_cli("simulate", "peg_in_hole_r6", "--trials", "1")
+    assert code == 1 and "apo-kb simulate: no task-instance has id 'peg_in_hole_r6'" in text
+    assert "did you mean 'peg_in_hole_r5'?" in text
+    monkeypatch.chdir(CATALOG.parent)
+    bad = "tests/cases/invalid-catalog/instance_unknown_object.yaml"
+    code, text = run_cli("simulate", bad, "--trials", "1")
+    assert code == 1 and "scene/unknown-object" in text
+    assert "fix them before running simulate" in text
