@@ -1,8 +1,8 @@
 """Feature fitting from measured points, each fit with the covariance of its parameters.
 
-* Straight edges: depth discontinuities along each laser line give edge points (the
-  point on the upper side of a height step); a line fitted to them across lines gives
-  the edge's position perpendicular to it and its direction.
+* Straight edges: depth discontinuities along each laser line give edge points (both
+  sides of each height step, :func:`edge_events`); a line fitted to those of one edge
+  across lines gives the edge's position perpendicular to it and its direction.
 * Circular edges: a circle fitted to edge points (algebraic fit, then one geometric
   Gauss-Newton step for the covariance).
 * Planes: a plane fitted to range points; the offset along the normal.
@@ -38,19 +38,12 @@ __all__ = [
     "LineFit",
     "PlaneFit",
     "edge_events",
-    "edge_points",
     "fit_circle",
     "fit_line",
     "fit_plane",
-    "near_circle",
-    "near_line",
 ]
 
 FloatArray = NDArray[np.float64]
-
-
-MAX_GAP_RAYS = 8
-"""Widest run of rays without a point that an edge step may span."""
 
 
 class FittingError(ValueError):
@@ -117,59 +110,6 @@ class PlaneFit:
     """Points used."""
 
 
-def edge_points(lines: Sequence[ScanLine], min_step_mm: float) -> FloatArray:
-    """Edge points at height steps larger than ``min_step_mm`` between neighbouring rays.
-
-    The edge lies between the last ray on the upper surface and where its neighbour on the
-    lower side would have met that surface; its estimate is the midpoint of the two, which
-    removes the bias of taking the upper point (half the ray spacing) on average.  Rays
-    with no point between the step's two sides (the shadow an edge casts for the camera)
-    are allowed, up to :data:`MAX_GAP_RAYS`; a longer run without points (a hole the
-    camera cannot see into) makes both its ends rim points.
-    """
-    found = []
-
-    def estimate(line: ScanLine, upper: FloatArray, beside: int) -> None:
-        ray = line.directions[beside]  # the upper ray's neighbour on the lower side
-        if abs(ray[2]) > 0:
-            meet = line.origin + ray * (upper[2] - line.origin[2]) / ray[2]
-            found.append(0.5 * (upper + meet))
-
-    for line in lines:
-        idx = np.flatnonzero(line.valid)
-        if len(idx) < 2:
-            continue
-        pts = line.points[idx]
-        for a, b, ia, ib in zip(pts[:-1], pts[1:], idx[:-1], idx[1:], strict=True):
-            if ib - ia > MAX_GAP_RAYS:  # a hole or a drop out of sight: both sides are rims
-                estimate(line, a, ia + 1)
-                estimate(line, b, ib - 1)
-            elif abs(a[2] - b[2]) > min_step_mm:
-                upper, beside = (a, ia + 1) if a[2] > b[2] else (b, ib - 1)
-                estimate(line, upper, beside)
-    return np.array(found).reshape(-1, 3)
-
-
-def near_circle(points: FloatArray, centre: FloatArray, radius: float, window: float) -> FloatArray:
-    """The points whose horizontal distance from ``centre`` is within ``window`` of ``radius``:
-    the edge points that belong to an expected circular edge."""
-    d = np.linalg.norm(points[:, :2] - np.asarray(centre)[:2], axis=1)
-    chosen: FloatArray = points[np.abs(d - radius) <= window]
-    return chosen
-
-
-def near_line(
-    points: FloatArray, point: FloatArray, direction: FloatArray, window: float
-) -> FloatArray:
-    """The points within ``window`` (horizontally) of the line through ``point`` along
-    ``direction``: the edge points that belong to an expected straight edge."""
-    u = np.asarray(direction, dtype=np.float64)[:2]
-    u = u / np.linalg.norm(u)
-    n = np.array([-u[1], u[0]])
-    chosen: FloatArray = points[np.abs((points[:, :2] - np.asarray(point)[:2]) @ n) <= window]
-    return chosen
-
-
 @dataclass(frozen=True)
 class EdgeEvents:
     """Every step along the laser lines, with both of its sides, for model-based matching."""
@@ -189,8 +129,14 @@ class EdgeEvents:
 
 def edge_events(lines: Sequence[ScanLine], min_step_mm: float) -> EdgeEvents:
     """Both sides of every height step and of every run of rays without points (a slot, a
-    hole, a shadow), each estimated as in :func:`edge_points` at its own height.  Which of
-    them belong to a feature is decided by matching with a predicted scan."""
+    hole, a shadow).
+
+    Each side's edge lies between its last ray on its own surface and where the neighbouring
+    ray across the step would have met that surface; its estimate is the midpoint of the
+    two, which removes the bias of taking the last point (half the ray spacing) on average.
+    Which events belong to a feature is decided by matching with a predicted scan
+    (:func:`apo_kb.sensing.simulate.expected_events`) and by distance from the feature
+    (:func:`apo_kb.sensing.simulate.edge_distance`)."""
     points, line_of, ray_of, side_of = [], [], [], []
     for k, line in enumerate(lines):
         idx = np.flatnonzero(line.valid)

@@ -52,7 +52,15 @@ from apo_kb.sensing.fitting import (
 from apo_kb.sensing.lrf import RAYS_PER_LINE, ScanLine, SimulatedLRF
 from apo_kb.tolerance import TOL
 
-__all__ = ["CandidateOutcome", "Simulation", "prediction_plot", "simulate", "wilson_interval"]
+__all__ = [
+    "CandidateOutcome",
+    "Simulation",
+    "edge_distance",
+    "expected_events",
+    "prediction_plot",
+    "simulate",
+    "wilson_interval",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -228,7 +236,7 @@ class _Trial:
             self.r_manip += float(correction[k]) + self.rng.normal(0, self.sigma_robot / self.lever)
 
 
-def _edge_distance(f: PlannedFeature, points: FloatArray) -> FloatArray:
+def edge_distance(f: PlannedFeature, points: FloatArray) -> FloatArray:
     """Distance of edge points from a feature's nominal edge (inf for non-edge features)."""
     height = np.abs(points[:, 2] - f.centre[2])
     if f.kind == "straight_edge" and f.direction is not None:
@@ -267,7 +275,7 @@ def expected_events(
     out = {}
     for f in features:
         if f.kind in ("straight_edge", "circular_edge") and len(events.points):
-            near = np.flatnonzero(_edge_distance(f, events.points) <= EXPECTED_MM)
+            near = np.flatnonzero(edge_distance(f, events.points) <= EXPECTED_MM)
             out[f.id] = [
                 (int(events.line[i]), int(events.ray[i]), int(events.side[i])) for i in near
             ]
@@ -312,7 +320,7 @@ def _measure(
     c = f.centre
     if f.kind == "straight_edge":
         assert f.direction is not None
-        line = fit_line(edges[_edge_distance(f, edges) <= window])
+        line = fit_line(edges[edge_distance(f, edges) <= window])
         d = line.direction if line.direction @ f.direction[:2] >= 0 else -line.direction
         closest = line.point + d * float((c[:2] - line.point) @ d)
         values = [float(m[:2] @ (closest - c[:2])) for m in f.directions]
@@ -323,7 +331,7 @@ def _measure(
             weights.append(1.0 / line.sigma_angle**2)
         return rows, values, weights
     if f.kind == "circular_edge":
-        return (rows, *_centre(fit_circle(edges[_edge_distance(f, edges) <= window]), f))
+        return (rows, *_centre(fit_circle(edges[edge_distance(f, edges) <= window]), f))
     points = np.concatenate([line.points[line.valid] for line in lines]).reshape(-1, 3)
     assert f.normal is not None
     if f.kind == "planar_face":

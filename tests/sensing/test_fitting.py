@@ -10,17 +10,11 @@ import trimesh
 
 from apo_kb.kb import load_catalog
 from apo_kb.planning.candidates import pose
+from apo_kb.planning.features import PlannedFeature
 from apo_kb.planning.geometry import pose_matrix
-from apo_kb.sensing.fitting import (
-    FittingError,
-    edge_points,
-    fit_circle,
-    fit_line,
-    fit_plane,
-    near_circle,
-    near_line,
-)
-from apo_kb.sensing.lrf import SimulatedLRF
+from apo_kb.sensing.fitting import FittingError, edge_events, fit_circle, fit_line, fit_plane
+from apo_kb.sensing.lrf import ScanLine, SimulatedLRF
+from apo_kb.sensing.simulate import edge_distance
 from tests.conftest import CATALOG
 
 SENSOR = load_catalog(CATALOG).sensors["lrf"].value
@@ -28,6 +22,12 @@ SENSOR = load_catalog(CATALOG).sensors["lrf"].value
 
 def _box(size: list[float], centre: list[float]) -> trimesh.Trimesh:
     return trimesh.creation.box(extents=size, transform=pose_matrix(centre, [0, 0, 0]))
+
+
+def _edges_of(f: PlannedFeature, lines: list[ScanLine]) -> np.ndarray:
+    """The edge points that the simulator would attribute to ``f`` (within 1.5 mm)."""
+    points = edge_events(lines, min_step_mm=2.0).points
+    return points[edge_distance(f, points) <= 1.5]
 
 
 def test_a_straight_edge_is_recovered_within_its_fitted_uncertainty() -> None:
@@ -38,12 +38,18 @@ def test_a_straight_edge_is_recovered_within_its_fitted_uncertainty() -> None:
     lrf = SimulatedLRF(SENSOR, meshes)
     p = pose(np.array([0.0, -20.0, 0.0]), 0.0, 45.0, 250.0, SENSOR, 12.0)
     lines = lrf.scan(p, np.random.default_rng(1), {"block": truth})
-    edges = near_line(
-        edge_points(lines, min_step_mm=2.0),
-        np.array([0.0, -20, 0]),
-        np.array([1.0, 0, 0]),
-        window=1.5,
+    edge = PlannedFeature(
+        "e1",
+        "block",
+        "straight_edge",
+        "edge",
+        directions=np.array([[0.0, 1.0, 0.0]]),
+        fixes_rotation=True,
+        centre=np.array([0.0, -20.0, 0.0]),
+        size=40.0,
+        direction=np.array([1.0, 0.0, 0.0]),
     )
+    edges = _edges_of(edge, lines)
     fit = fit_line(edges)
     assert fit.count == len(lines)  # one edge point per line
     true_direction = truth[:3, 0][:2]
@@ -69,7 +75,17 @@ def test_a_hole_rim_circle_is_recovered_within_its_fitted_uncertainty() -> None:
     lrf = SimulatedLRF(SENSOR, meshes)
     p = pose(np.zeros(3), 0.0, 45.0, 250.0, SENSOR, 20.0)
     lines = lrf.scan(p, np.random.default_rng(2), {"plate": truth})
-    rim = near_circle(edge_points(lines, min_step_mm=2.0), np.zeros(3), 5.0, window=1.5)
+    hole = PlannedFeature(
+        "e1",
+        "plate",
+        "circular_edge",
+        "rim",
+        directions=np.eye(3)[:2],
+        fixes_rotation=False,
+        centre=np.zeros(3),
+        size=5.0,
+    )
+    rim = _edges_of(hole, lines)
     fit = fit_circle(rim)
     sigma = np.sqrt(np.diag(fit.covariance))
     assert np.all(np.abs(fit.centre - truth[:2, 3]) < 4 * sigma[:2] + 1e-3)
