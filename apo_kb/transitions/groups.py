@@ -41,11 +41,6 @@ class GroupKey(NamedTuple):
     """Rotation type in the final state (None in the translation-only analysis)."""
 
     @property
-    def observes_rotation(self) -> bool:
-        """Whether the rotation is observed (maintaining → constraining)."""
-        return self.rotation_before == "maintaining" and self.rotation_after == "constraining"
-
-    @property
     def name(self) -> str:
         """A descriptive name, e.g. ``1t-c-c``: one translation observed, rotation constrained."""
         if self.rotation_before is None or self.rotation_after is None:

@@ -108,11 +108,6 @@ class Vocabulary:
             self.reference_point,
         )
 
-    def is_valid(self, ids: frozenset[str]) -> bool:
-        """Whether no two elements are states of the same surface."""
-        tags = [self.by_id[i].exclusive for i in ids if self.by_id[i].exclusive]
-        return len(tags) == len(set(tags))
-
 
 def _block_faces(half: float = 1.0) -> list[Element]:
     """The six faces of a cube of half-size ``half`` centred on the reference point."""
