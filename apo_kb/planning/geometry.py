@@ -18,7 +18,15 @@ from numpy.typing import NDArray
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.scene import Scene, SceneObject
 
-__all__ = ["RayEngine", "SceneGeometry", "SceneGeometryError", "pose_matrix", "scene_geometry"]
+__all__ = [
+    "RayEngine",
+    "SceneGeometry",
+    "SceneGeometryError",
+    "default_ray_engine",
+    "pose_matrix",
+    "ray_intersector",
+    "scene_geometry",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -101,6 +109,20 @@ RayEngine = str
 """``"embree"`` or ``"trimesh"``."""
 
 
+def default_ray_engine() -> RayEngine:
+    """The fastest ray engine installed: Embree (through embreex) when present."""
+    return "embree" if trimesh.ray.has_embree else "trimesh"
+
+
+def ray_intersector(mesh: trimesh.Trimesh, engine: RayEngine) -> object:
+    """A ray-mesh intersector for ``mesh`` with the given engine."""
+    if engine == "embree":
+        from trimesh.ray.ray_pyembree import RayMeshIntersector as Embree
+
+        return Embree(mesh)
+    return trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
+
+
 @dataclass
 class SceneGeometry:
     """The meshes of a scene, with their collision manager and a ray engine."""
@@ -111,9 +133,7 @@ class SceneGeometry:
     folder: Path | None = None
     """Folder of the scene file, for mesh paths."""
 
-    engine: RayEngine = field(
-        default_factory=lambda: "embree" if trimesh.ray.has_embree else "trimesh"
-    )
+    engine: RayEngine = field(default_factory=default_ray_engine)
     """Which ray engine to use."""
 
     @cached_property
@@ -146,12 +166,7 @@ class SceneGeometry:
 
     @cached_property
     def _intersector(self) -> object:
-        mesh, _ = self.combined
-        if self.engine == "embree":
-            from trimesh.ray.ray_pyembree import RayMeshIntersector as Embree
-
-            return Embree(mesh)
-        return trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
+        return ray_intersector(self.combined[0], self.engine)
 
     @property
     def warnings(self) -> list[str]:

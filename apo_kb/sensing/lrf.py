@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 
 from apo_kb.models.sensor import Sensor
 from apo_kb.planning.candidates import Pose
+from apo_kb.planning.geometry import RayEngine, default_ray_engine, ray_intersector
 from apo_kb.tolerance import TOL
 
 __all__ = ["RAYS_PER_LINE", "ScanLine", "SimulatedLRF"]
@@ -65,16 +66,12 @@ class SimulatedLRF:
     meshes: Mapping[str, trimesh.Trimesh]
     """Scene meshes at their nominal poses, by object id."""
 
-    engine: str = field(default_factory=lambda: "embree" if trimesh.ray.has_embree else "trimesh")
+    engine: RayEngine = field(default_factory=default_ray_engine)
     """Ray engine: ``embree`` or ``trimesh``."""
 
     @cached_property
     def _intersectors(self) -> dict[str, object]:
-        if self.engine == "embree":
-            from trimesh.ray.ray_pyembree import RayMeshIntersector as Embree
-
-            return {k: Embree(m) for k, m in self.meshes.items()}
-        return {k: trimesh.ray.ray_triangle.RayMeshIntersector(m) for k, m in self.meshes.items()}
+        return {k: ray_intersector(m, self.engine) for k, m in self.meshes.items()}
 
     def first_hits(
         self,

@@ -372,11 +372,7 @@ def simulate(
     s = plan(kb, instance_id)
     assert s.geometry is not None
     sensor = kb.sensors[s.operation.instance.sensor].value
-    lrf = (
-        SimulatedLRF(sensor, s.geometry.meshes, engine)
-        if engine
-        else SimulatedLRF(sensor, s.geometry.meshes)
-    )
+    lrf = SimulatedLRF(sensor, s.geometry.meshes, engine or s.geometry.engine)
     feasible = [c for c in s.candidates if c.feasible][:candidates]
     outcomes = []
     total, done = trials * len(feasible), 0
