@@ -384,7 +384,7 @@ def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
     return status
 
 
-def _sweep(kb: Any, ids: list[str], spec: str, out: TextIO) -> int:
+def _sweep(kb: KnowledgeBase, ids: list[str], spec: str, out: TextIO) -> int:
     """Feasible azimuths as one dimension varies (the paper's Fig. 8: theta against r)."""
     from apo_kb.planning.candidates import THETA_STEP_DEG
     from apo_kb.planning.instantiate import PlanningError
