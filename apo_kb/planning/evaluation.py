@@ -152,6 +152,16 @@ def _rows(
     return rows, weights
 
 
+def _inside(half_width: float, sigma: float) -> float:
+    """Probability that a zero-mean Gaussian error of ``sigma`` is within ``±half_width``."""
+    return math.erf(half_width / (math.sqrt(2) * sigma)) if sigma > 0 else 1.0
+
+
+def _rotation_inside(ctx: Context, sigma_rad: float) -> float:
+    """Probability that the rotation error is within the clearance over the lever."""
+    return _inside(ctx.clearance_mm / (ctx.lever_mm or 1.0), sigma_rad)
+
+
 def predict(c: Candidate, ctx: Context) -> Prediction:
     """Predicted errors and success probability of one feasible candidate."""
     q = ctx.observe
@@ -177,14 +187,11 @@ def predict(c: Candidate, ctx: Context) -> Prediction:
     if ctx.manipulated not in slots:
         total += motion  # the manipulated object is where the robot thinks it is
     sigma = [math.sqrt(max(float(total[j, j]), 0.0)) for j in range(k)]
-    probability = math.prod(
-        math.erf(ctx.clearance_mm / (math.sqrt(2) * s)) if s > 0 else 1.0 for s in sigma
-    )
+    probability = math.prod(_inside(ctx.clearance_mm, s) for s in sigma)
     sigma_rot = None
     if ctx.rotation:
         sigma_rot = math.sqrt(max(float(total[k, k]), 0.0))
-        c_rot = ctx.clearance_mm / lever
-        probability *= math.erf(c_rot / (math.sqrt(2) * sigma_rot)) if sigma_rot > 0 else 1.0
+        probability *= _rotation_inside(ctx, sigma_rot)
     return Prediction(
         sigma, None if sigma_rot is None else math.degrees(sigma_rot), total[:k, :k], probability
     )
@@ -197,10 +204,11 @@ def _success(c: Candidate, ctx: Context, p: Prediction) -> float:
 def _joint(c: Candidate, ctx: Context, p: Prediction) -> float:
     if not p.sigma_mm:
         return p.probability
-    independent = math.prod(
-        math.erf(ctx.clearance_mm / (math.sqrt(2) * s)) if s > 0 else 1.0 for s in p.sigma_mm
+    rotation = (
+        1.0
+        if p.sigma_rotation_deg is None
+        else _rotation_inside(ctx, math.radians(p.sigma_rotation_deg))
     )
-    rotation = p.probability / independent if independent > 0 else 0.0
     samples = np.random.default_rng(0).multivariate_normal(
         np.zeros(len(p.sigma_mm)), p.covariance, MONTE_CARLO_SAMPLES
     )
