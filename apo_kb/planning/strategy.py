@@ -162,6 +162,8 @@ def plan(
         op.instance = op.instance.model_copy(update={"dimensions": merged})
     if not op.need.needs_vision:
         raise PlanningError(f"{instance_id}: the operation needs no vision (compliant motion)")
+    if op.instance.sensor not in kb.sensors or op.instance.scene not in kb.scenes:
+        raise PlanningError(f"{instance_id}: its sensor or scene is not in the catalogue")
     match = None if scratch else bind_template(kb, op)
     if match is not None:
         strategy = Strategy(
@@ -188,8 +190,6 @@ def plan(
             evaluator,
             lever_mm=lever,
         )
-    if op.instance.sensor not in kb.sensors or op.instance.scene not in kb.scenes:
-        raise PlanningError(f"{instance_id}: its sensor or scene is not in the catalogue")
     sensor = kb.sensors[op.instance.sensor].value
     geometry = geometry or scene_geometry(kb, op.instance.scene)
     strategy.geometry = geometry
