@@ -321,9 +321,13 @@ def _load_operations(
         print(f"the catalogue has errors; fix them before running {command}", file=out)
         return EXIT_FINDINGS
     ids = [i for i in args.instances if not i.endswith((".yaml", ".yml"))]
-    for path in extra:
-        ids += [i for i, loc in kb.instances.items() if loc.source.file == path]
-    ids = ids or sorted(kb.instances)
+    named = {path.resolve() for path in extra}
+    ids += [
+        i
+        for i, loc in kb.instances.items()
+        if loc.source.file and loc.source.file.resolve() in named
+    ]
+    ids = list(dict.fromkeys(ids)) or sorted(kb.instances)  # each once, in the order named
     unknown = [i for i in ids if i not in kb.instances]
     for i in unknown:
         print(

@@ -171,17 +171,21 @@ def _display(path: Path) -> str:
 
 
 def load_catalog(root: Path, *more: Path) -> KnowledgeBase:
-    """Load every YAML file below ``root`` and ``more`` (folders, or single files)."""
+    """Load every YAML file below ``root`` and ``more`` (folders, or single files).
+
+    A file named twice (a file inside a folder that is also given) is loaded once.
+    """
     kb = KnowledgeBase(root)
-    paths: list[Path] = []
+    paths: dict[Path, Path] = {}  # by resolved path, in the order first named
     for folder in (root, *more):
         found = sorted(folder.rglob("*.yaml")) if folder.is_dir() else [folder]
         if not found:
             kb.diagnostics.append(
                 Diagnostic(str(folder), 0, 0, "error", "catalog/empty", "no *.yaml file there")
             )
-        paths += found
-    for path in paths:
+        for path in found:
+            paths.setdefault(path.resolve(), path)
+    for path in paths.values():
         start = time.perf_counter()
         document = load_file(path, _display(path))
         kb.timings["parse"] += time.perf_counter() - start

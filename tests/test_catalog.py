@@ -158,3 +158,10 @@ def test_random_catalogue_files_never_raise(tmp_path: Path, kind: str, entries: 
     path.write_text(yaml.safe_dump({"schema_version": 1, "kind": kind, "entries": entries}))
     kb = load_catalog(CATALOG, path)
     check(kb)  # findings or not, never an exception
+
+
+def test_a_file_named_twice_is_loaded_once() -> None:
+    instances = CATALOG / "instances" / "task-instances.yaml"
+    once, twice = load_catalog(CATALOG), load_catalog(CATALOG, instances.resolve())
+    assert [d.code for d in twice.diagnostics] == [d.code for d in once.diagnostics]
+    assert len(twice.documents) == len(once.documents)

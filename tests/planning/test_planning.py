@@ -254,3 +254,11 @@ def test_a_mesh_that_is_not_watertight_is_flagged(tmp_path: Path) -> None:
     )
     warnings = SceneGeometry(scene, tmp_path).warnings
     assert warnings and "'open_box' is not watertight" in warnings[0]
+
+
+def test_an_instance_file_of_the_catalogue_plans_each_operation_once() -> None:
+    instances = CATALOG / "instances" / "task-instances.yaml"
+    _, text = run_cli("plan", str(instances), "peg_in_hole_r5", "--format", "json")
+    names = [s["operation"] for s in json.loads(text)["strategies"]]
+    assert "duplicate-id" not in text and names[0] == "peg_in_hole_r5"
+    assert sorted(names) == sorted(set(names)) == sorted(load_catalog(CATALOG).instances)
