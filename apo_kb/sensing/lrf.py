@@ -26,12 +26,18 @@ from apo_kb.planning.candidates import Pose
 from apo_kb.planning.geometry import RayEngine, default_ray_engine, ray_intersector
 from apo_kb.tolerance import TOL
 
-__all__ = ["RAYS_PER_LINE", "ScanLine", "SimulatedLRF"]
+__all__ = ["RAYS_PER_LINE", "RAY_BATCH", "ScanLine", "SimulatedLRF"]
 
 FloatArray = NDArray[np.float64]
 
 RAYS_PER_LINE = 241
 """Rays per laser line, spread over the slit's width at the standoff."""
+
+
+RAY_BATCH: dict[str, int | None] = {"embree": None, "trimesh": RAYS_PER_LINE}
+"""Most rays per intersector call, by engine (None: all at once).  Embree pays a fixed
+cost per call, so one call per scan is fastest; trimesh's own engine slows down with
+large batches (measured in ``benchmarks/bench_simulation.py``)."""
 
 
 @dataclass(frozen=True)
@@ -82,6 +88,7 @@ class SimulatedLRF:
         """Distance to the first surface along each unit ray (inf: none), objects displaced
         by ``offsets`` (4x4 rigid transforms from their nominal poses)."""
         best = np.full(len(origins), np.inf)
+        batch = RAY_BATCH.get(self.engine) or max(len(origins), 1)
         for name, intersector in self._intersectors.items():
             transform = (offsets or {}).get(name)
             o, d = origins, directions
@@ -89,10 +96,14 @@ class SimulatedLRF:
                 inverse = np.linalg.inv(transform)
                 o = origins @ inverse[:3, :3].T + inverse[:3, 3]
                 d = directions @ inverse[:3, :3].T
-            locations, rays, _ = intersector.intersects_location(o, d, multiple_hits=False)  # type: ignore[attr-defined]
-            if len(rays):
-                dist = np.linalg.norm(locations - o[rays], axis=1)
-                np.minimum.at(best, rays, dist)
+            for start in range(0, len(o), batch):
+                part = slice(start, start + batch)
+                locations, rays, _ = intersector.intersects_location(  # type: ignore[attr-defined]
+                    o[part], d[part], multiple_hits=False
+                )
+                if len(rays):
+                    dist = np.linalg.norm(locations - o[part][rays], axis=1)
+                    np.minimum.at(best, rays + start, dist)
         return best
 
     def scan(
@@ -109,30 +120,29 @@ class SimulatedLRF:
         along = np.linspace(-width / 2, width / 2, RAYS_PER_LINE)
         directions = pose.view[None, :] + (along / pose.standoff_mm)[:, None] * pose.slit[None, :]
         directions /= np.linalg.norm(directions, axis=1)[:, None]
-        camera_offset = pose.camera - pose.origin
+        # every line's rays in one batch (ray casting per call has a fixed cost)
+        lines_count = len(pose.scan)
+        origins = np.repeat(pose.scan, RAYS_PER_LINE, axis=0)
+        all_directions = np.tile(directions, (lines_count, 1))
+        dist = self.first_hits(origins, all_directions, offsets)
+        points = origins + all_directions * dist[:, None]
+        ok = np.isfinite(dist) & (dist >= rng_model.min_distance_mm)
+        ok &= dist <= rng_model.max_distance_mm
+        cameras = origins + (pose.camera - pose.origin)
+        to_point = points - cameras
+        length = np.linalg.norm(to_point, axis=1)
+        idx = np.flatnonzero(ok)
+        if len(idx):
+            hits = self.first_hits(cameras[idx], to_point[idx] / length[idx, None], offsets)
+            ok[idx] = hits >= length[idx] * (1 - TOL.visibility)
         lines = []
-        for origin in pose.scan:
-            origins = np.tile(origin, (RAYS_PER_LINE, 1))
-            dist = self.first_hits(origins, directions, offsets)
-            points = origins + directions * dist[:, None]
-            ok = np.isfinite(dist) & (dist >= rng_model.min_distance_mm)
-            ok &= dist <= rng_model.max_distance_mm
-            camera = origin + camera_offset
-            to_point = points - camera
-            length = np.linalg.norm(to_point, axis=1)
-            seen = np.zeros(RAYS_PER_LINE, dtype=bool)
-            idx = np.flatnonzero(ok)
-            if len(idx):
-                hits = self.first_hits(
-                    np.tile(camera, (len(idx), 1)), to_point[idx] / length[idx, None], offsets
-                )
-                seen[idx] = hits >= length[idx] * (1 - TOL.visibility)
-            ok &= seen
+        for k, origin in enumerate(pose.scan):
+            rows = slice(k * RAYS_PER_LINE, (k + 1) * RAYS_PER_LINE)
             noisy = (
-                points
+                points[rows]
                 + rng.normal(0, noise.sigma_range_mm, (RAYS_PER_LINE, 1)) * directions
                 + rng.normal(0, noise.sigma_lateral_mm, (RAYS_PER_LINE, 1)) * pose.slit
             )
-            noisy[~ok] = np.nan
+            noisy[~ok[rows]] = np.nan
             lines.append(ScanLine(origin, along, noisy, directions))
         return lines
