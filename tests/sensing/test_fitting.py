@@ -13,7 +13,7 @@ from apo_kb.planning.candidates import pose
 from apo_kb.planning.features import PlannedFeature
 from apo_kb.planning.geometry import pose_matrix
 from apo_kb.sensing.fitting import FittingError, edge_events, fit_circle, fit_line, fit_plane
-from apo_kb.sensing.lrf import ScanLine, SimulatedLRF
+from apo_kb.sensing.lrf import RAY_BATCH, ScanLine, SimulatedLRF
 from apo_kb.sensing.simulate import edge_distance
 from tests.conftest import CATALOG
 
@@ -136,3 +136,21 @@ def test_too_few_points_are_a_fitting_error() -> None:
         fit_circle(np.array([[0.0, 0], [1, 1], [2, 2], [3, 3]]))
     with pytest.raises(FittingError):
         fit_plane(np.array([[0.0, 0, 0], [1, 1, 1], [2, 2, 2]]))
+
+
+@pytest.mark.parametrize("batch", [100, None])
+def test_the_scan_does_not_depend_on_the_ray_batch_or_engine(
+    batch: int | None, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Rays cast in batches of 100 (not a multiple of a line), all at once, or through
+    trimesh's own engine give the same points."""
+    meshes = {"table": _box([300, 300, 10], [0, 0, -25]), "block": _box([40, 40, 20], [0, 0, -10])}
+    p = pose(np.array([0.0, -20.0, 0.0]), 0.0, 45.0, 250.0, SENSOR, 12.0)
+    offsets = {"block": pose_matrix([0.3, -0.2, 0.0], [0.0, 0.0, 0.5])}
+    monkeypatch.setitem(RAY_BATCH, "embree", batch)
+    reference = SimulatedLRF(SENSOR, meshes, "trimesh").scan(p, np.random.default_rng(4), offsets)
+    lines = SimulatedLRF(SENSOR, meshes, "embree").scan(p, np.random.default_rng(4), offsets)
+    assert sum(int(line.valid.sum()) for line in lines) > 1000
+    for got, expected in zip(lines, reference, strict=True):
+        assert np.array_equal(got.valid, expected.valid)
+        assert np.allclose(got.points[got.valid], expected.points[expected.valid], atol=1e-6)
