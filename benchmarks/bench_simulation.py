@@ -3,10 +3,15 @@
 Run:  python benchmarks/bench_simulation.py [--trials N] [--fallback-trials M]
 
 The chosen pose of ``peg_in_hole_r5``, N trials (default 200) of the single-shot and the loop
-procedures on the same truths, through Embree (embreex) and M trials (default 1: trimesh's own
-engine is slow) through trimesh's ray engine, and N trials through Embree cast one laser line
-per call (``RAY_BATCH``, the batching before it was measured), in the same run; ratios
-against both.
+procedures on the same truths, in one run:
+
+* through Embree, called directly (``RayCaster``), a whole scan per call;
+* M trials (default 1: it is slow) through trimesh's own ray engine;
+* through Embree cast one laser line per call (``RAY_BATCH``);
+* through Embree by way of trimesh's wrapper (``intersects_location``, which works out
+  every hit's location in Python), the way rays were cast before ``RayCaster``.
+
+Ratios of the first against the others.
 """
 
 from __future__ import annotations
@@ -15,9 +20,32 @@ import argparse
 import sys
 import time
 
+import numpy as np
+import trimesh
+from numpy.typing import NDArray
+
 from apo_kb.kb import default_catalog, load_catalog
-from apo_kb.sensing import lrf
+from apo_kb.planning import geometry
+from apo_kb.sensing.lrf import RAYS_PER_LINE
 from apo_kb.sensing.simulate import simulate
+
+
+def _through_trimesh_wrapper(
+    caster: geometry.RayCaster, origins: NDArray[np.float64], directions: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
+    """The baseline: Embree through trimesh's wrapper, distances from the hit locations."""
+    wrapper = caster.__dict__.get("_wrapper")
+    if wrapper is None:
+        from trimesh.ray.ray_pyembree import RayMeshIntersector
+
+        wrapper = caster.__dict__["_wrapper"] = RayMeshIntersector(caster.__dict__["_mesh"])
+    distances = np.full(len(origins), np.inf)
+    faces = np.full(len(origins), -1, dtype=np.intp)
+    locations, rays, tris = wrapper.intersects_location(origins, directions, multiple_hits=False)
+    if len(rays):
+        distances[rays] = np.linalg.norm(locations - origins[rays], axis=1)
+        faces[rays] = tris
+    return distances, faces
 
 
 def main() -> int:
@@ -28,14 +56,24 @@ def main() -> int:
     kb = load_catalog(default_catalog())
     simulate(kb, "peg_in_hole_r5", trials=1, seed=0, candidates=1)  # warm caches
     rates = {}
+    cast = geometry.RayCaster._cast
+    init = geometry.RayCaster.__init__
+
+    def keep_mesh(self: geometry.RayCaster, mesh: trimesh.Trimesh, engine: str) -> None:
+        init(self, mesh, engine)
+        self.__dict__["_mesh"] = mesh
+
     runs = (
-        ("embree", "embree", args.trials, None),
-        ("trimesh", "trimesh", args.fallback_trials, lrf.RAY_BATCH["trimesh"]),
-        ("embree, one line per call", "embree", args.trials, lrf.RAYS_PER_LINE),
+        ("embree", "embree", args.trials, None, cast),
+        ("trimesh", "trimesh", args.fallback_trials, geometry.RAY_BATCH["trimesh"], cast),
+        ("embree, one line per call", "embree", args.trials, RAYS_PER_LINE, cast),
+        ("embree via trimesh wrapper", "embree", args.trials, None, _through_trimesh_wrapper),
     )
-    for label, engine, trials, batch in runs:
-        saved = lrf.RAY_BATCH[engine]
-        lrf.RAY_BATCH[engine] = batch
+    for label, engine, trials, batch, method in runs:
+        saved = geometry.RAY_BATCH[engine]
+        geometry.RAY_BATCH[engine] = batch
+        geometry.RayCaster._cast = method  # type: ignore[method-assign,assignment]
+        geometry.RayCaster.__init__ = keep_mesh  # type: ignore[method-assign]
         try:
             start = time.perf_counter()
             result = simulate(
@@ -43,16 +81,21 @@ def main() -> int:
             )
             elapsed = time.perf_counter() - start
         finally:
-            lrf.RAY_BATCH[engine] = saved
+            geometry.RAY_BATCH[engine] = saved
+            geometry.RayCaster._cast = cast  # type: ignore[method-assign]
+            geometry.RayCaster.__init__ = init  # type: ignore[method-assign]
         o = result.outcomes[0]
         rates[label] = trials / elapsed
         print(
             f"{label:<26}: {trials} trials in {elapsed:7.2f} s = {rates[label]:8.2f} trials/s "
-            f"({o.observations / max(o.trials, 1):.2f} observations per loop trial)"
+            f"({o.observations / max(o.trials, 1):.2f} observations per loop trial, "
+            f"single shot {o.single_shot}/{o.trials})"
         )
     embree, per_line = rates["embree"], rates["embree, one line per call"]
     print(f"ratio embree / trimesh engine:           {embree / rates['trimesh']:8.1f}x")
     print(f"ratio embree / embree one line per call: {embree / per_line:8.2f}x")
+    wrapper = rates["embree via trimesh wrapper"]
+    print(f"ratio embree / embree via trimesh wrapper: {embree / wrapper:6.2f}x")
     return 0
 
 

@@ -17,14 +17,16 @@ from numpy.typing import NDArray
 
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.scene import Scene, SceneObject
+from apo_kb.tolerance import TOL
 
 __all__ = [
+    "RAY_BATCH",
+    "RayCaster",
     "RayEngine",
     "SceneGeometry",
     "SceneGeometryError",
     "default_ray_engine",
     "pose_matrix",
-    "ray_intersector",
     "scene_geometry",
 ]
 
@@ -114,13 +116,87 @@ def default_ray_engine() -> RayEngine:
     return "embree" if trimesh.ray.has_embree else "trimesh"
 
 
-def ray_intersector(mesh: trimesh.Trimesh, engine: RayEngine) -> object:
-    """A ray-mesh intersector for ``mesh`` with the given engine."""
-    if engine == "embree":
-        from trimesh.ray.ray_pyembree import RayMeshIntersector as Embree
+RAY_BATCH: dict[RayEngine, int | None] = {"embree": None, "trimesh": 241}
+"""Most rays per call into the engine, by engine (None: all at once).  Embree pays a fixed
+cost per call, so one call per query is fastest; trimesh's own engine slows down with large
+batches (measured in ``benchmarks/bench_simulation.py``)."""
 
-        return Embree(mesh)
-    return trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
+
+class RayCaster:
+    """The first hit along each ray on one mesh, through Embree or trimesh's own engine.
+
+    Embree is called directly (``embreex``): one ``run`` returns each ray's triangle, with
+    no per-hit work in Python.  Embree works in single precision, so the distance is then
+    recomputed in double precision from the triangle's plane (both engines agree to
+    round-off, not to single precision).
+    """
+
+    def __init__(self, mesh: trimesh.Trimesh, engine: RayEngine) -> None:
+        self.engine = engine
+        """``embree`` or ``trimesh``."""
+        self.corner = np.asarray(mesh.bounds[0], dtype=np.float64)
+        """Origin of the Embree scene's coordinates."""
+        self._normals = np.asarray(mesh.face_normals, dtype=np.float64)
+        self._anchors = np.asarray(mesh.triangles[:, 0], dtype=np.float64)
+        self._scene: object | None = None
+        self._trimesh: trimesh.ray.ray_triangle.RayMeshIntersector | None = None
+        if engine == "embree":
+            from embreex import rtcore_scene
+            from embreex.mesh_construction import TriangleMesh
+
+            self._scene = rtcore_scene.EmbreeScene()
+            TriangleMesh(
+                scene=self._scene,
+                vertices=(mesh.vertices - self.corner).astype(np.float32),
+                indices=np.asarray(mesh.faces, dtype=np.int32),
+            )
+        else:
+            self._trimesh = trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
+
+    def first(
+        self, origins: FloatArray, directions: FloatArray
+    ) -> tuple[FloatArray, NDArray[np.intp]]:
+        """Distance to the first hit along each unit ray (inf: none) and the face hit (-1)."""
+        distances = np.full(len(origins), np.inf)
+        faces = np.full(len(origins), -1, dtype=np.intp)
+        batch = RAY_BATCH.get(self.engine) or max(len(origins), 1)
+        for start in range(0, len(origins), batch):
+            part = slice(start, start + batch)
+            d, f = self._cast(origins[part], directions[part])
+            distances[part], faces[part] = d, f
+        return distances, faces
+
+    def _cast(
+        self, origins: FloatArray, directions: FloatArray
+    ) -> tuple[FloatArray, NDArray[np.intp]]:
+        if self._scene is not None:
+            out = self._scene.run(  # type: ignore[attr-defined]
+                (origins - self.corner).astype(np.float32),
+                directions.astype(np.float32),
+                output=1,
+            )
+            faces = np.where(np.asarray(out["geomID"]) >= 0, out["primID"], -1).astype(np.intp)
+            distances = np.full(len(origins), np.inf)
+            hit = np.flatnonzero(faces >= 0)
+            n, anchor = self._normals[faces[hit]], self._anchors[faces[hit]]
+            facing = np.einsum("ij,ij->i", n, directions[hit])
+            plane = np.einsum("ij,ij->i", n, anchor - origins[hit])
+            exact = np.abs(facing) > TOL.round_off
+            distances[hit] = np.where(exact, plane / np.where(exact, facing, 1.0), out["tfar"][hit])
+            return distances, faces
+        assert self._trimesh is not None
+        distances = np.full(len(origins), np.inf)
+        faces = np.full(len(origins), -1, dtype=np.intp)
+        locations, rays, tris = self._trimesh.intersects_location(
+            origins, directions, multiple_hits=False
+        )
+        if len(rays):
+            d = np.linalg.norm(locations - origins[rays], axis=1)
+            order = np.lexsort((d, rays))  # per ray, the nearest hit first
+            first = order[np.r_[True, rays[order][1:] != rays[order][:-1]]]
+            distances[rays[first]] = d[first]
+            faces[rays[first]] = tris[first]
+        return distances, faces
 
 
 @dataclass
@@ -165,8 +241,8 @@ class SceneGeometry:
         return manager
 
     @cached_property
-    def _intersector(self) -> object:
-        return ray_intersector(self.combined[0], self.engine)
+    def _caster(self) -> RayCaster:
+        return RayCaster(self.combined[0], self.engine)
 
     @property
     def warnings(self) -> list[str]:
@@ -187,19 +263,8 @@ class SceneGeometry:
         self, origins: FloatArray, directions: FloatArray
     ) -> tuple[FloatArray, list[str | None]]:
         """Distance to the first hit along each ray (inf: none) and the object hit."""
-        distances = np.full(len(origins), np.inf)
-        owners = np.full(len(origins), -1)
-        if len(origins):
-            _, owner = self.combined
-            locations, rays, faces = self._intersector.intersects_location(  # type: ignore[attr-defined]
-                origins, directions, multiple_hits=False
-            )
-            if len(rays):
-                d = np.linalg.norm(locations - origins[rays], axis=1)
-                order = np.lexsort((d, rays))  # per ray, the nearest hit first
-                first = order[np.r_[True, rays[order][1:] != rays[order][:-1]]]
-                distances[rays[first]] = d[first]
-                owners[rays[first]] = owner[faces[first]]
+        distances, faces = self._caster.first(origins, directions)
+        owners = np.where(faces >= 0, self.combined[1][np.maximum(faces, 0)], -1)
         ids = self.object_ids
         return distances, [ids[o] if o >= 0 else None for o in owners.tolist()]
 

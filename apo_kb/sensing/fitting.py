@@ -20,7 +20,6 @@ Example:
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -140,23 +139,27 @@ def edge_events(lines: Sequence[ScanLine], min_step_mm: float) -> EdgeEvents:
     points, line_of, ray_of, side_of = [], [], [], []
     for k, line in enumerate(lines):
         idx = np.flatnonzero(line.valid)
-        for ia, ib in itertools.pairwise(idx):
-            a, b = line.points[ia], line.points[ib]
-            if ib - ia == 1 and abs(a[2] - b[2]) <= min_step_mm:
-                continue  # the same surface, or one too gently stepped
-            for point, own, beside, sign in ((a, ia, ia + 1, 1), (b, ib, ib - 1, -1)):
-                ray = line.directions[beside]
-                if abs(ray[2]) > 0:
-                    meet = line.origin + ray * (point[2] - line.origin[2]) / ray[2]
-                    points.append(0.5 * (point + meet))
-                    line_of.append(k)
-                    ray_of.append(own)
-                    side_of.append(sign)
+        ia, ib = idx[:-1], idx[1:]
+        a, b = line.points[ia], line.points[ib]
+        step = (ib - ia > 1) | (np.abs(a[:, 2] - b[:, 2]) > min_step_mm)
+        # both sides of each step, in order: the side before it, then the side after it
+        own = np.column_stack([ia[step], ib[step]]).ravel()
+        beside = np.column_stack([ia[step] + 1, ib[step] - 1]).ravel()
+        sign = np.tile([1, -1], int(step.sum()))
+        point = line.points[own]
+        ray = line.directions[beside]
+        keep = np.abs(ray[:, 2]) > 0
+        own, point, ray, sign = own[keep], point[keep], ray[keep], sign[keep]
+        meet = line.origin + ray * ((point[:, 2] - line.origin[2]) / ray[:, 2])[:, None]
+        points.append(0.5 * (point + meet))
+        line_of.append(np.full(len(own), k, dtype=np.intp))
+        ray_of.append(own.astype(np.intp))
+        side_of.append(sign.astype(np.intp))
     return EdgeEvents(
-        np.array(points).reshape(-1, 3),
-        np.array(line_of, dtype=np.intp),
-        np.array(ray_of, dtype=np.intp),
-        np.array(side_of, dtype=np.intp),
+        np.concatenate([np.zeros((0, 3)), *points]),
+        np.concatenate([np.zeros(0, dtype=np.intp), *line_of]),
+        np.concatenate([np.zeros(0, dtype=np.intp), *ray_of]),
+        np.concatenate([np.zeros(0, dtype=np.intp), *side_of]),
     )
 
 

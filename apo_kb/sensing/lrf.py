@@ -7,8 +7,10 @@ the sensor's baseline, sees it (its own ray to the point is not blocked).  Measu
 points get Gaussian noise from the sensor model: ``σ_range`` along the laser ray and
 ``σ_lateral`` along the slit.  The random generator is passed in, so runs repeat.
 
-Objects can be displaced from their nominal poses (the truth of a trial) by a rigid
-transform each; rays are then cast against the nominal mesh in the object's own frame.
+Rigid bodies can be displaced from their nominal poses (the truth of a trial) by a rigid
+transform each; rays are then cast against the nominal mesh in the body's own frame.  A
+body is one mesh, so objects that move together (an object and the robot holding it) are
+best concatenated into one: each body costs one ray-casting call per query.
 """
 
 from __future__ import annotations
@@ -23,21 +25,15 @@ from numpy.typing import NDArray
 
 from apo_kb.models.sensor import Sensor
 from apo_kb.planning.candidates import Pose
-from apo_kb.planning.geometry import RayEngine, default_ray_engine, ray_intersector
+from apo_kb.planning.geometry import RayCaster, RayEngine, default_ray_engine
 from apo_kb.tolerance import TOL
 
-__all__ = ["RAYS_PER_LINE", "RAY_BATCH", "ScanLine", "SimulatedLRF"]
+__all__ = ["RAYS_PER_LINE", "ScanLine", "SimulatedLRF"]
 
 FloatArray = NDArray[np.float64]
 
 RAYS_PER_LINE = 241
 """Rays per laser line, spread over the slit's width at the standoff."""
-
-
-RAY_BATCH: dict[str, int | None] = {"embree": None, "trimesh": RAYS_PER_LINE}
-"""Most rays per intersector call, by engine (None: all at once).  Embree pays a fixed
-cost per call, so one call per scan is fastest; trimesh's own engine slows down with
-large batches (measured in ``benchmarks/bench_simulation.py``)."""
 
 
 @dataclass(frozen=True)
@@ -70,14 +66,25 @@ class SimulatedLRF:
     """The sensor model (range, noise, slit width, baseline)."""
 
     meshes: Mapping[str, trimesh.Trimesh]
-    """Scene meshes at their nominal poses, by object id."""
+    """Meshes at their nominal poses, by rigid body (the names ``offsets`` use)."""
 
     engine: RayEngine = field(default_factory=default_ray_engine)
     """Ray engine: ``embree`` or ``trimesh``."""
 
     @cached_property
-    def _intersectors(self) -> dict[str, object]:
-        return {k: ray_intersector(m, self.engine) for k, m in self.meshes.items()}
+    def _casters(self) -> dict[str, RayCaster]:
+        return {k: RayCaster(m, self.engine) for k, m in self.meshes.items()}
+
+    def noise_free(self) -> SimulatedLRF:
+        """The same range finder without noise (sharing the ray casters), for predicted scans."""
+        noise = self.sensor.noise.model_copy(
+            update={"sigma_range_mm": 0.0, "sigma_lateral_mm": 0.0}
+        )
+        clean = SimulatedLRF(
+            self.sensor.model_copy(update={"noise": noise}), self.meshes, self.engine
+        )
+        clean.__dict__["_casters"] = self._casters
+        return clean
 
     def first_hits(
         self,
@@ -85,25 +92,17 @@ class SimulatedLRF:
         directions: FloatArray,
         offsets: Mapping[str, FloatArray] | None = None,
     ) -> FloatArray:
-        """Distance to the first surface along each unit ray (inf: none), objects displaced
+        """Distance to the first surface along each unit ray (inf: none), bodies displaced
         by ``offsets`` (4x4 rigid transforms from their nominal poses)."""
         best = np.full(len(origins), np.inf)
-        batch = RAY_BATCH.get(self.engine) or max(len(origins), 1)
-        for name, intersector in self._intersectors.items():
+        for name, caster in self._casters.items():
             transform = (offsets or {}).get(name)
             o, d = origins, directions
             if transform is not None:
                 inverse = np.linalg.inv(transform)
                 o = origins @ inverse[:3, :3].T + inverse[:3, 3]
                 d = directions @ inverse[:3, :3].T
-            for start in range(0, len(o), batch):
-                part = slice(start, start + batch)
-                locations, rays, _ = intersector.intersects_location(  # type: ignore[attr-defined]
-                    o[part], d[part], multiple_hits=False
-                )
-                if len(rays):
-                    dist = np.linalg.norm(locations - o[part][rays], axis=1)
-                    np.minimum.at(best, rays + start, dist)
+            np.minimum(best, caster.first(o, d)[0], out=best)
         return best
 
     def scan(

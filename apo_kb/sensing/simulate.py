@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import trimesh
 from numpy.typing import NDArray
 
 from apo_kb.kb import KnowledgeBase
@@ -167,10 +168,7 @@ class _Trial:
         self.q = observe_basis(op.need.observe_translation)
         self.rotation = op.need.observe_rotation
         self.lever = s.lever_mm or 1.0
-        env = op.environment
-        self.env_objects = [b.object for b in op.instance.bindings if b.slot != op.manipulated]
-        self.manip_objects = [b.object for b in op.instance.bindings if b.slot == op.manipulated]
-        self.env_slot, self.manip_slot = env, op.manipulated
+        self.env_slot, self.manip_slot = op.environment, op.manipulated
         self.sigma_robot = u.robot_position_sigma_mm
         self.t_env = np.array([*rng.normal(0, u.object_position_sigma_mm, 2), 0.0])
         self.r_env = (
@@ -183,9 +181,10 @@ class _Trial:
         self.spacing_rays = math.ceil(self.window / (width / (RAYS_PER_LINE - 1)))
 
     def _offsets(self) -> dict[str, FloatArray]:
-        env = pose_matrix(list(self.t_env), [0.0, 0.0, math.degrees(self.r_env)])
-        manip = pose_matrix(list(self.t_manip), [0.0, 0.0, math.degrees(self.r_manip)])
-        return {**{o: env for o in self.env_objects}, **{o: manip for o in self.manip_objects}}
+        return {
+            ENVIRONMENT: pose_matrix(list(self.t_env), [0.0, 0.0, math.degrees(self.r_env)]),
+            MANIPULATED: pose_matrix(list(self.t_manip), [0.0, 0.0, math.degrees(self.r_manip)]),
+        }
 
     def true_error(self) -> FloatArray:
         """Relative error in the observed DOFs (environment minus manipulated), then rotation."""
@@ -251,6 +250,31 @@ def edge_distance(f: PlannedFeature, points: FloatArray) -> FloatArray:
     return np.full(len(points), np.inf)
 
 
+ENVIRONMENT, MANIPULATED, FIXED = "environment", "manipulated", "fixed"
+"""The rigid bodies of a trial: the objects bound to environment slots move together by
+the localisation error, those bound to the manipulated slot by the robot's; the rest of the
+scene stays."""
+
+
+def rigid_bodies(s: Strategy) -> dict[str, trimesh.Trimesh]:
+    """The scene's meshes concatenated into the trial's rigid bodies."""
+    assert s.geometry is not None
+    op = s.operation
+    body = {
+        b.object: MANIPULATED if b.slot == op.manipulated else ENVIRONMENT
+        for b in op.instance.bindings
+    }
+    parts: dict[str, list[trimesh.Trimesh]] = {}
+    for name, mesh in s.geometry.meshes.items():
+        parts.setdefault(body.get(name, FIXED), []).append(mesh)
+    out = {}
+    for name, meshes in parts.items():
+        joined = trimesh.util.concatenate(meshes)
+        assert isinstance(joined, trimesh.Trimesh)
+        out[name] = joined
+    return out
+
+
 EXPECTED_MM = 0.3
 """A nominal edge event belongs to a feature when it lies this close to the feature."""
 
@@ -260,17 +284,7 @@ def expected_events(
 ) -> dict[str, list[tuple[int, int, int]]]:
     """Model-based prediction: the edge events of each feature in a noise-free scan of the
     nominal scene from the same pose, as (line, ray, side)."""
-    clean = SimulatedLRF(
-        lrf.sensor.model_copy(
-            update={
-                "noise": lrf.sensor.noise.model_copy(
-                    update={"sigma_range_mm": 0.0, "sigma_lateral_mm": 0.0}
-                )
-            }
-        ),
-        lrf.meshes,
-        lrf.engine,
-    )
+    clean = lrf.noise_free()
     events = edge_events(clean.scan(c.pose, np.random.default_rng(0)), EDGE_STEP_MM)
     out = {}
     for f in features:
@@ -372,7 +386,7 @@ def simulate(
     s = plan(kb, instance_id)
     assert s.geometry is not None
     sensor = kb.sensors[s.operation.instance.sensor].value
-    lrf = SimulatedLRF(sensor, s.geometry.meshes, engine or s.geometry.engine)
+    lrf = SimulatedLRF(sensor, rigid_bodies(s), engine or s.geometry.engine)
     feasible = [c for c in s.candidates if c.feasible][:candidates]
     outcomes = []
     total, done = trials * len(feasible), 0

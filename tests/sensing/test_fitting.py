@@ -11,9 +11,9 @@ import trimesh
 from apo_kb.kb import load_catalog
 from apo_kb.planning.candidates import pose
 from apo_kb.planning.features import PlannedFeature
-from apo_kb.planning.geometry import pose_matrix
+from apo_kb.planning.geometry import RAY_BATCH, pose_matrix
 from apo_kb.sensing.fitting import FittingError, edge_events, fit_circle, fit_line, fit_plane
-from apo_kb.sensing.lrf import RAY_BATCH, ScanLine, SimulatedLRF
+from apo_kb.sensing.lrf import ScanLine, SimulatedLRF
 from apo_kb.sensing.simulate import edge_distance
 from tests.conftest import CATALOG
 
