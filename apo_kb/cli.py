@@ -464,6 +464,7 @@ def cmd_simulate(args: argparse.Namespace, out: TextIO) -> int:
                 max_observations=args.max_observations,
                 candidates=args.candidates,
                 progress=_progress,
+                ray_phase=not args.fixed_ray_phase,
             )
         except PlanningError as error:
             print(f"{instance_id}: cannot plan: {error}", file=out)
@@ -631,6 +632,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--format", choices=("text", "json"), default="text")
     p.add_argument("-o", "--out", metavar="FILE", help="also write the report as JSON")
     p.add_argument("--svg", metavar="FILE", help="plot predicted against observed success")
+    p.add_argument(
+        "--fixed-ray-phase",
+        action="store_true",
+        help="cast the rays where the planned pose puts them in every trial (default: each "
+        "trial shifts them along the slit by a random fraction of their spacing)",
+    )
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("docs", help=cmd_docs.__doc__)

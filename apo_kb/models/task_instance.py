@@ -21,6 +21,10 @@ class Binding(Model):
     object: Id
     """Object id in the scene."""
 
+    carries: list[Id] = []
+    """Other scene objects fixed to it, which move with it in simulated execution (the pin
+    of a pinned shaft)."""
+
 
 class Uncertainty(Model):
     """Where things may really be: standard deviations of independent Gaussian errors."""

@@ -18,20 +18,32 @@ steeply inclined to the laser.
 from __future__ import annotations
 
 import itertools
+import math
 from collections import Counter
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 
-from apo_kb.contact.vectors import cross
+from apo_kb.contact.subspace import complement_basis
+from apo_kb.contact.vectors import cross, unit_rows
 from apo_kb.models.sensor import Sensor
 from apo_kb.planning.features import PlannedFeature
 from apo_kb.planning.geometry import SceneGeometry
 from apo_kb.planning.instantiate import Feasible
 from apo_kb.tolerance import TOL
 
-__all__ = ["THETA_STEP_DEG", "Candidate", "Pose", "candidates", "pose"]
+__all__ = [
+    "RAYS_PER_LINE",
+    "SCAN_POSITIONS",
+    "THETA_STEP_DEG",
+    "Candidate",
+    "Pose",
+    "Samples",
+    "candidates",
+    "pose",
+    "samples",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -40,6 +52,9 @@ THETA_STEP_DEG = 5.0
 
 SCAN_POSITIONS = 11
 """Laser lines per scan (positions along the insertion direction)."""
+
+RAYS_PER_LINE = 241
+"""Rays (measured points) per laser line, spread over the slit's width at the standoff."""
 
 
 @dataclass(frozen=True)
@@ -70,6 +85,45 @@ class Pose:
     scan: FloatArray
     """Laser origins of the scan (rows), parallel to the insertion direction."""
 
+    ray_spacing_mm: float
+    """Spacing of the laser's rays along the slit at the standoff."""
+
+
+@dataclass(frozen=True)
+class Samples:
+    """Where a scan from one pose measures a feature: one row per sample.
+
+    Every sample lies where one of the scan's laser planes crosses the feature: an edge
+    crossing is one edge point; a face's crossing (a segment of a plane's patch, a curve on
+    a cylinder) is sampled evenly, each sample standing for its share of the rays there.
+    """
+
+    points: FloatArray
+    """Sample points on the feature (rows)."""
+
+    normals: FloatArray
+    """Surface normal at each sample (for the incidence)."""
+
+    measures: FloatArray
+    """Unit direction each sample measures: across a straight edge, radial on a circle or
+    cylinder, the normal of a plane."""
+
+    origins: FloatArray
+    """Laser origin of the scan line that measures each sample."""
+
+    weight: FloatArray
+    """Measured points each sample stands for."""
+
+    def subset(self, keep: NDArray[np.bool_]) -> Samples:
+        """The samples where ``keep`` holds."""
+        return Samples(
+            self.points[keep],
+            self.normals[keep],
+            self.measures[keep],
+            self.origins[keep],
+            self.weight[keep],
+        )
+
 
 @dataclass
 class Candidate:
@@ -86,6 +140,9 @@ class Candidate:
 
     incidence_deg: dict[str, float] = field(default_factory=dict)
     """Feature id → mean incidence angle of the laser on its passing points."""
+
+    passing: dict[str, Samples] = field(default_factory=dict)
+    """Feature id → its samples that pass every check (what the evaluation counts)."""
 
     probability: float | None = None
     """Predicted success probability (set by the evaluation)."""
@@ -117,7 +174,134 @@ def pose(
     # shallower angle than the laser, under whatever holds the manipulated object.
     camera = origin - (sensor.baseline_mm or 0.0) * off_plane / np.linalg.norm(off_plane)
     offsets = np.linspace(-0.5, 0.5, SCAN_POSITIONS)[:, None] * scan_length * np.array([0, 0, 1])
-    return Pose(theta, elevation, standoff, origin, view, slit, camera, origin + offsets)
+    width = sensor.range.slit_width_mm or 2 * standoff * math.tan(
+        math.radians(sensor.range.fov_deg / 2)
+    )
+    return Pose(
+        theta,
+        elevation,
+        standoff,
+        origin,
+        view,
+        slit,
+        camera,
+        origin + offsets,
+        width / (RAYS_PER_LINE - 1),
+    )
+
+
+def samples(f: PlannedFeature, p: Pose) -> Samples:
+    """Where the scan at ``p`` measures feature ``f`` (see :class:`Samples`)."""
+    normal = f.normal if f.normal is not None else np.array([0.0, 0.0, 1.0])
+    plane = cross(p.view, p.slit)
+    plane = plane / np.linalg.norm(plane)  # normal of every laser plane of the scan
+    offset = (p.scan - f.centre) @ plane  # each laser plane's offset from the feature centre
+    rows: list[tuple[FloatArray, FloatArray, FloatArray]] = []  # point, measures, origin
+    if f.kind == "straight_edge" and f.direction is not None:
+        along = float(f.direction @ plane)
+        if abs(along) > TOL.planarity:
+            for t, origin in zip(offset / along, p.scan, strict=True):
+                if abs(t) <= f.size / 2:
+                    rows.append((f.centre + t * f.direction, f.directions[0], origin))
+    elif f.kind == "circular_edge":
+        u = complement_basis(2, unit_rows(normal[None, :]))
+        a, b = float(u[0] @ plane), float(u[1] @ plane)
+        reach = math.hypot(a, b) * f.size
+        for d, origin in zip(offset, p.scan, strict=True):
+            if reach > TOL.length and abs(d) <= reach:
+                base, spread = math.atan2(b, a), math.acos(d / reach)
+                for phi in (base + spread, base - spread):
+                    radial = math.cos(phi) * u[0] + math.sin(phi) * u[1]
+                    rows.append((f.centre + f.size * radial, radial, origin))
+    if f.kind in ("straight_edge", "circular_edge"):
+        return _stack([(point, m, origin, 1.0) for point, m, origin in rows], normal)
+    if f.kind == "planar_face":
+        return _face_samples(f, p, plane, offset, normal)
+    return _cylinder_samples(f, p, plane, offset, normal)
+
+
+FACE_SAMPLES_PER_LINE = 5
+"""Samples that stand for one laser line's crossing of a face."""
+
+
+def _face_samples(
+    f: PlannedFeature, p: Pose, plane: FloatArray, offset: FloatArray, normal: FloatArray
+) -> Samples:
+    """A square patch of side ``size``: where each laser plane crosses it, a segment, sampled
+    evenly, each sample standing for its share of the segment's rays."""
+    u = complement_basis(2, unit_rows(normal[None, :]))
+    along = cross(plane, normal)
+    if float(np.linalg.norm(along)) <= TOL.planarity:
+        return _no_samples()
+    along = along / np.linalg.norm(along)
+    slope = np.array([u[0] @ plane, u[1] @ plane])  # the laser planes' normal, in the face
+    rows = []
+    for d, origin in zip(offset, p.scan, strict=True):
+        foot = f.centre + (d / float(slope @ slope)) * (slope[0] * u[0] + slope[1] * u[1])
+        low, high = _clip(foot - f.centre, along, u, f.size / 2)
+        if high - low <= TOL.length:
+            continue
+        share = (high - low) / FACE_SAMPLES_PER_LINE
+        for t in low + (np.arange(FACE_SAMPLES_PER_LINE) + 0.5) * share:
+            rows.append((foot + t * along, f.directions[0], origin, share / p.ray_spacing_mm))
+    return _stack(rows, normal)
+
+
+def _clip(start: FloatArray, along: FloatArray, u: FloatArray, half: float) -> tuple[float, float]:
+    """The parameter range of ``start + t along`` inside the square ``|u_k · x| <= half``."""
+    low, high = -math.inf, math.inf
+    for axis in u:
+        s, d = float(axis @ start), float(axis @ along)
+        if abs(d) <= TOL.planarity:
+            if abs(s) > half:
+                return 0.0, 0.0
+            continue
+        t1, t2 = sorted(((-half - s) / d, (half - s) / d))
+        low, high = max(low, t1), min(high, t2)
+    return low, high
+
+
+CYLINDER_ANGLES = 24
+"""Angles a cylinder is sampled at, per laser line."""
+
+
+def _cylinder_samples(
+    f: PlannedFeature, p: Pose, plane: FloatArray, offset: FloatArray, axis: FloatArray
+) -> Samples:
+    """A cylinder of radius ``size`` about ``axis`` through the centre, ``±0.8 size`` along
+    it: where each laser plane crosses it, at evenly spaced angles."""
+    u = complement_basis(2, unit_rows(axis[None, :]))
+    rise = float(axis @ plane)
+    if abs(rise) <= TOL.planarity:
+        return _no_samples()
+    angles = np.radians(np.arange(CYLINDER_ANGLES) * 360.0 / CYLINDER_ANGLES)
+    radial = np.cos(angles)[:, None] * u[0] + np.sin(angles)[:, None] * u[1]
+    weight = f.size * 2 * math.pi / CYLINDER_ANGLES / p.ray_spacing_mm
+    rows = []
+    for d, origin in zip(offset, p.scan, strict=True):
+        for r, h in zip(radial, (-d - f.size * (radial @ plane)) / rise, strict=True):
+            if abs(h) <= 0.8 * f.size:
+                rows.append((f.centre + f.size * r + h * axis, r, origin, weight))
+    samples = _stack(rows, axis)
+    return Samples(
+        samples.points, samples.measures, samples.measures, samples.origins, samples.weight
+    )
+
+
+def _stack(
+    rows: list[tuple[FloatArray, FloatArray, FloatArray, float]], normal: FloatArray
+) -> Samples:
+    """Samples from (point, measured direction, laser origin, weight) rows."""
+    if not rows:
+        return _no_samples()
+    points, measures, origins = (np.array([r[k] for r in rows]) for k in range(3))
+    weights = np.array([r[3] for r in rows])
+    return Samples(points, np.tile(normal, (len(points), 1)), measures, origins, weights)
+
+
+def _no_samples() -> Samples:
+    empty = np.zeros((0, 3))
+    return Samples(empty, empty, empty, empty, np.zeros(0))
 
 
 def _swept_size(sensor: Sensor, scan_length: float, p: Pose) -> list[float]:
@@ -141,11 +325,11 @@ def _body_transform(p: Pose, origin: FloatArray, depth: float) -> FloatArray:
 
 @dataclass
 class _Check:
-    """The sample points of one feature seen from one candidate, through the checks."""
+    """The samples of one feature seen from one candidate, through the checks."""
 
     candidate: Candidate
     feature: PlannedFeature
-    points: FloatArray
+    samples: Samples
     ok: NDArray[np.bool_]
     incidence: FloatArray
     failures: list[str]
@@ -153,11 +337,11 @@ class _Check:
 
 def _local_checks(feature: PlannedFeature, c: Candidate, sensor: Sensor) -> _Check:
     """Range, field of view and incidence (no ray casting)."""
-    points, normals = feature.sampled
+    s = samples(feature, c.pose)
     p, rng = c.pose, sensor.range
-    rays = points - p.origin
+    rays = s.points - s.origins
     dist = np.linalg.norm(rays, axis=1)
-    unit = rays / dist[:, None]
+    unit = rays / np.maximum(dist, TOL.length)[:, None]
     failures: list[str] = []
     in_range = (dist >= rng.min_distance_mm) & (dist <= rng.max_distance_mm)
     failures += ["out of range"] * int((~in_range).sum())
@@ -165,13 +349,15 @@ def _local_checks(feature: PlannedFeature, c: Candidate, sensor: Sensor) -> _Che
     in_view = np.degrees(np.arccos(np.clip(unit @ p.view, -1, 1))) <= rng.fov_deg / 2
     failures += ["outside the field of view"] * int((ok & ~in_view).sum())
     ok = ok & in_view
-    facing = np.einsum("ij,ij->i", unit, normals)
+    facing = np.einsum("ij,ij->i", unit, s.normals)
     incidence = np.degrees(np.arccos(np.clip(np.abs(facing), 0, 1)))
     steep = incidence > rng.max_incidence_deg
     if feature.kind == "cylindrical_face":  # only the side of the cylinder facing the laser
         steep |= facing > 0
     failures += ["incidence too steep"] * int((ok & steep).sum())
-    return _Check(c, feature, points, ok & ~steep, incidence, failures)
+    if not len(s.points):
+        failures.append("no laser line of the scan crosses it")
+    return _Check(c, feature, s, ok & ~steep, incidence, failures)
 
 
 def _lines_of_sight(checks: list[_Check], geometry: SceneGeometry, who: str) -> None:
@@ -182,14 +368,12 @@ def _lines_of_sight(checks: list[_Check], geometry: SceneGeometry, who: str) -> 
         return
     o = np.concatenate(
         [
-            np.tile(
-                c.candidate.pose.origin if who == "laser" else c.candidate.pose.camera,
-                (len(idx), 1),
-            )
-            for c, idx in parts
+            check.samples.origins[idx]
+            + (0.0 if who == "laser" else check.candidate.pose.camera - check.candidate.pose.origin)
+            for check, idx in parts
         ]
     )
-    t = np.concatenate([c.points[idx] for c, idx in parts])
+    t = np.concatenate([check.samples.points[idx] for check, idx in parts])
     length = np.linalg.norm(t - o, axis=1)
     hits, objects = geometry.first_hits(o, (t - o) / length[:, None])
     blocked = hits < length * (1 - TOL.visibility)
@@ -232,6 +416,7 @@ def candidates(
         count = int(check.ok.sum())
         c.seen[f.id] = count
         c.incidence_deg[f.id] = float(check.incidence[check.ok].mean()) if count else 90.0
+        c.passing[f.id] = check.samples.subset(check.ok)
         if count < f.min_points and not c.rejected:
             failure = Counter(check.failures).most_common(1)[0][0] if check.failures else ""
             c.rejected = f"feature {f.id}: {count} of its points pass (needs {f.min_points})" + (

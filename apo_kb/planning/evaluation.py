@@ -2,27 +2,32 @@
 
 The model (docs/planning.md):
 
-* A laser line gives, per feature, ``points_per_line`` measured points
-  (1 for a straight edge, 2 for a circular edge, 20 on a face); a scan has
-  ``SCAN_POSITIONS`` lines, of which the fraction of the feature's sample points
-  that pass the checks count.  A point's error along a direction ``d`` is
-  ``σ_d² = (σ_range (v·d) / cos i)² + (σ_lateral (s·d))²`` (``v`` the view,
-  ``s`` the slit, ``i`` the incidence).
-* The unknowns of each observed object are its displacement in the DOFs to
-  observe and, when observed, its rotation ``θ`` about the vertical.  A feature
-  at ``c`` measuring direction ``m`` from ``n`` points contributes the row
-  ``[Q m, m · (z × c)]`` with weight ``n / σ_d²`` (a feature off the axis sees
-  the rotation as a displacement); a straight edge of length ``ℓ`` also
-  measures its direction, ``θ``, with variance ``12 σ_lateral² / (n ℓ²)``.  An
-  object's covariance is the inverse of its information; an object whose
-  features do not fix every unknown keeps its prior.  The manipulated object,
-  when not observed, is where the robot thinks it is (the robot's error).
-* The relative covariance adds both objects' and the robot's error for the
-  correcting motion (``σ_robot`` per axis, ``σ_robot / lever`` in rotation).
-  With clearance ``c`` per side, ``P = ∏_j erf(c / (√2 σ_j))`` over the observed
-  directions, times ``erf((c / lever) / (√2 σ_θ))`` when the rotation is
-  observed (the independent form; ``joint-probability`` integrates the
-  correlated translational Gaussian by a seeded Monte Carlo).
+* **What a scan measures.**  An edge gives one edge point where each laser plane of the
+  scan crosses it; a face, the rays of each plane's crossing with it
+  (:func:`apo_kb.planning.candidates.samples`).  Only samples that pass the candidate's
+  checks count.  A sample measures one direction ``m`` (across a
+  straight edge, radial on a circle or cylinder, the normal of a plane) with variance
+  ``σ² = (σ_range (v·m))² + (s·m)² (σ_lateral² + h² / 12)`` — ``v`` the laser
+  ray, ``s`` the slit, and, for edge points only, ``h`` the spacing of
+  the laser's rays where it meets the surface (an edge lies somewhere between two rays:
+  a uniform error over ``h``).
+* **The unknowns** of each observed object are its displacement in the DOFs to observe
+  and, when observed, its rotation ``θ`` about the vertical.  A sample at ``p`` measuring
+  ``m`` gives the row ``[Q m, m · (z × p)]`` (a point off the axis sees the rotation as a
+  displacement, so a straight edge's direction and a circle's centre come out of the same
+  rows).
+* **Priors.**  Before sensing, the environment object is where the task says within its
+  localisation error (``object_position_sigma_mm`` per horizontal axis,
+  ``object_rotation_sigma_deg``), the manipulated object within the robot's error
+  (``robot_position_sigma_mm`` per axis, ``σ_robot / lever`` in rotation).  Each object's
+  measurements update its prior (:func:`fuse`, the linear-Gaussian update), so what the
+  features do not fix keeps its prior.  The simulated execution estimates with the same
+  priors and the same update.
+* The relative covariance adds both objects' posteriors and the robot's error for the
+  correcting motion.  With clearance ``c`` per side, ``P = ∏_j erf(c / (√2 σ_j))`` over
+  the observed directions, times ``erf((c / lever) / (√2 σ_θ))`` when the rotation is
+  observed (the independent form; ``joint-probability`` integrates the correlated
+  translational Gaussian by a seeded Monte Carlo).
 
 Evaluators are pluggable (:data:`EVALUATORS`): ``success-probability``
 (default), ``joint-probability``, and ``accuracy`` (the smallest predicted
@@ -42,23 +47,25 @@ from numpy.typing import NDArray
 from apo_kb.contact.subspace import float_rank, span_basis
 from apo_kb.contact.vectors import cross
 from apo_kb.models.sensor import Sensor
-from apo_kb.planning.candidates import SCAN_POSITIONS, Candidate
+from apo_kb.models.task_instance import Uncertainty
+from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.features import PlannedFeature
 from apo_kb.tolerance import TOL
 
-__all__ = ["EVALUATORS", "Context", "Prediction", "measurement_rows", "predict"]
+__all__ = [
+    "EVALUATORS",
+    "Context",
+    "Prediction",
+    "fuse",
+    "measurement_rows",
+    "predict",
+    "priors",
+    "sample_rows",
+]
 
 FloatArray = NDArray[np.float64]
 
 _UP = np.array([0.0, 0.0, 1.0])
-
-POINTS_PER_LINE = {
-    "straight_edge": 1,
-    "circular_edge": 2,
-    "planar_face": 20,
-    "cylindrical_face": 20,
-}
-"""Measured points one laser line gives on a feature of each kind."""
 
 MONTE_CARLO_SAMPLES = 20_000
 """Samples of the joint evaluator (seeded, so results repeat)."""
@@ -86,11 +93,8 @@ class Context:
     clearance_mm: float
     """Clearance per side."""
 
-    robot_sigma_mm: float
-    """Robot positioning error (per axis)."""
-
-    object_sigma_mm: float
-    """Environment object's localisation error before sensing (per axis)."""
+    uncertainty: Uncertainty
+    """The task's errors before sensing."""
 
     manipulated: str
     """The manipulated slot."""
@@ -113,43 +117,89 @@ class Prediction:
     """Predicted success probability (independent form)."""
 
 
-def measurement_rows(f: PlannedFeature, q: FloatArray, rotation: bool) -> list[FloatArray]:
-    """How a feature's measurements depend on its object's displacement.
+def measurement_rows(
+    f: PlannedFeature, q: FloatArray, rotation: bool, at: FloatArray | None = None
+) -> list[FloatArray]:
+    """How a fitted feature's parameters depend on its object's displacement.
 
     Unknowns: the displacement in the observed directions ``q`` (rows) and, when
     ``rotation``, the rotation about the vertical (radians).  One row per direction the
-    feature measures (the feature moves by ``t + θ z × c``), then, for a straight edge
-    that fixes the rotation, a row for its direction's angle.  The simulated execution
-    estimates displacements with the same rows.
+    feature measures, at the point ``at`` (default its centre: the feature moves by
+    ``t + θ z × at``), then, for a straight edge that fixes the rotation, a row for its
+    direction's angle.  The simulated execution estimates displacements with these rows.
     """
-    lever = cross(_UP, f.centre)  # displacement of the feature per radian about the axis
-    rows = [np.array(list(q @ m) + ([float(m @ lever)] if rotation else [])) for m in f.directions]
+    lever = cross(_UP, f.centre if at is None else at)  # displacement per radian about z
+    rows = [_row(m, q, lever, rotation) for m in f.directions]
     if rotation and f.kind == "straight_edge" and f.fixes_rotation:
         rows.append(np.array([0.0] * len(q) + [1.0]))
     return rows
 
 
-def _rows(
-    f: PlannedFeature, c: Candidate, ctx: Context, q: FloatArray
-) -> tuple[list[FloatArray], list[float]]:
-    """Jacobian rows (observed translations, then the rotation) and weights of one feature."""
-    count = len(f.sampled[0])
-    n = SCAN_POSITIONS * POINTS_PER_LINE[f.kind] * c.seen.get(f.id, 0) / count
-    if n <= 0:
-        return [], []
-    cos_i = max(math.cos(math.radians(c.incidence_deg.get(f.id, 0.0))), 0.05)
-    noise = ctx.sensor.noise
-    weights = []
-    for m in f.directions:
-        var = (noise.sigma_range_mm * float(c.pose.view @ m) / cos_i) ** 2
-        var += (noise.sigma_lateral_mm * float(c.pose.slit @ m)) ** 2
-        weights.append(n / max(var, TOL.round_off))
-    rows = measurement_rows(f, q, ctx.rotation)
-    if len(rows) > len(weights):
-        # the edge's direction: a line fit over length l from n points
-        var = 12.0 * noise.sigma_lateral_mm**2 / (n * max(f.size, TOL.length) ** 2)
-        weights.append(1.0 / max(var, TOL.round_off))
-    return rows, weights
+def _row(m: FloatArray, q: FloatArray, lever: FloatArray, rotation: bool) -> FloatArray:
+    return np.array(list(q @ m) + ([float(m @ lever)] if rotation else []))
+
+
+def sample_rows(f: PlannedFeature, c: Candidate, ctx: Context) -> tuple[FloatArray, FloatArray]:
+    """Rows (one per passing sample) and their variances: what the scan at ``c`` tells
+    about ``f``'s object."""
+    s = c.passing.get(f.id)
+    dim = len(ctx.observe) + (1 if ctx.rotation else 0)
+    if s is None or not len(s.points):
+        return np.zeros((0, dim)), np.zeros(0)
+    p, noise = c.pose, ctx.sensor.noise
+    rays = s.points - s.origins
+    depth = rays @ p.view
+    unit = rays / np.linalg.norm(rays, axis=1)[:, None]
+    along = s.measures @ p.slit
+    lateral = noise.sigma_lateral_mm**2 * np.ones(len(s.points))
+    if f.kind in ("straight_edge", "circular_edge"):
+        lateral = lateral + (p.ray_spacing_mm * depth / p.standoff_mm) ** 2 / 12
+    var = (noise.sigma_range_mm * np.einsum("ij,ij->i", unit, s.measures)) ** 2
+    var = var + along**2 * lateral
+    rows = np.array(
+        [
+            _row(m, ctx.observe, cross(_UP, point), ctx.rotation)
+            for m, point in zip(s.measures, s.points, strict=True)
+        ]
+    ).reshape(-1, dim)
+    return rows, np.maximum(var, TOL.round_off) / s.weight
+
+
+def fuse(prior: FloatArray, rows: FloatArray, noise: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The linear-Gaussian update of a prior by measurements ``b = rows x + e``,
+    ``e ~ N(0, noise)``: the gain ``K`` (the estimate is ``K b`` for a zero prior mean)
+    and the posterior covariance.  In covariance form, so a prior that is exactly known in
+    some direction (zero variance) needs no inverse."""
+    if not len(rows):
+        return np.zeros((len(prior), 0)), prior
+    innovation = rows @ prior @ rows.T + noise
+    gain: FloatArray = np.asarray(np.linalg.solve(innovation, rows @ prior).T, dtype=np.float64)
+    posterior: FloatArray = prior - gain @ rows @ prior
+    return gain, 0.5 * (posterior + posterior.T)
+
+
+def priors(
+    u: Uncertainty, q: FloatArray, rotation: bool, lever_mm: float | None
+) -> tuple[FloatArray, FloatArray]:
+    """Covariances before sensing, in the observed DOFs (then the rotation): the
+    environment object's (horizontal localisation error) and the manipulated object's (the
+    robot's error, which is also the error of each correcting motion)."""
+    lever = lever_mm or 1.0
+    horizontal = np.diag([1.0, 1.0, 0.0]) * u.object_position_sigma_mm**2
+    env = q @ horizontal @ q.T
+    robot = np.eye(len(q)) * u.robot_position_sigma_mm**2
+    if rotation:
+        env = _with_rotation(env, math.radians(u.object_rotation_sigma_deg) ** 2)
+        robot = _with_rotation(robot, (u.robot_position_sigma_mm / lever) ** 2)
+    return env, robot
+
+
+def _with_rotation(translation: FloatArray, variance: float) -> FloatArray:
+    k = len(translation)
+    out = np.zeros((k + 1, k + 1))
+    out[:k, :k] = translation
+    out[k, k] = variance
+    return out
 
 
 def _inside(half_width: float, sigma: float) -> float:
@@ -164,28 +214,17 @@ def _rotation_inside(ctx: Context, sigma_rad: float) -> float:
 
 def predict(c: Candidate, ctx: Context) -> Prediction:
     """Predicted errors and success probability of one feasible candidate."""
-    q = ctx.observe
-    k = len(q)
-    dim = k + (1 if ctx.rotation else 0)
-    lever = ctx.lever_mm or 1.0
-    motion = np.diag(
-        [ctx.robot_sigma_mm**2] * k + ([(ctx.robot_sigma_mm / lever) ** 2] if ctx.rotation else [])
-    )
-    prior_env = np.diag(
-        [ctx.object_sigma_mm**2] * k
-        + ([(ctx.object_sigma_mm / lever) ** 2] if ctx.rotation else [])
-    )
-    total = motion.copy()
+    k = len(ctx.observe)
+    env, robot = priors(ctx.uncertainty, ctx.observe, ctx.rotation, ctx.lever_mm)
+    total = robot.copy()  # the correcting motion
     slots = {f.slot for f in ctx.features}
     for slot in sorted(slots):
-        info = np.zeros((dim, dim))
-        for f in ctx.features:
-            if f.slot == slot:
-                for row, weight in zip(*_rows(f, c, ctx, q), strict=True):
-                    info += weight * np.outer(row, row)
-        total += np.linalg.inv(info) if dim and float_rank(info) == dim else prior_env
+        parts = [sample_rows(f, c, ctx) for f in ctx.features if f.slot == slot]
+        rows = np.concatenate([r for r, _ in parts])
+        variances = np.concatenate([v for _, v in parts])
+        total += fuse(robot if slot == ctx.manipulated else env, rows, np.diag(variances))[1]
     if ctx.manipulated not in slots:
-        total += motion  # the manipulated object is where the robot thinks it is
+        total += robot  # the manipulated object is where the robot thinks it is
     sigma = [math.sqrt(max(float(total[j, j]), 0.0)) for j in range(k)]
     probability = math.prod(_inside(ctx.clearance_mm, s) for s in sigma)
     sigma_rot = None

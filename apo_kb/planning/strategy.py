@@ -205,8 +205,7 @@ def plan(
         op.need.observe_rotation,
         strategy.lever_mm,
         op.instance.clearance_mm,
-        op.instance.uncertainty.robot_position_sigma_mm,
-        op.instance.uncertainty.object_position_sigma_mm,
+        op.instance.uncertainty,
         op.manipulated,
     )
     score = EVALUATORS[evaluator]

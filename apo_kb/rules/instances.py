@@ -68,14 +68,19 @@ def instances_bind(kb: KnowledgeBase) -> list[Diagnostic]:
                         f"/bindings/{index}/slot",
                     )
                 )
-            if objects is not None and binding.object not in objects:
-                found.append(
-                    located.diagnostic(
-                        "scene/unknown-object",
-                        f"scene {instance.scene!r} has no object {binding.object!r}",
-                        f"/bindings/{index}/object",
+            named = [(binding.object, f"/bindings/{index}/object")] + [
+                (carried, f"/bindings/{index}/carries/{k}")
+                for k, carried in enumerate(binding.carries)
+            ]
+            for object_id, pointer in named:
+                if objects is not None and object_id not in objects:
+                    found.append(
+                        located.diagnostic(
+                            "scene/unknown-object",
+                            f"scene {instance.scene!r} has no object {object_id!r}",
+                            pointer,
+                        )
                     )
-                )
         for template_id in templates.get((instance.task_model, instance.sensor), []):
             t = kb.sensing_tasks[template_id].value
             for name, parameter in t.parameters.items():

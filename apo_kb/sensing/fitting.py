@@ -3,8 +3,9 @@
 * Straight edges: depth discontinuities along each laser line give edge points (both
   sides of each height step, :func:`edge_events`); a line fitted to those of one edge
   across lines gives the edge's position perpendicular to it and its direction.
-* Circular edges: a circle fitted to edge points (algebraic fit, then one geometric
-  Gauss-Newton step for the covariance).
+* Circular edges: a circle fitted to edge points (algebraic fit; or, when the radius is
+  known from the task, the centre alone, by Gauss-Newton on the geometric residuals,
+  which a short arc still determines).
 * Planes: a plane fitted to range points; the offset along the normal.
 * Vertical cylinders: a circle fitted to the points' horizontal projections.
 
@@ -193,31 +194,74 @@ def fit_line(points: FloatArray) -> LineFit:
     )
 
 
-def fit_circle(points: FloatArray) -> CircleFit:
-    """Circle through 2-D points (algebraic fit; covariance from the geometric residuals).
+def fit_circle(
+    points: FloatArray, radius: float | None = None, guess: FloatArray | None = None
+) -> CircleFit:
+    """Circle through 2-D points: an algebraic fit, or, with ``radius`` known, the centre
+    that minimises the geometric residuals (Gauss-Newton from ``guess``, default the
+    algebraic centre: a short arc's algebraic centre can lie on the wrong side, so pass
+    the expected centre when there is one); covariance from the geometric residuals (the
+    radius's variance is 0 when it is known).
 
     Raises:
-        FittingError: fewer than 4 points, or collinear points.
+        FittingError: too few points (4, or 3 with the radius known), or points that
+            determine no circle.
     """
     xy = np.asarray(points, dtype=np.float64)[:, :2]
     n = len(xy)
-    if n < 4:
-        raise FittingError(f"a circle fit needs at least 4 points, got {n}")
-    a = np.column_stack([xy, np.ones(n)])
+    need = 4 if radius is None else 3
+    if n < need:
+        raise FittingError(f"a circle fit needs at least {need} points, got {n}")
+    if radius is None:
+        centre, fitted = _algebraic_circle(xy)
+        jac_columns = 3
+    else:
+        centre, fitted = _centre_of_known_radius(xy, radius, guess), radius
+        jac_columns = 2
+    diff = xy - centre
+    dist = np.linalg.norm(diff, axis=1)
+    if np.any(dist <= TOL.length):
+        raise FittingError("the points determine no circle")
+    jac = np.column_stack([-diff / dist[:, None], -np.ones(n)])[:, :jac_columns]
+    residual = dist - fitted
+    var = float(residual @ residual) / max(n - jac_columns, 1)
+    covariance = np.zeros((3, 3))
+    covariance[:jac_columns, :jac_columns] = var * np.linalg.pinv(jac.T @ jac)
+    return CircleFit(centre, fitted, covariance, n)
+
+
+def _algebraic_circle(xy: FloatArray) -> tuple[FloatArray, float]:
+    a = np.column_stack([xy, np.ones(len(xy))])
     b = (xy**2).sum(axis=1)
     solution, *_ = np.linalg.lstsq(a, b, rcond=None)
     centre = solution[:2] / 2
     r2 = solution[2] + centre @ centre
     if not np.isfinite(r2) or r2 <= 0 or np.linalg.matrix_rank(a) < 3:
         raise FittingError("the points determine no circle")
-    radius = math.sqrt(float(r2))
-    diff = xy - centre
-    dist = np.linalg.norm(diff, axis=1)
-    jac = np.column_stack([-diff / dist[:, None], -np.ones(n)])
-    residual = dist - radius
-    var = float(residual @ residual) / max(n - 3, 1)
-    covariance = var * np.linalg.pinv(jac.T @ jac)
-    return CircleFit(centre, radius, covariance, n)
+    return np.asarray(centre, dtype=np.float64), math.sqrt(float(r2))
+
+
+GAUSS_NEWTON_STEPS = 10
+"""Iterations of the known-radius circle fit (it converges in a few)."""
+
+
+def _centre_of_known_radius(xy: FloatArray, radius: float, guess: FloatArray | None) -> FloatArray:
+    if guess is not None:
+        centre = np.asarray(guess, dtype=np.float64)[:2]
+    else:
+        try:
+            centre, _ = _algebraic_circle(xy)
+        except FittingError:
+            centre = xy.mean(axis=0)
+    for _ in range(GAUSS_NEWTON_STEPS):
+        diff = xy - centre
+        dist = np.maximum(np.linalg.norm(diff, axis=1), TOL.length)
+        jac = -diff / dist[:, None]
+        step, *_ = np.linalg.lstsq(jac, -(dist - radius), rcond=None)
+        centre = centre + step
+        if float(np.linalg.norm(step)) <= TOL.length:
+            break
+    return np.asarray(centre, dtype=np.float64)
 
 
 def fit_plane(points: FloatArray) -> PlaneFit:

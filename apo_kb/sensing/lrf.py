@@ -24,16 +24,13 @@ import trimesh
 from numpy.typing import NDArray
 
 from apo_kb.models.sensor import Sensor
-from apo_kb.planning.candidates import Pose
+from apo_kb.planning.candidates import RAYS_PER_LINE, Pose
 from apo_kb.planning.geometry import RayCaster, RayEngine, default_ray_engine
 from apo_kb.tolerance import TOL
 
 __all__ = ["RAYS_PER_LINE", "ScanLine", "SimulatedLRF"]
 
 FloatArray = NDArray[np.float64]
-
-RAYS_PER_LINE = 241
-"""Rays per laser line, spread over the slit's width at the standoff."""
 
 
 @dataclass(frozen=True)
@@ -113,9 +110,7 @@ class SimulatedLRF:
     ) -> list[ScanLine]:
         """The laser lines of a scan at ``pose``, with noise."""
         rng_model, noise = self.sensor.range, self.sensor.noise
-        width = rng_model.slit_width_mm or 2 * pose.standoff_mm * np.tan(
-            np.radians(rng_model.fov_deg / 2)
-        )
+        width = pose.ray_spacing_mm * (RAYS_PER_LINE - 1)
         along = np.linspace(-width / 2, width / 2, RAYS_PER_LINE)
         directions = pose.view[None, :] + (along / pose.standoff_mm)[:, None] * pose.slit[None, :]
         directions /= np.linalg.norm(directions, axis=1)[:, None]

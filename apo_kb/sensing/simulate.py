@@ -28,16 +28,17 @@ from __future__ import annotations
 import math
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
+from apo_kb.contact.subspace import complement_basis
 from apo_kb.kb import KnowledgeBase
 from apo_kb.planning.candidates import Candidate
-from apo_kb.planning.evaluation import measurement_rows, observe_basis
+from apo_kb.planning.evaluation import fuse, measurement_rows, observe_basis, priors
 from apo_kb.planning.features import PlannedFeature
 from apo_kb.planning.geometry import pose_matrix
 from apo_kb.planning.strategy import Strategy, plan
@@ -50,7 +51,7 @@ from apo_kb.sensing.fitting import (
     fit_line,
     fit_plane,
 )
-from apo_kb.sensing.lrf import RAYS_PER_LINE, ScanLine, SimulatedLRF
+from apo_kb.sensing.lrf import ScanLine, SimulatedLRF
 from apo_kb.tolerance import TOL
 
 __all__ = [
@@ -65,8 +66,11 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-EDGE_STEP_MM = 1.0
+EDGE_STEP_MM = 0.25
 """Height step along a laser line that counts as an edge."""
+
+OUTLIER_SIGMAS = 3.0
+"""A face's point this many noise deviations off the median level is not the face's."""
 
 
 def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float, float]:
@@ -161,7 +165,9 @@ class Simulation:
 class _Trial:
     """The truth of one trial and the machinery to observe it."""
 
-    def __init__(self, s: Strategy, lrf: SimulatedLRF, rng: np.random.Generator) -> None:
+    def __init__(
+        self, s: Strategy, lrf: SimulatedLRF, rng: np.random.Generator, ray_phase: bool = True
+    ) -> None:
         op = s.operation
         u = op.instance.uncertainty
         self.s, self.lrf, self.rng = s, lrf, rng
@@ -176,9 +182,13 @@ class _Trial:
         )
         self.t_manip = rng.normal(0, self.sigma_robot, 3)
         self.r_manip = rng.normal(0, self.sigma_robot / self.lever) if self.rotation else 0.0
+        self.env_prior, self.robot_prior = priors(u, self.q, self.rotation, s.lever_mm)
         self.window = 3 * max(u.object_position_sigma_mm, self.sigma_robot) + 1.0
-        width = lrf.sensor.range.slit_width_mm or 80.0
-        self.spacing_rays = math.ceil(self.window / (width / (RAYS_PER_LINE - 1)))
+        noise = lrf.sensor.noise
+        self.outlier_mm = OUTLIER_SIGMAS * math.hypot(noise.sigma_range_mm, noise.sigma_lateral_mm)
+        # where the rays fall along the slit, as a fraction of their spacing: the sensor's
+        # arm does not place the rays to a fraction of their spacing, so each trial draws it
+        self.phase = float(rng.uniform(-0.5, 0.5)) if ray_phase else 0.0
 
     def _offsets(self) -> dict[str, FloatArray]:
         return {
@@ -203,23 +213,34 @@ class _Trial:
         Raises:
             FittingError: a feature could not be fitted (its reason is the message).
         """
-        lines = self.lrf.scan(c.pose, self.rng, self._offsets())
-        edges = _match(edge_events(lines, EDGE_STEP_MM), expected, self.spacing_rays)
+        p = c.pose
+        shift = self.phase * p.ray_spacing_mm * p.slit
+        p = replace(p, origin=p.origin + shift, camera=p.camera + shift, scan=p.scan + shift)
+        lines = self.lrf.scan(p, self.rng, self._offsets())
+        reach = math.ceil(self.window / p.ray_spacing_mm) + 1
+        edges = _match(edge_events(lines, EDGE_STEP_MM), expected, reach)
         estimates = {}
         for slot in {f.slot for f in self.s.features}:
-            rows, values, weights = [], [], []
-            for f in (f for f in self.s.features if f.slot == slot):
-                r, v, w = _measure(
-                    f, lines, edges.get(f.id, np.zeros((0, 3))), self.window, self.q, self.rotation
+            parts = [
+                _measure(
+                    f,
+                    lines,
+                    edges.get(f.id, np.zeros((0, 3))),
+                    self.window,
+                    self.q,
+                    self.rotation,
+                    self.outlier_mm,
                 )
-                rows += r
-                values += v
-                weights += w
-            a, b, w_arr = np.array(rows), np.array(values), np.array(weights)
-            info = a.T @ (w_arr[:, None] * a)
+                for f in self.s.features
+                if f.slot == slot
+            ]
+            rows = np.concatenate([r for r, _, _ in parts])
+            values = np.concatenate([v for _, v, _ in parts])
+            noise = _block_diagonal([n for _, _, n in parts])
+            prior = self.robot_prior if slot == self.manip_slot else self.env_prior
             # what the features do not fix stays at its prior mean (no displacement), as in
-            # the prediction, which keeps the prior there
-            estimates[slot] = np.linalg.pinv(info) @ (a.T @ (w_arr * b))
+            # the prediction, which uses the same priors and update
+            estimates[slot] = fuse(prior, rows, noise)[0] @ values
         dim = len(self.q) + (1 if self.rotation else 0)
         env = estimates.get(self.env_slot, np.zeros(dim))
         manip = estimates.get(self.manip_slot, np.zeros(dim))
@@ -261,8 +282,9 @@ def rigid_bodies(s: Strategy) -> dict[str, trimesh.Trimesh]:
     assert s.geometry is not None
     op = s.operation
     body = {
-        b.object: MANIPULATED if b.slot == op.manipulated else ENVIRONMENT
+        name: MANIPULATED if b.slot == op.manipulated else ENVIRONMENT
         for b in op.instance.bindings
+        for name in (b.object, *b.carries)
     }
     parts: dict[str, list[trimesh.Trimesh]] = {}
     for name, mesh in s.geometry.meshes.items():
@@ -314,11 +336,31 @@ def _match(
     return out
 
 
-def _centre(circle: CircleFit, f: PlannedFeature) -> tuple[list[float], list[float]]:
+def _block_diagonal(blocks: list[FloatArray]) -> FloatArray:
+    size = sum(len(b) for b in blocks)
+    out = np.zeros((size, size))
+    start = 0
+    for block in blocks:
+        out[start : start + len(block), start : start + len(block)] = block
+        start += len(block)
+    return out
+
+
+Measured = tuple[FloatArray, FloatArray, FloatArray]
+"""Rows, measured values and their noise covariance, of one feature."""
+
+
+def _rows(f: PlannedFeature, q: FloatArray, rotation: bool, at: FloatArray) -> FloatArray:
+    dim = len(q) + (1 if rotation else 0)
+    return np.array(measurement_rows(f, q, rotation, at)).reshape(-1, dim)
+
+
+def _centre(circle: CircleFit, f: PlannedFeature, q: FloatArray, rotation: bool) -> Measured:
     """A fitted circle's centre displacement along the feature's measured directions."""
-    values = [float(m[:2] @ (circle.centre - f.centre[:2])) for m in f.directions]
-    variances = np.diag(circle.covariance)[: len(values)]
-    return values, [1.0 / max(float(v), TOL.round_off) for v in variances]
+    d = f.directions[:, :2]
+    cov = d @ circle.covariance[:2, :2] @ d.T
+    values = d @ (circle.centre - f.centre[:2])
+    return _rows(f, q, rotation, f.centre), values, cov + np.eye(len(d)) * TOL.round_off
 
 
 def _measure(
@@ -328,42 +370,53 @@ def _measure(
     window: float,
     q: FloatArray,
     rotation: bool,
-) -> tuple[list[FloatArray], list[float], list[float]]:
-    """Rows, measured values and weights of one feature, from the scan."""
-    rows = measurement_rows(f, q, rotation)
+    outlier_mm: float,
+) -> Measured:
+    """Rows, measured values and noise of one feature, from its fit to the scan (a face's
+    points farther than ``outlier_mm`` from their median level are left out)."""
     c = f.centre
     if f.kind == "straight_edge":
         assert f.direction is not None
         line = fit_line(edges[edge_distance(f, edges) <= window])
         d = line.direction if line.direction @ f.direction[:2] >= 0 else -line.direction
-        closest = line.point + d * float((c[:2] - line.point) @ d)
-        values = [float(m[:2] @ (closest - c[:2])) for m in f.directions]
-        weights = [1.0 / line.sigma_offset**2] * len(f.directions)
+        at = np.array([*line.point, c[2]])  # the fit's centroid: offset and angle independent
+        values = [float(m[:2] @ (line.point - c[:2])) for m in f.directions]
+        variances = [line.sigma_offset**2] * len(f.directions)
+        rows = _rows(f, q, rotation, at)
         if len(rows) > len(values):
             nominal = f.direction[:2] / np.linalg.norm(f.direction[:2])
             values.append(math.atan2(nominal[0] * d[1] - nominal[1] * d[0], float(nominal @ d)))
-            weights.append(1.0 / line.sigma_angle**2)
-        return rows, values, weights
+            variances.append(line.sigma_angle**2)
+        return rows, np.array(values), np.diag(np.maximum(variances, TOL.round_off))
     if f.kind == "circular_edge":
-        return (rows, *_centre(fit_circle(edges[edge_distance(f, edges) <= window]), f))
+        chosen = edges[edge_distance(f, edges) <= window]
+        return _centre(fit_circle(chosen, f.size, c), f, q, rotation)
     points = np.concatenate([line.points[line.valid] for line in lines]).reshape(-1, 3)
     assert f.normal is not None
     if f.kind == "planar_face":
         n = f.normal
         rel = points - c
-        in_plane = rel - np.outer(rel @ n, n)
-        chosen = points[
-            (np.abs(rel @ n) <= window) & (np.linalg.norm(in_plane, axis=1) <= f.size / 2 + window)
-        ]
+        # the patch, shrunk by the window so that no neighbouring surface of a displaced
+        # object falls in it
+        half = f.size / 2 - window if f.size / 2 > window else f.size / 2
+        in_plane = np.abs(rel @ complement_basis(2, n[None, :]).T).max(axis=1)
+        chosen = points[(np.abs(rel @ n) <= window) & (in_plane <= half)]
+        # without the points off the face's level (a neighbouring face's): the median is
+        # the face's as long as most points are on it
+        level = (chosen - c) @ n
+        chosen = chosen[np.abs(level - np.median(level)) <= outlier_mm] if len(level) else chosen
         plane = fit_plane(chosen)
-        normal = plane.normal if plane.normal @ n >= 0 else -plane.normal
-        offset = plane.offset if plane.normal @ n >= 0 else -plane.offset
-        return rows, [offset - float(normal @ c)], [1.0 / plane.sigma_offset**2]
+        at = chosen.mean(axis=0)  # on the fitted plane: its displacement along the normal
+        return (
+            _rows(f, q, rotation, at),
+            np.array([float(f.directions[0] @ (at - c))]),  # the row's direction, not n's sign
+            np.array([[max(plane.sigma_offset**2, TOL.round_off)]]),
+        )
     radial = np.linalg.norm(points[:, :2] - c[:2], axis=1)
     chosen = points[
         (np.abs(radial - f.size) <= window) & (np.abs(points[:, 2] - c[2]) <= 0.8 * f.size)
     ]
-    return (rows, *_centre(fit_circle(chosen), f))
+    return _centre(fit_circle(chosen, f.size, c), f, q, rotation)
 
 
 def simulate(
@@ -376,9 +429,11 @@ def simulate(
     candidates: int = 3,
     progress: Callable[[int, int], None] | None = None,
     engine: str | None = None,
+    ray_phase: bool = True,
 ) -> Simulation:
     """Run ``trials`` trials on the chosen candidate and up to ``candidates - 1`` runners-up
-    (``engine``: ``embree`` or ``trimesh``; default the fastest installed).
+    (``engine``: ``embree`` or ``trimesh``; default the fastest installed; ``ray_phase``:
+    each trial shifts the rays along the slit by a random fraction of their spacing).
 
     Raises:
         PlanningError: the operation cannot be planned.
@@ -395,7 +450,7 @@ def simulate(
         expected = expected_events(lrf, c, s.features)
         for trial in range(trials):
             rng = np.random.default_rng([seed, index, trial])
-            _run(_Trial(s, lrf, rng), c, expected, outcome, max_observations)
+            _run(_Trial(s, lrf, rng, ray_phase), c, expected, outcome, max_observations)
             done += 1
             if progress:
                 progress(done, total)

@@ -12,7 +12,7 @@ entries:
     bindings:
       - {slot: peg, object: peg}
       - {slot: hole, object: hole_block}
-    dimensions: {radius_mm: 5, gripper_width_mm: 8, depth_mm: 15}
+    dimensions: {radius_mm: 5, hole_radius_mm: 5.05, gripper_width_mm: 8, depth_mm: 15}
     clearance_mm: 0.05
     motion:
       grasp: [0, 0, 40]
@@ -82,7 +82,7 @@ entries:
     scene: bayonet_cell
     sensor: lrf
     bindings:
-      - {slot: shaft, object: shaft}
+      - {slot: shaft, object: shaft, carries: [pin]}
       - {slot: housing, object: housing}
     dimensions: {shaft_radius_mm: 6}
     clearance_mm: 0.05

@@ -35,7 +35,7 @@ entries:
     feasible_positions:
       theta_deg: {min: "20", max: "70"}
       standoff_mm: {min: "150", max: "400"}
-      elevation_deg: {min: "30", max: "30"}
+      elevation_deg: {min: "35", max: "35"}
       scan_length_mm: "w"
   - id: lrf_block_along_wall_into_hole
     title: Block along a wall into a hole (group b)
@@ -99,9 +99,10 @@ entries:
     observe: {translation: [[1, 0, 0], [0, 1, 0]], rotation: false}
     parameters:
       r: {dimension: radius_mm, min: 1, max: 50}
+      h: {dimension: hole_radius_mm, min: 1, max: 51}
       g: {dimension: gripper_width_mm, min: 2, max: 60}
     features:
-      - {id: e1, primitive: circular_edge, on: hole, plane_normal: [0, 0, 1], size_mm: "r"}
+      - {id: e1, primitive: circular_edge, on: hole, plane_normal: [0, 0, 1], size_mm: "h"}
       - {id: f1, primitive: cylindrical_face, on: peg, axis: [0, 0, 1], at_mm: ["0", "0", "2 * r"],
          size_mm: "r"}
     feasible_positions:
@@ -131,7 +132,7 @@ entries:
       theta_deg: {min: "150", max: "210"}
       standoff_mm: {min: "150", max: "400"}
       elevation_deg: {min: "70", max: "70"}
-      scan_length_mm: "p / 2"
+      scan_length_mm: "3 * p"
   - id: lrf_pin_into_groove
     title: Pinned shaft turned into a groove (group f)
     description: "The axial position, from the housing's top face beside the groove and the pin's top face."

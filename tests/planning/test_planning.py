@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from apo_kb.kb import KnowledgeBase, load_catalog
-from apo_kb.planning.candidates import Candidate, pose
+from apo_kb.models.task_instance import Uncertainty
+from apo_kb.planning.candidates import Candidate, pose, samples
 from apo_kb.planning.evaluation import Context, predict
 from apo_kb.planning.features import PlannedFeature, measured, smallest_spanning
 from apo_kb.planning.strategy import Strategy, plan
@@ -115,8 +116,10 @@ def test_smallest_spanning_set_of_four_hole_edges() -> None:
 
 
 def test_prediction_matches_the_formula_for_one_face(kb: KnowledgeBase) -> None:
-    """One face seen head-on: sigma^2 = sigma_range^2 / n + 2 sigma_robot^2 (manipulated
-    object not observed, plus the correcting motion)."""
+    """One face seen head-on, on the environment object: its posterior variance is
+    1 / (1 / sigma_obj^2 + sum_i w_i / var_i) over the samples of the scan's laser lines that
+    cross it; the relative error adds the robot's twice (the manipulated object is not
+    observed, and the correcting motion)."""
     sensor = kb.sensors["lrf"].value
     dirs, _ = measured("normal_offset", plane_normal=[-1, 0, 0])
     face = PlannedFeature(
@@ -132,13 +135,46 @@ def test_prediction_matches_the_formula_for_one_face(kb: KnowledgeBase) -> None:
         np.array([-1.0, 0, 0]),
     )
     p = pose(np.zeros(3), 0.0, 0.0, 200.0, sensor, 10.0)
-    c = Candidate(p, seen={"f": 9}, incidence_deg={"f": 0.0})
-    ctx = Context([face], sensor, np.array([[1.0, 0, 0]]), False, None, 0.1, 0.02, 0.3, "peg")
+    s = samples(face, p)
+    # the 11 laser planes are horizontal and 1 mm apart: each crosses the 10 mm square in a
+    # 10 mm segment, which holds 10 / spacing rays
+    assert len(s.points) == 11 * 5
+    assert s.weight.sum() == pytest.approx(11 * 10.0 / p.ray_spacing_mm)
+    c = Candidate(p, passing={"f": s})
+    u = Uncertainty(object_position_sigma_mm=0.3, robot_position_sigma_mm=0.02)
+    ctx = Context([face], sensor, np.array([[1.0, 0, 0]]), False, None, 0.1, u, "peg")
     prediction = predict(c, ctx)
-    n = 11 * 20  # lines per scan x points per line, every sample point seen
-    expected = math.sqrt(sensor.noise.sigma_range_mm**2 / n + 2 * 0.02**2)
+    rays = s.points - s.origins
+    along_view = (rays / np.linalg.norm(rays, axis=1)[:, None])[:, 0]  # the normal is along x
+    info = float((s.weight / (sensor.noise.sigma_range_mm * along_view) ** 2).sum())
+    expected = math.sqrt(1 / (1 / 0.3**2 + info) + 2 * 0.02**2)
     assert prediction.sigma_mm == pytest.approx([expected])
     assert prediction.probability == pytest.approx(math.erf(0.1 / (math.sqrt(2) * expected)))
+
+
+def test_circle_crossings_lie_on_the_circle_and_on_the_laser_planes(kb: KnowledgeBase) -> None:
+    sensor = kb.sensors["lrf"].value
+    dirs, _ = measured("centre_in_plane", plane_normal=[0, 0, 1])
+    rim = PlannedFeature(
+        "e",
+        "hole",
+        "circular_edge",
+        "circular_edge",
+        dirs,
+        False,
+        np.array([1.0, 2.0, 0.0]),
+        5.0,
+        None,
+        np.array([0.0, 0.0, 1.0]),
+    )
+    p = pose(np.array([1.0, 2.0, 0.0]), 30.0, 45.0, 250.0, sensor, 8.0)
+    s = samples(rim, p)
+    assert len(s.points) == 2 * 11  # every laser plane of an 8 mm scan cuts a 10 mm circle
+    radial = s.points[:, :2] - rim.centre[:2]
+    assert np.allclose(np.linalg.norm(radial, axis=1), 5.0)
+    assert np.allclose(s.measures[:, :2], radial / 5.0)
+    normal = np.cross(p.view, p.slit)
+    assert np.allclose(np.einsum("ij,j->i", s.points - s.origins, normal), 0.0, atol=1e-9)
 
 
 def test_plan_table_and_json_are_deterministic(tmp_path: Path) -> None:
@@ -203,7 +239,8 @@ def test_unreadable_mesh_is_a_clear_error(tmp_path: Path) -> None:
         "schema_version: 1\nkind: task-instance\nentries:\n  - id: peg_in_broken_cell\n"
         "    task_model: insert_round_peg\n    scene: broken_cell\n    sensor: lrf\n"
         "    bindings: [{slot: peg, object: peg}, {slot: hole, object: hole_block}]\n"
-        "    dimensions: {radius_mm: 5, gripper_width_mm: 8}\n    clearance_mm: 0.05\n"
+        "    dimensions: {radius_mm: 5, hole_radius_mm: 5.05, gripper_width_mm: 8}\n"
+        "    clearance_mm: 0.05\n"
         "    uncertainty: {object_position_sigma_mm: 0.08, robot_position_sigma_mm: 0.02}\n"
     )
     code, text = run_cli("plan", "--catalog", str(CATALOG), "--catalog", str(scene), str(instance))
@@ -226,7 +263,7 @@ def test_an_empty_feasible_set_for_the_dimensions_is_an_error(
     templates.write_text(text)
     kb = load_catalog(catalog)
     assert plan(kb, "peg_in_hole_r5").chosen is not None  # r = 5: theta from 35 to 51.3
-    with pytest.raises(PlanningError, match="theta_deg is empty for r = 7, g = 8"):
+    with pytest.raises(PlanningError, match=r"theta_deg is empty for r = 7, h = 5\.05, g = 8"):
         plan(kb, "peg_in_hole_r5", dimensions={"radius_mm": 7})
 
 

@@ -8,6 +8,6 @@ entries:
     bindings:
       - {slot: pin, object: peg}
       - {slot: hole, object: hole_block}
-    dimensions: {radius_mm: 5, gripper_width_mm: 8}
+    dimensions: {radius_mm: 5, hole_radius_mm: 5.05, gripper_width_mm: 8}
     clearance_mm: 0.05
     uncertainty: {object_position_sigma_mm: 0.3, robot_position_sigma_mm: 0.05}
