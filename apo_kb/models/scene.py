@@ -100,6 +100,29 @@ class FrameShape(Model):
         return self
 
 
+class GearShape(Model):
+    """A spur gear along its local z axis, centred on its origin: a prism whose outline has
+    ``teeth`` teeth with straight radial flanks (a simplification of the involute profile
+    that keeps the flanks as straight edges), tip radius ``m (z / 2 + 1)`` and root radius
+    ``m (z / 2 - 1.25)``."""
+
+    type: Literal["gear"]
+    """Always ``gear``."""
+
+    teeth: Annotated[int, Field(ge=3, le=2000, strict=True)]
+    """Number of teeth ``z``."""
+
+    module_mm: Positive
+    """Module ``m``: the pitch radius is ``m z / 2``."""
+
+    height_mm: Positive
+    """Face width, along z."""
+
+    phase_deg: Annotated[float, Field(allow_inf_nan=False)] = 0.0
+    """Angle of the first tooth's leading flank from the local x axis; each tooth spans
+    half a pitch counterclockwise from its leading flank."""
+
+
 class MeshShape(Model):
     """A triangle mesh read from a file (STL, OBJ or GLB)."""
 
@@ -114,7 +137,8 @@ class MeshShape(Model):
 
 
 Shape = Annotated[
-    Box | CylinderShape | AnnulusShape | FrameShape | MeshShape, Field(discriminator="type")
+    Box | CylinderShape | AnnulusShape | FrameShape | GearShape | MeshShape,
+    Field(discriminator="type"),
 ]
 """A parametric shape or a mesh."""
 

@@ -61,6 +61,7 @@ __all__ = [
     "predict",
     "priors",
     "sample_rows",
+    "success_probability",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -226,14 +227,26 @@ def predict(c: Candidate, ctx: Context) -> Prediction:
     if ctx.manipulated not in slots:
         total += robot  # the manipulated object is where the robot thinks it is
     sigma = [math.sqrt(max(float(total[j, j]), 0.0)) for j in range(k)]
-    probability = math.prod(_inside(ctx.clearance_mm, s) for s in sigma)
-    sigma_rot = None
-    if ctx.rotation:
-        sigma_rot = math.sqrt(max(float(total[k, k]), 0.0))
-        probability *= _rotation_inside(ctx, sigma_rot)
+    probability = success_probability(total, k, ctx.clearance_mm, ctx.lever_mm)
+    sigma_rot = math.sqrt(max(float(total[k, k]), 0.0)) if ctx.rotation else None
     return Prediction(
         sigma, None if sigma_rot is None else math.degrees(sigma_rot), total[:k, :k], probability
     )
+
+
+def success_probability(
+    covariance: FloatArray, translations: int, clearance_mm: float, lever_mm: float | None
+) -> float:
+    """``∏ erf(c / (√2 σ_j))`` over the first ``translations`` DOFs of a zero-mean relative
+    error, times the rotation's factor when the covariance has a rotation row after them."""
+    p = math.prod(
+        _inside(clearance_mm, math.sqrt(max(float(covariance[j, j]), 0.0)))
+        for j in range(translations)
+    )
+    if len(covariance) > translations:
+        sigma = math.sqrt(max(float(covariance[translations, translations]), 0.0))
+        p *= _inside(clearance_mm / (lever_mm or 1.0), sigma)
+    return p
 
 
 def _success(c: Candidate, ctx: Context, p: Prediction) -> float:

@@ -62,6 +62,8 @@ def _object_mesh(obj: SceneObject, folder: Path | None) -> trimesh.Trimesh:
         )
     elif shape.type == "frame":
         mesh = _frame(shape.size_mm, shape.opening_mm)
+    elif shape.type == "gear":
+        mesh = _gear(shape.teeth, shape.module_mm, shape.height_mm, shape.phase_deg)
     else:
         path = (folder or Path.cwd()) / shape.path
         try:
@@ -105,6 +107,39 @@ def _frame(size: list[float], opening: list[float]) -> trimesh.Trimesh:
     mesh = trimesh.util.concatenate(parts)
     assert isinstance(mesh, trimesh.Trimesh)
     return mesh
+
+
+def _gear(teeth: int, module: float, height: float, phase_deg: float) -> trimesh.Trimesh:
+    """A spur-gear prism with straight radial flanks: per tooth, root and tip at its leading
+    flank, then tip and root half a pitch later.  The outline is star-shaped about the
+    axis, so each face is a fan of triangles from the centre."""
+    tip, root = module * (teeth / 2 + 1), module * (teeth / 2 - 1.25)
+    pitch = 2 * np.pi / teeth
+    outline = []
+    for i in range(teeth):
+        lead = np.radians(phase_deg) + i * pitch
+        for radius, angle in (
+            (root, lead),
+            (tip, lead),
+            (tip, lead + pitch / 2),
+            (root, lead + pitch / 2),
+        ):
+            outline.append((radius * np.cos(angle), radius * np.sin(angle)))
+    n = len(outline)
+    ring = np.array(outline)
+    vertices = np.vstack(
+        [
+            np.column_stack([ring, np.full(n, -height / 2)]),
+            np.column_stack([ring, np.full(n, height / 2)]),
+            [[0.0, 0.0, -height / 2], [0.0, 0.0, height / 2]],
+        ]
+    )
+    bottom, top = 2 * n, 2 * n + 1
+    faces = []
+    for k in range(n):
+        j = (k + 1) % n
+        faces += [[bottom, j, k], [top, n + k, n + j], [k, j, n + j], [k, n + j, n + k]]
+    return trimesh.Trimesh(vertices, np.array(faces), process=True)
 
 
 RayEngine = str

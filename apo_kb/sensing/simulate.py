@@ -6,17 +6,21 @@ the vertical) and the manipulated object by the robot's positioning error
 (``robot_position_sigma_mm`` per axis).  The peg waits just before the hole; the range
 finder scans from the candidate pose (:mod:`apo_kb.sensing.lrf`, rays against the
 displaced meshes, with noise); each feature is fitted (:mod:`apo_kb.sensing.fitting`) to
-the points near where it is expected; the fits give each object's displacement in the
-DOFs to observe by weighted least squares, with the same measurement rows as the
-prediction (:func:`apo_kb.planning.evaluation.measurement_rows`).
+the edge points matched to the predicted scan's; the fits update each object's prior
+(:func:`apo_kb.planning.evaluation.fuse`, with the prediction's priors) to its displacement
+in the DOFs to observe, with the measurement rows of
+:func:`apo_kb.planning.evaluation.measurement_rows`.
 
 Two procedures are run on the same truths:
 
 * **single shot** — observe once, move the peg by the estimated relative error (the
   robot adds its error), insert.  This is what the predicted probability models.
-* **loop** — observe; if the estimated relative error is within the clearance in every
-  observed DOF, insert; otherwise move the peg by it and observe again, up to
-  ``max_observations``; a loop that is still outside then ends as not converged.
+* **loop** (section 6.1) — observe; fuse the estimate with the earlier ones (each scan's
+  estimate taken as an independent measurement with its own covariance; each move of the
+  peg adds the robot's error); if the fused estimate of the relative error is within the
+  clearance in every observed DOF, insert; otherwise move the peg by it and observe again
+  (the arm scans anew, so the rays fall elsewhere), up to ``max_observations``; a loop
+  still outside then ends as not converged.
 
 Insertion succeeds when the true relative error is within the clearance in every
 observed DOF (and the rotation, when observed).  A feature that cannot be fitted ends
@@ -38,7 +42,12 @@ from numpy.typing import NDArray
 from apo_kb.contact.subspace import complement_basis
 from apo_kb.kb import KnowledgeBase
 from apo_kb.planning.candidates import Candidate
-from apo_kb.planning.evaluation import fuse, measurement_rows, observe_basis, priors
+from apo_kb.planning.evaluation import (
+    fuse,
+    measurement_rows,
+    observe_basis,
+    priors,
+)
 from apo_kb.planning.features import PlannedFeature
 from apo_kb.planning.geometry import pose_matrix
 from apo_kb.planning.strategy import Strategy, plan
@@ -183,12 +192,21 @@ class _Trial:
         self.t_manip = rng.normal(0, self.sigma_robot, 3)
         self.r_manip = rng.normal(0, self.sigma_robot / self.lever) if self.rotation else 0.0
         self.env_prior, self.robot_prior = priors(u, self.q, self.rotation, s.lever_mm)
-        self.window = 3 * max(u.object_position_sigma_mm, self.sigma_robot) + 1.0
+        # how far a feature may be from where it is expected: three deviations of the
+        # position errors (and of the rotation's, at the farthest feature), plus a margin
+        reach = max(float(np.hypot(*f.centre[:2])) + f.size / 2 for f in s.features)
+        turn = math.radians(u.object_rotation_sigma_deg) * reach if self.rotation else 0.0
+        self.window = 3 * max(u.object_position_sigma_mm, self.sigma_robot, turn) + 1.0
         noise = lrf.sensor.noise
         self.outlier_mm = OUTLIER_SIGMAS * math.hypot(noise.sigma_range_mm, noise.sigma_lateral_mm)
         # where the rays fall along the slit, as a fraction of their spacing: the sensor's
         # arm does not place the rays to a fraction of their spacing, so each trial draws it
-        self.phase = float(rng.uniform(-0.5, 0.5)) if ray_phase else 0.0
+        self.ray_phase = ray_phase
+        self.phase = self.draw_phase()
+
+    def draw_phase(self) -> float:
+        """Where the rays fall along the slit, as a fraction of their spacing."""
+        return float(self.rng.uniform(-0.5, 0.5)) if self.ray_phase else 0.0
 
     def _offsets(self) -> dict[str, FloatArray]:
         return {
@@ -207,8 +225,9 @@ class _Trial:
         ok = bool(np.all(np.abs(error[:k]) <= c))
         return ok and (not self.rotation or abs(float(error[k])) <= c / self.lever)
 
-    def observe(self, c: Candidate, expected: dict[str, list[tuple[int, int, int]]]) -> FloatArray:
-        """Estimated relative error from one scan.
+    def observe(self, c: Candidate, expected: Expected) -> tuple[FloatArray, FloatArray]:
+        """Estimated relative error from one scan, and its covariance (what the prediction
+        computes for the pose, before the correcting motion).
 
         Raises:
             FittingError: a feature could not be fitted (its reason is the message).
@@ -217,10 +236,10 @@ class _Trial:
         shift = self.phase * p.ray_spacing_mm * p.slit
         p = replace(p, origin=p.origin + shift, camera=p.camera + shift, scan=p.scan + shift)
         lines = self.lrf.scan(p, self.rng, self._offsets())
-        reach = math.ceil(self.window / p.ray_spacing_mm) + 1
-        edges = _match(edge_events(lines, EDGE_STEP_MM), expected, reach)
+        edges = _match(edge_events(lines, EDGE_STEP_MM), expected, self.window)
         estimates = {}
-        for slot in {f.slot for f in self.s.features}:
+        covariance = np.zeros_like(self.robot_prior)
+        for slot in sorted({f.slot for f in self.s.features}):
             parts = [
                 _measure(
                     f,
@@ -240,11 +259,15 @@ class _Trial:
             prior = self.robot_prior if slot == self.manip_slot else self.env_prior
             # what the features do not fix stays at its prior mean (no displacement), as in
             # the prediction, which uses the same priors and update
-            estimates[slot] = fuse(prior, rows, noise)[0] @ values
+            gain, posterior = fuse(prior, rows, noise)
+            estimates[slot] = gain @ values
+            covariance = covariance + posterior
+        if self.manip_slot not in estimates:
+            covariance = covariance + self.robot_prior  # where the robot thinks it is
         dim = len(self.q) + (1 if self.rotation else 0)
         env = estimates.get(self.env_slot, np.zeros(dim))
         manip = estimates.get(self.manip_slot, np.zeros(dim))
-        return np.asarray(env - manip)
+        return np.asarray(env - manip), covariance
 
     def move(self, correction: FloatArray) -> None:
         """The robot moves the peg by ``correction`` (in the observed DOFs), with its error."""
@@ -301,37 +324,40 @@ EXPECTED_MM = 0.3
 """A nominal edge event belongs to a feature when it lies this close to the feature."""
 
 
-def expected_events(
-    lrf: SimulatedLRF, c: Candidate, features: list[PlannedFeature]
-) -> dict[str, list[tuple[int, int, int]]]:
+Expected = dict[str, list[tuple[int, int, FloatArray]]]
+"""Feature id → its edge events in the predicted scan, as (laser line, side, point)."""
+
+
+def expected_events(lrf: SimulatedLRF, c: Candidate, features: list[PlannedFeature]) -> Expected:
     """Model-based prediction: the edge events of each feature in a noise-free scan of the
-    nominal scene from the same pose, as (line, ray, side)."""
+    nominal scene from the same pose."""
     clean = lrf.noise_free()
     events = edge_events(clean.scan(c.pose, np.random.default_rng(0)), EDGE_STEP_MM)
     out = {}
     for f in features:
         if f.kind in ("straight_edge", "circular_edge") and len(events.points):
             near = np.flatnonzero(edge_distance(f, events.points) <= EXPECTED_MM)
-            out[f.id] = [
-                (int(events.line[i]), int(events.ray[i]), int(events.side[i])) for i in near
-            ]
+            out[f.id] = [(int(events.line[i]), int(events.side[i]), events.points[i]) for i in near]
     return out
 
 
-def _match(
-    events: EdgeEvents, expected: dict[str, list[tuple[int, int, int]]], reach: int
-) -> dict[str, FloatArray]:
-    """For each expected event, the observed event of the same line and side nearest to it
-    along the line (within ``reach`` rays)."""
+def _match(events: EdgeEvents, expected: Expected, reach_mm: float) -> dict[str, FloatArray]:
+    """For each expected event, the observed event of the same line nearest to it (within
+    ``reach_mm``) and of a compatible kind: where the rays fall decides whether an edge shows
+    as a step or a crease, so a crease matches either side of a step, but a step never
+    matches a step the other way (the other edge of a narrow slot)."""
     out = {}
     for fid, wanted in expected.items():
         chosen = []
-        for line, ray, side in wanted:
-            same = np.flatnonzero((events.line == line) & (events.side == side))
+        for line, side, point in wanted:
+            same = np.flatnonzero(
+                (events.line == line) & ((events.side == side) | (events.side * side == 0))
+            )
             if len(same):
-                best = same[np.argmin(np.abs(events.ray[same] - ray))]
-                if abs(int(events.ray[best]) - ray) <= reach:
-                    chosen.append(events.points[best])
+                distance = np.linalg.norm(events.points[same] - point, axis=1)
+                best = int(np.argmin(distance))
+                if distance[best] <= reach_mm:
+                    chosen.append(events.points[same[best]])
         out[fid] = np.array(chosen).reshape(-1, 3)
     return out
 
@@ -433,7 +459,7 @@ def simulate(
 ) -> Simulation:
     """Run ``trials`` trials on the chosen candidate and up to ``candidates - 1`` runners-up
     (``engine``: ``embree`` or ``trimesh``; default the fastest installed; ``ray_phase``:
-    each trial shifts the rays along the slit by a random fraction of their spacing).
+    each scan shifts the rays along the slit by a random fraction of their spacing).
 
     Raises:
         PlanningError: the operation cannot be planned.
@@ -461,33 +487,41 @@ def simulate(
 def _run(
     t: _Trial,
     c: Candidate,
-    expected: dict[str, list[tuple[int, int, int]]],
+    expected: Expected,
     outcome: CandidateOutcome,
     limit: int,
 ) -> None:
     outcome.trials += 1
-    state = (t.t_manip.copy(), t.r_manip)
+    state = (t.t_manip.copy(), t.r_manip, t.phase)
     try:  # single shot: observe, correct, insert
-        t.move(t.observe(c, expected))
+        t.move(t.observe(c, expected)[0])
         outcome.single_shot += t.within(t.true_error())
     except FittingError:
         pass  # counted below, by the loop on the same truth
-    t.t_manip, t.r_manip = state
+    t.t_manip, t.r_manip, t.phase = state
+    mean, covariance = None, None
     for count in range(1, limit + 1):
         try:
-            estimate = t.observe(c, expected)
+            estimate, noise = t.observe(c, expected)
         except FittingError as error:
             outcome.observations += count
             outcome.failures[f"fit failed: {error}"] += 1
             return
-        if t.within(estimate):
+        if mean is None or covariance is None:
+            mean, covariance = estimate, noise
+        else:  # the error after the last move (expected 0, with the robot's error of it)
+            gain, covariance = fuse(covariance + t.robot_prior, np.eye(len(estimate)), noise)
+            mean = gain @ estimate
+        if t.within(mean):
             outcome.observations += count
             if t.within(t.true_error()):
                 outcome.loop += 1
             else:
                 outcome.failures["inserted outside the clearance"] += 1
             return
-        t.move(estimate)
+        t.move(mean)
+        mean = np.zeros_like(mean)
+        t.phase = t.draw_phase()  # the arm scans anew
     outcome.observations += limit
     outcome.failures[f"not within the clearance after {limit} observations"] += 1
 

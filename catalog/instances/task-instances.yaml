@@ -50,7 +50,7 @@ entries:
       approach: [0, 0, 2]
       depart: [0, 0, 50]
     uncertainty: {object_position_sigma_mm: 0.02, robot_position_sigma_mm: 0.02,
-                  object_rotation_sigma_deg: 4}
+                  object_rotation_sigma_deg: 1}
   - id: block_into_hole_w20
     title: A 20 mm block into a rectangular hole with 0.1 mm clearance per side (group a)
     task_model: insert_block_into_hole

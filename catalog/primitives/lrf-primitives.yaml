@@ -13,7 +13,7 @@ entries:
     feature: straight_edge
     sensors: [lrf]
     measures: perpendicular_in_plane
-    min_points: 2
+    min_points: 3  # a line fit with an estimate of its own residual variance
   - id: circular_edge
     title: Circular edge
     description: A circle fitted to edge points; measures the centre within the circle's plane.

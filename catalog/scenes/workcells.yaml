@@ -35,10 +35,11 @@ entries:
     objects:
       - {id: base, role: fixture, shape: {type: box, size_mm: [300, 200, 20]},
          pose: {position_mm: [20, 0, -40]}}
-      - {id: fixed_gear, role: part, shape: {type: cylinder, radius_mm: 20, height_mm: 10},
+      - {id: fixed_gear, role: part,
+         shape: {type: gear, teeth: 40, module_mm: 1, height_mm: 10},
          pose: {position_mm: [40, 0, -25]}}
-      - {id: gear, role: part, shape: {type: cylinder, radius_mm: 20, height_mm: 10},
-         pose: {position_mm: [0, 0, 10]}}
+      - {id: gear, role: part, shape: {type: gear, teeth: 40, module_mm: 1, height_mm: 10},
+         pose: {position_mm: [0, 0, -13]}}
       - {id: shaft, role: fixture, shape: {type: cylinder, radius_mm: 4, height_mm: 60},
          pose: {position_mm: [0, 0, 0]}}
   - id: block_cell

@@ -113,8 +113,9 @@ entries:
   - id: lrf_gear_mating
     title: Gear into mesh (group e, the paper's Fig. 14)
     description: >-
-      The rotation only: two virtual edges, one on the cog (or gap) of the gear nearest
-      the line joining the gear centres, one on the matching gap (or cog) of the fixed gear.
+      The rotation only: two flanks on the line joining the gear centres, one of the
+      gear's tooth nearest it, one of the fixed gear's tooth that meets it (the paper uses
+      virtual edges through a cog and a gap; a flank is a real edge of the same direction).
     sensor: lrf
     group: e
     shape_family: gear
@@ -123,16 +124,18 @@ entries:
     observe: {translation: [], rotation: true, rotation_lever_mm: "p"}
     parameters:
       p: {dimension: pitch_radius_mm, min: 5, max: 100}
+      m: {dimension: module_mm, min: 0.2, max: 10}
     features:
+      # a flank runs radially from the root (p - 1.25 m) to the tip (p + m) of its gear
       - {id: e1, primitive: straight_edge, on: gear, direction: [1, 0, 0], plane_normal: [0, 0, 1],
-         at_mm: ["p - 2", "0", "15"], size_mm: "4"}
+         at_mm: ["p - m / 8", "0", "-8"], size_mm: "2.25 * m"}
       - {id: e1p, primitive: straight_edge, on: fixed_gear, direction: [1, 0, 0], plane_normal: [0, 0, 1],
-         at_mm: ["p + 2", "0", "-20"], size_mm: "4"}
+         at_mm: ["p + m / 8", "0", "-20"], size_mm: "2.25 * m"}
     feasible_positions:
       theta_deg: {min: "150", max: "210"}
       standoff_mm: {min: "150", max: "400"}
       elevation_deg: {min: "70", max: "70"}
-      scan_length_mm: "3 * p"
+      scan_length_mm: "p"
   - id: lrf_pin_into_groove
     title: Pinned shaft turned into a groove (group f)
     description: "The axial position, from the housing's top face beside the groove and the pin's top face."

@@ -41,3 +41,31 @@ def test_collision_of_a_box(scene: object) -> None:
     g = SceneGeometry(scene)  # type: ignore[arg-type]
     assert g.collides([10, 10, 10], pose_matrix([-250, 0, 100], [0, 0, 0])) == ["second_robot"]
     assert g.collides([10, 10, 10], pose_matrix([0, 200, 200], [0, 0, 0])) == []
+
+
+def test_a_gear_has_its_teeth_and_its_first_flank_on_the_x_axis() -> None:
+    from apo_kb.models.scene import Scene
+
+    scene = Scene.model_validate(
+        {
+            "id": "g",
+            "title": "gear",
+            "objects": [
+                {
+                    "id": "gear",
+                    "role": "part",
+                    "shape": {"type": "gear", "teeth": 40, "module_mm": 1, "height_mm": 10},
+                    "pose": {"position_mm": [0, 0, 0]},
+                }
+            ],
+        }
+    )
+    g = SceneGeometry(scene)
+    mesh = g.meshes["gear"]
+    assert mesh.is_watertight and mesh.volume > 0
+    tips = np.isclose(np.hypot(mesh.vertices[:, 0], mesh.vertices[:, 1]), 21.0)
+    assert tips.sum() == 40 * 2 * 2  # two tip corners per tooth, top and bottom
+    down = np.array([[0.0, 0.0, -1.0]] * 2)
+    # just above the x axis is the first tooth (top face at z = 5); just below, its gap
+    distances, _ = g.first_hits(np.array([[20.0, 0.05, 50.0], [20.0, -0.05, 50.0]]), down)
+    assert distances[0] == pytest.approx(45.0) and np.isinf(distances[1])

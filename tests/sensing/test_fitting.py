@@ -154,3 +154,35 @@ def test_the_scan_does_not_depend_on_the_ray_batch_or_engine(
     for got, expected in zip(lines, reference, strict=True):
         assert np.array_equal(got.valid, expected.valid)
         assert np.allclose(got.points[got.valid], expected.points[expected.valid], atol=1e-6)
+
+
+def test_a_short_arc_gives_the_centre_when_the_radius_is_known() -> None:
+    """Six points on 60 degrees of a 5 mm circle: with the radius known the centre is
+    recovered within its fitted uncertainty; the free fit needs the whole circle's worth."""
+    rng = np.random.default_rng(2)
+    angles = np.radians(np.linspace(20, 80, 6))
+    centre = np.array([0.3, -0.2])
+    points = centre + 5.0 * np.column_stack([np.cos(angles), np.sin(angles)])
+    points += rng.normal(0, 0.01, points.shape)
+    fit = fit_circle(points, radius=5.0, guess=np.zeros(2))
+    sigma = np.sqrt(np.diag(fit.covariance)[:2])
+    assert np.all(np.abs(fit.centre - centre) < 4 * sigma + 1e-4)
+    assert fit.radius == 5.0 and fit.covariance[2, 2] == 0.0
+    with pytest.raises(FittingError, match="at least 3"):
+        fit_circle(points[:2], radius=5.0)
+
+
+def test_a_corner_the_laser_sees_both_sides_of_is_a_crease() -> None:
+    """A block's top edge seen from its side: top and side face are both lit, so the edge is
+    no step; the crease detector puts it where the two faces meet."""
+    meshes = {"block": _box([40, 40, 20], [0, 0, -10])}
+    lrf = SimulatedLRF(SENSOR, meshes).noise_free()
+    # looking towards -x at 45 degrees, obliquely so that the laser lines cross the edge:
+    # the laser meets the top (z = 0) and the side x = 20
+    p = pose(np.array([20.0, 0.0, 0.0]), 150.0, 45.0, 250.0, SENSOR, 6.0)
+    lines = lrf.scan(p, np.random.default_rng(0))
+    events = edge_events(lines, min_step_mm=0.25)
+    creases = events.points[events.side == 0]
+    near = creases[np.hypot(creases[:, 0] - 20.0, creases[:, 2]) < 0.5]
+    assert len(near) == len(lines)  # one crease per laser line
+    assert np.allclose(near[:, 0], 20.0, atol=0.02) and np.allclose(near[:, 2], 0.0, atol=0.02)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from apo_kb.kb import KnowledgeBase, load_catalog
@@ -29,9 +30,10 @@ def test_every_bundled_example_runs_and_failures_are_counted(kb: KnowledgeBase) 
         outcome = simulate(kb, instance, trials=3, seed=0, candidates=1).outcomes[0]
         failed = outcome.trials - outcome.loop
         assert sum(outcome.failures.values()) == failed, instance
-    gear = simulate(kb, "gear_mating_m1", trials=3, seed=0, candidates=1).outcomes[0]
-    # the gear meshes have no teeth, so the virtual edges give no points: recorded, not raised
-    assert gear.loop == 0 and any("fit failed" in k for k in gear.failures)
+    gear = simulate(kb, "gear_mating_m1", trials=12, seed=0, candidates=1).outcomes[0]
+    # three laser lines cross each flank; when noise hides one, the line fit has too few
+    # points: recorded as the trial's reason, not raised
+    assert any("fit failed: a line fit needs at least 3 points" in k for k in gear.failures)
 
 
 def test_wilson_interval_bounds() -> None:
@@ -70,3 +72,25 @@ def test_cli_shares_the_operation_arguments_with_plan(monkeypatch: pytest.Monkey
     code, text = run_cli("simulate", bad, "--trials", "1")
     assert code == 1 and "scene/unknown-object" in text
     assert "fix them before running simulate" in text
+
+
+def test_carried_objects_move_with_their_slot(kb: KnowledgeBase) -> None:
+    from apo_kb.planning.strategy import plan
+    from apo_kb.sensing.simulate import MANIPULATED, rigid_bodies
+
+    s = plan(kb, "pin_into_groove_s6")
+    bodies = rigid_bodies(s)
+    assert s.geometry is not None
+    pin = s.geometry.meshes["pin"].bounds
+    manipulated = bodies[MANIPULATED].bounds
+    assert np.all(manipulated[0] <= pin[0]) and np.all(pin[1] <= manipulated[1])
+
+
+def test_fuse_is_the_scalar_kalman_update() -> None:
+    from apo_kb.planning.evaluation import fuse
+
+    gain, posterior = fuse(np.array([[4.0]]), np.array([[1.0]]), np.array([[1.0]]))
+    assert gain[0, 0] == pytest.approx(0.8) and posterior[0, 0] == pytest.approx(0.8)
+    # a prior that is exactly known stays so, without an inverse of it
+    gain, posterior = fuse(np.zeros((1, 1)), np.array([[1.0]]), np.array([[1.0]]))
+    assert gain[0, 0] == 0.0 and posterior[0, 0] == 0.0
