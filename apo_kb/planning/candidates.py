@@ -196,28 +196,29 @@ def samples(f: PlannedFeature, p: Pose) -> Samples:
     plane = cross(p.view, p.slit)
     plane = plane / np.linalg.norm(plane)  # normal of every laser plane of the scan
     offset = (p.scan - f.centre) @ plane  # each laser plane's offset from the feature centre
-    rows: list[tuple[FloatArray, FloatArray, FloatArray]] = []  # point, measures, origin
     if f.kind == "straight_edge" and f.direction is not None:
         along = float(f.direction @ plane)
-        if abs(along) > TOL.planarity:
-            for t, origin in zip(offset / along, p.scan, strict=True):
-                if abs(t) <= f.size / 2:
-                    rows.append((f.centre + t * f.direction, f.directions[0], origin))
-    elif f.kind == "circular_edge":
-        u = complement_basis(2, unit_rows(normal[None, :]))
+        if abs(along) <= TOL.planarity:
+            return _no_samples()
+        t = offset / along
+        on = np.abs(t) <= f.size / 2
+        points = f.centre + t[on, None] * f.direction
+        return _samples(points, np.tile(f.directions[0], (len(points), 1)), p.scan[on], normal)
+    u = complement_basis(2, unit_rows(normal[None, :]))
+    if f.kind == "circular_edge":
         a, b = float(u[0] @ plane), float(u[1] @ plane)
         reach = math.hypot(a, b) * f.size
-        for d, origin in zip(offset, p.scan, strict=True):
-            if reach > TOL.length and abs(d) <= reach:
-                base, spread = math.atan2(b, a), math.acos(d / reach)
-                for phi in (base + spread, base - spread):
-                    radial = math.cos(phi) * u[0] + math.sin(phi) * u[1]
-                    rows.append((f.centre + f.size * radial, radial, origin))
-    if f.kind in ("straight_edge", "circular_edge"):
-        return _stack([(point, m, origin, 1.0) for point, m, origin in rows], normal)
+        if reach <= TOL.length:
+            return _no_samples()
+        on = np.abs(offset) <= reach
+        spread = np.arccos(offset[on] / reach)
+        phi = math.atan2(b, a) + np.concatenate([spread, -spread])
+        radial = np.cos(phi)[:, None] * u[0] + np.sin(phi)[:, None] * u[1]
+        origins = np.concatenate([p.scan[on], p.scan[on]])
+        return _samples(f.centre + f.size * radial, radial, origins, normal)
     if f.kind == "planar_face":
-        return _face_samples(f, p, plane, offset, normal)
-    return _cylinder_samples(f, p, plane, offset, normal)
+        return _face_samples(f, p, plane, offset, normal, u)
+    return _cylinder_samples(f, p, plane, offset, normal, u)
 
 
 FACE_SAMPLES_PER_LINE = 5
@@ -225,40 +226,47 @@ FACE_SAMPLES_PER_LINE = 5
 
 
 def _face_samples(
-    f: PlannedFeature, p: Pose, plane: FloatArray, offset: FloatArray, normal: FloatArray
+    f: PlannedFeature,
+    p: Pose,
+    plane: FloatArray,
+    offset: FloatArray,
+    normal: FloatArray,
+    u: FloatArray,
 ) -> Samples:
     """A square patch of side ``size``: where each laser plane crosses it, a segment, sampled
     evenly, each sample standing for its share of the segment's rays."""
-    u = complement_basis(2, unit_rows(normal[None, :]))
     along = cross(plane, normal)
     if float(np.linalg.norm(along)) <= TOL.planarity:
         return _no_samples()
     along = along / np.linalg.norm(along)
-    slope = np.array([u[0] @ plane, u[1] @ plane])  # the laser planes' normal, in the face
-    rows = []
-    for d, origin in zip(offset, p.scan, strict=True):
-        foot = f.centre + (d / float(slope @ slope)) * (slope[0] * u[0] + slope[1] * u[1])
-        low, high = _clip(foot - f.centre, along, u, f.size / 2)
-        if high - low <= TOL.length:
-            continue
-        share = (high - low) / FACE_SAMPLES_PER_LINE
-        for t in low + (np.arange(FACE_SAMPLES_PER_LINE) + 0.5) * share:
-            rows.append((foot + t * along, f.directions[0], origin, share / p.ray_spacing_mm))
-    return _stack(rows, normal)
-
-
-def _clip(start: FloatArray, along: FloatArray, u: FloatArray, half: float) -> tuple[float, float]:
-    """The parameter range of ``start + t along`` inside the square ``|u_k · x| <= half``."""
-    low, high = -math.inf, math.inf
-    for axis in u:
-        s, d = float(axis @ start), float(axis @ along)
-        if abs(d) <= TOL.planarity:
-            if abs(s) > half:
-                return 0.0, 0.0
-            continue
-        t1, t2 = sorted(((-half - s) / d, (half - s) / d))
-        low, high = max(low, t1), min(high, t2)
-    return low, high
+    slope = u @ plane  # the laser planes' normal, within the face
+    # each plane's foot in the face (from its centre), then the part of its line in the square
+    foot = (offset / float(slope @ slope))[:, None] * (slope @ u)[None, :]
+    start, direction = foot @ u.T, u @ along  # in the face's axes
+    half = f.size / 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = (-half - start) / direction
+        t2 = (half - start) / direction
+    inside = np.abs(start) <= half  # lines parallel to an axis: inside its band, or not
+    low = np.where(
+        np.isnan(t1) | np.isinf(t1), np.where(inside, -np.inf, np.inf), np.minimum(t1, t2)
+    )
+    high = np.where(
+        np.isnan(t2) | np.isinf(t2), np.where(inside, np.inf, -np.inf), np.maximum(t1, t2)
+    )
+    low, high = low.max(axis=1), high.min(axis=1)
+    crossed = high - low > TOL.length
+    share = (high - low)[crossed] / FACE_SAMPLES_PER_LINE
+    t = low[crossed, None] + (np.arange(FACE_SAMPLES_PER_LINE) + 0.5)[None, :] * share[:, None]
+    points = (f.centre + foot[crossed])[:, None, :] + t[..., None] * along
+    count = FACE_SAMPLES_PER_LINE
+    return _samples(
+        points.reshape(-1, 3),
+        np.tile(f.directions[0], (len(share) * count, 1)),
+        np.repeat(p.scan[crossed], count, axis=0),
+        normal,
+        np.repeat(share / p.ray_spacing_mm, count),
+    )
 
 
 CYLINDER_ANGLES = 24
@@ -266,37 +274,44 @@ CYLINDER_ANGLES = 24
 
 
 def _cylinder_samples(
-    f: PlannedFeature, p: Pose, plane: FloatArray, offset: FloatArray, axis: FloatArray
+    f: PlannedFeature,
+    p: Pose,
+    plane: FloatArray,
+    offset: FloatArray,
+    axis: FloatArray,
+    u: FloatArray,
 ) -> Samples:
     """A cylinder of radius ``size`` about ``axis`` through the centre, ``±0.8 size`` along
     it: where each laser plane crosses it, at evenly spaced angles."""
-    u = complement_basis(2, unit_rows(axis[None, :]))
     rise = float(axis @ plane)
     if abs(rise) <= TOL.planarity:
         return _no_samples()
     angles = np.radians(np.arange(CYLINDER_ANGLES) * 360.0 / CYLINDER_ANGLES)
     radial = np.cos(angles)[:, None] * u[0] + np.sin(angles)[:, None] * u[1]
+    height = (-offset[:, None] - f.size * (radial @ plane)[None, :]) / rise  # (lines, angles)
+    line, angle = np.nonzero(np.abs(height) <= 0.8 * f.size)
+    points = f.centre + f.size * radial[angle] + height[line, angle][:, None] * axis
     weight = f.size * 2 * math.pi / CYLINDER_ANGLES / p.ray_spacing_mm
-    rows = []
-    for d, origin in zip(offset, p.scan, strict=True):
-        for r, h in zip(radial, (-d - f.size * (radial @ plane)) / rise, strict=True):
-            if abs(h) <= 0.8 * f.size:
-                rows.append((f.centre + f.size * r + h * axis, r, origin, weight))
-    samples = _stack(rows, axis)
-    return Samples(
-        samples.points, samples.measures, samples.measures, samples.origins, samples.weight
-    )
+    s = _samples(points, radial[angle], p.scan[line], axis, np.full(len(line), weight))
+    return Samples(s.points, s.measures, s.measures, s.origins, s.weight)
 
 
-def _stack(
-    rows: list[tuple[FloatArray, FloatArray, FloatArray, float]], normal: FloatArray
+def _samples(
+    points: FloatArray,
+    measures: FloatArray,
+    origins: FloatArray,
+    normal: FloatArray,
+    weight: FloatArray | None = None,
 ) -> Samples:
-    """Samples from (point, measured direction, laser origin, weight) rows."""
-    if not rows:
-        return _no_samples()
-    points, measures, origins = (np.array([r[k] for r in rows]) for k in range(3))
-    weights = np.array([r[3] for r in rows])
-    return Samples(points, np.tile(normal, (len(points), 1)), measures, origins, weights)
+    """Samples with one surface normal (weight 1 each unless given)."""
+    n = len(points)
+    return Samples(
+        points.reshape(-1, 3),
+        np.tile(normal, (n, 1)),
+        measures.reshape(-1, 3),
+        origins.reshape(-1, 3),
+        np.ones(n) if weight is None else weight,
+    )
 
 
 def _no_samples() -> Samples:

@@ -157,13 +157,11 @@ def sample_rows(f: PlannedFeature, c: Candidate, ctx: Context) -> tuple[FloatArr
         lateral = lateral + (p.ray_spacing_mm * depth / p.standoff_mm) ** 2 / 12
     var = (noise.sigma_range_mm * np.einsum("ij,ij->i", unit, s.measures)) ** 2
     var = var + along**2 * lateral
-    rows = np.array(
-        [
-            _row(m, ctx.observe, cross(_UP, point), ctx.rotation)
-            for m, point in zip(s.measures, s.points, strict=True)
-        ]
-    ).reshape(-1, dim)
-    return rows, np.maximum(var, TOL.round_off) / s.weight
+    rows = s.measures @ ctx.observe.T  # per sample: [Q m, m · (z × p)]
+    if ctx.rotation:
+        turn = np.einsum("ij,ij->i", s.measures, np.cross(_UP, s.points))
+        rows = np.column_stack([rows, turn])
+    return rows.reshape(-1, dim), np.maximum(var, TOL.round_off) / s.weight
 
 
 def fuse(prior: FloatArray, rows: FloatArray, noise: FloatArray) -> tuple[FloatArray, FloatArray]:
