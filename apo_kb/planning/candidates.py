@@ -10,9 +10,10 @@ elevation range, at the middle of the standoff range.
 
 A candidate is rejected, with its reason, when the sensor body, grown to hold
 its whole scan, collides with the scene (other robots included), or when a feature
-has fewer than its primitive's ``min_points`` sample points that are within
-range and field of view, reached by the laser, seen by the camera, and not too
-steeply inclined to the laser.
+has fewer than its primitive's ``min_points`` samples (:func:`samples`: where the
+scan's laser planes cross it) that are within range, field of view and working
+area, reached by the laser, seen by the camera, and not too steeply inclined to
+the laser.
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ __all__ = [
     "candidates",
     "pose",
     "samples",
+    "working_area",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -188,6 +190,17 @@ def pose(
         origin + offsets,
         width / (RAYS_PER_LINE - 1),
     )
+
+
+def working_area(sensor: Sensor, pose: Pose) -> tuple[float, float]:
+    """Where a laser line keeps its points: the extent along the slit (at the standoff) and
+    the depth range about the standoff, along the view (``working_area_mm``; without it, the
+    whole slit and the sensor's whole range)."""
+    if sensor.range.working_area_mm is not None:
+        along, across = sensor.range.working_area_mm
+        return float(along), float(across)
+    width = pose.ray_spacing_mm * (RAYS_PER_LINE - 1)
+    return width, 2 * float(sensor.range.max_distance_mm)
 
 
 def samples(f: PlannedFeature, p: Pose) -> Samples:
@@ -364,6 +377,12 @@ def _local_checks(feature: PlannedFeature, c: Candidate, sensor: Sensor) -> _Che
     in_view = np.degrees(np.arccos(np.clip(unit @ p.view, -1, 1))) <= rng.fov_deg / 2
     failures += ["outside the field of view"] * int((ok & ~in_view).sum())
     ok = ok & in_view
+    along_area, depth_area = working_area(sensor, p)
+    depth = rays @ p.view
+    along = (rays @ p.slit) * p.standoff_mm / np.maximum(depth, TOL.length)
+    in_area = (np.abs(along) <= along_area / 2) & (np.abs(depth - p.standoff_mm) <= depth_area / 2)
+    failures += ["outside the working area"] * int((ok & ~in_area).sum())
+    ok = ok & in_area
     facing = np.einsum("ij,ij->i", unit, s.normals)
     incidence = np.degrees(np.arccos(np.clip(np.abs(facing), 0, 1)))
     steep = incidence > rng.max_incidence_deg

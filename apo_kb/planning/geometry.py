@@ -160,9 +160,9 @@ batches (measured in ``benchmarks/bench_simulation.py``)."""
 class RayCaster:
     """The first hit along each ray on one mesh, through Embree or trimesh's own engine.
 
-    Embree is called directly (``embreex``): one ``run`` returns each ray's triangle, with
-    no per-hit work in Python.  Embree works in single precision, so the distance is then
-    recomputed in double precision from the triangle's plane (both engines agree to
+    Embree is called directly (``embreex``): one ``run`` returns each ray's first triangle,
+    with no per-hit work in Python.  Embree works in single precision, so the distance is
+    then computed in double precision from the triangle's plane (both engines agree to
     round-off, not to single precision).
     """
 
@@ -205,19 +205,22 @@ class RayCaster:
         self, origins: FloatArray, directions: FloatArray
     ) -> tuple[FloatArray, NDArray[np.intp]]:
         if self._scene is not None:
-            out = self._scene.run(  # type: ignore[attr-defined]
-                (origins - self.corner).astype(np.float32),
-                directions.astype(np.float32),
-                output=1,
-            )
-            faces = np.where(np.asarray(out["geomID"]) >= 0, out["primID"], -1).astype(np.intp)
+            faces = np.asarray(
+                self._scene.run(  # type: ignore[attr-defined]
+                    (origins - self.corner).astype(np.float32), directions.astype(np.float32)
+                ),
+                dtype=np.intp,
+            )  # the triangle hit first, -1 for none
             distances = np.full(len(origins), np.inf)
             hit = np.flatnonzero(faces >= 0)
-            n, anchor = self._normals[faces[hit]], self._anchors[faces[hit]]
+            n, to_anchor = self._normals[faces[hit]], self._anchors[faces[hit]] - origins[hit]
             facing = np.einsum("ij,ij->i", n, directions[hit])
-            plane = np.einsum("ij,ij->i", n, anchor - origins[hit])
             exact = np.abs(facing) > TOL.round_off
-            distances[hit] = np.where(exact, plane / np.where(exact, facing, 1.0), out["tfar"][hit])
+            # along a ray in the triangle's plane (grazing it), the distance to its corner
+            along = np.einsum("ij,ij->i", to_anchor, directions[hit])
+            plane = np.einsum("ij,ij->i", n, to_anchor)
+            distances[hit] = np.where(exact, plane / np.where(exact, facing, 1.0), along)
+            faces[faces < 0] = -1
             return distances, faces
         assert self._trimesh is not None
         distances = np.full(len(origins), np.inf)

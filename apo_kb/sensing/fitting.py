@@ -145,26 +145,38 @@ def edge_events(lines: Sequence[ScanLine], min_step_mm: float) -> EdgeEvents:
     two, which removes the bias of taking the last point (half the ray spacing) on average.
     Which events belong to a feature is decided by matching with a predicted scan
     (:func:`apo_kb.sensing.simulate.expected_events`) and by distance from the feature
-    (:func:`apo_kb.sensing.simulate.edge_distance`)."""
-    points, line_of, ray_of, side_of = [], [], [], []
-    for k, line in enumerate(lines):
-        idx = np.flatnonzero(line.valid)
-        ia, ib = idx[:-1], idx[1:]
-        a, b = line.points[ia], line.points[ib]
-        step = (ib - ia > 1) | (np.abs(a[:, 2] - b[:, 2]) > min_step_mm)
-        # both sides of each step, in order: the side before it, then the side after it
-        own = np.column_stack([ia[step], ib[step]]).ravel()
-        beside = np.column_stack([ia[step] + 1, ib[step] - 1]).ravel()
-        sign = np.tile([1, -1], int(step.sum()))
-        point = line.points[own]
-        ray = line.directions[beside]
-        keep = np.abs(ray[:, 2]) > 0
-        own, point, ray, sign = own[keep], point[keep], ray[keep], sign[keep]
-        meet = line.origin + ray * ((point[:, 2] - line.origin[2]) / ray[:, 2])[:, None]
-        points.append(0.5 * (point + meet))
-        line_of.append(np.full(len(own), k, dtype=np.intp))
-        ray_of.append(own.astype(np.intp))
-        side_of.append(sign.astype(np.intp))
+    (:func:`apo_kb.sensing.simulate.edge_distance`).  The lines of a scan share their ray
+    directions."""
+    if not lines:
+        return EdgeEvents(np.zeros((0, 3)), *(np.zeros(0, dtype=np.intp) for _ in range(3)))
+    rays = len(lines[0].points)
+    # every line's valid rays, in order, as one sequence; pairs never span two lines
+    flat = np.concatenate([line.points for line in lines])
+    flat_valid = ~np.isnan(flat[:, 0])
+    idx = np.flatnonzero(flat_valid)
+    ia, ib = idx[:-1], idx[1:]
+    same_line = ia // rays == ib // rays
+    step = same_line & ((ib - ia > 1) | (np.abs(flat[ia, 2] - flat[ib, 2]) > min_step_mm))
+    # both sides of each step, in order: the side before it, then the side after it
+    own = np.column_stack([ia[step], ib[step]]).ravel()
+    beside = np.column_stack([ia[step] + 1, ib[step] - 1]).ravel()
+    sign = np.tile([1, -1], int(step.sum()))
+    directions = lines[0].directions
+    origins = np.array([line.origin for line in lines])
+    line_of_own = own // rays
+    point, ray = flat[own], directions[beside % rays]
+    keep = np.abs(ray[:, 2]) > 0
+    own, point, ray, sign, line_of_own = (
+        own[keep],
+        point[keep],
+        ray[keep],
+        sign[keep],
+        line_of_own[keep],
+    )
+    origin = origins[line_of_own]
+    meet = origin + ray * ((point[:, 2] - origin[:, 2]) / ray[:, 2])[:, None]
+    points, line_of = [0.5 * (point + meet)], [line_of_own.astype(np.intp)]
+    ray_of, side_of = [(own % rays).astype(np.intp)], [sign.astype(np.intp)]
     crease_points, crease_lines, crease_rays = crease_events(lines, min_step_mm)
     points.append(crease_points)
     line_of.append(crease_lines)
@@ -345,11 +357,14 @@ def _centre_of_known_radius(xy: FloatArray, radius: float, guess: FloatArray | N
             centre = xy.mean(axis=0)
     for _ in range(GAUSS_NEWTON_STEPS):
         diff = xy - centre
-        dist = np.maximum(np.linalg.norm(diff, axis=1), TOL.length)
+        dist = np.maximum(np.sqrt((diff**2).sum(axis=1)), TOL.length)
         jac = -diff / dist[:, None]
-        step, *_ = np.linalg.lstsq(jac, -(dist - radius), rcond=None)
+        normal = jac.T @ jac
+        if abs(float(np.linalg.det(normal))) <= TOL.round_off:
+            raise FittingError("the points determine no circle")
+        step = np.linalg.solve(normal, jac.T @ (radius - dist))
         centre = centre + step
-        if float(np.linalg.norm(step)) <= TOL.length:
+        if float(step @ step) <= TOL.length**2:
             break
     return np.asarray(centre, dtype=np.float64)
 

@@ -24,7 +24,7 @@ import trimesh
 from numpy.typing import NDArray
 
 from apo_kb.models.sensor import Sensor
-from apo_kb.planning.candidates import RAYS_PER_LINE, Pose
+from apo_kb.planning.candidates import RAYS_PER_LINE, Pose, working_area
 from apo_kb.planning.geometry import RayCaster, RayEngine, default_ray_engine
 from apo_kb.tolerance import TOL
 
@@ -112,16 +112,21 @@ class SimulatedLRF:
         rng_model, noise = self.sensor.range, self.sensor.noise
         width = pose.ray_spacing_mm * (RAYS_PER_LINE - 1)
         along = np.linspace(-width / 2, width / 2, RAYS_PER_LINE)
+        area = working_area(self.sensor, pose)
         directions = pose.view[None, :] + (along / pose.standoff_mm)[:, None] * pose.slit[None, :]
         directions /= np.linalg.norm(directions, axis=1)[:, None]
         # every line's rays in one batch (ray casting per call has a fixed cost)
         lines_count = len(pose.scan)
         origins = np.repeat(pose.scan, RAYS_PER_LINE, axis=0)
         all_directions = np.tile(directions, (lines_count, 1))
-        dist = self.first_hits(origins, all_directions, offsets)
-        points = origins + all_directions * dist[:, None]
+        # rays outside the working area along the slit give no point: not cast at all
+        inside = np.tile(np.abs(along) <= area[0] / 2, lines_count)
+        dist = np.full(len(origins), np.inf)
+        dist[inside] = self.first_hits(origins[inside], all_directions[inside], offsets)
+        points = origins + all_directions * np.where(np.isfinite(dist), dist, 0.0)[:, None]
         ok = np.isfinite(dist) & (dist >= rng_model.min_distance_mm)
         ok &= dist <= rng_model.max_distance_mm
+        ok &= np.abs((points - origins) @ pose.view - pose.standoff_mm) <= area[1] / 2
         cameras = origins + (pose.camera - pose.origin)
         to_point = points - cameras
         length = np.linalg.norm(to_point, axis=1)
@@ -129,14 +134,15 @@ class SimulatedLRF:
         if len(idx):
             hits = self.first_hits(cameras[idx], to_point[idx] / length[idx, None], offsets)
             ok[idx] = hits >= length[idx] * (1 - TOL.visibility)
-        lines = []
-        for k, origin in enumerate(pose.scan):
-            rows = slice(k * RAYS_PER_LINE, (k + 1) * RAYS_PER_LINE)
-            noisy = (
-                points[rows]
-                + rng.normal(0, noise.sigma_range_mm, (RAYS_PER_LINE, 1)) * directions
-                + rng.normal(0, noise.sigma_lateral_mm, (RAYS_PER_LINE, 1)) * pose.slit
-            )
-            noisy[~ok[rows]] = np.nan
-            lines.append(ScanLine(origin, along, noisy, directions))
+        count = len(points)
+        noisy = (
+            points
+            + rng.normal(0, noise.sigma_range_mm, (count, 1)) * all_directions
+            + rng.normal(0, noise.sigma_lateral_mm, (count, 1)) * pose.slit
+        )
+        noisy[~ok] = np.nan
+        lines = [
+            ScanLine(origin, along, noisy[k * RAYS_PER_LINE : (k + 1) * RAYS_PER_LINE], directions)
+            for k, origin in enumerate(pose.scan)
+        ]
         return lines

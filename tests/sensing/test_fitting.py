@@ -18,6 +18,9 @@ from apo_kb.sensing.simulate import edge_distance
 from tests.conftest import CATALOG
 
 SENSOR = load_catalog(CATALOG).sensors["lrf"].value
+DEEP = SENSOR.model_copy(
+    update={"range": SENSOR.range.model_copy(update={"working_area_mm": [60.0, 400.0]})}
+)
 
 
 def _box(size: list[float], centre: list[float]) -> trimesh.Trimesh:
@@ -25,18 +28,28 @@ def _box(size: list[float], centre: list[float]) -> trimesh.Trimesh:
 
 
 def _edges_of(f: PlannedFeature, lines: list[ScanLine]) -> np.ndarray:
-    """The edge points that the simulator would attribute to ``f`` (within 1.5 mm)."""
-    points = edge_events(lines, min_step_mm=2.0).points
-    return points[edge_distance(f, points) <= 1.5]
+    """Per laser line, the edge event nearest to ``f`` within 1.5 mm (a step's or a crease's),
+    as the simulator's association picks one per line."""
+    events = edge_events(lines, min_step_mm=0.25)
+    distance = edge_distance(f, events.points)
+    chosen = []
+    for k in range(len(lines)):
+        mine = np.flatnonzero((events.line == k) & (distance <= 1.5))
+        if len(mine):
+            chosen.append(events.points[mine[np.argmin(distance[mine])]])
+    return np.array(chosen).reshape(-1, 3)
 
 
 def test_a_straight_edge_is_recovered_within_its_fitted_uncertainty() -> None:
-    """A 40 mm block on a table, displaced by (0.3, -0.2) mm and 0.5 degrees; its top edge at
-    y = -20 is found from eleven laser lines crossing it."""
+    """A 40 mm block on a table, displaced by (0.3, -0.8) mm and 2 degrees; its top edge at
+    y = -20 is found from eleven laser lines crossing it (the nominal edge is outside both
+    bounds below)."""
     meshes = {"table": _box([300, 300, 10], [0, 0, -25]), "block": _box([40, 40, 20], [0, 0, -10])}
-    truth = pose_matrix([0.3, -0.2, 0.0], [0.0, 0.0, 0.5])
-    lrf = SimulatedLRF(SENSOR, meshes)
-    p = pose(np.array([0.0, -20.0, 0.0]), 0.0, 45.0, 250.0, SENSOR, 12.0)
+    truth = pose_matrix([0.3, -0.8, 0.0], [0.0, 0.0, 2.0])
+    # the table lies beyond the sensor's depth of field here: lift that limit, so that the
+    # laser lines give points on both sides of the edge
+    lrf = SimulatedLRF(DEEP, meshes)
+    p = pose(np.array([0.0, -20.0, 0.0]), 0.0, 45.0, 250.0, DEEP, 12.0)
     lines = lrf.scan(p, np.random.default_rng(1), {"block": truth})
     edge = PlannedFeature(
         "e1",
@@ -56,8 +69,13 @@ def test_a_straight_edge_is_recovered_within_its_fitted_uncertainty() -> None:
     true_point = (truth @ np.array([0.0, -20.0, 0.0, 1.0]))[:2]
     angle = math.acos(min(1.0, abs(float(fit.direction @ true_direction))))
     offset_error = abs(float(fit.normal @ (true_point - fit.point)))
-    assert offset_error < 4 * fit.sigma_offset + 1e-3
-    assert angle < 4 * fit.sigma_angle + 1e-4
+    # an edge point lies up to half a ray spacing from the edge along its laser line; with
+    # the pose and the truth fixed that error is systematic (the same in every scan), so
+    # the fit's residuals do not show it: the bounds add it to the noise's four sigmas
+    half = p.ray_spacing_mm / 2
+    span = float(np.ptp(edges[:, :2] @ fit.direction))
+    assert offset_error < 4 * fit.sigma_offset + half
+    assert angle < 4 * fit.sigma_angle + 2 * half / span
     assert fit.sigma_offset < 0.1  # far below the 0.3 mm displacement it must see
 
 
@@ -186,3 +204,23 @@ def test_a_corner_the_laser_sees_both_sides_of_is_a_crease() -> None:
     near = creases[np.hypot(creases[:, 0] - 20.0, creases[:, 2]) < 0.5]
     assert len(near) == len(lines)  # one crease per laser line
     assert np.allclose(near[:, 0], 20.0, atol=0.02) and np.allclose(near[:, 2], 0.0, atol=0.02)
+
+
+def test_points_outside_the_working_area_are_not_kept() -> None:
+    """The sensor keeps points within 60 mm along the slit and 20 mm in depth about the
+    standoff: a floor 30 mm below the target gives none, a plate at the target only within
+    the 60 mm."""
+    meshes = {"plate": _box([200, 200, 4], [0, 0, -2]), "floor": _box([400, 400, 4], [0, 0, -32])}
+    p = pose(np.zeros(3), 0.0, 60.0, 250.0, SENSOR, 4.0)
+    lines = SimulatedLRF(SENSOR, meshes).noise_free().scan(p, np.random.default_rng(0))
+    along, depth = SENSOR.range.working_area_mm or [0.0, 0.0]
+    for line in lines:
+        kept = line.valid
+        assert kept.any() and np.all(np.abs(line.along[kept]) <= along / 2)
+        assert np.all(np.abs(line.points[kept, 2]) < 1e-6)  # the plate only
+        assert np.all(np.abs((line.points[kept] - line.origin) @ p.view - 250.0) <= depth / 2)
+    whole = SENSOR.model_copy(
+        update={"range": SENSOR.range.model_copy(update={"working_area_mm": [80.0, 400.0]})}
+    )
+    wide = SimulatedLRF(whole, meshes).noise_free().scan(p, np.random.default_rng(0))
+    assert sum(int(w.valid.sum()) for w in wide) > sum(int(n.valid.sum()) for n in lines)
