@@ -11,7 +11,7 @@ the edge points matched to the predicted scan's; the fits update each object's p
 in the DOFs to observe, with the measurement rows of
 :func:`apo_kb.planning.evaluation.measurement_rows`.
 
-Two procedures are run on the same truths:
+Two procedures are run on the same truths, from the same first observation:
 
 * **single shot** — observe once, move the peg by the estimated relative error (the
   robot adds its error), insert.  This is what the predicted probability models.
@@ -492,21 +492,30 @@ def _run(
     limit: int,
 ) -> None:
     outcome.trials += 1
-    state = (t.t_manip.copy(), t.r_manip, t.phase)
-    try:  # single shot: observe, correct, insert
-        t.move(t.observe(c, expected)[0])
+    # both procedures start from the same first observation of the same truth
+    first: tuple[FloatArray, FloatArray] | FittingError
+    try:
+        first = t.observe(c, expected)
+    except FittingError as error:
+        first = error
+    if not isinstance(first, FittingError):  # single shot: correct by it, insert
+        state = (t.t_manip.copy(), t.r_manip)
+        t.move(first[0])
         outcome.single_shot += t.within(t.true_error())
-    except FittingError:
-        pass  # counted below, by the loop on the same truth
-    t.t_manip, t.r_manip, t.phase = state
+        t.t_manip, t.r_manip = state
     mean, covariance = None, None
+    seen = first
     for count in range(1, limit + 1):
         try:
-            estimate, noise = t.observe(c, expected)
+            if count > 1:
+                seen = t.observe(c, expected)
+            if isinstance(seen, FittingError):
+                raise seen
         except FittingError as error:
             outcome.observations += count
             outcome.failures[f"fit failed: {error}"] += 1
             return
+        estimate, noise = seen
         if mean is None or covariance is None:
             mean, covariance = estimate, noise
         else:  # the error after the last move (expected 0, with the robot's error of it)
