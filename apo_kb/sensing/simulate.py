@@ -237,6 +237,14 @@ class _Trial:
         p = replace(p, origin=p.origin + shift, camera=p.camera + shift, scan=p.scan + shift)
         lines = self.lrf.scan(p, self.rng, self._offsets())
         edges = _match(edge_events(lines, EDGE_STEP_MM), expected, self.window)
+        # an edge point's deviation: the noise and where the edge falls between two rays
+        sensor_noise = self.lrf.sensor.noise
+        point_sigma = math.sqrt(
+            sensor_noise.sigma_range_mm**2
+            + sensor_noise.sigma_lateral_mm**2
+            + p.ray_spacing_mm**2 / 12
+        )
+        edge_outlier_mm = OUTLIER_SIGMAS * point_sigma
         estimates = {}
         covariance = np.zeros_like(self.robot_prior)
         for slot in sorted({f.slot for f in self.s.features}):
@@ -249,6 +257,7 @@ class _Trial:
                     self.q,
                     self.rotation,
                     self.outlier_mm,
+                    edge_outlier_mm,
                 )
                 for f in self.s.features
                 if f.slot == slot
@@ -397,13 +406,19 @@ def _measure(
     q: FloatArray,
     rotation: bool,
     outlier_mm: float,
+    edge_outlier_mm: float,
 ) -> Measured:
     """Rows, measured values and noise of one feature, from its fit to the scan (a face's
-    points farther than ``outlier_mm`` from their median level are left out)."""
+    points farther than ``outlier_mm`` from their median level are left out; an edge's
+    farther than ``edge_outlier_mm`` from its first fit are left out of a second one)."""
     c = f.centre
     if f.kind == "straight_edge":
         assert f.direction is not None
-        line = fit_line(edges[edge_distance(f, edges) <= window])
+        chosen = edges[edge_distance(f, edges) <= window]
+        line = fit_line(chosen)
+        residual = np.abs((chosen[:, :2] - line.point) @ line.normal)
+        if 3 <= int((residual <= edge_outlier_mm).sum()) < len(chosen):
+            line = fit_line(chosen[residual <= edge_outlier_mm])  # without another edge's
         d = line.direction if line.direction @ f.direction[:2] >= 0 else -line.direction
         at = np.array([*line.point, c[2]])  # the fit's centroid: offset and angle independent
         values = [float(m[:2] @ (line.point - c[:2])) for m in f.directions]
@@ -416,7 +431,11 @@ def _measure(
         return rows, np.array(values), np.diag(np.maximum(variances, TOL.round_off))
     if f.kind == "circular_edge":
         chosen = edges[edge_distance(f, edges) <= window]
-        return _centre(fit_circle(chosen, f.size, c), f, q, rotation)
+        circle = fit_circle(chosen, f.size, c)
+        residual = np.abs(np.linalg.norm(chosen[:, :2] - circle.centre, axis=1) - f.size)
+        if 3 <= int((residual <= edge_outlier_mm).sum()) < len(chosen):
+            circle = fit_circle(chosen[residual <= edge_outlier_mm], f.size, c)
+        return _centre(circle, f, q, rotation)
     points = np.concatenate([line.points[line.valid] for line in lines]).reshape(-1, 3)
     assert f.normal is not None
     if f.kind == "planar_face":

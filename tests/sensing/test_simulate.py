@@ -94,3 +94,32 @@ def test_fuse_is_the_scalar_kalman_update() -> None:
     # a prior that is exactly known stays so, without an inverse of it
     gain, posterior = fuse(np.zeros((1, 1)), np.array([[1.0]]), np.array([[1.0]]))
     assert gain[0, 0] == 0.0 and posterior[0, 0] == 0.0
+
+
+def test_an_edge_point_of_the_other_slot_edge_does_not_pull_the_fit() -> None:
+    """Eleven points on the edge y = 0 and one of the slot's other edge, 1.2 mm away: the
+    second fit leaves it out, so the measured offset is the edge's, not 0.1 mm off."""
+    from apo_kb.planning.features import PlannedFeature
+    from apo_kb.sensing.simulate import _measure
+
+    edge = PlannedFeature(
+        "e",
+        "bolt",
+        "straight_edge",
+        "straight_edge",
+        np.array([[0.0, 1.0, 0.0]]),
+        False,
+        np.zeros(3),
+        12.0,
+        np.array([1.0, 0.0, 0.0]),
+        np.array([0.0, 0.0, 1.0]),
+    )
+    rng = np.random.default_rng(0)
+    x = np.linspace(-5, 5, 11)
+    points = np.column_stack([x, rng.normal(0, 0.01, 11), np.zeros(11)])
+    points = np.vstack([points, [[5.5, 1.2, 0.0]]])
+    q = np.array([[0.0, 1.0, 0.0]])
+    _, values, _ = _measure(edge, [], points, 2.0, q, False, 0.3, 0.4)
+    assert abs(float(values[0])) < 0.02
+    _, pulled, _ = _measure(edge, [], points, 2.0, q, False, 0.3, 10.0)  # no point left out
+    assert abs(float(pulled[0])) > 0.05
