@@ -348,6 +348,9 @@ def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
     kb, ids = loaded
     if args.sweep:
         return _sweep(kb, ids, args.sweep, out)
+    if args.svg and len(ids) != 1:
+        print(f"apo-kb plan: --svg draws one instance; {len(ids)} were named", file=out)
+        return EXIT_USAGE
     strategies, status, records = [], EXIT_OK, []
     for instance_id in ids:
         try:
@@ -361,7 +364,7 @@ def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
         records.append(s.to_dict())
         if s.chosen is None:
             status = EXIT_FINDINGS
-        if args.svg and len(ids) == 1:
+        if args.svg:
             _write_if_allowed(Path(args.svg), strategy_svg(s), s.chosen is not None, out)
     if args.format == "text":
         if len(ids) == 1 and strategies:

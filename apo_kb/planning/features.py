@@ -19,7 +19,6 @@ from __future__ import annotations
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -150,27 +149,6 @@ class PlannedFeature:
 
     min_points: int = 2
     """Fewest points the primitive needs."""
-
-    @cached_property
-    def sampled(self) -> tuple[FloatArray, FloatArray]:
-        """:meth:`samples`, computed once."""
-        return self.samples()
-
-    def samples(self) -> tuple[FloatArray, FloatArray]:
-        """Sample points on the feature and the surface normal at each (for incidence)."""
-        c, n = self.centre, self.normal if self.normal is not None else np.array([0.0, 0, 1])
-        if self.kind == "straight_edge" and self.direction is not None:
-            t = np.linspace(-0.5, 0.5, 7)[:, None] * self.size
-            return c + t * self.direction, np.tile(n, (7, 1))
-        if self.kind in ("circular_edge", "cylindrical_face"):
-            u = complement_basis(2, unit_rows(n[None, :]))
-            angles = np.radians(np.arange(0, 360, 30))
-            radial = np.cos(angles)[:, None] * u[0] + np.sin(angles)[:, None] * u[1]
-            points = c + self.size * radial
-            return points, (radial if self.kind == "cylindrical_face" else np.tile(n, (12, 1)))
-        u = complement_basis(2, unit_rows(n[None, :]))
-        grid = np.array([(a, b) for a in (-0.4, 0.0, 0.4) for b in (-0.4, 0.0, 0.4)]) * self.size
-        return c + grid @ u, np.tile(n, (9, 1))
 
     def signature(self, observe: FloatArray) -> tuple[str, str, tuple[float, ...], bool]:
         """What the feature contributes to measuring ``observe``: slot, kind, the measured

@@ -194,7 +194,7 @@ class _Trial:
         self.env_prior, self.robot_prior = priors(u, self.q, self.rotation, s.lever_mm)
         # how far a feature may be from where it is expected: three deviations of the
         # position errors (and of the rotation's, at the farthest feature), plus a margin
-        reach = max(float(np.hypot(*f.centre[:2])) + f.size / 2 for f in s.features)
+        reach = max((float(np.hypot(*f.centre[:2])) + f.size / 2 for f in s.features), default=0.0)
         turn = math.radians(u.object_rotation_sigma_deg) * reach if self.rotation else 0.0
         self.window = 3 * max(u.object_position_sigma_mm, self.sigma_robot, turn) + 1.0
         noise = lrf.sensor.noise

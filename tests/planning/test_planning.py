@@ -299,3 +299,12 @@ def test_an_instance_file_of_the_catalogue_plans_each_operation_once() -> None:
     names = [s["operation"] for s in json.loads(text)["strategies"]]
     assert "duplicate-id" not in text and names[0] == "peg_in_hole_r5"
     assert sorted(names) == sorted(set(names)) == sorted(load_catalog(CATALOG).instances)
+
+
+def test_svg_with_several_instances_is_a_usage_error(tmp_path: Path) -> None:
+    svg = tmp_path / "plans.svg"
+    code, out = run_cli("plan", "peg_in_hole_r5", "block_along_wall_w20", "--svg", str(svg))
+    assert code == 2 and "--svg draws one instance; 2 were named" in out
+    assert not svg.exists()
+    code, _ = run_cli("plan", "--svg", str(svg))  # none named: every bundled one
+    assert code == 2 and not svg.exists()
