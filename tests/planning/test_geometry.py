@@ -7,6 +7,7 @@ import pytest
 
 from apo_kb.kb import load_catalog
 from apo_kb.planning.geometry import SceneGeometry, pose_matrix
+from apo_kb.tolerance import TOL
 from tests.conftest import CATALOG
 
 
@@ -25,7 +26,7 @@ def test_embree_and_trimesh_engines_agree(scene: object) -> None:
     slow = SceneGeometry(scene, engine="trimesh").first_hits(origins, directions)  # type: ignore[arg-type]
     finite = np.isfinite(slow[0])
     assert np.array_equal(np.isfinite(fast[0]), finite)
-    assert np.allclose(fast[0][finite], slow[0][finite], rtol=1e-4)
+    assert np.allclose(fast[0][finite], slow[0][finite], rtol=TOL.round_off)  # both double
     assert fast[1] == slow[1]
 
 

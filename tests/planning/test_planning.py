@@ -15,6 +15,7 @@ from apo_kb.planning.candidates import Candidate, pose, samples
 from apo_kb.planning.evaluation import Context, predict
 from apo_kb.planning.features import PlannedFeature, measured, smallest_spanning
 from apo_kb.planning.strategy import Strategy, plan
+from apo_kb.tolerance import TOL
 from tests.conftest import CATALOG, run_cli
 
 
@@ -62,13 +63,13 @@ def test_group_b_one_hole_edge_perpendicular_to_the_movable_direction(
     s = plans["block_along_wall_w20"]
     (movable,) = s.operation.need.observe_translation
     (edge,) = s.features
-    assert edge.kind == "straight_edge" and abs(float(edge.direction @ movable)) < 1e-12
+    assert edge.kind == "straight_edge" and abs(float(edge.direction @ movable)) < TOL.round_off
 
 
 def test_group_a_a_pair_of_neighbouring_hole_edges(plans: dict[str, Strategy]) -> None:
     s = plans["block_into_hole_w20"]
     edges = [f for f in s.features if f.slot == "hole"]
-    assert len(edges) == 2 and abs(float(edges[0].direction @ edges[1].direction)) < 1e-12
+    assert len(edges) == 2 and abs(float(edges[0].direction @ edges[1].direction)) < TOL.round_off
 
 
 def test_template_and_scratch_reach_the_same_dofs_and_features(kb: KnowledgeBase) -> None:
@@ -174,7 +175,7 @@ def test_circle_crossings_lie_on_the_circle_and_on_the_laser_planes(kb: Knowledg
     assert np.allclose(np.linalg.norm(radial, axis=1), 5.0)
     assert np.allclose(s.measures[:, :2], radial / 5.0)
     normal = np.cross(p.view, p.slit)
-    assert np.allclose(np.einsum("ij,j->i", s.points - s.origins, normal), 0.0, atol=1e-9)
+    assert np.allclose(np.einsum("ij,j->i", s.points - s.origins, normal), 0.0, atol=TOL.length)
 
 
 def test_plan_table_and_json_are_deterministic(tmp_path: Path) -> None:

@@ -15,6 +15,7 @@ from apo_kb.planning.geometry import RAY_BATCH, pose_matrix
 from apo_kb.sensing.fitting import FittingError, edge_events, fit_circle, fit_line, fit_plane
 from apo_kb.sensing.lrf import ScanLine, SimulatedLRF
 from apo_kb.sensing.simulate import edge_distance
+from apo_kb.tolerance import TOL
 from tests.conftest import CATALOG
 
 SENSOR = load_catalog(CATALOG).sensors["lrf"].value
@@ -106,7 +107,7 @@ def test_a_hole_rim_circle_is_recovered_within_its_fitted_uncertainty() -> None:
     rim = _edges_of(hole, lines)
     fit = fit_circle(rim)
     sigma = np.sqrt(np.diag(fit.covariance))
-    assert np.all(np.abs(fit.centre - truth[:2, 3]) < 4 * sigma[:2] + 1e-3)
+    assert np.all(np.abs(fit.centre - truth[:2, 3]) < 4 * sigma[:2])
     assert abs(fit.radius - 5.0) < 4 * sigma[2] + 0.02  # the mesh's 256-gon is 0.0004 mm short
     assert (rim[:, 1] < 0).any() and (rim[:, 1] > 0).any()  # where each line enters and leaves
 
@@ -122,8 +123,8 @@ def test_a_plane_offset_is_recovered() -> None:
     points = np.concatenate([line.points[line.valid] for line in lines])
     fit = fit_plane(points)
     assert fit.count > 100
-    assert abs(fit.offset - 0.15) < 4 * fit.sigma_offset + 1e-6
-    assert fit.normal[2] == pytest.approx(1.0, abs=1e-3)
+    assert abs(fit.offset - 0.15) < 4 * fit.sigma_offset
+    assert fit.normal[2] == pytest.approx(1.0, abs=TOL.visibility)  # a 0.06° tilt at most
 
 
 def test_the_scan_is_repeatable_and_noisy() -> None:
@@ -171,7 +172,9 @@ def test_the_scan_does_not_depend_on_the_ray_batch_or_engine(
     assert sum(int(line.valid.sum()) for line in lines) > 1000
     for got, expected in zip(lines, reference, strict=True):
         assert np.array_equal(got.valid, expected.valid)
-        assert np.allclose(got.points[got.valid], expected.points[expected.valid], atol=1e-6)
+        assert np.allclose(
+            got.points[got.valid], expected.points[expected.valid], atol=TOL.planarity
+        )
 
 
 def test_a_short_arc_gives_the_centre_when_the_radius_is_known() -> None:
@@ -184,7 +187,7 @@ def test_a_short_arc_gives_the_centre_when_the_radius_is_known() -> None:
     points += rng.normal(0, 0.01, points.shape)
     fit = fit_circle(points, radius=5.0, guess=np.zeros(2))
     sigma = np.sqrt(np.diag(fit.covariance)[:2])
-    assert np.all(np.abs(fit.centre - centre) < 4 * sigma + 1e-4)
+    assert np.all(np.abs(fit.centre - centre) < 4 * sigma)
     assert fit.radius == 5.0 and fit.covariance[2, 2] == 0.0
     with pytest.raises(FittingError, match="at least 3"):
         fit_circle(points[:2], radius=5.0)
@@ -217,7 +220,7 @@ def test_points_outside_the_working_area_are_not_kept() -> None:
     for line in lines:
         kept = line.valid
         assert kept.any() and np.all(np.abs(line.along[kept]) <= along / 2)
-        assert np.all(np.abs(line.points[kept, 2]) < 1e-6)  # the plate only
+        assert np.all(np.abs(line.points[kept, 2]) < TOL.length)  # the plate only
         assert np.all(np.abs((line.points[kept] - line.origin) @ p.view - 250.0) <= depth / 2)
     whole = SENSOR.model_copy(
         update={"range": SENSOR.range.model_copy(update={"working_area_mm": [80.0, 400.0]})}
