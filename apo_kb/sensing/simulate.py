@@ -200,7 +200,8 @@ class _Trial:
         noise = lrf.sensor.noise
         self.outlier_mm = OUTLIER_SIGMAS * math.hypot(noise.sigma_range_mm, noise.sigma_lateral_mm)
         # where the rays fall along the slit, as a fraction of their spacing: the sensor's
-        # arm does not place the rays to a fraction of their spacing, so each trial draws it
+        # arm does not place the rays to a fraction of their spacing, so each scan draws it
+        # (the first here; the loop draws it again before each further scan)
         self.ray_phase = ray_phase
         self.phase = self.draw_phase()
 
