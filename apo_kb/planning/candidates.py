@@ -137,12 +137,6 @@ class Candidate:
     rejected: str = ""
     """Why it was rejected ("" when feasible)."""
 
-    seen: dict[str, int] = field(default_factory=dict)
-    """Feature id → sample points that pass every check."""
-
-    incidence_deg: dict[str, float] = field(default_factory=dict)
-    """Feature id → mean incidence angle of the laser on its passing points."""
-
     passing: dict[str, Samples] = field(default_factory=dict)
     """Feature id → its samples that pass every check (what the evaluation counts)."""
 
@@ -359,7 +353,6 @@ class _Check:
     feature: PlannedFeature
     samples: Samples
     ok: NDArray[np.bool_]
-    incidence: FloatArray
     failures: list[str]
 
 
@@ -391,7 +384,7 @@ def _local_checks(feature: PlannedFeature, c: Candidate, sensor: Sensor) -> _Che
     failures += ["incidence too steep"] * int((ok & steep).sum())
     if not len(s.points):
         failures.append("no laser line of the scan crosses it")
-    return _Check(c, feature, s, ok & ~steep, incidence, failures)
+    return _Check(c, feature, s, ok & ~steep, failures)
 
 
 def _lines_of_sight(checks: list[_Check], geometry: SceneGeometry, who: str) -> None:
@@ -448,8 +441,6 @@ def candidates(
     for check in checks:
         c, f = check.candidate, check.feature
         count = int(check.ok.sum())
-        c.seen[f.id] = count
-        c.incidence_deg[f.id] = float(check.incidence[check.ok].mean()) if count else 90.0
         c.passing[f.id] = check.samples.subset(check.ok)
         if count < f.min_points and not c.rejected:
             failure = Counter(check.failures).most_common(1)[0][0] if check.failures else ""
