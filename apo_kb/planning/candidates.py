@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from apo_kb.contact.subspace import complement_basis
 from apo_kb.contact.vectors import cross, unit_rows
 from apo_kb.models.sensor import Sensor
-from apo_kb.planning.features import PlannedFeature
+from apo_kb.planning.features import VERTICAL, PlannedFeature
 from apo_kb.planning.geometry import SceneGeometry
 from apo_kb.planning.instantiate import Feasible
 from apo_kb.tolerance import TOL
@@ -169,7 +169,7 @@ def pose(
     # The camera sits off the laser plane, on its lower side: it looks at the features at a
     # shallower angle than the laser, under whatever holds the manipulated object.
     camera = origin - (sensor.baseline_mm or 0.0) * off_plane / np.linalg.norm(off_plane)
-    offsets = np.linspace(-0.5, 0.5, SCAN_POSITIONS)[:, None] * scan_length * np.array([0, 0, 1])
+    offsets = np.linspace(-0.5, 0.5, SCAN_POSITIONS)[:, None] * scan_length * VERTICAL
     width = sensor.range.slit_width_mm or 2 * standoff * math.tan(
         math.radians(sensor.range.fov_deg / 2)
     )
@@ -199,7 +199,7 @@ def working_area(sensor: Sensor, pose: Pose) -> tuple[float, float]:
 
 def samples(f: PlannedFeature, p: Pose) -> Samples:
     """Where the scan at ``p`` measures feature ``f`` (see :class:`Samples`)."""
-    normal = f.normal if f.normal is not None else np.array([0.0, 0.0, 1.0])
+    normal = f.normal if f.normal is not None else VERTICAL
     plane = cross(p.view, p.slit)
     plane = plane / np.linalg.norm(plane)  # normal of every laser plane of the scan
     offset = (p.scan - f.centre) @ plane  # each laser plane's offset from the feature centre
@@ -330,9 +330,8 @@ def _swept_size(sensor: Sensor, scan_length: float, p: Pose) -> list[float]:
     """The body box grown to hold the whole scan (the motion is vertical; in the body's frame
     it has components along its x and z axes)."""
     x, y, z = sensor.mount.body_size_mm
-    up = np.array([0.0, 0.0, 1.0])
-    along_x = abs(float(cross(p.slit, p.view) @ up)) * scan_length
-    along_z = abs(float(p.view @ up)) * scan_length
+    along_x = abs(float(cross(p.slit, p.view) @ VERTICAL)) * scan_length
+    along_z = abs(float(p.view @ VERTICAL)) * scan_length
     return [x + along_x, y, z + along_z]
 
 

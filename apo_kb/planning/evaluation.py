@@ -49,7 +49,7 @@ from apo_kb.contact.vectors import cross
 from apo_kb.models.sensor import Sensor
 from apo_kb.models.task_instance import Uncertainty
 from apo_kb.planning.candidates import Candidate
-from apo_kb.planning.features import PlannedFeature
+from apo_kb.planning.features import VERTICAL, PlannedFeature
 from apo_kb.tolerance import TOL
 
 __all__ = [
@@ -66,7 +66,6 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-_UP = np.array([0.0, 0.0, 1.0])
 
 MONTE_CARLO_SAMPLES = 20_000
 """Samples of the joint evaluator (seeded, so results repeat)."""
@@ -129,7 +128,7 @@ def measurement_rows(
     ``t + θ z × at``), then, for a straight edge that fixes the rotation, a row for its
     direction's angle.  The simulated execution estimates displacements with these rows.
     """
-    lever = cross(_UP, f.centre if at is None else at)  # displacement per radian about z
+    lever = cross(VERTICAL, f.centre if at is None else at)  # displacement per radian about z
     rows = [_row(m, q, lever, rotation) for m in f.directions]
     if rotation and f.kind == "straight_edge" and f.fixes_rotation:
         rows.append(np.array([0.0] * len(q) + [1.0]))
@@ -159,7 +158,7 @@ def sample_rows(f: PlannedFeature, c: Candidate, ctx: Context) -> tuple[FloatArr
     var = var + along**2 * lateral
     rows = s.measures @ ctx.observe.T  # per sample: [Q m, m · (z × p)]
     if ctx.rotation:
-        turn = np.einsum("ij,ij->i", s.measures, np.cross(_UP, s.points))
+        turn = np.einsum("ij,ij->i", s.measures, np.cross(VERTICAL, s.points))
         rows = np.column_stack([rows, turn])
     return rows.reshape(-1, dim), np.maximum(var, TOL.round_off) / s.weight
 

@@ -29,6 +29,7 @@ from apo_kb.models.features import FeatureKind, Measures
 from apo_kb.tolerance import TOL
 
 __all__ = [
+    "VERTICAL",
     "FeatureGeometryError",
     "PlannedFeature",
     "measured",
@@ -38,7 +39,8 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-_VERTICAL = np.array([0.0, 0.0, 1.0])
+VERTICAL = np.array([0.0, 0.0, 1.0])
+"""The task frame's vertical: the insertion direction and the axis of the observed rotation."""
 
 
 class FeatureGeometryError(ValueError):

@@ -38,7 +38,7 @@ from apo_kb.configuration import expand_contact
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.contact_configuration import CylinderContact, FaceContact, PointContact
 from apo_kb.models.features import FeatureKind
-from apo_kb.planning.features import PlannedFeature, measured, smallest_spanning
+from apo_kb.planning.features import VERTICAL, PlannedFeature, measured, smallest_spanning
 from apo_kb.planning.instantiate import Feasible, Operation, PlanningError
 
 __all__ = ["OBSERVE_RATIO", "candidate_features", "observed_slots", "scratch_feasible", "select"]
@@ -46,8 +46,6 @@ __all__ = ["OBSERVE_RATIO", "candidate_features", "observed_slots", "scratch_fea
 OBSERVE_RATIO = 0.25
 """The manipulated object is observed when the robot's positional sigma is at least this
 fraction of the environment object's."""
-
-_UP = np.array([0.0, 0.0, 1.0])
 
 
 def _feature(
@@ -117,7 +115,7 @@ def candidate_features(kb: KnowledgeBase, op: Operation) -> list[PlannedFeature]
             centre, size = vertices.mean(axis=0), float(np.ptp(vertices, axis=0).max())
             if abs(n[2]) < 0.5:  # a side wall: its top edge, and the object's face
                 top = vertices[np.isclose(vertices[:, 2], vertices[:, 2].max())]
-                edge = np.cross(_UP, n)
+                edge = np.cross(VERTICAL, n)
                 edge = edge / np.linalg.norm(edge)
                 length = float(np.ptp(top @ edge)) if len(top) > 1 else size
                 found.append(
@@ -130,7 +128,7 @@ def candidate_features(kb: KnowledgeBase, op: Operation) -> list[PlannedFeature]
                         top.mean(axis=0),
                         length,
                         edge,
-                        _UP,
+                        VERTICAL,
                     )
                 )
             else:
@@ -159,7 +157,7 @@ def candidate_features(kb: KnowledgeBase, op: Operation) -> list[PlannedFeature]
         elif isinstance(contact, PointContact):
             points, normals = expand_contact(contact)
             n = normals[0] / np.linalg.norm(normals[0])
-            along = np.cross(_UP, n)
+            along = np.cross(VERTICAL, n)
             if np.linalg.norm(along) == 0:
                 continue  # a horizontal contact point gives no edge to follow
             along = along / np.linalg.norm(along)
@@ -174,7 +172,7 @@ def candidate_features(kb: KnowledgeBase, op: Operation) -> list[PlannedFeature]
                         points[0],
                         4.0,
                         along,
-                        _UP,
+                        VERTICAL,
                     )
                 )
     heights = []
