@@ -21,7 +21,6 @@ import sys
 import time
 
 import numpy as np
-import trimesh
 from numpy.typing import NDArray
 
 from apo_kb.kb import default_catalog, load_catalog
@@ -33,12 +32,9 @@ from apo_kb.sensing.simulate import simulate
 def _through_trimesh_wrapper(
     caster: geometry.RayCaster, origins: NDArray[np.float64], directions: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
-    """The baseline: Embree through trimesh's wrapper, distances from the hit locations."""
-    wrapper = caster.__dict__.get("_wrapper")
-    if wrapper is None:
-        from trimesh.ray.ray_pyembree import RayMeshIntersector
-
-        wrapper = caster.__dict__["_wrapper"] = RayMeshIntersector(caster.__dict__["_mesh"])
+    """The baseline: Embree through trimesh's wrapper (the mesh's own ``ray``, which trimesh
+    builds once with Embree when embreex is installed), distances from the hit locations."""
+    wrapper = caster.mesh.ray
     distances = np.full(len(origins), np.inf)
     faces = np.full(len(origins), -1, dtype=np.intp)
     locations, rays, tris = wrapper.intersects_location(origins, directions, multiple_hits=False)
@@ -57,12 +53,6 @@ def main() -> int:
     simulate(kb, "peg_in_hole_r5", trials=1, seed=0, candidates=1)  # warm caches
     rates = {}
     cast = geometry.RayCaster._cast
-    init = geometry.RayCaster.__init__
-
-    def keep_mesh(self: geometry.RayCaster, mesh: trimesh.Trimesh, engine: str) -> None:
-        init(self, mesh, engine)
-        self.__dict__["_mesh"] = mesh
-
     runs = (
         ("embree", "embree", args.trials, None, cast),
         ("trimesh", "trimesh", args.fallback_trials, geometry.RAY_BATCH["trimesh"], cast),
@@ -73,7 +63,6 @@ def main() -> int:
         saved = geometry.RAY_BATCH[engine]
         geometry.RAY_BATCH[engine] = batch
         geometry.RayCaster._cast = method  # type: ignore[method-assign,assignment]
-        geometry.RayCaster.__init__ = keep_mesh  # type: ignore[method-assign]
         try:
             start = time.perf_counter()
             result = simulate(
@@ -83,7 +72,6 @@ def main() -> int:
         finally:
             geometry.RAY_BATCH[engine] = saved
             geometry.RayCaster._cast = cast  # type: ignore[method-assign]
-            geometry.RayCaster.__init__ = init  # type: ignore[method-assign]
         o = result.outcomes[0]
         rates[label] = trials / elapsed
         print(

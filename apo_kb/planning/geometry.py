@@ -167,6 +167,8 @@ class RayCaster:
     """
 
     def __init__(self, mesh: trimesh.Trimesh, engine: RayEngine) -> None:
+        self.mesh = mesh
+        """The mesh."""
         self.engine = engine
         """``embree`` or ``trimesh``."""
         self.corner = np.asarray(mesh.bounds[0], dtype=np.float64)

@@ -72,17 +72,6 @@ class SimulatedLRF:
     def _casters(self) -> dict[str, RayCaster]:
         return {k: RayCaster(m, self.engine) for k, m in self.meshes.items()}
 
-    def noise_free(self) -> SimulatedLRF:
-        """The same range finder without noise (sharing the ray casters), for predicted scans."""
-        noise = self.sensor.noise.model_copy(
-            update={"sigma_range_mm": 0.0, "sigma_lateral_mm": 0.0}
-        )
-        clean = SimulatedLRF(
-            self.sensor.model_copy(update={"noise": noise}), self.meshes, self.engine
-        )
-        clean.__dict__["_casters"] = self._casters
-        return clean
-
     def first_hits(
         self,
         origins: FloatArray,
@@ -105,10 +94,11 @@ class SimulatedLRF:
     def scan(
         self,
         pose: Pose,
-        rng: np.random.Generator,
+        rng: np.random.Generator | None = None,
         offsets: Mapping[str, FloatArray] | None = None,
     ) -> list[ScanLine]:
-        """The laser lines of a scan at ``pose``, with noise."""
+        """The laser lines of a scan at ``pose``, with noise drawn from ``rng`` (without
+        one, the noise-free scan a prediction uses)."""
         rng_model, noise = self.sensor.range, self.sensor.noise
         width = pose.ray_spacing_mm * (RAYS_PER_LINE - 1)
         along = np.linspace(-width / 2, width / 2, RAYS_PER_LINE)
@@ -134,12 +124,11 @@ class SimulatedLRF:
         if len(idx):
             hits = self.first_hits(cameras[idx], to_point[idx] / length[idx, None], offsets)
             ok[idx] = hits >= length[idx] * (1 - TOL.visibility)
-        count = len(points)
-        noisy = (
-            points
-            + rng.normal(0, noise.sigma_range_mm, (count, 1)) * all_directions
-            + rng.normal(0, noise.sigma_lateral_mm, (count, 1)) * pose.slit
-        )
+        noisy = points.copy()
+        if rng is not None:
+            count = len(points)
+            noisy += rng.normal(0, noise.sigma_range_mm, (count, 1)) * all_directions
+            noisy += rng.normal(0, noise.sigma_lateral_mm, (count, 1)) * pose.slit
         noisy[~ok] = np.nan
         lines = [
             ScanLine(origin, along, noisy[k * RAYS_PER_LINE : (k + 1) * RAYS_PER_LINE], directions)

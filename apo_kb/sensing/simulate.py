@@ -341,8 +341,7 @@ Expected = dict[str, list[tuple[int, int, FloatArray]]]
 def expected_events(lrf: SimulatedLRF, c: Candidate, features: list[PlannedFeature]) -> Expected:
     """Model-based prediction: the edge events of each feature in a noise-free scan of the
     nominal scene from the same pose."""
-    clean = lrf.noise_free()
-    events = edge_events(clean.scan(c.pose, np.random.default_rng(0)), EDGE_STEP_MM)
+    events = edge_events(lrf.scan(c.pose), EDGE_STEP_MM)
     out = {}
     for f in features:
         if f.kind in ("straight_edge", "circular_edge") and len(events.points):

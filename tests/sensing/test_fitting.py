@@ -197,11 +197,11 @@ def test_a_corner_the_laser_sees_both_sides_of_is_a_crease() -> None:
     """A block's top edge seen from its side: top and side face are both lit, so the edge is
     no step; the crease detector puts it where the two faces meet."""
     meshes = {"block": _box([40, 40, 20], [0, 0, -10])}
-    lrf = SimulatedLRF(SENSOR, meshes).noise_free()
+    lrf = SimulatedLRF(SENSOR, meshes)
     # looking towards -x at 45 degrees, obliquely so that the laser lines cross the edge:
     # the laser meets the top (z = 0) and the side x = 20
     p = pose(np.array([20.0, 0.0, 0.0]), 150.0, 45.0, 250.0, SENSOR, 6.0)
-    lines = lrf.scan(p, np.random.default_rng(0))
+    lines = lrf.scan(p)  # without noise
     events = edge_events(lines, min_step_mm=0.25)
     creases = events.points[events.side == 0]
     near = creases[np.hypot(creases[:, 0] - 20.0, creases[:, 2]) < 0.5]
@@ -215,7 +215,7 @@ def test_points_outside_the_working_area_are_not_kept() -> None:
     the 60 mm."""
     meshes = {"plate": _box([200, 200, 4], [0, 0, -2]), "floor": _box([400, 400, 4], [0, 0, -32])}
     p = pose(np.zeros(3), 0.0, 60.0, 250.0, SENSOR, 4.0)
-    lines = SimulatedLRF(SENSOR, meshes).noise_free().scan(p, np.random.default_rng(0))
+    lines = SimulatedLRF(SENSOR, meshes).scan(p)
     along, depth = SENSOR.range.working_area_mm or [0.0, 0.0]
     for line in lines:
         kept = line.valid
@@ -225,5 +225,5 @@ def test_points_outside_the_working_area_are_not_kept() -> None:
     whole = SENSOR.model_copy(
         update={"range": SENSOR.range.model_copy(update={"working_area_mm": [80.0, 400.0]})}
     )
-    wide = SimulatedLRF(whole, meshes).noise_free().scan(p, np.random.default_rng(0))
+    wide = SimulatedLRF(whole, meshes).scan(p)
     assert sum(int(w.valid.sum()) for w in wide) > sum(int(n.valid.sum()) for n in lines)
