@@ -219,8 +219,9 @@ def crease_events(
     centre = np.arange(k, rays - k)
     whole = rough[:, centre + k] == rough[:, centre - k]  # 2k smooth steps around the centre
     # the point between the windows is left out: the corner lies on one side of it or the other
-    left = _window_lines(a, b, centre - k, k)
-    right = _window_lines(a, b, centre + 1, k)
+    sums = _running_sums(a, b)
+    left = _window_lines(sums, centre - k, k)
+    right = _window_lines(sums, centre + 1, k)
     cos_turn = np.abs(left[2] * right[2] + left[3] * right[3])
     turn = np.where(whole, np.degrees(np.arccos(np.clip(cos_turn, 0.0, 1.0))), 0.0)
     peak = np.zeros_like(turn, dtype=bool)
@@ -248,21 +249,23 @@ def crease_events(
     return out[ok], line_of[ok].astype(np.intp), centre[at][ok].astype(np.intp)
 
 
+def _running_sums(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Running sums along each line of ``a``, ``b``, ``a²``, ``b²`` and ``ab``, from 0: shape
+    (5, lines, rays + 1)."""
+    moments = np.stack([a, b, a * a, b * b, a * b])
+    return np.concatenate([np.zeros((5, *a.shape[:1], 1)), np.cumsum(moments, axis=2)], axis=2)
+
+
 def _window_lines(
-    a: FloatArray, b: FloatArray, starts: NDArray[np.intp], size: int
+    sums: FloatArray, starts: NDArray[np.intp], size: int
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Centroid (a, b) and unit direction (a, b) of the total-least-squares line through
-    each window ``[start, start + size)`` of every line, from running sums."""
-
-    def window_sum(v: FloatArray) -> FloatArray:
-        c = np.concatenate([np.zeros((len(v), 1)), np.cumsum(v, axis=1)], axis=1)
-        return np.asarray(c[:, starts + size] - c[:, starts])
-
-    ma, mb = window_sum(a) / size, window_sum(b) / size
-    saa = window_sum(a * a) - size * ma * ma
-    sbb = window_sum(b * b) - size * mb * mb
-    sab = window_sum(a * b) - size * ma * mb
-    angle = 0.5 * np.arctan2(2 * sab, saa - sbb)
+    each window ``[start, start + size)`` of every line, from the running sums."""
+    sa, sb, saa, sbb, sab = sums[:, :, starts + size] - sums[:, :, starts]
+    ma, mb = sa / size, sb / size
+    angle = 0.5 * np.arctan2(
+        2 * (sab - size * ma * mb), (saa - size * ma * ma) - (sbb - size * mb * mb)
+    )
     return ma, mb, np.cos(angle), np.sin(angle)
 
 
