@@ -41,6 +41,7 @@ from numpy.typing import NDArray
 
 from apo_kb.contact.subspace import complement_basis
 from apo_kb.kb import KnowledgeBase
+from apo_kb.models.sensor import Noise
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.evaluation import (
     fuse,
@@ -197,8 +198,7 @@ class _Trial:
         reach = max((float(np.hypot(*f.centre[:2])) + f.size / 2 for f in s.features), default=0.0)
         turn = math.radians(u.object_rotation_sigma_deg) * reach if self.rotation else 0.0
         self.window = 3 * max(u.object_position_sigma_mm, self.sigma_robot, turn) + 1.0
-        noise = lrf.sensor.noise
-        self.outlier_mm = OUTLIER_SIGMAS * math.hypot(noise.sigma_range_mm, noise.sigma_lateral_mm)
+        self.outlier_mm = OUTLIER_SIGMAS * _point_sigma(lrf.sensor.noise, 0.0)
         # where the rays fall along the slit, as a fraction of their spacing: the sensor's
         # arm does not place the rays to a fraction of their spacing, so each scan draws it
         # (the first here; the loop draws it again before each further scan)
@@ -238,14 +238,7 @@ class _Trial:
         p = replace(p, origin=p.origin + shift, camera=p.camera + shift, scan=p.scan + shift)
         lines = self.lrf.scan(p, self.rng, self._offsets())
         edges = _match(edge_events(lines, EDGE_STEP_MM), expected, self.window)
-        # an edge point's deviation: the noise and where the edge falls between two rays
-        sensor_noise = self.lrf.sensor.noise
-        point_sigma = math.sqrt(
-            sensor_noise.sigma_range_mm**2
-            + sensor_noise.sigma_lateral_mm**2
-            + p.ray_spacing_mm**2 / 12
-        )
-        edge_outlier_mm = OUTLIER_SIGMAS * point_sigma
+        edge_outlier_mm = OUTLIER_SIGMAS * _point_sigma(self.lrf.sensor.noise, p.ray_spacing_mm)
         estimates = {}
         covariance = np.zeros_like(self.robot_prior)
         for slot in sorted({f.slot for f in self.s.features}):
@@ -287,6 +280,12 @@ class _Trial:
         )
         if self.rotation:
             self.r_manip += float(correction[k]) + self.rng.normal(0, self.sigma_robot / self.lever)
+
+
+def _point_sigma(noise: Noise, spacing_mm: float) -> float:
+    """A measured point's deviation in any direction, at most: the noise, and for an edge
+    point where the edge falls between two rays ``spacing_mm`` apart (0 for a face)."""
+    return math.sqrt(noise.sigma_range_mm**2 + noise.sigma_lateral_mm**2 + spacing_mm**2 / 12)
 
 
 def edge_distance(f: PlannedFeature, points: FloatArray) -> FloatArray:
@@ -398,6 +397,13 @@ def _centre(circle: CircleFit, f: PlannedFeature, q: FloatArray, rotation: bool)
     return _rows(f, q, rotation, f.centre), values, cov + np.eye(len(d)) * TOL.round_off
 
 
+def _inliers(points: FloatArray, residual: FloatArray, limit: float) -> FloatArray | None:
+    """The edge points within ``limit`` of a first fit, for a second one (the others are
+    another edge's); None when there is nothing to leave out or too little would stay."""
+    keep = residual <= limit
+    return points[keep] if 3 <= int(keep.sum()) < len(points) else None
+
+
 def _measure(
     f: PlannedFeature,
     lines: list[ScanLine],
@@ -416,9 +422,8 @@ def _measure(
         assert f.direction is not None
         chosen = edges[edge_distance(f, edges) <= window]
         line = fit_line(chosen)
-        residual = np.abs((chosen[:, :2] - line.point) @ line.normal)
-        if 3 <= int((residual <= edge_outlier_mm).sum()) < len(chosen):
-            line = fit_line(chosen[residual <= edge_outlier_mm])  # without another edge's
+        kept = _inliers(chosen, np.abs((chosen[:, :2] - line.point) @ line.normal), edge_outlier_mm)
+        line = line if kept is None else fit_line(kept)
         d = line.direction if line.direction @ f.direction[:2] >= 0 else -line.direction
         at = np.array([*line.point, c[2]])  # the fit's centroid: offset and angle independent
         values = [float(m[:2] @ (line.point - c[:2])) for m in f.directions]
@@ -432,10 +437,9 @@ def _measure(
     if f.kind == "circular_edge":
         chosen = edges[edge_distance(f, edges) <= window]
         circle = fit_circle(chosen, f.size, c)
-        residual = np.abs(np.linalg.norm(chosen[:, :2] - circle.centre, axis=1) - f.size)
-        if 3 <= int((residual <= edge_outlier_mm).sum()) < len(chosen):
-            circle = fit_circle(chosen[residual <= edge_outlier_mm], f.size, c)
-        return _centre(circle, f, q, rotation)
+        radial = np.linalg.norm(chosen[:, :2] - circle.centre, axis=1)
+        kept = _inliers(chosen, np.abs(radial - f.size), edge_outlier_mm)
+        return _centre(circle if kept is None else fit_circle(kept, f.size, c), f, q, rotation)
     points = np.concatenate([line.points[line.valid] for line in lines]).reshape(-1, 3)
     assert f.normal is not None
     if f.kind == "planar_face":
@@ -503,6 +507,16 @@ def simulate(
     return Simulation(s, outcomes, seed)
 
 
+def _attempt(
+    t: _Trial, c: Candidate, expected: Expected
+) -> tuple[FloatArray, FloatArray] | FittingError:
+    """One observation, or why a feature could not be fitted."""
+    try:
+        return t.observe(c, expected)
+    except FittingError as error:
+        return error
+
+
 def _run(
     t: _Trial,
     c: Candidate,
@@ -512,32 +526,24 @@ def _run(
 ) -> None:
     outcome.trials += 1
     # both procedures start from the same first observation of the same truth
-    first: tuple[FloatArray, FloatArray] | FittingError
-    try:
-        first = t.observe(c, expected)
-    except FittingError as error:
-        first = error
-    if not isinstance(first, FittingError):  # single shot: correct by it, insert
+    seen = _attempt(t, c, expected)
+    if not isinstance(seen, FittingError):  # single shot: correct by it, insert
         state = (t.t_manip.copy(), t.r_manip)
-        t.move(first[0])
+        t.move(seen[0])
         outcome.single_shot += t.within(t.true_error())
         t.t_manip, t.r_manip = state
-    mean, covariance = None, None
-    seen = first
+    covariance: FloatArray | None = None  # of the fused estimate, once there is one
     for count in range(1, limit + 1):
-        try:
-            if count > 1:
-                seen = t.observe(c, expected)
-            if isinstance(seen, FittingError):
-                raise seen
-        except FittingError as error:
+        if count > 1:
+            seen = _attempt(t, c, expected)
+        if isinstance(seen, FittingError):
             outcome.observations += count
-            outcome.failures[f"fit failed: {error}"] += 1
+            outcome.failures[f"fit failed: {seen}"] += 1
             return
         estimate, noise = seen
-        if mean is None or covariance is None:
+        if covariance is None:
             mean, covariance = estimate, noise
-        else:  # the error after the last move (expected 0, with the robot's error of it)
+        else:  # the error after the last move: expected 0, with the robot's error of that move
             gain, covariance = fuse(covariance + t.robot_prior, np.eye(len(estimate)), noise)
             mean = gain @ estimate
         if t.within(mean):
@@ -548,7 +554,6 @@ def _run(
                 outcome.failures["inserted outside the clearance"] += 1
             return
         t.move(mean)
-        mean = np.zeros_like(mean)
         t.phase = t.draw_phase()  # the arm scans anew
     outcome.observations += limit
     outcome.failures[f"not within the clearance after {limit} observations"] += 1
