@@ -45,7 +45,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from apo_kb.contact.subspace import float_rank, span_basis
-from apo_kb.contact.vectors import cross
 from apo_kb.models.sensor import Sensor
 from apo_kb.models.task_instance import Uncertainty
 from apo_kb.planning.candidates import Candidate
@@ -119,7 +118,7 @@ class Prediction:
 
 def measurement_rows(
     f: PlannedFeature, q: FloatArray, rotation: bool, at: FloatArray | None = None
-) -> list[FloatArray]:
+) -> FloatArray:
     """How a fitted feature's parameters depend on its object's displacement.
 
     Unknowns: the displacement in the observed directions ``q`` (rows) and, when
@@ -128,15 +127,20 @@ def measurement_rows(
     ``t + θ z × at``), then, for a straight edge that fixes the rotation, a row for its
     direction's angle.  The simulated execution estimates displacements with these rows.
     """
-    lever = cross(VERTICAL, f.centre if at is None else at)  # displacement per radian about z
-    rows = [_row(m, q, lever, rotation) for m in f.directions]
+    point = f.centre if at is None else at
+    rows = _rows(f.directions, np.tile(point, (len(f.directions), 1)), q, rotation)
     if rotation and f.kind == "straight_edge" and f.fixes_rotation:
-        rows.append(np.array([0.0] * len(q) + [1.0]))
+        rows = np.vstack([rows, [0.0] * len(q) + [1.0]])
     return rows
 
 
-def _row(m: FloatArray, q: FloatArray, lever: FloatArray, rotation: bool) -> FloatArray:
-    return np.array(list(q @ m) + ([float(m @ lever)] if rotation else []))
+def _rows(measures: FloatArray, points: FloatArray, q: FloatArray, rotation: bool) -> FloatArray:
+    """One row per measured direction ``m`` at point ``p``: ``[Q m, m · (z × p)]`` (a point
+    off the axis sees the rotation as a displacement)."""
+    rows = measures @ q.T
+    if rotation:
+        rows = np.column_stack([rows, np.einsum("ij,ij->i", measures, np.cross(VERTICAL, points))])
+    return np.asarray(rows, dtype=np.float64).reshape(len(measures), len(q) + int(rotation))
 
 
 def sample_rows(f: PlannedFeature, c: Candidate, ctx: Context) -> tuple[FloatArray, FloatArray]:
@@ -156,11 +160,8 @@ def sample_rows(f: PlannedFeature, c: Candidate, ctx: Context) -> tuple[FloatArr
         lateral = lateral + (p.ray_spacing_mm * depth / p.standoff_mm) ** 2 / 12
     var = (noise.sigma_range_mm * np.einsum("ij,ij->i", unit, s.measures)) ** 2
     var = var + along**2 * lateral
-    rows = s.measures @ ctx.observe.T  # per sample: [Q m, m · (z × p)]
-    if ctx.rotation:
-        turn = np.einsum("ij,ij->i", s.measures, np.cross(VERTICAL, s.points))
-        rows = np.column_stack([rows, turn])
-    return rows.reshape(-1, dim), np.maximum(var, TOL.round_off) / s.weight
+    rows = _rows(s.measures, s.points, ctx.observe, ctx.rotation)
+    return rows, np.maximum(var, TOL.round_off) / s.weight
 
 
 def fuse(prior: FloatArray, rows: FloatArray, noise: FloatArray) -> tuple[FloatArray, FloatArray]:

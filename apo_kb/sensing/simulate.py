@@ -384,17 +384,12 @@ Measured = tuple[FloatArray, FloatArray, FloatArray]
 """Rows, measured values and their noise covariance, of one feature."""
 
 
-def _rows(f: PlannedFeature, q: FloatArray, rotation: bool, at: FloatArray) -> FloatArray:
-    dim = len(q) + (1 if rotation else 0)
-    return np.array(measurement_rows(f, q, rotation, at)).reshape(-1, dim)
-
-
 def _centre(circle: CircleFit, f: PlannedFeature, q: FloatArray, rotation: bool) -> Measured:
     """A fitted circle's centre displacement along the feature's measured directions."""
     d = f.directions[:, :2]
     cov = d @ circle.covariance[:2, :2] @ d.T
     values = d @ (circle.centre - f.centre[:2])
-    return _rows(f, q, rotation, f.centre), values, cov + np.eye(len(d)) * TOL.round_off
+    return measurement_rows(f, q, rotation, f.centre), values, cov + np.eye(len(d)) * TOL.round_off
 
 
 def _inliers(points: FloatArray, residual: FloatArray, limit: float) -> FloatArray | None:
@@ -428,7 +423,7 @@ def _measure(
         at = np.array([*line.point, c[2]])  # the fit's centroid: offset and angle independent
         values = [float(m[:2] @ (line.point - c[:2])) for m in f.directions]
         variances = [line.sigma_offset**2] * len(f.directions)
-        rows = _rows(f, q, rotation, at)
+        rows = measurement_rows(f, q, rotation, at)
         if len(rows) > len(values):
             nominal = f.direction[:2] / np.linalg.norm(f.direction[:2])
             values.append(math.atan2(nominal[0] * d[1] - nominal[1] * d[0], float(nominal @ d)))
@@ -457,7 +452,7 @@ def _measure(
         plane = fit_plane(chosen)
         at = chosen.mean(axis=0)  # on the fitted plane: its displacement along the normal
         return (
-            _rows(f, q, rotation, at),
+            measurement_rows(f, q, rotation, at),
             np.array([float(f.directions[0] @ (at - c))]),  # the row's direction, not n's sign
             np.array([[max(plane.sigma_offset**2, TOL.round_off)]]),
         )
