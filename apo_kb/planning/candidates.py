@@ -299,8 +299,11 @@ def _cylinder_samples(
     line, angle = np.nonzero(np.abs(height) <= 0.8 * f.size)
     points = f.centre + f.size * radial[angle] + height[line, angle][:, None] * axis
     weight = f.size * 2 * math.pi / CYLINDER_ANGLES / p.ray_spacing_mm
-    s = _samples(points, radial[angle], p.scan[line], axis, np.full(len(line), weight))
-    return Samples(s.points, s.measures, s.measures, s.origins, s.weight)
+    # the surface normal at each sample is its radial direction, which it also measures
+    normals = radial[angle].reshape(-1, 3)
+    return Samples(
+        points.reshape(-1, 3), normals, normals, p.scan[line], np.full(len(line), weight)
+    )
 
 
 def _samples(
