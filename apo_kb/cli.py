@@ -19,8 +19,10 @@ import yaml
 from apo_kb import __version__
 from apo_kb.configuration import LoadedConfiguration, load_configuration
 from apo_kb.contact import ContactAnalysis, analyse
-from apo_kb.diagnostics import Diagnostic, has_errors
+from apo_kb.diagnostics import Diagnostic, has_errors, printable
 from apo_kb.kb import KnowledgeBase, default_catalog, load_catalog
+from apo_kb.limits import LIMITS
+from apo_kb.outputs import FileOutput, OutputError, OutputSet
 from apo_kb.planning.evaluation import EVALUATORS
 from apo_kb.planning.strategy import Strategy
 from apo_kb.rules import check
@@ -35,6 +37,7 @@ from apo_kb.transitions.vocabulary import extended_vocabulary, polyhedral_vocabu
 __all__ = ["main"]
 
 EXIT_OK, EXIT_FINDINGS, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
+EXIT_INTERRUPTED = 130  # the shell's convention for SIGINT (128 + 2)
 
 
 def _vec(row: Sequence[float] | Any) -> str:
@@ -53,7 +56,12 @@ def _sextuplet(s: Sequence[int]) -> str:
 
 def _emit_diagnostics(diagnostics: list[Diagnostic], out: TextIO) -> None:
     for d in diagnostics:
-        print(d, file=out)
+        print(d, file=out)  # str(d) escapes control characters
+
+
+def _error(message: str) -> None:
+    """One line on stderr, control characters escaped (paths and ids come from the user)."""
+    print(f"apo-kb: {printable(message)}", file=sys.stderr)
 
 
 def _load(path: str) -> LoadedConfiguration:
@@ -110,8 +118,11 @@ def cmd_classify(args: argparse.Namespace, out: TextIO) -> int:
         else:
             _emit_diagnostics(problems, out)
         return EXIT_FINDINGS
+    kb = _catalog(args, out)
+    if kb is None:
+        return EXIT_FINDINGS
     need = classify(analyse(initial.contacts), analyse(final.contacts))
-    names = group_names(load_catalog(Path(args.catalog)))
+    names = group_names(kb)
     group = names.name(group_key(need))
     if args.format == "json":
         print(json.dumps({**need.to_dict(), "group": group}), file=out)
@@ -189,21 +200,34 @@ def cmd_transitions(args: argparse.Namespace, out: TextIO) -> int:
     vocab = (
         extended_vocabulary(args.arc, rich=args.rich) if args.extended else polyhedral_vocabulary()
     )
-    print(f"enumerating {vocab.name} transitions ...", file=sys.stderr)
-    catalog = Path(args.catalog)
-    kb = load_catalog(catalog)
-    names = group_names(kb)
-    table = transition_table(enumerate_transitions(vocab, RULE_SETS[args.rules]), names)
-    paper = _paper_counts(kb, args.extended)
-    if args.format == "json":
-        print(json.dumps({**table.to_dict(names), "paper": paper}), file=out)
-    else:
-        print(_table_text(table, names, paper), file=out)
-    if args.graphml:
-        Path(args.graphml).write_text(table.graphml(), encoding="utf-8")
-    if args.node_link:
-        Path(args.node_link).write_text(table.node_link() + "\n", encoding="utf-8")
+    kb = _catalog(args, out)
+    if kb is None:
+        return EXIT_FINDINGS
+    with OutputSet(kb.inputs()) as outputs:
+        graphml, node_link = outputs.open(args.graphml), outputs.open(args.node_link)
+        print(f"enumerating {vocab.name} transitions ...", file=sys.stderr)
+        names = group_names(kb)
+        table = transition_table(enumerate_transitions(vocab, RULE_SETS[args.rules]), names)
+        paper = _paper_counts(kb, args.extended)
+        if args.format == "json":
+            print(json.dumps({**table.to_dict(names), "paper": paper}), file=out)
+        else:
+            print(_table_text(table, names, paper), file=out)
+        if graphml:
+            graphml.commit(table.graphml())
+        if node_link:
+            node_link.commit(table.node_link() + "\n")
     return EXIT_OK
+
+
+def _catalog(args: argparse.Namespace, out: TextIO) -> KnowledgeBase | None:
+    """The catalogue of ``--catalog``, or None after printing its errors."""
+    kb = load_catalog(Path(args.catalog))
+    if has_errors(kb.diagnostics):
+        _emit_diagnostics(kb.diagnostics, out)
+        print(f"the catalogue {args.catalog} has errors", file=out)
+        return None
+    return kb
 
 
 # --- validate ----------------------------------------------------------------------------
@@ -213,6 +237,7 @@ def cmd_validate(args: argparse.Namespace, out: TextIO) -> int:
     """Validate a catalogue folder (or one file): schema, geometry and cross-entry rules."""
     paths = [Path(p) for p in args.paths or [str(default_catalog())]]
     kb = load_catalog(*paths)
+    kb.mesh_roots = [Path(p).resolve() for p in args.mesh_root]
     diagnostics = kb.diagnostics + check(kb)
     if args.format == "json":
         record = {
@@ -315,6 +340,7 @@ def _load_operations(
 
     extra = [Path(i) for i in args.instances if i.endswith((".yaml", ".yml"))]
     kb = load_catalog(*[Path(p) for p in args.catalog or [str(default_catalog())]], *extra)
+    kb.mesh_roots = [Path(p).resolve() for p in args.mesh_root]
     diagnostics = kb.diagnostics + check(kb)
     if has_errors(diagnostics):
         _emit_diagnostics(diagnostics, out)
@@ -339,9 +365,6 @@ def _load_operations(
 
 def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
     """Plan sensing strategies for instantiated task models (default: every bundled one)."""
-    from apo_kb.planning.instantiate import PlanningError
-    from apo_kb.planning.strategy import plan, strategy_svg
-
     loaded = _load_operations(args, out, "plan")
     if isinstance(loaded, int):
         return loaded
@@ -351,6 +374,25 @@ def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
     if args.svg and len(ids) != 1:
         print(f"apo-kb plan: --svg draws one instance; {len(ids)} were named", file=out)
         return EXIT_USAGE
+    if args.out and args.format == "text":
+        print("apo-kb plan: -o writes json or yaml; add --format json or --format yaml", file=out)
+        return EXIT_USAGE
+    with OutputSet(kb.inputs()) as outputs:
+        result, svg = outputs.open(args.out), outputs.open(args.svg)
+        return _plan_all(kb, ids, args, out, result, svg)
+
+
+def _plan_all(
+    kb: KnowledgeBase,
+    ids: list[str],
+    args: argparse.Namespace,
+    out: TextIO,
+    result: FileOutput | None,
+    svg: FileOutput | None,
+) -> int:
+    from apo_kb.planning.instantiate import PlanningError
+    from apo_kb.planning.strategy import plan, strategy_svg
+
     strategies, status, records = [], EXIT_OK, []
     for instance_id in ids:
         try:
@@ -364,8 +406,8 @@ def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
         records.append(s.to_dict())
         if s.chosen is None:
             status = EXIT_FINDINGS
-        if args.svg:
-            _write_if_allowed(Path(args.svg), strategy_svg(s), s.chosen is not None, out)
+        if svg:
+            _commit(svg, strategy_svg(s), s.chosen is not None, out)
     if args.format == "text":
         if len(ids) == 1 and strategies:
             print(_plan_text(strategies[0]), file=out)
@@ -384,8 +426,8 @@ def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
             if args.format == "json"
             else yaml.safe_dump(payload, sort_keys=False)
         )
-        if args.out:
-            _write_if_allowed(Path(args.out), text, status == EXIT_OK, out)
+        if result:
+            _commit(result, text, status == EXIT_OK, out)
         else:
             print(text, file=out)
     return status
@@ -406,6 +448,16 @@ def _sweep(kb: KnowledgeBase, ids: list[str], spec: str, out: TextIO) -> int:
     if len(ids) != 1 or not name or not numbers:
         print("apo-kb plan: --sweep needs one instance and NAME=V1,V2,...", file=out)
         return EXIT_USAGE
+    from apo_kb.diagnostics import did_you_mean
+
+    dimensions = list(kb.instances[ids[0]].value.dimensions)
+    if name not in dimensions:
+        print(
+            f"apo-kb plan: --sweep: instance {ids[0]!r} has no dimension {name!r} "
+            f"(it has {', '.join(dimensions) or 'none'}){did_you_mean(name, dimensions)}",
+            file=out,
+        )
+        return EXIT_USAGE
     print(
         f"{name:>12}  template theta range      feasible theta (collision-free, visible)", file=out
     )
@@ -421,12 +473,12 @@ def _sweep(kb: KnowledgeBase, ids: list[str], spec: str, out: TextIO) -> int:
     return EXIT_OK
 
 
-def _write_if_allowed(path: Path, text: str, succeeded: bool, out: TextIO) -> None:
-    """Write ``path``; after a failed run only when it does not exist yet (nothing is lost)."""
-    if path.exists() and not succeeded:
-        print(f"{path}: kept as it was (the run did not succeed)", file=out)
-        return
-    path.write_text(text, encoding="utf-8")
+def _commit(output: FileOutput, text: str, succeeded: bool, out: TextIO) -> None:
+    """Write an output; after a failed run an existing file is kept (nothing is lost)."""
+    if not output.commit(text, succeeded=succeeded):
+        print(
+            f"{printable(str(output.target))}: kept as it was (the run did not succeed)", file=out
+        )
 
 
 # --- simulate --------------------------------------------------------------------------
@@ -448,13 +500,26 @@ def _progress(done: int, total: int) -> None:
 
 def cmd_simulate(args: argparse.Namespace, out: TextIO) -> int:
     """Simulate execution: Monte Carlo trials of the planned strategies (predicted vs observed)."""
-    from apo_kb.planning.instantiate import PlanningError
-    from apo_kb.sensing.simulate import prediction_plot, simulate
-
     loaded = _load_operations(args, out, "simulate")
     if isinstance(loaded, int):
         return loaded
     kb, ids = loaded
+    with OutputSet(kb.inputs()) as outputs:
+        result, svg = outputs.open(args.out), outputs.open(args.svg)
+        return _simulate_all(kb, ids, args, out, result, svg)
+
+
+def _simulate_all(
+    kb: KnowledgeBase,
+    ids: list[str],
+    args: argparse.Namespace,
+    out: TextIO,
+    result: FileOutput | None,
+    svg: FileOutput | None,
+) -> int:
+    from apo_kb.planning.instantiate import PlanningError
+    from apo_kb.sensing.simulate import prediction_plot, simulate
+
     reports, sims, status = [], [], EXIT_OK
     for instance_id in ids:
         print(f"simulating {instance_id} ...", file=sys.stderr)
@@ -497,13 +562,11 @@ def cmd_simulate(args: argparse.Namespace, out: TextIO) -> int:
                     f"{c['loop']['rate']:6.3f} {c['loop']['mean_observations']:5.2f}  {fails}",
                     file=out,
                 )
-    if args.out:
-        Path(args.out).write_text(
-            json.dumps({"seed": args.seed, "trials": args.trials, "operations": reports}, indent=1),
-            encoding="utf-8",
-        )
-    if args.svg:
-        Path(args.svg).write_text(prediction_plot(sims), encoding="utf-8")
+    if result:
+        payload = {"seed": args.seed, "trials": args.trials, "operations": reports}
+        _commit(result, json.dumps(payload, indent=1), status == EXIT_OK, out)
+    if svg:
+        _commit(svg, prediction_plot(sims), status == EXIT_OK and bool(sims), out)
     return status
 
 
@@ -515,8 +578,13 @@ def cmd_docs(args: argparse.Namespace, out: TextIO) -> int:
     from apo_kb.docgen import build_site
 
     paths = [Path(p) for p in args.paths or [str(default_catalog())]]
-    print(f"building the catalogue site in {args.out} ...", file=sys.stderr)
-    result = build_site(paths, Path(args.out), label=" ".join(args.paths) or "catalog/")
+    print(f"building the catalogue site in {printable(args.out)} ...", file=sys.stderr)
+    result = build_site(
+        paths,
+        Path(args.out),
+        label=" ".join(args.paths) or "catalog/",
+        mesh_roots=[Path(p) for p in args.mesh_root],
+    )
     errors = sum(1 for d in result.diagnostics if d.severity == "error")
     print(
         f"wrote {len(result.files)} files to {result.out}; open {result.out / 'index.html'}",
@@ -530,6 +598,30 @@ def cmd_docs(args: argparse.Namespace, out: TextIO) -> int:
 # --- parser ------------------------------------------------------------------------------
 
 
+def _bounded(low: int, high: int) -> Callable[[str], int]:
+    """An argparse type: a whole number from ``low`` to ``high``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{value} is outside {low}..{high}")
+        return value
+
+    return parse
+
+
+LIMITS_CLI: dict[str, tuple[int, int]] = {
+    "trials": (1, LIMITS.trials),
+    "seed": (0, LIMITS.seed),
+    "max_observations": (1, LIMITS.max_observations),
+    "candidates": (1, LIMITS.simulated_candidates),
+}
+"""Ranges of the numeric options (argparse rejects anything outside with exit 2)."""
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="apo-kb", description="Task-oriented visual sensing strategies for robot assembly."
@@ -541,6 +633,14 @@ def _parser() -> argparse.ArgumentParser:
     cat = argparse.ArgumentParser(add_help=False)
     cat.add_argument(
         "--catalog", default=str(default_catalog()), help="catalogue folder (default: bundled)"
+    )
+    meshes = argparse.ArgumentParser(add_help=False)
+    meshes.add_argument(
+        "--mesh-root",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="also allow scene meshes inside DIR (repeatable; default: only inside the catalogue)",
     )
 
     p = sub.add_parser("analyse", parents=[fmt], help=cmd_analyse.__doc__)
@@ -600,7 +700,7 @@ def _parser() -> argparse.ArgumentParser:
         help="catalogue folder or file (repeatable; default: the bundled one)",
     )
 
-    p = sub.add_parser("plan", parents=[ops], help=cmd_plan.__doc__)
+    p = sub.add_parser("plan", parents=[ops, meshes], help=cmd_plan.__doc__)
     p.add_argument(
         "--scratch", action="store_true", help="plan from scratch, without sensing task models"
     )
@@ -620,15 +720,25 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=cmd_plan)
 
-    p = sub.add_parser("simulate", parents=[ops], help=cmd_simulate.__doc__)
-    p.add_argument("--trials", type=int, default=200, help="trials per candidate (default 200)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p = sub.add_parser("simulate", parents=[ops, meshes], help=cmd_simulate.__doc__)
     p.add_argument(
-        "--max-observations", type=int, default=3, help="observations the loop may make (default 3)"
+        "--trials",
+        type=_bounded(*LIMITS_CLI["trials"]),
+        default=200,
+        help="trials per candidate (default 200)",
+    )
+    p.add_argument(
+        "--seed", type=_bounded(*LIMITS_CLI["seed"]), default=0, help="random seed (default 0)"
+    )
+    p.add_argument(
+        "--max-observations",
+        type=_bounded(*LIMITS_CLI["max_observations"]),
+        default=3,
+        help="observations the loop may make (default 3)",
     )
     p.add_argument(
         "--candidates",
-        type=int,
+        type=_bounded(*LIMITS_CLI["candidates"]),
         default=3,
         help="the chosen pose and this many minus one runners-up (default 3)",
     )
@@ -645,7 +755,7 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("docs", help=cmd_docs.__doc__)
     docs_sub = p.add_subparsers(dest="action", required=True)
-    b = docs_sub.add_parser("build", help="generate the site")
+    b = docs_sub.add_parser("build", parents=[meshes], help="generate the site")
     b.add_argument(
         "paths",
         nargs="*",
@@ -655,7 +765,7 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
     b.set_defaults(func=cmd_docs)
 
-    p = sub.add_parser("validate", parents=[fmt], help=cmd_validate.__doc__)
+    p = sub.add_parser("validate", parents=[fmt, meshes], help=cmd_validate.__doc__)
     p.add_argument(
         "paths",
         nargs="*",
@@ -678,6 +788,15 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
         return func(args, out or sys.stdout)
     except BrokenPipeError:
         return EXIT_OK
+    except KeyboardInterrupt:
+        print("apo-kb: interrupted; no output was changed", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except OutputError as error:
+        _error(str(error))
+        return EXIT_USAGE
+    except RecursionError:
+        _error("the input is nested too deeply to process")
+        return EXIT_FINDINGS
     except Exception:
         print("apo-kb: internal error (please report it with this trace):", file=sys.stderr)
         traceback.print_exc(file=sys.stderr)

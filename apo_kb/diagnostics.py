@@ -14,10 +14,19 @@ Example:
 from __future__ import annotations
 
 import difflib
+import unicodedata
 from dataclasses import asdict, dataclass
 from typing import Any, Final, Literal
 
-__all__ = ["CODES", "Diagnostic", "Severity", "did_you_mean", "escape_pointer", "has_errors"]
+__all__ = [
+    "CODES",
+    "Diagnostic",
+    "Severity",
+    "did_you_mean",
+    "escape_pointer",
+    "has_errors",
+    "printable",
+]
 
 Severity = Literal["error", "warning"]
 
@@ -118,13 +127,34 @@ class Diagnostic:
             raise ValueError(f"unregistered diagnostic code {self.code!r}")
 
     def __str__(self) -> str:
-        where = f"{self.path}:{self.line}:{self.column}"
-        tail = f" [{self.pointer}]" if self.pointer else ""
-        return f"{where}: {self.severity} {self.code}: {self.message}{tail}"
+        where = f"{printable(self.path)}:{self.line}:{self.column}"
+        tail = f" [{printable(self.pointer)}]" if self.pointer else ""
+        return f"{where}: {self.severity} {self.code}: {printable(self.message)}{tail}"
 
     def to_dict(self) -> dict[str, Any]:
         """The diagnostic as JSON-ready data."""
         return asdict(self)
+
+
+_UNPRINTABLE = {"Cc", "Cf", "Cs", "Co", "Cn", "Zl", "Zp"}
+"""Unicode categories escaped on output: controls, format (bidi overrides), surrogates,
+private and unassigned characters, line and paragraph separators."""
+
+
+def printable(text: str) -> str:
+    """``text`` with every character that could move the cursor, erase, forge a new line or
+    reorder the text escaped as ``\\n``, ``\\x1b``, ``\\u202e`` (user text reaches terminals).
+
+    Example:
+        >>> printable("x]\\nok\\x1b[2J")
+        'x]\\\\nok\\\\x1b[2J'
+    """
+    if text.isprintable():
+        return text
+    return "".join(
+        ch if unicodedata.category(ch) not in _UNPRINTABLE else ch.encode("unicode_escape").decode()
+        for ch in text
+    )
 
 
 def has_errors(diagnostics: list[Diagnostic]) -> bool:

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from typing import Final
 
 from apo_kb.diagnostics import did_you_mean
+from apo_kb.exceptions import ApoKbError
 
 __all__ = [
     "CONSTANTS",
@@ -73,7 +74,7 @@ def _power(base: float, exponent: float) -> float:
     return float(result)
 
 
-class ExpressionDomainError(ValueError):
+class ExpressionDomainError(ApoKbError, ValueError):
     """An expression has no value for the given parameters (division by zero, asin(2), ...)."""
 
 

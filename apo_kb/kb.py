@@ -35,6 +35,7 @@ from apo_kb.models.task_instance import TaskInstance, TaskInstances
 from apo_kb.models.task_model import TaskModel, TaskModels
 from apo_kb.models.validation import validate_document
 from apo_kb.models.walk import marked_values
+from apo_kb.outputs import Inputs
 from apo_kb.source import Document, SourceMap, load_file
 
 __all__ = ["FILE_KINDS", "KnowledgeBase", "Located", "default_catalog", "load_catalog"]
@@ -99,6 +100,34 @@ class KnowledgeBase:
 
     cache: dict[str, Any] = field(default_factory=dict)
     """Results derived from the entries (analyses), kept by the functions that compute them."""
+
+    roots: list[Path] = field(default_factory=list)
+    """Every catalogue path loaded (folders and single files), as named."""
+
+    mesh_roots: list[Path] = field(default_factory=list)
+    """Further folders (resolved) that scene mesh paths may point into, besides the
+    catalogue's own folders; empty unless the user allows it (``--mesh-root``)."""
+
+    def mesh_file(self, scene: Located[Scene], relative: str) -> Path:
+        """The mesh file a scene names, relative to the scene's file."""
+        folder = scene.source.file.parent if scene.source.file else Path.cwd()
+        return folder / relative
+
+    def mesh_allowed(self, path: Path) -> bool:
+        """Whether a mesh file lies (after following links) inside the catalogue's folders
+        or a :attr:`mesh_roots` folder."""
+        real = path.resolve()
+        folders = [r.resolve() if r.is_dir() else r.resolve().parent for r in self.roots]
+        return any(real.is_relative_to(f) for f in folders + self.mesh_roots)
+
+    def inputs(self) -> Inputs:
+        """Everything this knowledge base was read from: outputs must leave it alone."""
+        files = [d.source.file for d in self.documents if d.source.file is not None]
+        for located in self.scenes.values():
+            for obj in located.value.objects:
+                if obj.shape.type == "mesh":
+                    files.append(self.mesh_file(located, obj.shape.path))
+        return Inputs.of(*self.roots, files=files)
 
     def table(self, kind: str) -> dict[str, Located[Any]]:
         """The entries of one kind by id (empty if none)."""
@@ -175,7 +204,7 @@ def load_catalog(root: Path, *more: Path) -> KnowledgeBase:
 
     A file named twice (a file inside a folder that is also given) is loaded once.
     """
-    kb = KnowledgeBase(root)
+    kb = KnowledgeBase(root, roots=[root, *more])
     paths: dict[Path, Path] = {}  # by resolved path, in the order first named
     for folder in (root, *more):
         found = sorted(folder.rglob("*.yaml")) if folder.is_dir() else [folder]

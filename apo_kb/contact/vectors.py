@@ -13,6 +13,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from apo_kb.exceptions import ApoKbError
 from apo_kb.tolerance import TOL
 
 __all__ = [
@@ -33,7 +34,7 @@ FloatArray = NDArray[np.float64]
 _MAX_EXACT_MAGNITUDE = 2.0**52 / TOL.decimal_scale
 
 
-class DegenerateGeometryError(ValueError):
+class DegenerateGeometryError(ApoKbError, ValueError):
     """Geometry that has no meaning: a zero or non-finite vector, coincident points, ...
 
     Attributes:

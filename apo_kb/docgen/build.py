@@ -1,8 +1,9 @@
 """Build the static HTML catalogue (``apo-kb docs build``).
 
 The site is generated with jinja2 (autoescaping on, undefined variables an
-error) into a fresh temporary folder beside the output, then swapped in: an
-existing output folder is replaced only when the new build is complete.  The
+error) into a staging folder of this process beside the output, then swapped in
+under a lock (:class:`~apo_kb.outputs.SiteOutput`): an existing output folder is
+replaced only when the new build is complete, and only when it is a previous site.  The
 same catalogue gives byte-identical files: no timestamps, sorted iteration,
 fixed seeds and fixed precision in the figures.  Nothing reaches the network:
 every page uses only local files, and the search index is a script, so the
@@ -12,7 +13,6 @@ site works from the file system.
 from __future__ import annotations
 
 import json
-import shutil
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -27,6 +27,7 @@ from apo_kb.docgen.svg import graph_svg, sphere_svg
 from apo_kb.docgen.views import KIND_TITLES, EntryView, entry_views, page_path
 from apo_kb.kb import FILE_KINDS, KnowledgeBase, load_catalog
 from apo_kb.models.contact_configuration import ContactConfiguration
+from apo_kb.outputs import SiteOutput
 from apo_kb.rules import check
 from apo_kb.schemas import schema_text
 from apo_kb.transitions.enumerate import RULE_SETS, enumerate_transitions
@@ -66,19 +67,15 @@ def _environment() -> Environment:
 
 
 class _Site:
-    """Writes the files of one build into a folder."""
+    """Renders the pages of one build into its :class:`~apo_kb.outputs.SiteOutput`."""
 
-    def __init__(self, folder: Path, env: Environment, common: dict[str, Any]) -> None:
-        self.folder = folder
+    def __init__(self, output: SiteOutput, env: Environment, common: dict[str, Any]) -> None:
+        self.output = output
         self.env = env
         self.common = common
-        self.files: list[str] = []
 
     def write(self, relative: str, text: str) -> None:
-        path = self.folder / relative
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text, encoding="utf-8", newline="\n")
-        self.files.append(relative)
+        self.output.write(relative, text)
 
     def page(self, relative: str, template: str, **context: Any) -> None:
         root = "../" * relative.count("/")
@@ -178,35 +175,33 @@ def _states(kb: KnowledgeBase, site: _Site) -> list[dict[str, Any]]:
     return states
 
 
-def build_site(paths: list[Path], out: Path, label: str | None = None) -> BuildResult:
-    """Build the site for the catalogue at ``paths`` into ``out`` (replaced when complete)."""
+def build_site(
+    paths: list[Path], out: Path, label: str | None = None, *, mesh_roots: list[Path] | None = None
+) -> BuildResult:
+    """Build the site for the catalogue at ``paths`` into ``out`` (replaced when complete).
+
+    Raises:
+        OutputError: when ``out`` is refused (an input of the build, a folder holding the
+            catalogue, a folder that is not a previous site, a file) or cannot be written;
+            nothing is then changed.
+    """
     kb = load_catalog(*paths)
+    kb.mesh_roots = [p.resolve() for p in mesh_roots or []]
+    output = SiteOutput.open(out, kb.inputs())
     diagnostics = kb.diagnostics + check(kb)
     errors = sum(1 for d in diagnostics if d.severity == "error")
-    staging = out.parent / f".{out.name}.building"
-    if staging.exists():
-        shutil.rmtree(staging)
-    staging.mkdir(parents=True)
     common = {
         "version": __version__,
         "error_count": errors,
         "catalog_label": label or ", ".join(str(p) for p in paths),
     }
-    site = _Site(staging, _environment(), common)
     try:
-        _build(kb, diagnostics, site)
+        _build(kb, diagnostics, _Site(output, _environment(), common))
     except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
+        output.discard()
         raise
-    old = out.parent / f".{out.name}.old"
-    if out.exists():
-        if old.exists():
-            shutil.rmtree(old)
-        out.rename(old)
-    staging.rename(out)
-    if old.exists():
-        shutil.rmtree(old)
-    return BuildResult(out, sorted(site.files), diagnostics)
+    output.commit()
+    return BuildResult(out, sorted(output.files), diagnostics)
 
 
 def _build(kb: KnowledgeBase, diagnostics: list[Diagnostic], site: _Site) -> None:

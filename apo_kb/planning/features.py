@@ -25,6 +25,7 @@ from numpy.typing import NDArray
 
 from apo_kb.contact.subspace import complement_basis, float_rank, span_basis
 from apo_kb.contact.vectors import DegenerateGeometryError, as_directions, cross, unit_rows
+from apo_kb.exceptions import ApoKbError
 from apo_kb.models.features import FeatureKind, Measures
 from apo_kb.tolerance import TOL
 
@@ -43,7 +44,7 @@ VERTICAL = np.array([0.0, 0.0, 1.0])
 """The task frame's vertical: the insertion direction and the axis of the observed rotation."""
 
 
-class FeatureGeometryError(ValueError):
+class FeatureGeometryError(ApoKbError, ValueError):
     """A feature lacks the geometry its primitive needs, or the geometry is degenerate."""
 
 

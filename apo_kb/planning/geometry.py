@@ -15,6 +15,7 @@ import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
+from apo_kb.exceptions import ApoKbError
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.scene import Scene, SceneObject
 from apo_kb.tolerance import TOL
@@ -33,7 +34,7 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 
-class SceneGeometryError(ValueError):
+class SceneGeometryError(ApoKbError, ValueError):
     """A scene object whose geometry cannot be built (unreadable or empty mesh file)."""
 
 
@@ -323,7 +324,20 @@ def _box(size: tuple[float, ...]) -> trimesh.Trimesh:
 
 
 def scene_geometry(kb: KnowledgeBase, scene_id: str) -> SceneGeometry:
-    """The geometry of a catalogue scene, with mesh paths relative to its file."""
+    """The geometry of a catalogue scene, with mesh paths relative to its file.
+
+    Raises:
+        SceneGeometryError: when a mesh path leads outside the catalogue's folders (and
+            the folders ``kb.mesh_roots`` allows).
+    """
     located = kb.scenes[scene_id]
+    for obj in located.value.objects:
+        if obj.shape.type == "mesh":
+            path = kb.mesh_file(located, obj.shape.path)
+            if not kb.mesh_allowed(path):
+                raise SceneGeometryError(
+                    f"object {obj.id!r}: mesh {obj.shape.path!r} lies outside the catalogue "
+                    "(allow its folder with --mesh-root)"
+                )
     folder = located.source.file.parent if located.source.file else None
     return SceneGeometry(located.value, folder)

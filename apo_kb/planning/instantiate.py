@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from apo_kb.configuration import analyse_configuration
+from apo_kb.exceptions import ApoKbError
 from apo_kb.expressions import ExpressionDomainError
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.sensing_task import SensingTaskModel
@@ -29,7 +30,7 @@ from apo_kb.transitions.vision import VisionNeed, classify
 __all__ = ["Feasible", "Operation", "PlanningError", "TemplateMatch", "bind_template", "operation"]
 
 
-class PlanningError(ValueError):
+class PlanningError(ApoKbError, ValueError):
     """The operation cannot be planned: say why (a missing entry, an empty feasible set, ...)."""
 
 

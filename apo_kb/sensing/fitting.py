@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from apo_kb.exceptions import ApoKbError
 from apo_kb.sensing.lrf import ScanLine
 from apo_kb.tolerance import TOL
 
@@ -46,7 +47,7 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 
-class FittingError(ValueError):
+class FittingError(ApoKbError, ValueError):
     """Too few points, or points that determine no such feature."""
 
 

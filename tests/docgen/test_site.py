@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from apo_kb.docgen import build_site
+from apo_kb.outputs import SITE_MARKER
 from tests.conftest import CASES, CATALOG, ROOT, run_cli
 from tests.docgen.helpers import local_links
 
@@ -131,6 +132,7 @@ def test_output_is_replaced_only_after_a_complete_build(
 ) -> None:
     out = tmp_path / "site"
     out.mkdir()
+    (out / SITE_MARKER).write_text("apo-kb site\n")  # a previous build: it may be replaced
     (out / "old.txt").write_text("previous build")
 
     def broken(*_: object) -> None:
@@ -140,7 +142,7 @@ def test_output_is_replaced_only_after_a_complete_build(
     with pytest.raises(RuntimeError):
         build_site([CATALOG], out)
     assert (out / "old.txt").read_text() == "previous build"
-    assert not (tmp_path / ".site.building").exists()
+    assert not list(tmp_path.glob(".site.building*"))
     monkeypatch.undo()
     build_site([CATALOG], out)
     assert not (out / "old.txt").exists() and (out / "index.html").is_file()
