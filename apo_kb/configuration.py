@@ -26,6 +26,7 @@ from apo_kb.contact import (
 from apo_kb.contact.vectors import as_directions
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.kb import KnowledgeBase
+from apo_kb.limits import LIMITS
 from apo_kb.models.contact_configuration import (
     Contact,
     ContactConfiguration,
@@ -108,6 +109,13 @@ def contact_set_of(
     except DegenerateGeometryError as error:
         message = str(error).replace("rotation_axis 0 ", "rotation_axis ")
         diagnostics.append(source.diagnostic(f"geometry/{error.code}", message, "/rotation_axis"))
+    count = sum(len(p) for p in points)
+    if count > LIMITS.point_contacts:
+        message = (
+            f"the contacts expand to {count:,} point contacts; the limit is "
+            f"{LIMITS.point_contacts} (the analysis is cubic in their number)"
+        )
+        diagnostics.append(source.diagnostic("limit/contacts", message, "/contacts"))
     if diagnostics:
         return None, diagnostics
     contacts = ContactSet.from_arrays(

@@ -34,6 +34,15 @@ CODES: Final[dict[str, str]] = {
     # reading files
     "io/unreadable": "the file cannot be read (missing, a directory, no permission)",
     "io/encoding": "the file is not valid UTF-8",
+    "io/not-regular": "the path is not a regular file (a FIFO, a device, a socket, a folder)",
+    "io/outside-catalog": "a path (a link, a mesh) leads outside the catalogue's folders",
+    # input limits (apo_kb.limits)
+    "limit/file-size": "a file is larger than the limit",
+    "limit/depth": "YAML nested deeper than the limit",
+    "limit/alias-expansion": "YAML aliases expand to more values than the limit",
+    "limit/values": "a YAML file holds more values than the limit",
+    "limit/number-length": "a number written with more characters than the limit",
+    "limit/contacts": "a configuration expands to more point contacts than the limit",
     # YAML
     "yaml/syntax": "the text is not well-formed YAML",
     "yaml/duplicate-key": "a mapping has the same key twice",
@@ -81,11 +90,15 @@ CODES: Final[dict[str, str]] = {
     "sensing/sextuplet-mismatch": "a declared sextuplet change is not what the engine derives",
     "sensing/observe-mismatch": "declared DOFs to observe are not what the vision rule gives",
     "sensing/empty-feasible-set": "a template's feasible set is empty for some parameters in range",
+    "sensing/bound-range": "a template expression gives a value outside its physical range "
+    "(azimuth span over 360°, elevation beyond ±90°, a length not positive or over 1e6 mm)",
     "sensing/missing-dimension": "an instance lacks a dimension that its template needs",
     "sensing/out-of-range": "an instance's dimension is outside its template's parameter range",
     "sensing/group-mismatch": "a template's group is not the derived group of its task models",
     "scene/unknown-object": "a binding names an object the scene does not have",
     "scene/mesh-missing": "a scene's mesh file does not exist",
+    "scene/mesh-invalid": "a scene's mesh file is not a usable mesh (unreadable, empty, NaN, "
+    "bad face indices, too large)",
     "scene/duplicate-object": "two objects of one scene have the same id",
     # the engine's checks of catalogue data
     "state/mismatch": "a contact state's example does not have the triplet or region it declares",

@@ -14,6 +14,7 @@ Example:
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -113,12 +114,15 @@ class KnowledgeBase:
         folder = scene.source.file.parent if scene.source.file else Path.cwd()
         return folder / relative
 
+    folders: list[Path] = field(default_factory=list)
+    """Every folder the catalogue was read from (resolved; linked folders included)."""
+
     def mesh_allowed(self, path: Path) -> bool:
-        """Whether a mesh file lies (after following links) inside the catalogue's folders
-        or a :attr:`mesh_roots` folder."""
+        """Whether a mesh file lies (after following links) inside a folder the catalogue
+        was read from (a single file's folder included) or a :attr:`mesh_roots` folder."""
         real = path.resolve()
-        folders = [r.resolve() if r.is_dir() else r.resolve().parent for r in self.roots]
-        return any(real.is_relative_to(f) for f in folders + self.mesh_roots)
+        files = [r.resolve().parent for r in self.roots if not r.is_dir()]
+        return any(real.is_relative_to(f) for f in self.folders + files + self.mesh_roots)
 
     def inputs(self) -> Inputs:
         """Everything this knowledge base was read from: outputs must leave it alone."""
@@ -207,7 +211,7 @@ def load_catalog(root: Path, *more: Path) -> KnowledgeBase:
     kb = KnowledgeBase(root, roots=[root, *more])
     paths: dict[Path, Path] = {}  # by resolved path, in the order first named
     for folder in (root, *more):
-        found = sorted(folder.rglob("*.yaml")) if folder.is_dir() else [folder]
+        found = _yaml_files(folder, kb) if folder.is_dir() else [folder]
         if not found:
             kb.diagnostics.append(
                 Diagnostic(str(folder), 0, 0, "error", "catalog/empty", "no *.yaml file there")
@@ -225,6 +229,32 @@ def load_catalog(root: Path, *more: Path) -> KnowledgeBase:
             _index(kb, document)
             kb.timings["models"] += time.perf_counter() - start
     return kb
+
+
+def _yaml_files(folder: Path, kb: KnowledgeBase) -> list[Path]:
+    """The ``*.yaml`` files below ``folder``, sorted; linked folders are followed once (by
+    their real path, so a link loop ends), unreadable folders are ``io/unreadable``."""
+    found: list[Path] = []
+    seen: set[Path] = set()
+
+    def unreadable(error: OSError) -> None:
+        name = error.filename or str(folder)
+        reason = error.strerror or type(error).__name__
+        message = f"cannot read the folder: {reason}"
+        kb.diagnostics.append(
+            Diagnostic(_display(Path(name)), 0, 0, "error", "io/unreadable", message)
+        )
+
+    for top, dirs, files in os.walk(folder, onerror=unreadable, followlinks=True):
+        real = Path(top).resolve()
+        if real in seen:
+            dirs[:] = []
+            continue
+        seen.add(real)
+        kb.folders.append(real)
+        dirs.sort()
+        found += [Path(top) / name for name in files if name.endswith(".yaml")]
+    return sorted(found)
 
 
 def _index(kb: KnowledgeBase, document: Document) -> None:

@@ -9,7 +9,11 @@ Python values from those nodes itself, so that
   booleans and ``no``, ``on``, ``y`` stay strings, so a YAML 1.1 surprise
   cannot slip into a typed field; ``012`` is the integer 12, ``1:20`` a string;
 * problems become :class:`~apo_kb.diagnostics.Diagnostic` objects, collected,
-  never exceptions.
+  never exceptions;
+* input is bounded (:data:`~apo_kb.limits.LIMITS`): only regular files of at most
+  ``file_bytes`` are read (a FIFO or a device is refused before it is opened, so it
+  cannot block), nesting, the values aliases expand to and the length of numbers
+  are limited, each as a ``limit/*`` diagnostic.
 
 Example:
     >>> doc = load_text("a:\\n  - 1\\n  - no\\n", "x.yaml")
@@ -20,7 +24,9 @@ Example:
 from __future__ import annotations
 
 import math
+import os
 import re
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -28,8 +34,10 @@ from typing import Any
 import yaml
 
 from apo_kb.diagnostics import Diagnostic, escape_pointer
+from apo_kb.exceptions import ApoKbError
+from apo_kb.limits import LIMITS
 
-__all__ = ["Document", "SourceMap", "load_file", "load_text"]
+__all__ = ["Document", "InputRefusedError", "SourceMap", "load_file", "load_text", "read_regular"]
 
 _INT = re.compile(r"[-+]?[0-9]+\Z")
 _OCT = re.compile(r"0o[0-7]+\Z")
@@ -107,7 +115,9 @@ def load_file(path: Path | str, display: str | None = None) -> Document:
     """Read and load one YAML file; unreadable files give a diagnostic, never an exception."""
     name = display if display is not None else str(path)
     try:
-        raw = Path(path).read_bytes()
+        raw = read_regular(Path(path), LIMITS.file_bytes)
+    except InputRefusedError as refused:
+        return _failed(name, refused.code, refused.message)
     except OSError as error:
         reason = error.strerror or type(error).__name__
         return _failed(name, "io/unreadable", f"cannot read the file: {reason}")
@@ -120,6 +130,46 @@ def load_file(path: Path | str, display: str | None = None) -> Document:
     return document
 
 
+class InputRefusedError(ApoKbError, ValueError):
+    """A path that is not read: not a regular file, or larger than its limit."""
+
+    def __init__(self, code: str, message: str) -> None:
+        super().__init__(message)
+        self.code = code
+        """The diagnostic code (``io/not-regular`` or ``limit/file-size``)."""
+        self.message = message
+        """What is wrong."""
+
+
+def read_regular(path: Path, limit: int) -> bytes:
+    """The bytes of a regular file of at most ``limit`` bytes.
+
+    The file is checked with ``stat`` before it is opened (a FIFO would block the open)
+    and opened without blocking; at most ``limit + 1`` bytes are read, so a file that
+    grows while it is read cannot exhaust memory.
+
+    Raises:
+        OSError: when the file cannot be read.
+        InputRefusedError: when it is not a regular file or is larger than ``limit``.
+    """
+    info = path.stat()
+    if not stat.S_ISREG(info.st_mode):
+        kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
+        raise InputRefusedError("io/not-regular", f"cannot read it: it is {kind}")
+    if info.st_size > limit:
+        raise InputRefusedError("limit/file-size", _too_large(info.st_size, limit))
+    handle = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    with os.fdopen(handle, "rb") as stream:
+        raw = stream.read(limit + 1)
+    if len(raw) > limit:
+        raise InputRefusedError("limit/file-size", _too_large(len(raw), limit))
+    return raw
+
+
+def _too_large(size: int, limit: int) -> str:
+    return f"the file has {size:,} bytes or more; the limit is {limit:,}"
+
+
 def _failed(name: str, code: str, message: str) -> Document:
     return Document(None, SourceMap(name), [Diagnostic(name, 0, 0, "error", code, message)])
 
@@ -128,6 +178,12 @@ def load_text(text: str, path: str = "<string>") -> Document:
     """Load one YAML document from text, keeping positions and collecting problems."""
     source = SourceMap(path)
     diagnostics: list[Diagnostic] = []
+    too_deep = _too_deep(text)
+    if too_deep is not None:
+        message = f"the YAML is nested more than {LIMITS.yaml_depth} levels deep"
+        line, column = too_deep
+        diagnostics.append(Diagnostic(path, line, column, "error", "limit/depth", message))
+        return Document(None, source, diagnostics)
     try:
         try:
             nodes = list(yaml.compose_all(text, Loader=_FastLoader))
@@ -142,8 +198,18 @@ def load_text(text: str, path: str = "<string>") -> Document:
             Diagnostic(path, line, column, "error", "yaml/syntax", f"{problem}{context}")
         )
         return Document(None, source, diagnostics)
-    except yaml.YAMLError as error:  # e.g. a reader error for control characters
+    except yaml.reader.ReaderError as error:  # a character YAML does not allow
+        line, column = _line_column(text, error.position)
+        code = f"U+{error.character:04X}" if isinstance(error.character, int) else "a byte"
+        message = f"character {code} is not allowed in YAML (control characters must be escaped)"
+        diagnostics.append(Diagnostic(path, line, column, "error", "yaml/syntax", message))
+        return Document(None, source, diagnostics)
+    except yaml.YAMLError as error:
         diagnostics.append(Diagnostic(path, 1, 1, "error", "yaml/syntax", str(error)))
+        return Document(None, source, diagnostics)
+    except RecursionError:  # the pure-Python composer's recursion (the C one has none)
+        message = f"the YAML is nested more than {LIMITS.yaml_depth} levels deep"
+        diagnostics.append(Diagnostic(path, 1, 1, "error", "limit/depth", message))
         return Document(None, source, diagnostics)
     if not nodes:
         diagnostics.append(Diagnostic(path, 1, 1, "error", "yaml/empty", "the file is empty"))
@@ -163,6 +229,42 @@ def load_text(text: str, path: str = "<string>") -> Document:
     builder = _Builder(source, diagnostics)
     data = builder.build(nodes[0], "", set())
     return Document(data, source, diagnostics)
+
+
+_MAYBE_DEEP = re.compile(rf"^[ \t?:\-\[{{]{{{LIMITS.yaml_depth},}}", re.MULTILINE)
+"""A line that starts with at least ``yaml_depth`` indentation or indicator characters: the
+only way block-style YAML can nest that deep."""
+
+
+def _too_deep(text: str) -> tuple[int, int] | None:
+    """Where ``text`` first nests deeper than ``LIMITS.yaml_depth``, or None.
+
+    Composers recurse once per level (libyaml's in C, where a deep enough file overflows
+    the stack and kills the process), so depth is measured first on the parser's events,
+    which need no recursion.  The pass runs only when the text could be that deep at all.
+    """
+    brackets = text.count("[") + text.count("{")
+    if brackets <= LIMITS.yaml_depth and not _MAYBE_DEEP.search(text):
+        return None
+    depth = 0
+    try:
+        for event in yaml.parse(text, Loader=_FastLoader):
+            if isinstance(event, yaml.CollectionStartEvent):
+                depth += 1
+                if depth > LIMITS.yaml_depth:
+                    mark = event.start_mark
+                    return (mark.line + 1, mark.column + 1) if mark else (1, 1)
+            elif isinstance(event, yaml.CollectionEndEvent):
+                depth -= 1
+    except yaml.YAMLError:
+        return None  # composing reports the syntax error with its position
+    return None
+
+
+def _line_column(text: str, position: int) -> tuple[int, int]:
+    """1-based line and column of character ``position`` of ``text``."""
+    before = text[:position]
+    return before.count("\n") + 1, position - (before.rfind("\n") + 1) + 1
 
 
 _PLAIN = "tag:apo-kb,2026:plain"
@@ -193,6 +295,15 @@ class _Builder:
     def __init__(self, source: SourceMap, diagnostics: list[Diagnostic]) -> None:
         self.source = source
         self.diagnostics = diagnostics
+        self.values = 0  # values built so far
+        self.aliased = 0  # of those, built again through an alias
+        self.built: set[int] = set()  # nodes built at least once
+        self.stopped = ""  # the limit code that stopped the build, if any
+
+    def _limit(self, code: str, message: str, pointer: str) -> None:
+        if not self.stopped:
+            self.stopped = code
+            self.diagnostics.append(self.source.diagnostic(code, message, pointer))
 
     def _at(self, mark: tuple[int, int], code: str, message: str, pointer: str) -> None:
         line, column = mark
@@ -200,10 +311,28 @@ class _Builder:
             Diagnostic(self.source.path, line, column, "error", code, message, pointer)
         )
 
-    def build(self, node: yaml.Node, pointer: str, active: set[int]) -> Any:
+    def build(self, node: yaml.Node, pointer: str, active: set[int], depth: int = 0) -> Any:
+        if self.stopped:
+            return None
         self.source.positions.setdefault(
             pointer, (node.start_mark.line + 1, node.start_mark.column + 1)
         )
+        self.values += 1
+        if id(node) in self.built:
+            self.aliased += 1
+        self.built.add(id(node))
+        if depth > LIMITS.yaml_depth:
+            message = f"the YAML is nested more than {LIMITS.yaml_depth} levels deep"
+            self._limit("limit/depth", message, pointer)
+            return None
+        if self.aliased > LIMITS.alias_values:
+            message = f"aliases expand to more than {LIMITS.alias_values:,} values"
+            self._limit("limit/alias-expansion", message, pointer)
+            return None
+        if self.values > LIMITS.yaml_values:
+            message = f"the file holds more than {LIMITS.yaml_values:,} values"
+            self._limit("limit/values", message, pointer)
+            return None
         if id(node) in active:
             self.diagnostics.append(
                 self.source.diagnostic(
@@ -215,20 +344,34 @@ class _Builder:
             if node.start_mark.line == node.end_mark.line:
                 quoted = 1 if node.style in ("'", '"') else 0
                 self.source.text_columns[pointer] = node.start_mark.column + 1 + quoted
+            if len(node.value) > LIMITS.number_digits and node.tag == _PLAIN:
+                value = _scalar(node, numbers=False)
+                if not isinstance(value, str):
+                    message = (
+                        f"a number of {len(node.value):,} characters; "
+                        f"the limit is {LIMITS.number_digits}"
+                    )
+                    self._at(self.source.position(pointer), "limit/number-length", message, pointer)
+                    return None
             return _scalar(node)
         active = active | {id(node)}
         if isinstance(node, yaml.SequenceNode):
             return [
-                self.build(item, f"{pointer}/{index}", active)
+                self.build(item, f"{pointer}/{index}", active, depth + 1)
                 for index, item in enumerate(node.value)
             ]
         assert isinstance(node, yaml.MappingNode)
         result: dict[str, Any] = {}
         for key_node, value_node in node.value:
-            key = _scalar(key_node) if isinstance(key_node, yaml.ScalarNode) else None
+            scalar = isinstance(key_node, yaml.ScalarNode)
+            key = _scalar(key_node, numbers=len(key_node.value) <= 40) if scalar else None
             key_mark = (key_node.start_mark.line + 1, key_node.start_mark.column + 1)
             if not isinstance(key, str):
-                message = f"mapping key {key_node.value!r} is not a string; quote it"
+                if scalar:
+                    message = f"mapping key {key_node.value[:40]!r} is not a string; quote it"
+                else:
+                    what = "list" if isinstance(key_node, yaml.SequenceNode) else "mapping"
+                    message = f"a mapping key must be a plain string, not a {what}"
                 self._at(key_mark, "yaml/key-type", message, pointer)
                 continue
             child = f"{pointer}/{escape_pointer(key)}"
@@ -238,12 +381,16 @@ class _Builder:
                 self._at(key_mark, "yaml/duplicate-key", message, child)
                 continue
             self.source.key_positions[child] = key_mark
-            result[key] = self.build(value_node, child, active)
+            result[key] = self.build(value_node, child, active, depth + 1)
         return result
 
 
-def _scalar(node: yaml.ScalarNode) -> Any:
-    """YAML 1.2 core-schema value of a scalar; quoted and explicitly tagged str stay strings."""
+def _scalar(node: yaml.ScalarNode, numbers: bool = True) -> Any:
+    """YAML 1.2 core-schema value of a scalar; quoted and explicitly tagged str stay strings.
+
+    With ``numbers`` false, a plain number is returned as ``0`` instead of being converted
+    (to tell that it is one without converting a text of any length).
+    """
     text: str = node.value
     if node.tag != _PLAIN:  # quoted, block, or explicitly tagged: a string
         return text
@@ -253,6 +400,8 @@ def _scalar(node: yaml.ScalarNode) -> Any:
         return True
     if text in _FALSE:
         return False
+    if not numbers and any(p.match(text) for p in (_INT, _OCT, _HEX, _FLOAT)):
+        return 0
     if _INT.match(text):
         return int(text)
     if _OCT.match(text):

@@ -7,6 +7,10 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from apo_kb.limits import LIMITS
+
+_SHORTEST, _LONGEST = LIMITS.length_mm
+
 __all__ = [
     "Angle",
     "Expression",
@@ -16,23 +20,34 @@ __all__ = [
     "NonNegative",
     "Positive",
     "RefTo",
+    "SigmaDeg",
+    "SigmaMm",
     "Vec3",
 ]
 
-FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
-"""A finite number (NaN and infinities are errors)."""
+FiniteFloat = Annotated[float, Field(ge=-_LONGEST, le=_LONGEST, allow_inf_nan=False)]
+"""A finite number of magnitude at most 1e6 (``LIMITS.length_mm``): a coordinate in
+millimetres, a parameter bound, a dimension.  NaN and infinities are errors."""
 
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-"""A finite number > 0."""
+Positive = Annotated[float, Field(ge=_SHORTEST, le=_LONGEST, allow_inf_nan=False)]
+"""A length or size in millimetres, or a positive factor: from 1e-6 to 1e6
+(``LIMITS.length_mm``)."""
 
-NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-"""A finite number >= 0."""
+NonNegative = Annotated[float, Field(ge=0, le=_LONGEST, allow_inf_nan=False)]
+"""A finite number from 0 to 1e6."""
+
+SigmaMm = Annotated[float, Field(ge=0, le=LIMITS.sigma_mm, allow_inf_nan=False)]
+"""A standard deviation of a position in millimetres, from 0 to ``LIMITS.sigma_mm``."""
+
+SigmaDeg = Annotated[float, Field(ge=0, le=LIMITS.sigma_deg, allow_inf_nan=False)]
+"""A standard deviation of an angle in degrees, from 0 to ``LIMITS.sigma_deg``."""
 
 Angle = Annotated[float, Field(ge=-360, le=360, allow_inf_nan=False)]
 """An angle in degrees, within ±360."""
 
 Vec3 = Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)]
-"""A 3-vector as a list of three finite numbers (a list, not a tuple, for editors)."""
+"""A 3-vector as a list of three finite numbers of magnitude at most 1e6 (a list, not a
+tuple, for editors)."""
 
 Id = Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$", max_length=80)]
 """An entry id: snake_case, starting with a letter."""

@@ -7,7 +7,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Discriminator, Field, Tag, model_validator
 
-from apo_kb.models.common import Id, Model, Vec3
+from apo_kb.limits import LIMITS
+from apo_kb.models.common import Id, Model, NonNegative, Positive, Vec3
 
 __all__ = [
     "CONTACT_TAGS",
@@ -55,10 +56,10 @@ class CylinderSpec(Model):
     axis: Vec3
     """Axis direction; the contact extends ``length`` along it from ``axis_point``."""
 
-    radius: Annotated[float, Field(gt=0, allow_inf_nan=False)]
+    radius: Positive
     """Cylinder radius (same unit as the coordinates)."""
 
-    length: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
+    length: NonNegative = 0.0
     """Contact length along the axis; 0 gives one circle of contact points."""
 
     contact: Literal["none", "half", "full"]
@@ -143,5 +144,5 @@ class ContactConfiguration(Model):
     reference_point: Vec3 = [0.0, 0.0, 0.0]
     """The manipulated object's reference point, on the rotation axis."""
 
-    contacts: list[Contact] = []
+    contacts: Annotated[list[Contact], Field(max_length=LIMITS.point_contacts)] = []
     """The contacts; an empty list is a free object."""

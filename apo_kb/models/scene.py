@@ -118,7 +118,7 @@ class GearShape(Model):
     height_mm: Positive
     """Face width, along z."""
 
-    phase_deg: Annotated[float, Field(allow_inf_nan=False)] = 0.0
+    phase_deg: Angle = 0.0
     """Angle of the first tooth's leading flank from the local x axis; each tooth spans
     half a pitch counterclockwise from its leading flank."""
 

@@ -6,6 +6,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
+from apo_kb.limits import LIMITS
 from apo_kb.models.common import Expression, FiniteFloat, Id, Model, RefTo, Vec3
 from apo_kb.models.envelope import Entry
 from apo_kb.models.task_model import Sextuplet, ShapeFamily
@@ -18,6 +19,8 @@ __all__ = [
     "Parameter",
     "SensingTaskModel",
     "SensingTaskModels",
+    "span_problem",
+    "value_problem",
 ]
 
 
@@ -136,7 +139,7 @@ class SensingTaskModel(Entry):
     observe: Observe
     """DOFs to observe; must be what the vision rule gives for its task models."""
 
-    parameters: dict[Id, Parameter] = {}
+    parameters: Annotated[dict[Id, Parameter], Field(max_length=LIMITS.template_parameters)] = {}
     """Named parameters of the expressions below."""
 
     features: Annotated[list[Feature], Field(min_length=1)]
@@ -157,3 +160,39 @@ class SensingTaskModels(Model):
 
     entries: list[SensingTaskModel]
     """The templates."""
+
+
+_LENGTHS = ("/feasible_positions/standoff_mm/", "/feasible_positions/scan_length_mm", "size_mm")
+"""Pointers (prefixes or endings) of expressions that give a length in millimetres."""
+
+
+def value_problem(pointer: str, value: float) -> str | None:
+    """Why the value of a template's expression at ``pointer`` is physically impossible,
+    or None when it is in range.
+
+    Example:
+        >>> value_problem("/feasible_positions/elevation_deg/max", 120.0)
+        'an elevation of 120°, beyond ±90°'
+        >>> value_problem("/features/0/size_mm", 2.0) is None
+        True
+    """
+    shortest, longest = LIMITS.length_mm
+    if pointer.startswith("/feasible_positions/elevation_deg/"):
+        return None if -90 <= value <= 90 else f"an elevation of {value:g}°, beyond ±90°"
+    if pointer.startswith("/feasible_positions/theta_deg/"):
+        limit = 2 * LIMITS.theta_span_deg
+        return None if abs(value) <= limit else f"an azimuth of {value:g}°, beyond ±{limit:g}°"
+    if pointer.startswith(_LENGTHS[:2]) or pointer.endswith(_LENGTHS[2:]) or "lever" in pointer:
+        if shortest <= value <= longest:
+            return None
+        return f"a length of {value:g} mm, outside {shortest:g} to {longest:g} mm"
+    if abs(value) > longest:
+        return f"a coordinate of {value:g} mm, beyond ±{longest:g} mm"
+    return None
+
+
+def span_problem(low: float, high: float) -> str | None:
+    """Why an azimuth range ``[low, high]`` is not usable (None: it is)."""
+    if high - low > LIMITS.theta_span_deg:
+        return f"the azimuth range spans {high - low:g}°, more than {LIMITS.theta_span_deg:g}°"
+    return None

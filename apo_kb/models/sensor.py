@@ -6,7 +6,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from apo_kb.models.common import Model, NonNegative, Positive
+from apo_kb.models.common import Model, Positive, SigmaMm
 from apo_kb.models.envelope import Entry
 from apo_kb.models.features import FeatureKind
 
@@ -49,10 +49,10 @@ class Noise(Model):
     model: Literal["gaussian"] = "gaussian"
     """The noise model; only independent Gaussian noise is supported."""
 
-    sigma_range_mm: NonNegative
+    sigma_range_mm: SigmaMm
     """Along the view direction (depth)."""
 
-    sigma_lateral_mm: NonNegative
+    sigma_lateral_mm: SigmaMm
     """Across the view direction (along the laser line)."""
 
 

@@ -6,7 +6,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field
 
-from apo_kb.models.common import FiniteFloat, Id, Model, NonNegative, Positive, RefTo, Vec3
+from apo_kb.models.common import FiniteFloat, Id, Model, Positive, RefTo, SigmaDeg, SigmaMm, Vec3
 from apo_kb.models.envelope import Entry
 
 __all__ = ["Binding", "TaskInstance", "TaskInstances", "Uncertainty"]
@@ -29,13 +29,13 @@ class Binding(Model):
 class Uncertainty(Model):
     """Where things may really be: standard deviations of independent Gaussian errors."""
 
-    object_position_sigma_mm: NonNegative
+    object_position_sigma_mm: SigmaMm
     """Localisation error of the environment object, per horizontal axis."""
 
-    robot_position_sigma_mm: NonNegative
+    robot_position_sigma_mm: SigmaMm
     """Positioning error of the robot holding the manipulated object, per axis."""
 
-    object_rotation_sigma_deg: NonNegative = 0.0
+    object_rotation_sigma_deg: SigmaDeg = 0.0
     """Orientation error about the vertical axis."""
 
 

@@ -17,7 +17,9 @@ from numpy.typing import NDArray
 
 from apo_kb.exceptions import ApoKbError
 from apo_kb.kb import KnowledgeBase
+from apo_kb.limits import LIMITS
 from apo_kb.models.scene import Scene, SceneObject
+from apo_kb.source import InputRefusedError, read_regular
 from apo_kb.tolerance import TOL
 
 __all__ = [
@@ -28,6 +30,7 @@ __all__ = [
     "SceneGeometryError",
     "default_ray_engine",
     "pose_matrix",
+    "read_mesh",
     "scene_geometry",
 ]
 
@@ -66,17 +69,53 @@ def _object_mesh(obj: SceneObject, folder: Path | None) -> trimesh.Trimesh:
     elif shape.type == "gear":
         mesh = _gear(shape.teeth, shape.module_mm, shape.height_mm, shape.phase_deg)
     else:
-        path = (folder or Path.cwd()) / shape.path
         try:
-            loaded = trimesh.load(path, force="mesh")
-        except Exception as error:  # trimesh raises many kinds for bad files
-            raise SceneGeometryError(f"object {obj.id!r}: cannot read {path}: {error}") from error
-        if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
-            raise SceneGeometryError(f"object {obj.id!r}: {path} holds no triangles")
-        mesh = loaded.copy()
-        mesh.apply_scale(shape.scale)
-        mesh.metadata["apo_kb_watertight"] = bool(mesh.is_watertight)
+            mesh = read_mesh((folder or Path.cwd()) / shape.path, shape.scale)
+        except SceneGeometryError as error:
+            raise SceneGeometryError(f"object {obj.id!r}: {error}") from error
     mesh.apply_transform(pose_matrix(obj.pose.position_mm, obj.pose.rotation_deg))
+    return mesh
+
+
+def read_mesh(path: Path, scale: float = 1.0) -> trimesh.Trimesh:
+    """A mesh file (STL, OBJ, GLB) as one mesh in millimetres, checked.
+
+    Only a regular file of at most ``LIMITS.mesh_bytes`` is read.  The mesh must have
+    triangles, finite vertices within ``LIMITS.length_mm`` once scaled, and faces that
+    index existing vertices.
+
+    Raises:
+        SceneGeometryError: saying what is wrong with the file.
+    """
+    try:
+        raw = read_regular(path, LIMITS.mesh_bytes)
+    except OSError as error:
+        raise SceneGeometryError(f"cannot read {path}: {error.strerror or error}") from error
+    except InputRefusedError as error:  # not a regular file, or too large
+        raise SceneGeometryError(f"{path}: {error}") from error
+    try:
+        loaded = trimesh.load(
+            trimesh.util.wrap_as_stream(raw), file_type=path.suffix[1:].lower(), force="mesh"
+        )
+    except Exception as error:  # trimesh raises many kinds for bad files
+        raise SceneGeometryError(f"{path} is not a readable mesh: {error}") from error
+    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
+        raise SceneGeometryError(f"{path} holds no triangles")
+    vertices = np.asarray(loaded.vertices, dtype=np.float64)
+    faces = np.asarray(loaded.faces)
+    if not np.isfinite(vertices).all():
+        raise SceneGeometryError(f"{path} has vertices that are NaN or infinite")
+    if faces.min() < 0 or faces.max() >= len(vertices):
+        raise SceneGeometryError(f"{path} has faces that index missing vertices")
+    extent = float(np.abs(vertices).max()) * scale
+    if extent > LIMITS.length_mm[1]:
+        raise SceneGeometryError(
+            f"{path} reaches {extent:.3g} mm from its origin (scale {scale:g}); the limit "
+            f"is {LIMITS.length_mm[1]:g} mm"
+        )
+    mesh = loaded.copy()
+    mesh.apply_scale(scale)
+    mesh.metadata["apo_kb_watertight"] = bool(mesh.is_watertight)
     return mesh
 
 

@@ -19,7 +19,7 @@ from apo_kb.configuration import analyse_configuration
 from apo_kb.exceptions import ApoKbError
 from apo_kb.expressions import ExpressionDomainError
 from apo_kb.kb import KnowledgeBase
-from apo_kb.models.sensing_task import SensingTaskModel
+from apo_kb.models.sensing_task import SensingTaskModel, span_problem, value_problem
 from apo_kb.models.task_instance import TaskInstance
 from apo_kb.models.task_model import TaskModel
 from apo_kb.planning.features import FeatureGeometryError, PlannedFeature, measured
@@ -178,9 +178,13 @@ def _value(kb: KnowledgeBase, template_id: str, pointer: str, values: dict[str, 
     if compiled is None:
         raise PlanningError(f"template {template_id!r}: {pointer} did not compile")
     try:
-        return compiled.evaluate(values)
+        value = compiled.evaluate(values)
     except ExpressionDomainError as error:
         raise PlanningError(f"template {template_id!r}: {error}") from error
+    problem = value_problem(pointer, value)
+    if problem:
+        raise PlanningError(f"template {template_id!r}: {compiled.text!r} gives {problem}")
+    return value
 
 
 def _bind(
@@ -226,6 +230,8 @@ def _bind(
         if low > high:
             shown = ", ".join(f"{k} = {v:g}" for k, v in values.items())
             raise PlanningError(f"template {template_id!r}: {name} is empty for {shown}")
+        if name == "theta_deg" and (problem := span_problem(low, high)):
+            raise PlanningError(f"template {template_id!r}: {problem}")
         bounds[name] = (low, high)
     scan = _value(kb, template_id, "/feasible_positions/scan_length_mm", values)
     lever = (

@@ -3,14 +3,22 @@
 from __future__ import annotations
 
 from apo_kb.diagnostics import Diagnostic
-from apo_kb.kb import KnowledgeBase
+from apo_kb.kb import KnowledgeBase, Located
+from apo_kb.models.scene import Scene
 from apo_kb.rules.registry import rule
 
 
-@rule("scenes-consistent", "scene/duplicate-object", "scene/mesh-missing")
+@rule(
+    "scenes-consistent",
+    "scene/duplicate-object",
+    "scene/mesh-missing",
+    "scene/mesh-invalid",
+    "io/outside-catalog",
+)
 def scenes_consistent(kb: KnowledgeBase) -> list[Diagnostic]:
     """Object ids are unique within each scene, and every mesh file exists (relative to the
-    scene file)."""
+    scene file), lies inside the catalogue's folders (or a ``--mesh-root``), and reads as a
+    sane mesh: triangles, finite vertices within the length limit, valid face indices."""
     found = []
     for located in kb.scenes.values():
         seen: set[str] = set()
@@ -25,16 +33,33 @@ def scenes_consistent(kb: KnowledgeBase) -> list[Diagnostic]:
                 )
             seen.add(obj.id)
             if obj.shape.type == "mesh" and located.source.file is not None:
-                path = located.source.file.parent / obj.shape.path
-                if not path.is_file():
-                    found.append(
-                        located.diagnostic(
-                            "scene/mesh-missing",
-                            f"mesh file {obj.shape.path!r} does not exist (looked for {path})",
-                            f"/objects/{index}/shape/path",
-                        )
-                    )
+                problem = _mesh_problem(kb, located, obj.shape.path, obj.shape.scale)
+                if problem is not None:
+                    code, message = problem
+                    found.append(located.diagnostic(code, message, f"/objects/{index}/shape/path"))
     return found
+
+
+def _mesh_problem(
+    kb: KnowledgeBase, located: Located[Scene], relative: str, scale: float
+) -> tuple[str, str] | None:
+    """What is wrong with a scene's mesh file, as (code, message), or None."""
+    from apo_kb.planning.geometry import SceneGeometryError, read_mesh
+
+    path = kb.mesh_file(located, relative)
+    if not path.exists():
+        return "scene/mesh-missing", f"mesh file {relative!r} does not exist (looked for {path})"
+    if not kb.mesh_allowed(path):
+        return (
+            "io/outside-catalog",
+            f"mesh file {relative!r} lies outside the catalogue ({path.resolve()}); "
+            "allow its folder with --mesh-root",
+        )
+    try:
+        read_mesh(path, scale)
+    except SceneGeometryError as error:
+        return "scene/mesh-invalid", str(error)
+    return None
 
 
 @rule(

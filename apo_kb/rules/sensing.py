@@ -10,7 +10,8 @@ from apo_kb.configuration import analyse_configuration
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.expressions import ExpressionDomainError
 from apo_kb.kb import KnowledgeBase, Located
-from apo_kb.models.sensing_task import SensingTaskModel
+from apo_kb.limits import LIMITS
+from apo_kb.models.sensing_task import Parameter, SensingTaskModel, span_problem, value_problem
 from apo_kb.planning.features import FeatureGeometryError, measured, measures_all
 from apo_kb.rules.registry import rule
 from apo_kb.transitions.groups import group_key
@@ -233,49 +234,79 @@ def _rows(rows: np.ndarray) -> list[list[float]]:
     return [[round(float(x), 6) + 0.0 for x in row] for row in rows]
 
 
-@rule("feasible-sets-nonempty", "sensing/empty-feasible-set", "expr/domain")
+def parameter_points(parameters: dict[str, Parameter]) -> list[dict[str, float]]:
+    """Parameter values at which a template's expressions are checked, deterministic.
+
+    The full grid of :data:`GRID` values per parameter while it has at most
+    ``LIMITS.feasible_samples`` points; beyond that (many parameters), every parameter's
+    grid with the others at their middles, the all-minimum and all-maximum corners, and
+    seeded random points (half at random corners, half inside) up to the same budget, so
+    the cost grows linearly with the number of parameters, never as ``GRID ** n``.
+    """
+    names = sorted(parameters)
+    axes = [np.linspace(parameters[n].min, parameters[n].max, GRID) for n in names]
+    if GRID ** len(names) <= LIMITS.feasible_samples:
+        grid = itertools.product(*axes)
+        return [dict(zip(names, map(float, values), strict=True)) for values in grid]
+    low = np.array([a[0] for a in axes])
+    high = np.array([a[-1] for a in axes])
+    middle = 0.5 * (low + high)
+    rows = [low, high, middle]
+    for i, axis in enumerate(axes):
+        for value in axis:
+            row = middle.copy()
+            row[i] = value
+            rows.append(row)
+    rng = np.random.default_rng(0)
+    count = max(LIMITS.feasible_samples - len(rows), 0)
+    corners = np.where(rng.random((count // 2, len(names))) < 0.5, low, high)
+    inside = low + rng.random((count - count // 2, len(names))) * (high - low)
+    rows += list(corners) + list(inside)
+    return [dict(zip(names, map(float, row), strict=True)) for row in rows]
+
+
+@rule("feasible-sets-nonempty", "sensing/empty-feasible-set", "expr/domain", "sensing/bound-range")
 def feasible_sets_nonempty(kb: KnowledgeBase) -> list[Diagnostic]:
-    """For parameter values across each template's declared ranges (a grid of GRID values per
-    parameter), every bound has a value and each range's min does not exceed its max."""
+    """At parameter values across each template's declared ranges (:func:`parameter_points`),
+    every expression of the template has a value within its physical range, each range's min
+    does not exceed its max, and the azimuth range spans at most 360°: what validates, binds
+    when planning."""
     found = []
     for template_id, located in kb.sensing_tasks.items():
         template = located.value
-        names = sorted(template.parameters)
-        axes = [
-            np.linspace(template.parameters[n].min, template.parameters[n].max, GRID) for n in names
-        ]
-        bounds = [
-            (name, getattr(template.feasible_positions, name))
-            for name in ("theta_deg", "standoff_mm", "elevation_deg")
-        ]
+        compiled = sorted(
+            (pointer, c) for (owner, pointer), c in kb.expressions.items() if owner == template_id
+        )
         reported: set[str] = set()
-        for values in itertools.product(*axes):
-            point = dict(zip(names, map(float, values), strict=True))
-            for name, _ in bounds:
-                if name in reported:
+        for point in parameter_points(template.parameters):
+            where = ", ".join(f"{k} = {v:g}" for k, v in point.items()) or "always"
+            values: dict[str, float] = {}
+            for pointer, expression in compiled:
+                if pointer in reported:
                     continue
-                low = kb.expressions.get((template_id, f"/feasible_positions/{name}/min"))
-                high = kb.expressions.get((template_id, f"/feasible_positions/{name}/max"))
-                if low is None or high is None:
-                    continue  # did not compile: reported when loaded
-                where = ", ".join(f"{k} = {v:g}" for k, v in point.items()) or "always"
                 try:
-                    lo, hi = low.evaluate(point), high.evaluate(point)
+                    values[pointer] = expression.evaluate(point)
                 except ExpressionDomainError as error:
-                    found.append(
-                        located.diagnostic(
-                            "expr/domain", f"{error} ({where})", f"/feasible_positions/{name}"
-                        )
-                    )
-                    reported.add(name)
+                    found.append(located.diagnostic("expr/domain", f"{error} ({where})", pointer))
+                    reported.add(pointer)
+                    continue
+                problem = value_problem(pointer, values[pointer])
+                if problem:
+                    message = f"{expression.text!r} gives {problem} ({where})"
+                    found.append(located.diagnostic("sensing/bound-range", message, pointer))
+                    reported.add(pointer)
+            for name in ("theta_deg", "standoff_mm", "elevation_deg"):
+                base = f"/feasible_positions/{name}"
+                lo, hi = values.get(f"{base}/min"), values.get(f"{base}/max")
+                if base in reported or lo is None or hi is None:
                     continue
                 if lo > hi:
+                    message = f"{name} is empty at {where}: min {lo:g} > max {hi:g}"
+                    found.append(located.diagnostic("sensing/empty-feasible-set", message, base))
+                    reported.add(base)
+                elif name == "theta_deg" and (problem := span_problem(lo, hi)):
                     found.append(
-                        located.diagnostic(
-                            "sensing/empty-feasible-set",
-                            f"{name} is empty at {where}: min {lo:g} > max {hi:g}",
-                            f"/feasible_positions/{name}",
-                        )
+                        located.diagnostic("sensing/bound-range", f"{problem} ({where})", base)
                     )
-                    reported.add(name)
+                    reported.add(base)
     return found

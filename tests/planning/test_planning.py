@@ -246,8 +246,16 @@ def test_unreadable_mesh_is_a_clear_error(tmp_path: Path) -> None:
     )
     code, text = run_cli("plan", "--catalog", str(CATALOG), "--catalog", str(scene), str(instance))
     assert code == 1
-    assert "peg_in_broken_cell: cannot plan: object 'robot': " in text
-    assert "robot.stl holds no triangles" in text or "cannot read" in text
+    # found by validation, at the scene's line, before any planning
+    assert f"{scene}:10:60: error scene/mesh-invalid: " in text
+    assert "robot.stl holds no triangles" in text or "is not a readable mesh" in text
+    # the library path that skips validation says the same, without a traceback
+    from apo_kb.kb import load_catalog
+    from apo_kb.planning.geometry import SceneGeometryError, scene_geometry
+
+    kb = load_catalog(CATALOG, scene)
+    with pytest.raises(SceneGeometryError, match=r"object 'robot': .*robot\.stl"):
+        _ = scene_geometry(kb, "broken_cell").meshes
 
 
 def test_an_empty_feasible_set_for_the_dimensions_is_an_error(
