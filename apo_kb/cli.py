@@ -377,21 +377,27 @@ def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
     if args.out and args.format == "text":
         print("apo-kb plan: -o writes json or yaml; add --format json or --format yaml", file=out)
         return EXIT_USAGE
+    return _with_outputs(kb, args, lambda files: _plan_all(kb, ids, args, out, files))
+
+
+_Files = tuple[FileOutput | None, FileOutput | None]
+"""The ``-o`` and ``--svg`` outputs of a command (None where not asked for)."""
+
+
+def _with_outputs(kb: KnowledgeBase, args: argparse.Namespace, run: Callable[[_Files], int]) -> int:
+    """Open ``-o`` and ``--svg`` before the work (refusals first); whatever ``run`` does not
+    commit is discarded, also on an error or Ctrl-C."""
     with OutputSet(kb.inputs()) as outputs:
-        result, svg = outputs.open(args.out), outputs.open(args.svg)
-        return _plan_all(kb, ids, args, out, result, svg)
+        return run((outputs.open(args.out), outputs.open(args.svg)))
 
 
 def _plan_all(
-    kb: KnowledgeBase,
-    ids: list[str],
-    args: argparse.Namespace,
-    out: TextIO,
-    result: FileOutput | None,
-    svg: FileOutput | None,
+    kb: KnowledgeBase, ids: list[str], args: argparse.Namespace, out: TextIO, files: _Files
 ) -> int:
     from apo_kb.planning.instantiate import PlanningError
     from apo_kb.planning.strategy import plan, strategy_svg
+
+    result, svg = files
 
     strategies, status, records = [], EXIT_OK, []
     for instance_id in ids:
@@ -504,21 +510,16 @@ def cmd_simulate(args: argparse.Namespace, out: TextIO) -> int:
     if isinstance(loaded, int):
         return loaded
     kb, ids = loaded
-    with OutputSet(kb.inputs()) as outputs:
-        result, svg = outputs.open(args.out), outputs.open(args.svg)
-        return _simulate_all(kb, ids, args, out, result, svg)
+    return _with_outputs(kb, args, lambda files: _simulate_all(kb, ids, args, out, files))
 
 
 def _simulate_all(
-    kb: KnowledgeBase,
-    ids: list[str],
-    args: argparse.Namespace,
-    out: TextIO,
-    result: FileOutput | None,
-    svg: FileOutput | None,
+    kb: KnowledgeBase, ids: list[str], args: argparse.Namespace, out: TextIO, files: _Files
 ) -> int:
     from apo_kb.planning.instantiate import PlanningError
     from apo_kb.sensing.simulate import prediction_plot, simulate
+
+    result, svg = files
 
     reports, sims, status = [], [], EXIT_OK
     for instance_id in ids:
