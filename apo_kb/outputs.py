@@ -64,6 +64,12 @@ as a catalogue file by the next run."""
 class OutputError(ApoKbError):
     """An output target is refused or cannot be written; the message says which and why."""
 
+    @classmethod
+    def cannot_write(cls, target: Path, error: OSError) -> OutputError:
+        """The error for an ``OSError`` met while writing ``target``."""
+        reason = error.strerror or type(error).__name__
+        return cls(f"{target}: cannot write there: {reason}; nothing was written")
+
 
 def _real(path: Path) -> Path:
     return path.resolve(strict=False)
@@ -108,11 +114,6 @@ class Inputs:
 
 def _refuse(target: Path, reason: str) -> OutputError:
     return OutputError(f"{target}: refused: {reason}; nothing was written")
-
-
-def _unwritable(target: Path, error: OSError) -> OutputError:
-    reason = error.strerror or type(error).__name__
-    return OutputError(f"{target}: cannot write there: {reason}; nothing was written")
 
 
 def _mode_for(target: Path) -> int:
@@ -167,7 +168,7 @@ class FileOutput:
                 dir=target.parent, prefix=f".{target.name}.", suffix=".tmp"
             )
         except OSError as error:
-            raise _unwritable(target, error) from error
+            raise OutputError.cannot_write(target, error) from error
         os.close(handle)
         return cls(target, Path(name), target.exists())
 
@@ -192,7 +193,7 @@ class FileOutput:
             os.replace(self.temporary, self.target)
         except OSError as error:
             self.discard()
-            raise _unwritable(self.target, error) from error
+            raise OutputError.cannot_write(self.target, error) from error
         return True
 
     def discard(self) -> None:
@@ -271,7 +272,7 @@ class SiteOutput:
                 dir=target.parent, prefix=f".{target.name}.building-{os.getpid()}-"
             )
         except OSError as error:
-            raise _unwritable(target, error) from error
+            raise OutputError.cannot_write(target, error) from error
         return cls(target, Path(staging))
 
     def write(self, relative: str, text: str) -> None:
@@ -286,7 +287,7 @@ class SiteOutput:
             path.write_text(text, encoding="utf-8", newline="\n")
         except OSError as error:
             self.discard()
-            raise _unwritable(self.target, error) from error
+            raise OutputError.cannot_write(self.target, error) from error
         self.files.append(relative)
 
     def commit(self) -> None:
@@ -317,7 +318,7 @@ class SiteOutput:
                     raise
             except OSError as error:
                 self.discard()
-                raise _unwritable(self.target, error) from error
+                raise OutputError.cannot_write(self.target, error) from error
             shutil.rmtree(old, ignore_errors=True)
 
     def _remove_stale(self, parent: Path) -> None:

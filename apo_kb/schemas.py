@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from apo_kb.kb import FILE_KINDS, default_catalog
+from apo_kb.outputs import FileOutput, Inputs, OutputError
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -53,14 +54,24 @@ def _path(folder: Path, kind: str) -> Path:
 
 
 def write_schemas(folder: Path) -> list[Path]:
-    """Write every schema under ``folder``; return the files whose content changed."""
+    """Write every schema under ``folder``; return the files whose content changed.
+
+    Each file is written atomically (:class:`~apo_kb.outputs.FileOutput`).
+
+    Raises:
+        OutputError: when a folder cannot be made or a file cannot be written (``folder``
+            is a file, a read-only place); files written before stay whole.
+    """
     changed = []
     for kind in sorted(FILE_KINDS):
         path = _path(folder, kind)
         text = schema_text(kind)
         if not path.is_file() or path.read_text(encoding="utf-8") != text:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(text, encoding="utf-8")
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+            except OSError as error:
+                raise OutputError.cannot_write(path.parent, error) from error
+            FileOutput.open(path, Inputs()).commit(text)
             changed.append(path)
     return changed
 

@@ -98,10 +98,10 @@ GENERATORS: dict[str, Any] = {
     "faces": _faces,
     "stl_box": _stl_box,
     "mesh_scene": _mesh_scene,
-    "instance": lambda name: (
+    "instance": lambda spec: (  # "ID" or "ID SENSOR"
         "schema_version: 1\nkind: task-instance\nentries:\n"
-        f"  - id: {name}\n    task_model: insert_round_peg\n    scene: peg_cell\n"
-        "    sensor: lrf\n"
+        f"  - id: {spec.split()[0]}\n    task_model: insert_round_peg\n    scene: peg_cell\n"
+        f"    sensor: {[*spec.split(), 'lrf'][1]}\n"
         "    bindings: [{slot: peg, object: peg}, {slot: hole, object: hole_block}]\n"
         "    dimensions: {radius_mm: 5, hole_radius_mm: 5.05, gripper_width_mm: 8, depth_mm: 15}\n"
         "    clearance_mm: 0.05\n"
@@ -237,6 +237,23 @@ def test_corpus_is_large_and_covers_every_command() -> None:
     } <= commands
     ids = [c["id"] for c in CASES_LIST]
     assert len(ids) == len(set(ids))
+
+
+def test_two_processes_building_one_site_leave_one_complete_site(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    command = [sys.executable, "-m", "apo_kb.cli", "docs", "build", str(SMALL), "-o", "site"]
+    runs = [
+        subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        for _ in range(2)
+    ]
+    results = [run.communicate(timeout=120) for run in runs]
+    assert [run.returncode for run in runs] == [0, 0], results
+    once = tmp_path / "once"
+    monkeypatch.chdir(tmp_path)  # pages name the catalogue relative to the working folder
+    assert main(["docs", "build", str(SMALL), "-o", str(once)], io.StringIO()) == 0
+    assert _snapshot(tmp_path / "site") == _snapshot(once)  # complete: the same files
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["once", "site"]
 
 
 def test_an_unreadable_catalogue_folder_is_reported(

@@ -25,7 +25,7 @@ class SensingPrimitive(Entry):
     measures: Measures
     """Which directions the primitive measures, as a function of the feature's geometry."""
 
-    min_points: Annotated[int, Field(ge=2)] = 2
+    min_points: Annotated[int, Field(ge=2, le=100_000)] = 2
     """Fewest measured points (or edge points) the primitive needs for a fit."""
 
 

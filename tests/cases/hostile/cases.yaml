@@ -84,6 +84,16 @@ cases:
      argv: [simulate, nosuch_op, --trials, "2", -o, res.json],
      files: {res.json: "{\"previous\": true}\n"},
      expect: ["no task-instance has id 'nosuch_op'"]}
+  - {id: simulate_that_cannot_plan_keeps_the_old_result, exit: 1,
+     argv: [simulate, --catalog, cat, extra.yaml, --trials, "2", -o, res.json],
+     files: {res.json: "{\"previous\": true}\n", extra.yaml: {instance: peg_other_sensor lrf_copy},
+             cat/sensors/lrf_copy.yaml: {copy: cat/sensors/lrf.yaml}},
+     patch: [[cat/sensors/lrf_copy.yaml, "id: lrf\n", "id: lrf_copy\n"]],
+     expect: ["peg_other_sensor: cannot plan", "res.json: kept as it was (the run did not succeed)"]}
+  - {id: schema_export_onto_a_file, argv: [schema, export, --out, unrelated.txt], exit: 2,
+     expect: ["unrelated.txt/contact-configuration: cannot write there: Not a directory"]}
+  - {id: schema_export_into_proc, argv: [schema, export, --out, /proc/apo-kb-schemas], exit: 2,
+     expect: ["cannot write there"]}
   - {id: schema_check_of_a_folder_that_is_a_file, exit: 1,
      argv: [schema, export, --check, --out, unrelated.txt], expect: ["out of date"]}
 
