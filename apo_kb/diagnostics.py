@@ -96,6 +96,12 @@ CODES: Final[dict[str, str]] = {
     "sensing/out-of-range": "an instance's dimension is outside its template's parameter range",
     "sensing/group-mismatch": "a template's group is not the derived group of its task models",
     "scene/unknown-object": "a binding names an object the scene does not have",
+    "scene/mesh-units": "a mesh matches the instance's dimensions only in other units (metres, "
+    "inches)",
+    # the fit of an instance
+    "fit/interference": "an instance's dimensions give no positive clearance (interference fit)",
+    "fit/clearance-mismatch": "an instance's clearance_mm is not the one its dimensions give",
+    "fit/dimension-mismatch": "a scene shape's size is not the instance dimension it measures",
     "scene/mesh-missing": "a scene's mesh file does not exist",
     "scene/mesh-invalid": "a scene's mesh file is not a usable mesh (unreadable, empty, NaN, "
     "bad face indices, too large)",

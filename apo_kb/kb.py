@@ -312,7 +312,8 @@ def _add(kb: KnowledgeBase, kind: str, key: str, item: Located[Any]) -> bool:
 def _compile(kb: KnowledgeBase, located: Located[Any]) -> None:
     """Compile every expression of an entry; names are the entry's ``parameters``."""
     entry = located.value
-    names = set(getattr(entry, "parameters", {}) or {})
+    # a template's expressions use its parameters; a task model's, its dimensions
+    names = set(getattr(entry, "parameters", None) or getattr(entry, "dimensions", None) or [])
     for pointer, text, _ in marked_values(entry, ExpressionMark):
         compiled, problems = compile_expression(text, names)
         if compiled is not None:

@@ -67,6 +67,14 @@ class Tolerance:
     """A ray from the sensor that first hits the scene within this fraction of its length
     before a feature point hits the point's own surface: the point is visible."""
 
+    fit_mm: float = 1e-3
+    """Absolute part of the tolerance within which a declared clearance equals the one the
+    dimensions give, and a scene shape's size equals the dimension it measures: 1 µm,
+    below any clearance worth planning a sensor for."""
+
+    fit_relative: float = 0.01
+    """Relative part of the same tolerance (1 % of the value): typed values are rounded."""
+
     length: float = 1e-9
     """Relative length below which two points coincide or a length is zero
     (relative to the size of the geometry involved)."""

@@ -20,6 +20,8 @@ __all__ = [
     "SceneObject",
     "Scenes",
     "Shape",
+    "ShapeQuantity",
+    "measure",
 ]
 
 
@@ -134,6 +136,56 @@ class MeshShape(Model):
 
     scale: Positive = 1.0
     """Factor from the file's units to millimetres."""
+
+
+ShapeQuantity = Literal[
+    "radius_mm",
+    "inner_radius_mm",
+    "outer_radius_mm",
+    "height_mm",
+    "size_x_mm",
+    "size_y_mm",
+    "size_z_mm",
+    "opening_x_mm",
+    "opening_y_mm",
+    "module_mm",
+    "pitch_radius_mm",
+    "teeth",
+]
+"""A size that a parametric shape measures (see :func:`measure`)."""
+
+
+def measure(shape: object, quantity: str) -> float | None:
+    """The value of ``quantity`` for a parametric shape, or None when it has none.
+
+    ``radius_mm`` is a cylinder's radius; ``inner_radius_mm``/``outer_radius_mm`` an
+    annulus's; ``size_*_mm`` the outer size of a box, frame or (for z) any prism;
+    ``opening_*_mm`` a frame's opening; ``pitch_radius_mm`` a gear's ``m z / 2``.
+
+    Example:
+        >>> bolt = FrameShape(type="frame", size_mm=[12, 12, 4], opening_mm=[12, 1.2])
+        >>> measure(bolt, "opening_y_mm"), measure(bolt, "radius_mm")
+        (1.2, None)
+    """
+    axes = {"x": 0, "y": 1, "z": 2}
+    if isinstance(shape, CylinderShape | AnnulusShape | GearShape) and quantity == "height_mm":
+        return shape.height_mm
+    if isinstance(shape, CylinderShape) and quantity == "radius_mm":
+        return shape.radius_mm
+    if isinstance(shape, AnnulusShape) and quantity in ("inner_radius_mm", "outer_radius_mm"):
+        return float(getattr(shape, quantity))
+    if isinstance(shape, Box | FrameShape) and quantity.startswith("size_"):
+        return shape.size_mm[axes[quantity[5]]]
+    if isinstance(shape, FrameShape) and quantity.startswith("opening_") and quantity[8] in "xy":
+        return shape.opening_mm[axes[quantity[8]]]
+    if isinstance(shape, GearShape):
+        values = {
+            "module_mm": shape.module_mm,
+            "teeth": float(shape.teeth),
+            "pitch_radius_mm": shape.module_mm * shape.teeth / 2,
+        }
+        return values.get(quantity)
+    return None
 
 
 Shape = Annotated[

@@ -6,8 +6,9 @@ from typing import Annotated, Literal
 
 from pydantic import Field
 
-from apo_kb.models.common import Id, Model, RefTo
+from apo_kb.models.common import Expression, Id, Model, RefTo
 from apo_kb.models.envelope import Entry
+from apo_kb.models.scene import ShapeQuantity
 
 __all__ = [
     "MotionMacro",
@@ -52,6 +53,12 @@ class Slot(Model):
     shape_family: ShapeFamily
     """The slot's typical shape."""
 
+    measures: dict[Id, ShapeQuantity] = {}
+    """Dimensions of the instance that the bound object's scene shape measures: dimension
+    name → quantity of the shape (e.g. ``radius_mm: radius_mm`` for a peg,
+    ``hole_width_mm: opening_x_mm`` for a rectangular hole).  ``validate`` checks that
+    the two agree, and that a mesh is in millimetres."""
+
 
 class Relation(Model):
     """A geometric relation the operation achieves."""
@@ -90,6 +97,15 @@ class TaskModel(Entry):
 
     motion_macro: MotionMacro
     """How the robot does it."""
+
+    dimensions: list[Id] = []
+    """Dimensions every instance of this task model must give (others may be added)."""
+
+    clearance_mm: Expression | None = None
+    """The clearance per side as an expression over :attr:`dimensions` (e.g.
+    ``"hole_radius_mm - radius_mm"``).  ``validate`` refuses an instance whose
+    dimensions give no positive clearance (an interference fit), or whose declared
+    ``clearance_mm`` disagrees with this one."""
 
 
 class TaskModels(Model):

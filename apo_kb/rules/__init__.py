@@ -12,6 +12,7 @@ from __future__ import annotations
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.kb import KnowledgeBase
 from apo_kb.rules import configurations as _configurations  # noqa: F401  (registers its rules)
+from apo_kb.rules import fits as _fits  # noqa: F401
 from apo_kb.rules import instances as _instances  # noqa: F401
 from apo_kb.rules import paper as _paper  # noqa: F401
 from apo_kb.rules import references as _references  # noqa: F401

@@ -14,11 +14,16 @@ entries:
       final: block_in_rectangular_hole
       sextuplet_change: [[3, 0, 0, 1, 0, 0], [1, 0, 2, 0, 0, 1]]
     slots:
-      - {name: block, role: manipulated, shape_family: rectangular_block}
-      - {name: hole, role: environment, shape_family: rectangular_block}
+      - {name: block, role: manipulated, shape_family: rectangular_block,
+         measures: {block_width_mm: size_x_mm}}
+      - {name: hole, role: environment, shape_family: rectangular_block,
+         measures: {hole_width_mm: opening_x_mm}}
     relations:
       - {type: face_contact, between: [block, hole]}
     motion_macro: {name: approach_insert, parameters: [grasp, approach, depart]}
+    dimensions: [block_width_mm, hole_width_mm]
+    clearance_mm: "(hole_width_mm - block_width_mm) / 2"
+
   - id: slide_block_along_wall_into_hole
     title: Slide a block held against a wall down into a hole beside it (group b)
     task: insert
@@ -27,11 +32,16 @@ entries:
       final: block_in_rectangular_hole
       sextuplet_change: [[2, 1, 0, 0, 0, 1], [1, 0, 2, 0, 0, 1]]
     slots:
-      - {name: block, role: manipulated, shape_family: rectangular_block}
-      - {name: hole, role: environment, shape_family: rectangular_block}
+      - {name: block, role: manipulated, shape_family: rectangular_block,
+         measures: {block_width_mm: size_x_mm}}
+      - {name: hole, role: environment, shape_family: rectangular_block,
+         measures: {hole_width_mm: opening_x_mm}}
     relations:
       - {type: face_contact, between: [block, hole]}
     motion_macro: {name: approach_push, parameters: [grasp, approach, depart]}
+    dimensions: [block_width_mm, hole_width_mm]
+    clearance_mm: "(hole_width_mm - block_width_mm) / 2"
+
   - id: put_screwdriver_on_bolt
     title: Put the tip of a screwdriver into the slot of a bolt head (group c, Fig. 12)
     task: mate
@@ -41,10 +51,14 @@ entries:
       sextuplet_change: [[3, 0, 0, 1, 0, 0], [2, 0, 1, 0, 0, 1]]
     slots:
       - {name: screwdriver, role: manipulated, shape_family: blade}
-      - {name: bolt, role: environment, shape_family: cylinder}
+      - {name: bolt, role: environment, shape_family: cylinder,
+         measures: {slot_width_mm: opening_y_mm}}
     relations:
       - {type: face_contact, between: [screwdriver, bolt]}
     motion_macro: {name: approach_insert, parameters: [grasp, approach, depart]}
+    dimensions: [slot_width_mm, blade_thickness_mm]
+    clearance_mm: "(slot_width_mm - blade_thickness_mm) / 2"
+
   - id: insert_round_peg
     title: Insert a round peg into a round hole (group d, Fig. 8)
     task: insert
@@ -53,11 +67,15 @@ entries:
       final: peg_in_round_hole
       sextuplet_change: [[3, 0, 0, 1, 0, 0], [1, 0, 2, 1, 0, 0]]
     slots:
-      - {name: peg, role: manipulated, shape_family: cylinder}
-      - {name: hole, role: environment, shape_family: cylinder}
+      - {name: peg, role: manipulated, shape_family: cylinder, measures: {radius_mm: radius_mm}}
+      - {name: hole, role: environment, shape_family: cylinder,
+         measures: {hole_radius_mm: inner_radius_mm}}
     relations:
       - {type: coaxial, between: [peg, hole]}
     motion_macro: {name: approach_insert, parameters: [grasp, approach, depart]}
+    dimensions: [radius_mm, hole_radius_mm]
+    clearance_mm: "hole_radius_mm - radius_mm"
+
   - id: mate_gears
     title: Slide a gear down its shaft into mesh with a fixed gear (group e, Fig. 14)
     task: mate
@@ -66,11 +84,14 @@ entries:
       final: gear_meshed
       sextuplet_change: [[1, 0, 2, 1, 0, 0], [1, 0, 2, 0, 0, 1]]
     slots:
-      - {name: gear, role: manipulated, shape_family: gear}
+      - {name: gear, role: manipulated, shape_family: gear,
+         measures: {module_mm: module_mm, teeth: teeth, pitch_radius_mm: pitch_radius_mm}}
       - {name: fixed_gear, role: environment, shape_family: gear}
     relations:
       - {type: in_mesh, between: [gear, fixed_gear]}
     motion_macro: {name: approach_insert, parameters: [grasp, approach, depart]}
+    dimensions: [module_mm, teeth, pitch_radius_mm]
+
   - id: turn_pin_into_groove
     title: Turn a pinned shaft so that its pin enters a circumferential groove (group f)
     task: turn
@@ -79,8 +100,10 @@ entries:
       final: bayonet_pin_in_groove
       sextuplet_change: [[1, 0, 2, 1, 0, 0], [0, 0, 3, 1, 0, 0]]
     slots:
-      - {name: shaft, role: manipulated, shape_family: pinned_shaft}
+      - {name: shaft, role: manipulated, shape_family: pinned_shaft,
+         measures: {shaft_radius_mm: radius_mm}}
       - {name: housing, role: environment, shape_family: cylinder}
     relations:
       - {type: coaxial, between: [shaft, housing]}
     motion_macro: {name: approach_rotate, parameters: [grasp, approach, depart]}
+    dimensions: [shaft_radius_mm]

@@ -331,3 +331,15 @@ cases:
      expect: ["error scene/mesh-invalid", "the limit is 1e+06 mm"]}
   - {id: mesh_missing, argv: [validate, cat], exit: 1,
      files: {cat/scenes/mesh.yaml: {mesh_scene: nosuch.stl}}, expect: ["error scene/mesh-missing"]}
+
+  # ---- physically impossible fits: refused by validate, never planned ----------------
+  - {id: interference_fit_in_a_bundled_instance, argv: [plan, --catalog, cat, peg_in_hole_r5], exit: 1,
+     patch: [[cat/instances/task-instances.yaml, "hole_radius_mm: 5.05,", "hole_radius_mm: 4.9,"]],
+     expect: ["error fit/interference: the dimensions give a clearance of -0.1 mm per side",
+              "fix them before running plan"]}
+  - {id: clearance_that_the_parts_do_not_have, argv: [validate, cat], exit: 1,
+     patch: [[cat/instances/task-instances.yaml, "    clearance_mm: 0.05\n", "    clearance_mm: 0.5\n"]],
+     expect: ["error fit/clearance-mismatch: clearance_mm is 0.5 but the dimensions give 0.05 mm"]}
+  - {id: scene_peg_of_another_radius, argv: [validate, cat], exit: 1,
+     patch: [[cat/scenes/workcells.yaml, "radius_mm: 5, height_mm: 40", "radius_mm: 6, height_mm: 40"]],
+     expect: ["error fit/dimension-mismatch: radius_mm = 5, but object 'peg' of scene 'peg_cell' has radius_mm = 6"]}
