@@ -17,10 +17,17 @@ Two procedures are run on the same truths, from the same first observation:
   robot adds its error), insert.  This is what the predicted probability models.
 * **loop** (section 6.1) — observe; fuse the estimate with the earlier ones (each scan's
   estimate taken as an independent measurement with its own covariance; each move of the
-  peg adds the robot's error); if the fused estimate of the relative error is within the
-  clearance in every observed DOF, insert; otherwise move the peg by it and observe again
-  (the arm scans anew, so the rays fall elsewhere), up to ``max_observations``; a loop
-  still outside then ends as not converged.
+  peg adds the robot's error); then either correct by the fused estimate and insert, or
+  move by it and observe again (the arm scans anew, so the rays fall elsewhere).  It
+  observes again only when the predicted success after one more scan like the last
+  (:func:`~apo_kb.planning.evaluation.success_probability` of the fused covariance plus
+  the correcting motion's) is higher than inserting now, and at most ``max_observations``
+  times; it always inserts with its best estimate.  After one observation it does exactly
+  what the single shot does (the same correction, the same outcome), so with
+  ``max_observations`` 1 the two are identical trial by trial.  The paper's loop
+  inserts when the estimated maximum error is within the clearance and otherwise
+  adjusts and re-observes; inserting *without* correcting by an estimate inside the
+  clearance (what this simulator did before) succeeds less often than one look.
 
 Insertion succeeds when the true relative error is within the clearance in every
 observed DOF (and the rotation, when observed).  A feature that cannot be fitted ends
@@ -48,6 +55,7 @@ from apo_kb.planning.evaluation import (
     measurement_rows,
     observe_basis,
     priors,
+    success_probability,
 )
 from apo_kb.planning.features import PlannedFeature
 from apo_kb.planning.geometry import pose_matrix
@@ -193,6 +201,15 @@ class _Trial:
         self.t_manip = rng.normal(0, self.sigma_robot, 3)
         self.r_manip = rng.normal(0, self.sigma_robot / self.lever) if self.rotation else 0.0
         self.env_prior, self.robot_prior = priors(u, self.q, self.rotation, s.lever_mm)
+        # what is believed about each object's displacement in the observed DOFs (mean,
+        # covariance): the priors at first; each scan updates them with its own measurements
+        # only (the prior enters once), and each move shifts the manipulated object's by the
+        # command (the robot knows its commands, not their errors) and widens it by its error
+        zero = np.zeros(len(self.robot_prior))
+        self.beliefs: dict[str, tuple[FloatArray, FloatArray]] = {
+            self.env_slot: (zero, self.env_prior),
+            self.manip_slot: (zero, self.robot_prior),
+        }
         # how far a feature may be from where it is expected: three deviations of the
         # position errors (and of the rotation's, at the farthest feature), plus a margin
         reach = max((float(np.hypot(*f.centre[:2])) + f.size / 2 for f in s.features), default=0.0)
@@ -226,9 +243,12 @@ class _Trial:
         ok = bool(np.all(np.abs(error[:k]) <= c))
         return ok and (not self.rotation or abs(float(error[k])) <= c / self.lever)
 
-    def observe(self, c: Candidate, expected: Expected) -> tuple[FloatArray, FloatArray]:
-        """Estimated relative error from one scan, and its covariance (what the prediction
-        computes for the pose, before the correcting motion).
+    def observe(self, c: Candidate, expected: Expected) -> Observation:
+        """Update the beliefs with one scan; return the estimated relative error, its
+        covariance, and the covariance one more such scan after correcting would leave.
+
+        On the first scan (the priors as beliefs) this is what the prediction computes for
+        the pose, before the correcting motion.
 
         Raises:
             FittingError: a feature could not be fitted (its reason is the message).
@@ -239,8 +259,7 @@ class _Trial:
         lines = self.lrf.scan(p, self.rng, self._offsets())
         edges = _match(edge_events(lines, EDGE_STEP_MM), expected, self.window)
         edge_outlier_mm = OUTLIER_SIGMAS * _point_sigma(self.lrf.sensor.noise, p.ray_spacing_mm)
-        estimates = {}
-        covariance = np.zeros_like(self.robot_prior)
+        forecast = np.zeros_like(self.robot_prior)
         for slot in sorted({f.slot for f in self.s.features}):
             parts = [
                 _measure(
@@ -259,22 +278,26 @@ class _Trial:
             rows = np.concatenate([r for r, _, _ in parts])
             values = np.concatenate([v for _, v, _ in parts])
             noise = _block_diagonal([n for _, _, n in parts])
-            prior = self.robot_prior if slot == self.manip_slot else self.env_prior
-            # what the features do not fix stays at its prior mean (no displacement), as in
-            # the prediction, which uses the same priors and update
-            gain, posterior = fuse(prior, rows, noise)
-            estimates[slot] = gain @ values
-            covariance = covariance + posterior
-        if self.manip_slot not in estimates:
-            covariance = covariance + self.robot_prior  # where the robot thinks it is
-        dim = len(self.q) + (1 if self.rotation else 0)
-        env = estimates.get(self.env_slot, np.zeros(dim))
-        manip = estimates.get(self.manip_slot, np.zeros(dim))
-        return np.asarray(env - manip), covariance
+            # what the features do not fix stays at the belief's mean (at first the prior's:
+            # no displacement), as in the prediction, which uses the same priors and update
+            mean, belief = self.beliefs[slot]
+            gain, posterior = fuse(belief, rows, noise)
+            self.beliefs[slot] = (mean + gain @ (values - rows @ mean), posterior)
+            widened = posterior + (self.robot_prior if slot == self.manip_slot else 0.0)
+            forecast = forecast + fuse(widened, rows, noise)[1]
+        if self.manip_slot not in {f.slot for f in self.s.features}:
+            forecast = forecast + self.beliefs[self.manip_slot][1] + self.robot_prior
+        (env, env_cov), (manip, manip_cov) = (
+            self.beliefs[self.env_slot],
+            self.beliefs[self.manip_slot],
+        )
+        return np.asarray(env - manip), env_cov + manip_cov, forecast
 
     def move(self, correction: FloatArray) -> None:
         """The robot moves the peg by ``correction`` (in the observed DOFs), with its error."""
         k = len(self.q)
+        mean, belief = self.beliefs[self.manip_slot]
+        self.beliefs[self.manip_slot] = (mean + correction, belief + self.robot_prior)
         self.t_manip = (
             self.t_manip + self.q.T @ correction[:k] + self.rng.normal(0, self.sigma_robot, 3)
         )
@@ -502,9 +525,12 @@ def simulate(
     return Simulation(s, outcomes, seed)
 
 
-def _attempt(
-    t: _Trial, c: Candidate, expected: Expected
-) -> tuple[FloatArray, FloatArray] | FittingError:
+Observation = tuple[FloatArray, FloatArray, FloatArray]
+"""An observation's estimated relative error, its covariance, and the covariance that one
+more such scan, after correcting by the estimate, is forecast to leave."""
+
+
+def _attempt(t: _Trial, c: Candidate, expected: Expected) -> Observation | FittingError:
     """One observation, or why a feature could not be fitted."""
     try:
         return t.observe(c, expected)
@@ -522,12 +548,20 @@ def _run(
     outcome.trials += 1
     # both procedures start from the same first observation of the same truth
     seen = _attempt(t, c, expected)
+    single = False
     if not isinstance(seen, FittingError):  # single shot: correct by it, insert
-        state = (t.t_manip.copy(), t.r_manip)
+        state = (t.t_manip.copy(), t.r_manip, dict(t.beliefs))
         t.move(seen[0])
-        outcome.single_shot += t.within(t.true_error())
-        t.t_manip, t.r_manip = state
-    covariance: FloatArray | None = None  # of the fused estimate, once there is one
+        single = t.within(t.true_error())
+        outcome.single_shot += single
+        t.t_manip, t.r_manip, t.beliefs = state
+    k = len(t.q)
+    lever = t.s.lever_mm
+    clearance = t.s.operation.instance.clearance_mm
+
+    def success(covariance: FloatArray) -> float:  # of correcting by the estimate, inserting
+        return success_probability(covariance + t.robot_prior, k, clearance, lever)
+
     for count in range(1, limit + 1):
         if count > 1:
             seen = _attempt(t, c, expected)
@@ -535,23 +569,22 @@ def _run(
             outcome.observations += count
             outcome.failures[f"fit failed: {seen}"] += 1
             return
-        estimate, noise = seen
-        if covariance is None:
-            mean, covariance = estimate, noise
-        else:  # the error after the last move: expected 0, with the robot's error of that move
-            gain, covariance = fuse(covariance + t.robot_prior, np.eye(len(estimate)), noise)
-            mean = gain @ estimate
-        if t.within(mean):
+        estimate, covariance, forecast = seen
+        # observe again only when one more scan like this one is predicted to help
+        if count == limit or success(forecast) <= success(covariance):
             outcome.observations += count
-            if t.within(t.true_error()):
+            if count == 1:  # the single shot's own action: its outcome
+                inserted = single
+            else:  # correct by the best estimate, insert
+                t.move(estimate)
+                inserted = t.within(t.true_error())
+            if inserted:
                 outcome.loop += 1
             else:
                 outcome.failures["inserted outside the clearance"] += 1
             return
-        t.move(mean)
+        t.move(estimate)
         t.phase = t.draw_phase()  # the arm scans anew
-    outcome.observations += limit
-    outcome.failures[f"not within the clearance after {limit} observations"] += 1
 
 
 def prediction_plot(simulations: list[Simulation], size: int = 420) -> str:

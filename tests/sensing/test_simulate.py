@@ -123,3 +123,36 @@ def test_an_edge_point_of_the_other_slot_edge_does_not_pull_the_fit() -> None:
     assert abs(float(values[0])) < 0.02
     _, pulled, _ = _measure(edge, [], points, 2.0, q, False, 0.3, 10.0)  # no point left out
     assert abs(float(pulled[0])) > 0.05
+
+
+def test_with_one_observation_the_loop_is_the_single_shot(kb: KnowledgeBase) -> None:
+    for instance in sorted(kb.instances):
+        outcome = simulate(
+            kb, instance, trials=30, seed=1, candidates=1, max_observations=1
+        ).outcomes[0]
+        fitted = outcome.trials - sum(n for k, n in outcome.failures.items() if "fit failed" in k)
+        assert outcome.loop == outcome.single_shot, instance
+        assert outcome.observations == outcome.trials
+        assert fitted >= outcome.single_shot
+
+
+@pytest.mark.parametrize(
+    "instance",
+    [
+        "block_along_wall_w20",
+        "block_into_hole_w20",
+        "gear_mating_m1",
+        "peg_in_hole_r5",
+        "pin_into_groove_s6",
+        "screwdriver_on_m8_bolt",
+    ],
+)
+def test_the_loop_never_does_worse_than_one_look(kb: KnowledgeBase, instance: str) -> None:
+    """Observed on the same truths: the loop's 95 % interval reaches the single shot's rate
+    (it observes again only when that is predicted to help, and corrects by its best
+    estimate).  Before the loop carried one belief per object across its scans, it was below
+    the single shot's rate on 12 of the 18 bundled poses at 200 trials (the wall at 15°: 0.380
+    against 0.715)."""
+    outcome = simulate(kb, instance, trials=80, seed=5, candidates=1).outcomes[0]
+    high = wilson_interval(outcome.loop, outcome.trials)[1]
+    assert high >= outcome.single_shot / outcome.trials, (outcome.loop, outcome.single_shot)
