@@ -296,6 +296,10 @@ def _plan_text(s: Strategy) -> str:
         "  why: " + "; ".join(s.reasons),
     ]
     lines += [f"  not matched: {r['template']}: {r['reason']}" for r in d["templates_rejected"]]
+    if len(s.compared) > 1:
+        lines += [
+            f"  compared: {t}: predicted {'-' if p is None else f'{p:.4f}'}" for t, p in s.compared
+        ]
     lines.append(
         f"  observe translation: {_basis(s.operation.need.observe_translation)}; "
         f"rotation: {'yes' if s.operation.need.observe_rotation else 'no'}"

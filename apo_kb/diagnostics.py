@@ -93,6 +93,7 @@ CODES: Final[dict[str, str]] = {
     "sensing/bound-range": "a template expression gives a value outside its physical range "
     "(azimuth span over 360°, elevation beyond ±90°, a length not positive or over 1e6 mm)",
     "sensing/missing-dimension": "an instance lacks a dimension that its template needs",
+    "sensing/template-mismatch": "the template an instance names does not match its operation",
     "sensing/out-of-range": "an instance's dimension is outside its template's parameter range",
     "sensing/group-mismatch": "a template's group is not the derived group of its task models",
     "scene/unknown-object": "a binding names an object the scene does not have",

@@ -51,6 +51,11 @@ class TaskInstance(Entry):
     sensor: Annotated[Id, RefTo("sensor")]
     """The sensor to plan for."""
 
+    sensing_task_model: Annotated[Id, RefTo("sensing-task-model")] | None = None
+    """The sensing task model (template) to plan with.  Without it, every template that
+    matches the operation is planned and the one with the best predicted success is
+    chosen; with it, only this one, and a template that does not match is an error."""
+
     bindings: Annotated[list[Binding], Field(min_length=1)]
     """Scene objects for the task model's slots."""
 

@@ -27,7 +27,15 @@ from apo_kb.transitions.groups import group_key
 from apo_kb.transitions.paper import group_names
 from apo_kb.transitions.vision import VisionNeed, classify
 
-__all__ = ["Feasible", "Operation", "PlanningError", "TemplateMatch", "bind_template", "operation"]
+__all__ = [
+    "Feasible",
+    "Operation",
+    "PlanningError",
+    "TemplateMatch",
+    "bind_templates",
+    "operation",
+    "template_mismatch",
+]
 
 
 class PlanningError(ApoKbError, ValueError):
@@ -128,7 +136,9 @@ def operation(kb: KnowledgeBase, instance_id: str) -> Operation:
     return Operation(instance_id, instance, task, need, group_names(kb).name(group_key(need)))
 
 
-def _reject(template: SensingTaskModel, op: Operation) -> str:
+def template_mismatch(template: SensingTaskModel, op: Operation) -> str:
+    """Why ``template`` does not serve the operation (sensor, task model, group, shape family,
+    dimensions in range), or "" when it does."""
     inst, task = op.instance, op.task
     shape = next(s.shape_family for s in task.slots if s.role == "manipulated")
     if template.sensor != inst.sensor:
@@ -148,29 +158,45 @@ def _reject(template: SensingTaskModel, op: Operation) -> str:
     return ""
 
 
-def bind_template(kb: KnowledgeBase, op: Operation) -> TemplateMatch | None:
-    """The first matching template, bound; None when none matches (``op.rejected`` says why).
+def bind_templates(kb: KnowledgeBase, op: Operation) -> list[TemplateMatch]:
+    """Every template that matches the operation, bound to its dimensions, by id; empty when
+    none matches (``op.rejected`` says why).  An instance that names its
+    ``sensing_task_model`` gets that one only.
 
     Raises:
-        PlanningError: when the matching template's expressions have no value for the
-            instance's dimensions, or its feasible set is empty for them.
+        PlanningError: when the instance's named template does not match (the reason), or
+            when every matching template's expressions have no value for the instance's
+            dimensions or give an empty feasible set (the first one's reason).
     """
+    named = op.instance.sensing_task_model
     matching = []
     for template_id, located in sorted(kb.sensing_tasks.items()):
-        reason = _reject(located.value, op)
+        if named is not None and template_id != named:
+            continue
+        reason = template_mismatch(located.value, op)
         if reason:
             op.rejected.append((template_id, reason))
         else:
             matching.append(template_id)
-    if not matching:
-        return None
-    chosen, *others = matching
-    template = kb.sensing_tasks[chosen].value
-    values = {n: op.instance.dimensions[p.dimension] for n, p in template.parameters.items()}
-    match = _bind(kb, chosen, template, op, values)
-    if others:
-        match.reasons.append(f"first by id of the matching templates {', '.join(matching)}")
-    return match
+    if named is not None and not matching:
+        reason = dict(op.rejected).get(named, "it is not in the catalogue")
+        raise PlanningError(f"the instance's sensing_task_model {named!r} does not match: {reason}")
+    matches, errors = [], []
+    for template_id in matching:
+        template = kb.sensing_tasks[template_id].value
+        values = {n: op.instance.dimensions[p.dimension] for n, p in template.parameters.items()}
+        try:
+            match = _bind(kb, template_id, template, op, values)
+        except PlanningError as error:
+            errors.append(error)
+            op.rejected.append((template_id, str(error)))
+            continue
+        if named is not None:
+            match.reasons.append("named by the instance (sensing_task_model)")
+        matches.append(match)
+    if errors and not matches:
+        raise errors[0]
+    return matches
 
 
 def _value(kb: KnowledgeBase, template_id: str, pointer: str, values: dict[str, float]) -> float:

@@ -16,11 +16,18 @@ from xml.sax.saxutils import escape
 import numpy as np
 
 from apo_kb.kb import KnowledgeBase
+from apo_kb.models.sensor import Sensor
 from apo_kb.planning.candidates import Candidate, candidates
 from apo_kb.planning.evaluation import EVALUATORS, Context, observe_basis, predict
 from apo_kb.planning.features import PlannedFeature
 from apo_kb.planning.geometry import SceneGeometry, SceneGeometryError, scene_geometry
-from apo_kb.planning.instantiate import Feasible, Operation, PlanningError, bind_template, operation
+from apo_kb.planning.instantiate import (
+    Feasible,
+    Operation,
+    PlanningError,
+    bind_templates,
+    operation,
+)
 from apo_kb.planning.scratch import scratch_feasible, select
 from apo_kb.tolerance import TOL
 
@@ -66,6 +73,13 @@ class Strategy:
     geometry: SceneGeometry | None = None
     """The scene geometry the candidates were checked against."""
 
+    score: float | None = None
+    """The evaluation function's value of the chosen candidate (None: none is feasible)."""
+
+    compared: list[tuple[str, float | None]] = field(default_factory=list)
+    """Every matching template that was planned, with its chosen candidate's predicted
+    success (None: no feasible candidate); the strategy is the best of them."""
+
     @property
     def chosen(self) -> Candidate | None:
         """The best feasible candidate (None when none is feasible)."""
@@ -96,6 +110,10 @@ class Strategy:
             "template": self.template,
             "reasons": self.reasons,
             "templates_rejected": [{"template": t, "reason": r} for t, r in op.rejected],
+            "templates_compared": [
+                {"template": t, "probability": None if p is None else round(p, 6)}
+                for t, p in self.compared
+            ],
             "observe": {
                 "translation": [
                     [round(float(x), 9) + 0.0 for x in row] for row in op.need.observe_translation
@@ -164,19 +182,10 @@ def plan(
         raise PlanningError(f"{instance_id}: the operation needs no vision (compliant motion)")
     if op.instance.sensor not in kb.sensors or op.instance.scene not in kb.scenes:
         raise PlanningError(f"{instance_id}: its sensor or scene is not in the catalogue")
-    match = None if scratch else bind_template(kb, op)
-    if match is not None:
-        strategy = Strategy(
-            op,
-            "template",
-            match.template_id,
-            match.reasons,
-            match.features,
-            match.feasible,
-            evaluator,
-            lever_mm=match.rotation_lever_mm,
-        )
-    else:
+    matches = [] if scratch else bind_templates(kb, op)
+    sensor = kb.sensors[op.instance.sensor].value
+    geometry = geometry or scene_geometry(kb, op.instance.scene)
+    if not matches:
         features = select(kb, op)
         why = ["asked to plan from scratch"] if scratch else ["no sensing task model matches"]
         lever = _scratch_lever(features) if op.need.observe_rotation else None
@@ -190,8 +199,42 @@ def plan(
             evaluator,
             lever_mm=lever,
         )
-    sensor = kb.sensors[op.instance.sensor].value
-    geometry = geometry or scene_geometry(kb, op.instance.scene)
+        return _evaluate(strategy, sensor, geometry)
+    planned = [
+        _evaluate(
+            Strategy(
+                op,
+                "template",
+                m.template_id,
+                m.reasons,
+                m.features,
+                m.feasible,
+                evaluator,
+                lever_mm=m.rotation_lever_mm,
+            ),
+            sensor,
+            geometry,
+        )
+        for m in matches
+    ]
+    # the best chosen candidate by the evaluation function; ties to the first by id
+    best = max(planned, key=lambda s: (s.chosen is not None, s.score or 0.0))
+    best.compared = [
+        (s.template or "", s.chosen.probability if s.chosen else None) for s in planned
+    ]
+    if len(planned) > 1:
+        shown = ", ".join(f"{t} {'-' if p is None else f'{p:.4f}'}" for t, p in best.compared)
+        best.reasons.append(f"best predicted of the matching templates ({shown})")
+    return best
+
+
+def _evaluate(strategy: Strategy, sensor: Sensor, geometry: SceneGeometry) -> Strategy:
+    """Generate the strategy's candidates, check them on the geometry, predict and rank them.
+
+    Raises:
+        PlanningError: unreadable scene geometry.
+    """
+    op, evaluator = strategy.operation, strategy.evaluator
     strategy.geometry = geometry
     try:
         found = candidates(strategy.features, strategy.feasible, sensor, geometry)
@@ -228,6 +271,7 @@ def plan(
         )
     )
     strategy.candidates = found
+    strategy.score = scores.get(id(found[0])) if found and found[0].feasible else None
     return strategy
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.kb import KnowledgeBase, Located
 from apo_kb.models.scene import Scene
+from apo_kb.models.task_instance import TaskInstance
 from apo_kb.rules.registry import rule
 
 
@@ -62,16 +63,29 @@ def _mesh_problem(
     return None
 
 
+def _named_template_problem(kb: KnowledgeBase, located: Located[TaskInstance], named: str) -> str:
+    """Why the template an instance names does not match its operation ("" if it does)."""
+    from apo_kb.planning.instantiate import PlanningError, operation, template_mismatch
+
+    try:
+        op = operation(kb, located.value.id)
+    except PlanningError:
+        return ""  # the task model's own problems are reported by its rules
+    return template_mismatch(kb.sensing_tasks[named].value, op)
+
+
 @rule(
     "instances-bind",
+    "sensing/template-mismatch",
     "sensing/unknown-slot",
     "scene/unknown-object",
     "sensing/missing-dimension",
     "sensing/out-of-range",
 )
 def instances_bind(kb: KnowledgeBase) -> list[Diagnostic]:
-    """Each instance binds slots of its task model to objects of its scene, and has every
-    dimension, within range, that the sensing task models for its task model and sensor need."""
+    """Each instance binds slots of its task model to objects of its scene, has every
+    dimension, within range, that the sensing task models for its task model and sensor need,
+    and the template it names (``sensing_task_model``), if any, matches its operation."""
     found = []
     templates: dict[tuple[str, str], list[str]] = {}
     for template_id, template in kb.sensing_tasks.items():
@@ -106,6 +120,18 @@ def instances_bind(kb: KnowledgeBase) -> list[Diagnostic]:
                             pointer,
                         )
                     )
+        chosen = instance.sensing_task_model
+        if chosen is not None and chosen in kb.sensing_tasks and task is not None:
+            problem = _named_template_problem(kb, located, chosen)
+            if problem:
+                found.append(
+                    located.diagnostic(
+                        "sensing/template-mismatch",
+                        f"the instance names sensing_task_model {chosen!r}, which does not match "
+                        f"it: {problem}",
+                        "/sensing_task_model",
+                    )
+                )
         for template_id in templates.get((instance.task_model, instance.sensor), []):
             t = kb.sensing_tasks[template_id].value
             for name, parameter in t.parameters.items():
