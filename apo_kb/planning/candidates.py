@@ -41,6 +41,7 @@ __all__ = [
     "Candidate",
     "Pose",
     "Samples",
+    "azimuths",
     "candidates",
     "pose",
     "samples",
@@ -415,13 +416,34 @@ def _lines_of_sight(checks: list[_Check], geometry: SceneGeometry, who: str) -> 
         start += len(idx)
 
 
+def azimuths(low: float, high: float, step: float) -> FloatArray:
+    """Candidate azimuths of ``[low, high]``: every multiple of ``step`` inside, and both ends.
+
+    Anchored at 0 rather than at ``low``, so that a range symmetric about an axis gives a
+    symmetric set, and a mirrored scene is offered the mirrored poses.
+
+    Example:
+        >>> azimuths(-12.5, 12.5, 5.0).tolist()
+        [-12.5, -10.0, -5.0, 0.0, 5.0, 10.0, 12.5]
+    """
+    if high <= low:
+        return np.array([low])
+    first = math.ceil(low / step - TOL.round_off) * step
+    grid = np.arange(first, high + TOL.round_off * step, step)
+    values = np.concatenate([[low], grid, [high]])
+    keep = np.concatenate([[True], np.diff(values) > TOL.round_off * step])
+    values = values[keep]
+    if values[-1] - values[-2] <= TOL.round_off * step:  # high on the grid: once
+        values = values[:-1]
+    return np.asarray(values, dtype=float) + 0.0
+
+
 def candidates(
     features: list[PlannedFeature], feasible: Feasible, sensor: Sensor, geometry: SceneGeometry
 ) -> list[Candidate]:
     """Every candidate pose of the feasible set, checked."""
     target = np.mean([f.centre for f in features], axis=0)
-    low, high = feasible.theta_deg
-    thetas = np.arange(low, high + TOL.round_off, THETA_STEP_DEG) if high > low else np.array([low])
+    thetas = azimuths(*feasible.theta_deg, THETA_STEP_DEG)
     e_low, e_high = feasible.elevation_deg
     elevations = sorted({e_low, 0.5 * (e_low + e_high), e_high})
     standoff = 0.5 * sum(feasible.standoff_mm)
