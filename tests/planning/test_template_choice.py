@@ -29,6 +29,22 @@ def _variant(template_id: str, elevation: str) -> str:
     )
 
 
+def _peg_naming(folder: Path, template_id: str) -> Path:
+    """The bundled peg operation as ``peg_named``, naming ``template_id`` as its template."""
+    text = (CATALOG / "instances" / "task-instances.yaml").read_text()
+    entry = text[
+        text.index("  - id: peg_in_hole_r5") : text.index("  - id: screwdriver_on_m8_bolt")
+    ]
+    path = folder / "instance.yaml"
+    path.write_text(
+        "schema_version: 1\nkind: task-instance\nentries:\n"
+        + entry.replace("id: peg_in_hole_r5", "id: peg_named").replace(
+            "    sensor: lrf\n", f"    sensor: lrf\n    sensing_task_model: {template_id}\n"
+        )
+    )
+    return path
+
+
 @pytest.fixture
 def two_templates(tmp_path: Path) -> Path:
     path = tmp_path / "templates.yaml"
@@ -72,17 +88,7 @@ def test_an_instance_may_name_its_template(two_templates: Path, tmp_path: Path) 
     kb = load_catalog(CATALOG, two_templates)
     best = plan(kb, "peg_in_hole_r5")
     worse = next(t for t, _ in best.compared if t != best.template)
-    instance = tmp_path / "instance.yaml"
-    text = (CATALOG / "instances" / "task-instances.yaml").read_text()
-    entry = text[
-        text.index("  - id: peg_in_hole_r5") : text.index("  - id: screwdriver_on_m8_bolt")
-    ]
-    instance.write_text(
-        "schema_version: 1\nkind: task-instance\nentries:\n"
-        + entry.replace("id: peg_in_hole_r5", "id: peg_named").replace(
-            "    sensor: lrf\n", f"    sensor: lrf\n    sensing_task_model: {worse}\n"
-        )
-    )
+    instance = _peg_naming(tmp_path, worse)
     kb = load_catalog(CATALOG, two_templates, instance)
     assert not check(kb)
     s = plan(kb, "peg_named")
@@ -92,17 +98,7 @@ def test_an_instance_may_name_its_template(two_templates: Path, tmp_path: Path) 
 
 
 def test_a_named_template_that_does_not_match_is_an_error(tmp_path: Path) -> None:
-    instance = tmp_path / "instance.yaml"
-    text = (CATALOG / "instances" / "task-instances.yaml").read_text()
-    entry = text[
-        text.index("  - id: peg_in_hole_r5") : text.index("  - id: screwdriver_on_m8_bolt")
-    ]
-    instance.write_text(
-        "schema_version: 1\nkind: task-instance\nentries:\n"
-        + entry.replace("id: peg_in_hole_r5", "id: peg_named").replace(
-            "    sensor: lrf\n", "    sensor: lrf\n    sensing_task_model: lrf_block_into_hole\n"
-        )
-    )
+    instance = _peg_naming(tmp_path, "lrf_block_into_hole")
     code, out = run_cli("validate", str(CATALOG), str(instance))
     assert code == 1
     assert (

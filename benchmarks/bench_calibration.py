@@ -1,0 +1,399 @@
+"""A calibration study that nobody tunes to: predicted success against simulated execution.
+
+From a seed, operations that are not in the catalogue are generated from the bundled ones
+(each of the six task models in turn): the whole work cell scaled so that the part's size
+(radius or width) lies in 2-25 mm (within the template's parameter range), a clearance of
+0.01-0.5 mm (the hole, opening or slot made to fit it, so the catalogue's fit rules
+hold), an object position error of 0.02-0.5 mm and a robot error of 0.005-0.1 mm (log-
+uniform), the sensor's noise scaled by 0.5-3, and the obstacles (robots away from the
+task axis) rotated about the vertical and mirrored.  Each generated operation is checked
+with every catalogue rule, planned, and its chosen pose and two runners-up are simulated.
+
+Reported: the share of poses whose prediction lies in the simulated 95 % interval, the
+mean signed error (predicted minus observed), a reliability diagram (SVG), the median
+Spearman correlation over the candidates of one operation, and the regret of the choice
+(observed rate of the best simulated candidate minus the chosen one's).
+
+    python benchmarks/bench_calibration.py --seed 1 --operations 200 --trials 200 \\
+        --jobs 2 -o calibration-seed1.json --svg calibration-seed1.svg
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import math
+import statistics
+import sys
+import time
+from collections.abc import Iterable
+from dataclasses import asdict, dataclass
+from multiprocessing import Pool
+from typing import Any
+
+import numpy as np
+
+from apo_kb.kb import KnowledgeBase, Located, default_catalog, load_catalog
+from apo_kb.planning.instantiate import PlanningError
+from apo_kb.rules import check
+from apo_kb.sensing.simulate import simulate, wilson_interval
+
+ARCHETYPES = {  # bundled operation -> (its size dimension, what the clearance adjusts)
+    "peg_in_hole_r5": ("radius_mm", "peg"),
+    "block_into_hole_w20": ("block_width_mm", "block"),
+    "block_along_wall_w20": ("block_width_mm", "block"),
+    "screwdriver_on_m8_bolt": ("bolt_head_radius_mm", "blade"),
+    "gear_mating_m1": ("pitch_radius_mm", "none"),
+    "pin_into_groove_s6": ("shaft_radius_mm", "none"),
+}
+"""The bundled operations the study starts from."""
+
+_KB: KnowledgeBase | None = None
+
+
+def base() -> KnowledgeBase:
+    """The bundled catalogue, loaded once per process."""
+    global _KB
+    if _KB is None:
+        _KB = load_catalog(default_catalog())
+    return _KB
+
+
+@dataclass(frozen=True)
+class Spec:
+    """One generated operation."""
+
+    index: int
+    archetype: str
+    size_mm: float
+    clearance_mm: float
+    object_sigma_mm: float
+    robot_sigma_mm: float
+    noise_factor: float
+    obstacle_turn_deg: float
+    mirrored: bool
+
+
+def _log_uniform(rng: np.random.Generator, low: float, high: float) -> float:
+    return float(math.exp(rng.uniform(math.log(low), math.log(high))))
+
+
+def spec(seed: int, index: int) -> Spec:
+    """The ``index``-th operation of the study with ``seed`` (deterministic)."""
+    rng = np.random.default_rng([seed, index])
+    archetype = list(ARCHETYPES)[index % len(ARCHETYPES)]
+    dimension, _ = ARCHETYPES[archetype]
+    kb = base()
+    instance = kb.instances[archetype].value
+    low, high = 2.0, 25.0
+    template = next(
+        t.value for t in kb.sensing_tasks.values() if instance.task_model in t.value.task_models
+    )
+    for p in template.parameters.values():
+        if p.dimension == dimension:
+            low, high = max(low, p.min), min(high, p.max)
+    return Spec(
+        index,
+        archetype,
+        round(_log_uniform(rng, low, high), 3),
+        round(_log_uniform(rng, 0.01, 0.5), 4),
+        round(_log_uniform(rng, 0.02, 0.5), 4),
+        round(_log_uniform(rng, 0.005, 0.1), 4),
+        round(float(rng.uniform(0.5, 3.0)), 3),
+        round(float(rng.uniform(0.0, 360.0)), 1),
+        bool(rng.random() < 0.5),
+    )
+
+
+def _scaled_shape(shape: Any, k: float) -> Any:
+    update: dict[str, Any] = {}
+    for name in ("radius_mm", "height_mm", "inner_radius_mm", "outer_radius_mm", "module_mm"):
+        if hasattr(shape, name):
+            update[name] = getattr(shape, name) * k
+    for name in ("size_mm", "opening_mm"):
+        if hasattr(shape, name):
+            update[name] = [v * k for v in getattr(shape, name)]
+    if shape.type == "mesh":
+        update["scale"] = shape.scale * k
+    return shape.model_copy(update=update)
+
+
+def build(s: Spec) -> tuple[KnowledgeBase, str]:
+    """A knowledge base holding the generated operation (under the archetype's id)."""
+    kb0 = base()
+    kb = copy.copy(kb0)
+    kb.entries = {kind: dict(table) for kind, table in kb0.entries.items()}
+    kb.cache = kb0.cache  # the analyses of the (unchanged) configurations
+    located = kb0.instances[s.archetype]
+    instance = located.value
+    dimension, fit = ARCHETYPES[s.archetype]
+    k = s.size_mm / instance.dimensions[dimension]
+    dims = {n: (v if n == "teeth" else v * k) for n, v in instance.dimensions.items()}
+    c = s.clearance_mm
+    scene_located = kb0.scenes[instance.scene]
+    hole = next((b.object for b in instance.bindings if b.slot in ("hole", "bolt")), None)
+    objects = []
+    turn = math.radians(s.obstacle_turn_deg)
+    for obj in scene_located.value.objects:
+        shape = _scaled_shape(obj.shape, k)
+        if obj.id == hole and fit == "peg":
+            shape = shape.model_copy(update={"inner_radius_mm": dims["radius_mm"] + c})
+        elif obj.id == hole and fit == "block":
+            opening = dims["block_width_mm"] + 2 * c
+            shape = shape.model_copy(update={"opening_mm": [opening, opening]})
+        elif obj.id == hole and fit == "blade":
+            shape = shape.model_copy(
+                update={"opening_mm": [shape.opening_mm[0], dims["blade_thickness_mm"] + 2 * c]}
+            )
+        x, y, z = (v * k for v in obj.pose.position_mm)
+        rx, ry, rz = obj.pose.rotation_deg
+        if obj.role == "robot" and math.hypot(x, y) > 1.0:  # an obstacle off the task axis
+            x, y = x * math.cos(turn) - y * math.sin(turn), x * math.sin(turn) + y * math.cos(turn)
+            rz = (rz + s.obstacle_turn_deg + 180.0) % 360.0 - 180.0
+            if s.mirrored:
+                y, rx, rz = -y, -rx, -rz
+        pose = obj.pose.model_copy(update={"position_mm": [x, y, z], "rotation_deg": [rx, ry, rz]})
+        objects.append(obj.model_copy(update={"shape": shape, "pose": pose}))
+    scene = scene_located.value.model_copy(update={"objects": objects})
+    kb.entries["scene"][instance.scene] = Located(
+        scene, scene_located.source, scene_located.pointer
+    )
+    if fit == "peg":
+        dims["hole_radius_mm"] = dims["radius_mm"] + c
+    elif fit == "block":
+        dims["hole_width_mm"] = dims["block_width_mm"] + 2 * c
+    elif fit == "blade":
+        dims["slot_width_mm"] = dims["blade_thickness_mm"] + 2 * c
+    uncertainty = instance.uncertainty.model_copy(
+        update={
+            "object_position_sigma_mm": s.object_sigma_mm,
+            "robot_position_sigma_mm": s.robot_sigma_mm,
+        }
+    )
+    motion = {n: [v * k for v in p] for n, p in instance.motion.items()}
+    generated = instance.model_copy(
+        update={"dimensions": dims, "clearance_mm": c, "uncertainty": uncertainty, "motion": motion}
+    )
+    kb.entries["task-instance"][s.archetype] = Located(generated, located.source, located.pointer)
+    sensor_located = kb0.sensors[instance.sensor]
+    sensor = sensor_located.value
+    noise = sensor.noise.model_copy(
+        update={
+            "sigma_range_mm": sensor.noise.sigma_range_mm * s.noise_factor,
+            "sigma_lateral_mm": sensor.noise.sigma_lateral_mm * s.noise_factor,
+        }
+    )
+    kb.entries["sensor"][instance.sensor] = Located(
+        sensor.model_copy(update={"noise": noise}), sensor_located.source, sensor_located.pointer
+    )
+    return kb, s.archetype
+
+
+def run_one(job: tuple[Spec, int, int]) -> dict[str, Any]:
+    """Check, plan and simulate one generated operation; an exception is recorded (as
+    ``crashed``, with its text), never lost."""
+    try:
+        return _run_one(*job)
+    except Exception as error:  # a crash on a generated part is a finding: report it
+        return {"spec": asdict(job[0]), "problems": [], "candidates": [], "crashed": repr(error)}
+
+
+def _run_one(s: Spec, trials: int, seed: int) -> dict[str, Any]:
+    kb, operation = build(s)
+    problems = [str(d) for d in check(kb) if d.severity == "error"]
+    record: dict[str, Any] = {"spec": asdict(s), "problems": problems, "candidates": []}
+    if problems:
+        return record
+    try:
+        sim = simulate(kb, operation, trials=trials, seed=seed, candidates=3)
+    except PlanningError as error:
+        record["error"] = str(error)
+        return record
+    for outcome in sim.outcomes:
+        record["candidates"].append(
+            {
+                "theta_deg": outcome.theta_deg,
+                "predicted": outcome.predicted,
+                "trials": outcome.trials,
+                "single_shot": outcome.single_shot,
+                "loop": outcome.loop,
+            }
+        )
+    return record
+
+
+def spearman(x: list[float], y: list[float]) -> float | None:
+    """Spearman's rank correlation (average ranks for ties); None with fewer than 3 points or
+    a constant side.
+
+    Example:
+        >>> spearman([0.1, 0.5, 0.9], [0.2, 0.4, 0.3])
+        0.5
+    """
+    if len(x) < 3:
+        return None
+
+    def ranks(v: list[float]) -> list[float]:
+        order = sorted(range(len(v)), key=lambda i: v[i])
+        r = [0.0] * len(v)
+        i = 0
+        while i < len(order):
+            j = i
+            while j + 1 < len(order) and v[order[j + 1]] == v[order[i]]:
+                j += 1
+            for m in range(i, j + 1):
+                r[order[m]] = (i + j) / 2
+            i = j + 1
+        return r
+
+    rx, ry = ranks(x), ranks(y)
+    if len(set(rx)) == 1 or len(set(ry)) == 1:
+        return None
+    return float(np.corrcoef(rx, ry)[0, 1])
+
+
+def summary(records: Iterable[dict[str, Any]]) -> dict[str, Any]:
+    """The study's figures from its records."""
+    records = list(records)
+    poses, inside, errors, correlations, regrets, loops = [], 0, [], [], [], []
+    for r in records:
+        cands = r["candidates"]
+        observed = [c["single_shot"] / c["trials"] for c in cands]
+        for c, rate in zip(cands, observed, strict=True):
+            low, high = wilson_interval(c["single_shot"], c["trials"])
+            poses.append((c["predicted"], rate))
+            inside += low <= c["predicted"] <= high
+            errors.append(c["predicted"] - rate)
+            loops.append(wilson_interval(c["loop"], c["trials"])[1] >= rate)
+        if cands:
+            regrets.append(max(observed) - observed[0])
+            rho = spearman([c["predicted"] for c in cands], observed)
+            if rho is not None:
+                correlations.append(rho)
+    planned = [r for r in records if r["candidates"]]
+    return {
+        "operations": len(records),
+        "planned": len(planned),
+        "invalid": sum(1 for r in records if r["problems"]),
+        "crashed": sum(1 for r in records if "crashed" in r),
+        "not_plannable": sum(
+            1 for r in records if not r["problems"] and not r["candidates"] and "crashed" not in r
+        ),
+        "poses": len(poses),
+        "inside_share": inside / max(len(poses), 1),
+        "mean_signed_error": statistics.fmean(errors) if errors else None,
+        "mean_absolute_error": statistics.fmean(abs(e) for e in errors) if errors else None,
+        "median_spearman": statistics.median(correlations) if correlations else None,
+        "spearman_operations": len(correlations),
+        "mean_regret": statistics.fmean(regrets) if regrets else None,
+        "loop_not_below_single_share": sum(loops) / max(len(loops), 1),
+        "reliability": reliability(poses),
+    }
+
+
+def reliability(poses: list[tuple[float, float]], bins: int = 10) -> list[dict[str, Any]]:
+    """Predicted bins (width 1 / bins) with the mean predicted and mean observed in each."""
+    out = []
+    for b in range(bins):
+        inside = [
+            (p, o)
+            for p, o in poses
+            if b / bins <= p < (b + 1) / bins or (b == bins - 1 and p == 1.0)
+        ]
+        if inside:
+            out.append(
+                {
+                    "bin": [b / bins, (b + 1) / bins],
+                    "count": len(inside),
+                    "predicted": statistics.fmean(p for p, _ in inside),
+                    "observed": statistics.fmean(o for _, o in inside),
+                }
+            )
+    return out
+
+
+def reliability_svg(table: list[dict[str, Any]], title: str, size: int = 360) -> str:
+    """The reliability diagram: mean observed against mean predicted per bin (area ~ count)."""
+    pad = 44
+    span = size - 2 * pad
+
+    def x(v: float) -> float:
+        return pad + v * span
+
+    def y(v: float) -> float:
+        return size - pad - v * span
+
+    most = max((row["count"] for row in table), default=1)
+    parts = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{size}" height="{size}" '
+        f'viewBox="0 0 {size} {size}" font-family="sans-serif" font-size="11">',
+        f'<rect x="{pad}" y="{pad}" width="{span}" height="{span}" fill="none" stroke="#999"/>',
+        f'<line x1="{x(0)}" y1="{y(0)}" x2="{x(1)}" y2="{y(1)}" stroke="#bbb" '
+        'stroke-dasharray="4 3"/>',
+        f'<text x="{size / 2}" y="{pad - 14}" text-anchor="middle">{title}</text>',
+        f'<text x="{size / 2}" y="{size - 10}" text-anchor="middle">predicted success</text>',
+        f'<text x="14" y="{size / 2}" transform="rotate(-90 14 {size / 2})" '
+        'text-anchor="middle">observed (single shot)</text>',
+    ]
+    for tick in (0.0, 0.5, 1.0):
+        parts.append(
+            f'<text x="{x(tick)}" y="{size - pad + 14}" text-anchor="middle">{tick:g}</text>'
+        )
+        parts.append(f'<text x="{pad - 6}" y="{y(tick) + 4}" text-anchor="end">{tick:g}</text>')
+    points = " ".join(f"{x(r['predicted']):.1f},{y(r['observed']):.1f}" for r in table)
+    if points:
+        parts.append(f'<polyline points="{points}" fill="none" stroke="#1f77b4"/>')
+    for r in table:
+        radius = 2.5 + 7.5 * math.sqrt(r["count"] / most)
+        parts.append(
+            f'<circle cx="{x(r["predicted"]):.1f}" cy="{y(r["observed"]):.1f}" r="{radius:.1f}" '
+            f'fill="#1f77b4" fill-opacity="0.6"><title>{r["count"]} poses</title></circle>'
+        )
+    parts.append("</svg>")
+    return "\n".join(parts) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--operations", type=int, default=200)
+    parser.add_argument("--trials", type=int, default=200)
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("-o", "--out", help="write the records and the summary as JSON")
+    parser.add_argument("--svg", help="write the reliability diagram")
+    args = parser.parse_args(argv)
+    jobs = [(spec(args.seed, i), args.trials, args.seed) for i in range(args.operations)]
+    start = time.perf_counter()
+    with Pool(args.jobs) as pool:
+        records = []
+        for done, record in enumerate(pool.imap(run_one, jobs), 1):
+            records.append(record)
+            if done % 10 == 0:
+                print(
+                    f"{done}/{len(jobs)} operations, {time.perf_counter() - start:.0f} s",
+                    file=sys.stderr,
+                )
+    figures = summary(records)
+    figures["seconds"] = round(time.perf_counter() - start, 1)
+    figures["command"] = " ".join(
+        ["python benchmarks/bench_calibration.py", *(argv or sys.argv[1:])]
+    )
+    printable = {k: v for k, v in figures.items() if k != "reliability"}
+    print(json.dumps(printable, indent=1))
+    for row in figures["reliability"]:
+        print(
+            f"  predicted {row['bin'][0]:.1f}-{row['bin'][1]:.1f}: {row['count']:4d} poses, "
+            f"mean predicted {row['predicted']:.3f}, observed {row['observed']:.3f}"
+        )
+    if args.out:
+        with open(args.out, "w", encoding="utf-8") as stream:
+            json.dump({"summary": figures, "records": records}, stream, indent=1)
+    if args.svg:
+        with open(args.svg, "w", encoding="utf-8") as stream:
+            stream.write(reliability_svg(figures["reliability"], f"seed {args.seed}"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,94 @@
+"""The calibration study's machinery (benchmarks/bench_calibration.py), on a fast subset.
+
+The full study is a documented benchmark command (docs/calibration.md); here one generated
+operation per task model is checked against every catalogue rule and simulated briefly,
+and the statistics are checked on hand-built records.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from apo_kb.rules import check
+from tests.conftest import ROOT
+
+_SPEC = importlib.util.spec_from_file_location(
+    "bench_calibration", ROOT / "benchmarks" / "bench_calibration.py"
+)
+assert _SPEC is not None and _SPEC.loader is not None
+bench: Any = importlib.util.module_from_spec(_SPEC)
+sys.modules["bench_calibration"] = bench
+_SPEC.loader.exec_module(bench)
+
+
+def test_generation_is_deterministic_and_covers_every_task_model() -> None:
+    specs = [bench.spec(7, i) for i in range(6)]
+    assert specs == [bench.spec(7, i) for i in range(6)]
+    assert {s.archetype for s in specs} == set(bench.ARCHETYPES)
+    for s in specs:
+        assert 2.0 <= s.size_mm <= 25.0 and 0.01 <= s.clearance_mm <= 0.5
+        assert 0.02 <= s.object_sigma_mm <= 0.5 and 0.005 <= s.robot_sigma_mm <= 0.1
+        assert 0.5 <= s.noise_factor <= 3.0
+
+
+@pytest.mark.parametrize("index", range(6))
+def test_a_generated_operation_passes_every_rule_and_runs(index: int) -> None:
+    s = bench.spec(3, index)
+    kb, operation = bench.build(s)
+    assert [str(d) for d in check(kb) if d.severity == "error"] == []
+    instance = kb.instances[operation].value
+    assert instance.clearance_mm == s.clearance_mm
+    assert instance.uncertainty.object_position_sigma_mm == s.object_sigma_mm
+    record = bench.run_one((s, 4, 3))
+    assert "crashed" not in record, record
+    assert all(c["trials"] == 4 for c in record["candidates"])
+
+
+def test_the_generated_fit_is_the_clearance() -> None:
+    s = bench.spec(3, 0)  # a peg
+    kb, operation = bench.build(s)
+    dims = kb.instances[operation].value.dimensions
+    assert dims["hole_radius_mm"] - dims["radius_mm"] == pytest.approx(s.clearance_mm)
+    hole = next(o for o in kb.scenes["peg_cell"].value.objects if o.id == "hole_block")
+    assert hole.shape.inner_radius_mm == pytest.approx(dims["hole_radius_mm"])
+
+
+def test_summary_on_hand_built_records() -> None:
+    def cand(predicted: float, successes: int, loop: int) -> dict[str, Any]:
+        return {"predicted": predicted, "trials": 100, "single_shot": successes, "loop": loop}
+
+    records = [
+        {"problems": [], "candidates": [cand(0.9, 90, 92), cand(0.5, 60, 60), cand(0.1, 10, 1)]},
+        {"problems": [], "candidates": [cand(0.8, 50, 50), cand(0.7, 70, 70)]},
+        {"problems": ["x"], "candidates": []},
+    ]
+    figures = bench.summary(records)
+    assert figures["operations"] == 3 and figures["planned"] == 2 and figures["invalid"] == 1
+    assert figures["poses"] == 5
+    # 0.9 in [0.826, 0.945], 0.1 in [0.055, 0.174], 0.7 in [0.604, 0.781]; 0.5 and 0.8 out
+    assert figures["inside_share"] == pytest.approx(3 / 5)
+    assert figures["mean_signed_error"] == pytest.approx((0 - 0.1 + 0 + 0.3 + 0) / 5)
+    assert figures["mean_regret"] == pytest.approx((0 + 0.2) / 2)  # the second chose 0.5 over 0.7
+    assert figures["median_spearman"] == pytest.approx(1.0)  # only the first has 3 poses
+    assert figures["loop_not_below_single_share"] == pytest.approx(
+        4 / 5
+    )  # 1 of 100 (at most 0.054) vs 0.1
+    assert [row["count"] for row in figures["reliability"]] == [1, 1, 1, 1, 1]
+
+
+def test_spearman() -> None:
+    assert bench.spearman([1, 2, 3], [3, 2, 1]) == pytest.approx(-1.0)
+    assert bench.spearman([1, 2], [1, 2]) is None
+    assert bench.spearman([1, 1, 1], [1, 2, 3]) is None
+
+
+def test_the_reliability_diagram_is_svg(tmp_path: Path) -> None:
+    svg = bench.reliability_svg(
+        [{"bin": [0.5, 0.6], "count": 3, "predicted": 0.55, "observed": 0.4}], "t"
+    )
+    assert svg.startswith("<svg") and "<circle" in svg and svg.rstrip().endswith("</svg>")
