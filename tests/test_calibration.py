@@ -14,6 +14,7 @@ from typing import Any
 
 import pytest
 
+from apo_kb.planning.strategy import plan
 from apo_kb.rules import check
 from tests.conftest import ROOT
 
@@ -92,3 +93,19 @@ def test_the_reliability_diagram_is_svg(tmp_path: Path) -> None:
         [{"bin": [0.5, 0.6], "count": 3, "predicted": 0.55, "observed": 0.4}], "t"
     )
     assert svg.startswith("<svg") and "<circle" in svg and svg.rstrip().endswith("</svg>")
+
+
+def test_a_face_where_its_object_is_not_is_not_counted() -> None:
+    """Found by the study (seed 1): the pin template places the pin's top face at a fixed
+    height (z = 6, the bundled pin's), so on a smaller pin its points float in the air; the
+    prediction counted them (P 0.693) and the simulation never succeeded (0 of 40).  The
+    laser passes through such points, so they no longer count: the pose is rejected."""
+    s = bench.Spec(0, "pin_into_groove_s6", 5.072, 0.0401, 0.1193, 0.0305, 1.679, 0.0, False)
+    kb, operation = bench.build(s)
+    strategy = plan(kb, operation)
+    assert strategy.chosen is None
+    assert any(
+        "feature f2: 0 of its points pass (needs 3); no surface at the feature's point"
+        in c.rejected
+        for c in strategy.candidates
+    )

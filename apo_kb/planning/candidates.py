@@ -390,6 +390,10 @@ def _local_checks(feature: PlannedFeature, c: Candidate, sensor: Sensor) -> _Che
     return _Check(c, feature, s, ok & ~steep, failures)
 
 
+_FACES = ("planar_face", "cylindrical_face")
+"""Feature kinds whose samples lie inside a surface (not on its boundary)."""
+
+
 def _lines_of_sight(checks: list[_Check], geometry: SceneGeometry, who: str) -> None:
     """Cast every remaining ray from the laser (or the camera) in one batch; mark blocked."""
     parts = [(check, np.flatnonzero(check.ok)) for check in checks]
@@ -407,12 +411,22 @@ def _lines_of_sight(checks: list[_Check], geometry: SceneGeometry, who: str) -> 
     length = np.linalg.norm(t - o, axis=1)
     hits, objects = geometry.first_hits(o, (t - o) / length[:, None])
     blocked = hits < length * (1 - TOL.visibility)
+    # a face's sample must lie on a surface: the laser ray must end there, not pass through
+    # (a feature placed where its object is not, e.g. a template's fixed coordinate on a
+    # larger part); an edge's sample lies on a boundary that a ray may graze past
+    missing = hits > length * (1 + TOL.visibility)
     start = 0
     for check, idx in parts:
         mine = blocked[start : start + len(idx)]
         for j in np.flatnonzero(mine):
             check.ok[idx[j]] = False
             check.failures.append(f"{who} line of sight blocked by {objects[start + j]}")
+        if who == "laser" and check.feature.kind in _FACES:
+            for j in np.flatnonzero(missing[start : start + len(idx)]):
+                check.ok[idx[j]] = False
+                check.failures.append(
+                    "no surface at the feature's point: the laser passes through it"
+                )
         start += len(idx)
 
 
