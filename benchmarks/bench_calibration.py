@@ -289,6 +289,33 @@ def summary(records: Iterable[dict[str, Any]]) -> dict[str, Any]:
         "mean_regret": statistics.fmean(regrets) if regrets else None,
         "loop_not_below_single_share": sum(loops) / max(len(loops), 1),
         "reliability": reliability(poses),
+        "by_archetype": by_archetype(records),
+    }
+
+
+def by_archetype(records: Iterable[dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Per bundled operation the study started from: its poses, the share inside the 95 %
+    interval, the mean signed error, and how many generated operations could not be planned."""
+    out: dict[str, dict[str, Any]] = {}
+    for r in records:
+        row = out.setdefault(
+            r["spec"]["archetype"], {"poses": 0, "inside": 0, "errors": [], "not_plannable": 0}
+        )
+        if not r["candidates"]:
+            row["not_plannable"] += 1
+        for c in r["candidates"]:
+            low, high = wilson_interval(c["single_shot"], c["trials"])
+            row["poses"] += 1
+            row["inside"] += low <= c["predicted"] <= high
+            row["errors"].append(c["predicted"] - c["single_shot"] / c["trials"])
+    return {
+        name: {
+            "poses": row["poses"],
+            "inside_share": row["inside"] / max(row["poses"], 1),
+            "mean_signed_error": statistics.fmean(row["errors"]) if row["errors"] else None,
+            "not_plannable": row["not_plannable"],
+        }
+        for name, row in sorted(out.items())
     }
 
 
@@ -379,12 +406,18 @@ def main(argv: list[str] | None = None) -> int:
     figures["command"] = " ".join(
         ["python benchmarks/bench_calibration.py", *(argv or sys.argv[1:])]
     )
-    printable = {k: v for k, v in figures.items() if k != "reliability"}
+    printable = {k: v for k, v in figures.items() if k not in ("reliability", "by_archetype")}
     print(json.dumps(printable, indent=1))
     for row in figures["reliability"]:
         print(
             f"  predicted {row['bin'][0]:.1f}-{row['bin'][1]:.1f}: {row['count']:4d} poses, "
             f"mean predicted {row['predicted']:.3f}, observed {row['observed']:.3f}"
+        )
+    for name, row in figures["by_archetype"].items():
+        bias = row["mean_signed_error"]
+        print(
+            f"  {name:<24} {row['poses']:4d} poses, inside {row['inside_share']:.2f}, "
+            f"bias {'-' if bias is None else f'{bias:+.3f}'}, not plannable {row['not_plannable']}"
         )
     if args.out:
         with open(args.out, "w", encoding="utf-8") as stream:

@@ -59,14 +59,21 @@ def test_the_generated_fit_is_the_clearance() -> None:
     assert hole.shape.inner_radius_mm == pytest.approx(dims["hole_radius_mm"])
 
 
+SPEC = {"archetype": "peg_in_hole_r5"}
+
+
 def test_summary_on_hand_built_records() -> None:
     def cand(predicted: float, successes: int, loop: int) -> dict[str, Any]:
         return {"predicted": predicted, "trials": 100, "single_shot": successes, "loop": loop}
 
     records = [
-        {"problems": [], "candidates": [cand(0.9, 90, 92), cand(0.5, 60, 60), cand(0.1, 10, 1)]},
-        {"problems": [], "candidates": [cand(0.8, 50, 50), cand(0.7, 70, 70)]},
-        {"problems": ["x"], "candidates": []},
+        {
+            "spec": SPEC,
+            "problems": [],
+            "candidates": [cand(0.9, 90, 92), cand(0.5, 60, 60), cand(0.1, 10, 1)],
+        },
+        {"spec": SPEC, "problems": [], "candidates": [cand(0.8, 50, 50), cand(0.7, 70, 70)]},
+        {"spec": SPEC, "problems": ["x"], "candidates": []},
     ]
     figures = bench.summary(records)
     assert figures["operations"] == 3 and figures["planned"] == 2 and figures["invalid"] == 1
@@ -109,3 +116,17 @@ def test_a_face_where_its_object_is_not_is_not_counted() -> None:
         in c.rejected
         for c in strategy.candidates
     )
+
+
+def test_by_archetype_on_hand_built_records() -> None:
+    records = [
+        {
+            "spec": {"archetype": "peg_in_hole_r5"},
+            "candidates": [{"predicted": 0.9, "trials": 100, "single_shot": 80, "loop": 80}],
+        },
+        {"spec": {"archetype": "peg_in_hole_r5"}, "candidates": []},
+    ]
+    row = bench.by_archetype(records)["peg_in_hole_r5"]
+    assert row["poses"] == 1 and row["not_plannable"] == 1
+    assert row["inside_share"] == 0.0  # 0.9 is above [0.711, 0.867]
+    assert row["mean_signed_error"] == pytest.approx(0.1)
