@@ -236,8 +236,7 @@ def _catalog(args: argparse.Namespace, out: TextIO) -> KnowledgeBase | None:
 def cmd_validate(args: argparse.Namespace, out: TextIO) -> int:
     """Validate a catalogue folder (or one file): schema, geometry and cross-entry rules."""
     paths = [Path(p) for p in args.paths or [str(default_catalog())]]
-    kb = load_catalog(*paths)
-    kb.mesh_roots = [Path(p).resolve() for p in args.mesh_root]
+    kb = load_catalog(*paths, mesh_roots=[Path(p) for p in args.mesh_root])
     diagnostics = kb.diagnostics + check(kb)
     if args.format == "json":
         record = {
@@ -343,8 +342,8 @@ def _load_operations(
     from apo_kb.diagnostics import did_you_mean
 
     extra = [Path(i) for i in args.instances if i.endswith((".yaml", ".yml"))]
-    kb = load_catalog(*[Path(p) for p in args.catalog or [str(default_catalog())]], *extra)
-    kb.mesh_roots = [Path(p).resolve() for p in args.mesh_root]
+    catalogs = [Path(p) for p in args.catalog or [str(default_catalog())]]
+    kb = load_catalog(*catalogs, *extra, mesh_roots=[Path(p) for p in args.mesh_root])
     diagnostics = kb.diagnostics + check(kb)
     if has_errors(diagnostics):
         _emit_diagnostics(diagnostics, out)
@@ -799,9 +798,6 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
     except OutputError as error:
         _error(str(error))
         return EXIT_USAGE
-    except RecursionError:
-        _error("the input is nested too deeply to process")
-        return EXIT_FINDINGS
     except Exception:
         print("apo-kb: internal error (please report it with this trace):", file=sys.stderr)
         traceback.print_exc(file=sys.stderr)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Generic, TypeVar, cast
@@ -203,12 +204,13 @@ def _display(path: Path) -> str:
         return str(path)
 
 
-def load_catalog(root: Path, *more: Path) -> KnowledgeBase:
+def load_catalog(root: Path, *more: Path, mesh_roots: Sequence[Path] = ()) -> KnowledgeBase:
     """Load every YAML file below ``root`` and ``more`` (folders, or single files).
 
     A file named twice (a file inside a folder that is also given) is loaded once.
+    ``mesh_roots`` are further folders that scene mesh paths may point into.
     """
-    kb = KnowledgeBase(root, roots=[root, *more])
+    kb = KnowledgeBase(root, roots=[root, *more], mesh_roots=[p.resolve() for p in mesh_roots])
     paths: dict[Path, Path] = {}  # by resolved path, in the order first named
     for folder in (root, *more):
         found = _yaml_files(folder, kb) if folder.is_dir() else [folder]

@@ -160,6 +160,8 @@ def read_regular(path: Path, limit: int) -> bytes:
         raise InputRefusedError("limit/file-size", _too_large(info.st_size, limit))
     handle = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     with os.fdopen(handle, "rb") as stream:
+        if not stat.S_ISREG(os.fstat(handle).st_mode):  # replaced since the stat above
+            raise InputRefusedError("io/not-regular", "cannot read it: it is not a regular file")
         raw = stream.read(limit + 1)
     if len(raw) > limit:
         raise InputRefusedError("limit/file-size", _too_large(len(raw), limit))
@@ -206,10 +208,6 @@ def load_text(text: str, path: str = "<string>") -> Document:
         return Document(None, source, diagnostics)
     except yaml.YAMLError as error:
         diagnostics.append(Diagnostic(path, 1, 1, "error", "yaml/syntax", str(error)))
-        return Document(None, source, diagnostics)
-    except RecursionError:  # the pure-Python composer's recursion (the C one has none)
-        message = f"the YAML is nested more than {LIMITS.yaml_depth} levels deep"
-        diagnostics.append(Diagnostic(path, 1, 1, "error", "limit/depth", message))
         return Document(None, source, diagnostics)
     if not nodes:
         diagnostics.append(Diagnostic(path, 1, 1, "error", "yaml/empty", "the file is empty"))

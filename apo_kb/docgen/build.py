@@ -185,8 +185,7 @@ def build_site(
             catalogue, a folder that is not a previous site, a file) or cannot be written;
             nothing is then changed.
     """
-    kb = load_catalog(*paths)
-    kb.mesh_roots = [p.resolve() for p in mesh_roots or []]
+    kb = load_catalog(*paths, mesh_roots=mesh_roots or [])
     output = SiteOutput.open(out, kb.inputs())
     diagnostics = kb.diagnostics + check(kb)
     errors = sum(1 for d in diagnostics if d.severity == "error")

@@ -28,6 +28,7 @@ __all__ = [
     "RayEngine",
     "SceneGeometry",
     "SceneGeometryError",
+    "checked_mesh",
     "default_ray_engine",
     "pose_matrix",
     "read_mesh",
@@ -117,6 +118,21 @@ def read_mesh(path: Path, scale: float = 1.0) -> trimesh.Trimesh:
     mesh.apply_scale(scale)
     mesh.metadata["apo_kb_watertight"] = bool(mesh.is_watertight)
     return mesh
+
+
+def checked_mesh(kb: KnowledgeBase, path: Path, scale: float) -> trimesh.Trimesh | str:
+    """:func:`read_mesh` once per knowledge base (the catalogue rules share it through
+    ``kb.cache``), or the reason the file is not a usable mesh."""
+    cache: dict[tuple[str, float], trimesh.Trimesh | str] = kb.cache.setdefault(
+        "checked_meshes", {}
+    )
+    key = (str(path.resolve()), scale)
+    if key not in cache:
+        try:
+            cache[key] = read_mesh(path, scale)
+        except SceneGeometryError as error:
+            cache[key] = str(error)
+    return cache[key]
 
 
 def _frame(size: list[float], opening: list[float]) -> trimesh.Trimesh:

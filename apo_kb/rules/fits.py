@@ -145,15 +145,14 @@ def _mesh_units(
     wanted: Mapping[str, str],
 ) -> list[Diagnostic]:
     """A mesh whose sizes match the dimensions only once multiplied by a unit's factor."""
-    from apo_kb.planning.geometry import SceneGeometryError, read_mesh
+    from apo_kb.planning.geometry import checked_mesh
 
     assert obj.shape.type == "mesh"
     path = kb.mesh_file(scene, obj.shape.path)
-    if not kb.mesh_allowed(path):
+    if not path.exists() or not kb.mesh_allowed(path):
         return []  # reported by scenes-consistent
-    try:
-        mesh = read_mesh(path, obj.shape.scale)
-    except SceneGeometryError:
+    mesh = checked_mesh(kb, path, obj.shape.scale)
+    if isinstance(mesh, str):
         return []  # reported by scenes-consistent
     extents = np.asarray(mesh.extents, dtype=float)
     sizes = [e for e in np.concatenate([extents, extents / 2]) if e > 0]

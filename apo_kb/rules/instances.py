@@ -45,8 +45,6 @@ def _mesh_problem(
     kb: KnowledgeBase, located: Located[Scene], relative: str, scale: float
 ) -> tuple[str, str] | None:
     """What is wrong with a scene's mesh file, as (code, message), or None."""
-    from apo_kb.planning.geometry import SceneGeometryError, read_mesh
-
     path = kb.mesh_file(located, relative)
     if not path.exists():
         return "scene/mesh-missing", f"mesh file {relative!r} does not exist (looked for {path})"
@@ -56,11 +54,10 @@ def _mesh_problem(
             f"mesh file {relative!r} lies outside the catalogue ({path.resolve()}); "
             "allow its folder with --mesh-root",
         )
-    try:
-        read_mesh(path, scale)
-    except SceneGeometryError as error:
-        return "scene/mesh-invalid", str(error)
-    return None
+    from apo_kb.planning.geometry import checked_mesh
+
+    mesh = checked_mesh(kb, path, scale)
+    return ("scene/mesh-invalid", mesh) if isinstance(mesh, str) else None
 
 
 def _named_template_problem(kb: KnowledgeBase, located: Located[TaskInstance], named: str) -> str:
