@@ -75,6 +75,15 @@ class Tolerance:
     fit_relative: float = 0.01
     """Relative part of the same tolerance (1 % of the value): typed values are rounded."""
 
+    edge_probe: float = 0.05
+    """An edge sample is checked for a surface beside it at this fraction of the feature's
+    size (at most ``edge_probe_mm``) on either side across the edge: a real edge has its
+    face on one side; an edge where the part is not has nothing on either."""
+
+    edge_probe_mm: float = 0.5
+    """The largest step of that probe, in millimetres: below half a narrow slot's width, so
+    one probe of a slot's edge still lands on the face beside the slot."""
+
     length: float = 1e-9
     """Relative length below which two points coincide or a length is zero
     (relative to the size of the geometry involved)."""

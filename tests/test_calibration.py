@@ -130,3 +130,16 @@ def test_by_archetype_on_hand_built_records() -> None:
     assert row["poses"] == 1 and row["not_plannable"] == 1
     assert row["inside_share"] == 0.0  # 0.9 is above [0.711, 0.867]
     assert row["mean_signed_error"] == pytest.approx(0.1)
+
+
+def test_an_edge_where_its_part_is_not_is_not_counted() -> None:
+    """Found by the study (seed 1): the gear template places its flanks at fixed heights
+    (z = -8 and -20, the bundled gears'), so on a gear of pitch radius 21 mm they float;
+    the prediction counted the edge points (P 0.892) and every simulated trial found none
+    ("a line fit needs at least 3 points, got 0").  Probes beside each edge point find no
+    surface on either side, so the pose is rejected."""
+    s = bench.Spec(0, "gear_mating_m1", 21.006, 0.1431, 0.1527, 0.0131, 1.522, 0.0, False)
+    kb, operation = bench.build(s)
+    strategy = plan(kb, operation)
+    assert strategy.chosen is None
+    assert any("no surface beside the edge's point" in c.rejected for c in strategy.candidates)

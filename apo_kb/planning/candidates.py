@@ -390,6 +390,38 @@ def _local_checks(feature: PlannedFeature, c: Candidate, sensor: Sensor) -> _Che
     return _Check(c, feature, s, ok & ~steep, failures)
 
 
+def _edges_on_surfaces(checks: list[_Check], geometry: SceneGeometry) -> None:
+    """An edge's sample counts only where its face is: of two laser rays aimed a small step
+    to either side across the edge (``TOL.edge_probe``), one must end on a surface there.
+    A ray to the edge itself may graze past its boundary, so it cannot tell."""
+    parts = [
+        (check, np.flatnonzero(check.ok))
+        for check in checks
+        if check.feature.kind not in _FACES and check.ok.any()
+    ]
+    if not parts:
+        return
+    origins, targets = [], []
+    for check, idx in parts:
+        step = min(TOL.edge_probe * check.feature.size, TOL.edge_probe_mm)
+        across = check.samples.measures[idx] * step
+        for sign in (1.0, -1.0):
+            origins.append(check.samples.origins[idx])
+            targets.append(check.samples.points[idx] + sign * across)
+    o, t = np.concatenate(origins), np.concatenate(targets)
+    length = np.linalg.norm(t - o, axis=1)
+    hits, _ = geometry.first_hits(o, (t - o) / length[:, None])
+    landed = np.abs(hits - length) <= TOL.visibility * length
+    start = 0
+    for check, idx in parts:
+        n = len(idx)
+        either = landed[start : start + n] | landed[start + n : start + 2 * n]
+        for j in np.flatnonzero(~either):
+            check.ok[idx[j]] = False
+            check.failures.append("no surface beside the edge's point: the part is not there")
+        start += 2 * n
+
+
 _FACES = ("planar_face", "cylindrical_face")
 """Feature kinds whose samples lie inside a surface (not on its boundary)."""
 
@@ -475,6 +507,7 @@ def candidates(
         if not c.rejected:
             checks += [_local_checks(f, c, sensor) for f in features]
     _lines_of_sight(checks, geometry, "laser")
+    _edges_on_surfaces(checks, geometry)
     _lines_of_sight(checks, geometry, "camera")
     for check in checks:
         c, f = check.candidate, check.feature
