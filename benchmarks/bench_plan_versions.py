@@ -1,0 +1,44 @@
+"""The cost of a template plan in two checkouts of apo_kb, measured alternately.
+
+Each checkout plans every bundled operation of its own catalogue (scene geometry built
+once, one warm-up pass), five passes; the median per plan is printed.  Run the two
+checkouts alternately several times, because the machines here are noisy:
+
+    git worktree add /tmp/base 25696b9
+    for i in 1 2 3; do
+      python benchmarks/bench_plan_versions.py /tmp/base
+      python benchmarks/bench_plan_versions.py .
+    done
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+from pathlib import Path
+
+
+def main() -> None:
+    root = Path(sys.argv[1]).resolve()
+    sys.path.insert(0, str(root))  # the checkout's own apo_kb, not the installed one
+    from apo_kb.kb import load_catalog
+    from apo_kb.planning.geometry import scene_geometry
+    from apo_kb.planning.strategy import plan
+
+    kb = load_catalog(root / "catalog")
+    operations = sorted(kb.instances)
+    geometry = {op: scene_geometry(kb, kb.instances[op].value.scene) for op in operations}
+    for op in operations:
+        plan(kb, op, geometry=geometry[op])
+    passes = []
+    for _ in range(5):
+        start = time.perf_counter()
+        for op in operations:
+            plan(kb, op, geometry=geometry[op])
+        passes.append((time.perf_counter() - start) / len(operations))
+    print(f"{root}: {statistics.median(passes) * 1e3:.2f} ms per template plan")
+
+
+if __name__ == "__main__":
+    main()
