@@ -88,8 +88,9 @@ class KnowledgeBase:
     entries: dict[str, dict[str, Located[Any]]] = field(default_factory=dict)
     """Entry kind → id → entry."""
 
-    expressions: dict[tuple[str, str], Compiled] = field(default_factory=dict)
-    """(entry id, JSON pointer inside the entry) → compiled expression."""
+    expressions: dict[tuple[str, str, str], Compiled] = field(default_factory=dict)
+    """(entry kind, entry id, JSON pointer inside the entry) → compiled expression (ids are
+    unique per kind only: a template and a task model may share one)."""
 
     diagnostics: list[Diagnostic] = field(default_factory=list)
     """Problems found while loading (the rules add theirs separately)."""
@@ -110,20 +111,20 @@ class KnowledgeBase:
     """Further folders (resolved) that scene mesh paths may point into, besides the
     catalogue's own folders; empty unless the user allows it (``--mesh-root``)."""
 
+    folders: list[Path] = field(default_factory=list)
+    """Every folder the catalogue was read from (resolved; linked folders, and the folder of
+    a single file named, included)."""
+
     def mesh_file(self, scene: Located[Scene], relative: str) -> Path:
         """The mesh file a scene names, relative to the scene's file."""
         folder = scene.source.file.parent if scene.source.file else Path.cwd()
         return folder / relative
 
-    folders: list[Path] = field(default_factory=list)
-    """Every folder the catalogue was read from (resolved; linked folders included)."""
-
     def mesh_allowed(self, path: Path) -> bool:
         """Whether a mesh file lies (after following links) inside a folder the catalogue
         was read from (a single file's folder included) or a :attr:`mesh_roots` folder."""
         real = path.resolve()
-        files = [r.resolve().parent for r in self.roots if not r.is_dir()]
-        return any(real.is_relative_to(f) for f in self.folders + files + self.mesh_roots)
+        return any(real.is_relative_to(f) for f in self.folders + self.mesh_roots)
 
     def inputs(self) -> Inputs:
         """Everything this knowledge base was read from: outputs must leave it alone."""
@@ -213,7 +214,11 @@ def load_catalog(root: Path, *more: Path, mesh_roots: Sequence[Path] = ()) -> Kn
     kb = KnowledgeBase(root, roots=[root, *more], mesh_roots=[p.resolve() for p in mesh_roots])
     paths: dict[Path, Path] = {}  # by resolved path, in the order first named
     for folder in (root, *more):
-        found = _yaml_files(folder, kb) if folder.is_dir() else [folder]
+        if folder.is_dir():
+            found = _yaml_files(folder, kb)
+        else:
+            found = [folder]
+            kb.folders.append(folder.resolve().parent)
         if not found:
             kb.diagnostics.append(
                 Diagnostic(str(folder), 0, 0, "error", "catalog/empty", "no *.yaml file there")
@@ -291,7 +296,7 @@ def _index(kb: KnowledgeBase, document: Document) -> None:
     for index, entry in enumerate(getattr(model, "entries")):  # noqa: B009
         located = Located(entry, src, f"/entries/{index}")
         if _add(kb, entry_kind, entry.id, located):
-            _compile(kb, located)
+            _compile(kb, entry_kind, located)
 
 
 def _add(kb: KnowledgeBase, kind: str, key: str, item: Located[Any]) -> bool:
@@ -311,15 +316,16 @@ def _add(kb: KnowledgeBase, kind: str, key: str, item: Located[Any]) -> bool:
     return True
 
 
-def _compile(kb: KnowledgeBase, located: Located[Any]) -> None:
-    """Compile every expression of an entry; names are the entry's ``parameters``."""
+def _compile(kb: KnowledgeBase, kind: str, located: Located[Any]) -> None:
+    """Compile every expression of an entry of ``kind``; names are its ``parameters`` (a
+    template's) or its ``dimensions`` (a task model's)."""
     entry = located.value
     # a template's expressions use its parameters; a task model's, its dimensions
     names = set(getattr(entry, "parameters", None) or getattr(entry, "dimensions", None) or [])
     for pointer, text, _ in marked_values(entry, ExpressionMark):
         compiled, problems = compile_expression(text, names)
         if compiled is not None:
-            kb.expressions[(entry.id, pointer)] = compiled
+            kb.expressions[(kind, entry.id, pointer)] = compiled
         full = located.pointer + pointer
         for problem in problems:
             line, column = located.source.text_position(full, problem.offset)

@@ -57,8 +57,9 @@ _OLD_SITE_FILES = ("index.html", "search-index.js", "assets")
 """A site built before :data:`SITE_MARKER` existed has all of these."""
 
 _CATALOG_SUFFIXES = (".yaml", ".yml")
-"""Files the catalogue loader reads: an output of that name inside a catalogue would be read
-as a catalogue file by the next run."""
+"""Endings of catalogue files: an output ending so inside a catalogue folder would be read
+as a catalogue file by the next run (the folder walk reads ``*.yaml``; ``.yml`` is refused
+too, since the CLI reads a file of either ending named on its command line)."""
 
 
 class OutputError(ApoKbError):

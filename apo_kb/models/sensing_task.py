@@ -162,8 +162,15 @@ class SensingTaskModels(Model):
     """The templates."""
 
 
-_LENGTHS = ("/feasible_positions/standoff_mm/", "/feasible_positions/scan_length_mm", "size_mm")
-"""Pointers (prefixes or endings) of expressions that give a length in millimetres."""
+_LENGTH_FIELDS = frozenset({"standoff_mm", "scan_length_mm", "size_mm", "rotation_lever_mm"})
+"""Fields of a template whose expressions give a length in millimetres."""
+
+
+def _field(pointer: str) -> str:
+    """The field an expression belongs to: the last pointer token that is not a bound
+    (``min``, ``max``) or a list index."""
+    tokens = [t for t in pointer.split("/") if t and t not in ("min", "max") and not t.isdigit()]
+    return tokens[-1] if tokens else ""
 
 
 def value_problem(pointer: str, value: float) -> str | None:
@@ -177,16 +184,17 @@ def value_problem(pointer: str, value: float) -> str | None:
         True
     """
     shortest, longest = LIMITS.length_mm
-    if pointer.startswith("/feasible_positions/elevation_deg/"):
+    field = _field(pointer)
+    if field == "elevation_deg":
         return None if -90 <= value <= 90 else f"an elevation of {value:g}°, beyond ±90°"
-    if pointer.startswith("/feasible_positions/theta_deg/"):
+    if field == "theta_deg":
         limit = 2 * LIMITS.theta_span_deg
         return None if abs(value) <= limit else f"an azimuth of {value:g}°, beyond ±{limit:g}°"
-    if pointer.startswith(_LENGTHS[:2]) or pointer.endswith(_LENGTHS[2:]) or "lever" in pointer:
+    if field in _LENGTH_FIELDS:
         if shortest <= value <= longest:
             return None
         return f"a length of {value:g} mm, outside {shortest:g} to {longest:g} mm"
-    if abs(value) > longest:
+    if abs(value) > longest:  # a position (at_mm)
         return f"a coordinate of {value:g} mm, beyond ±{longest:g} mm"
     return None
 

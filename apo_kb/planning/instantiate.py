@@ -200,7 +200,7 @@ def bind_templates(kb: KnowledgeBase, op: Operation) -> list[TemplateMatch]:
 
 
 def _value(kb: KnowledgeBase, template_id: str, pointer: str, values: dict[str, float]) -> float:
-    compiled = kb.expressions.get((template_id, pointer))
+    compiled = kb.expressions.get(("sensing-task-model", template_id, pointer))
     if compiled is None:
         raise PlanningError(f"template {template_id!r}: {pointer} did not compile")
     try:

@@ -184,7 +184,10 @@ def plan(
         raise PlanningError(f"{instance_id}: its sensor or scene is not in the catalogue")
     matches = [] if scratch else bind_templates(kb, op)
     sensor = kb.sensors[op.instance.sensor].value
-    geometry = geometry or scene_geometry(kb, op.instance.scene)
+    try:
+        geometry = geometry or scene_geometry(kb, op.instance.scene)
+    except SceneGeometryError as error:  # a mesh outside the catalogue
+        raise PlanningError(str(error)) from error
     if not matches:
         features = select(kb, op)
         why = ["asked to plan from scratch"] if scratch else ["no sensing task model matches"]

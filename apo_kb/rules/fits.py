@@ -76,7 +76,7 @@ def _clearance(
         )
         for name in missing
     ]
-    compiled = kb.expressions.get((model.id, "/clearance_mm"))
+    compiled = kb.expressions.get(("task-model", model.id, "/clearance_mm"))
     if compiled is None or missing:
         return found
     try:

@@ -131,8 +131,11 @@ def instances_bind(kb: KnowledgeBase) -> list[Diagnostic]:
                 )
         for template_id in templates.get((instance.task_model, instance.sensor), []):
             t = kb.sensing_tasks[template_id].value
+            declared = set(task.value.dimensions) if task else set()
             for name, parameter in t.parameters.items():
                 value = instance.dimensions.get(parameter.dimension)
+                if value is None and parameter.dimension in declared:
+                    continue  # the task model needs it too: reported once, by instances-fit
                 if value is None:
                     found.append(
                         located.diagnostic(

@@ -275,7 +275,9 @@ def feasible_sets_nonempty(kb: KnowledgeBase) -> list[Diagnostic]:
     for template_id, located in kb.sensing_tasks.items():
         template = located.value
         compiled = sorted(
-            (pointer, c) for (owner, pointer), c in kb.expressions.items() if owner == template_id
+            (pointer, c)
+            for (kind, owner, pointer), c in kb.expressions.items()
+            if kind == "sensing-task-model" and owner == template_id
         )
         reported: set[str] = set()
         for point in parameter_points(template.parameters):

@@ -285,8 +285,11 @@ class _Trial:
             self.beliefs[slot] = (mean + gain @ (values - rows @ mean), posterior)
             widened = posterior + (self.robot_prior if slot == self.manip_slot else 0.0)
             forecast = forecast + fuse(widened, rows, noise)[1]
-        if self.manip_slot not in {f.slot for f in self.s.features}:
-            forecast = forecast + self.beliefs[self.manip_slot][1] + self.robot_prior
+        # an object no feature observes keeps its belief (the peg's widened by the move)
+        observed = {f.slot for f in self.s.features}
+        for slot, widening in ((self.env_slot, 0.0), (self.manip_slot, self.robot_prior)):
+            if slot not in observed:
+                forecast = forecast + self.beliefs[slot][1] + widening
         (env, env_cov), (manip, manip_cov) = (
             self.beliefs[self.env_slot],
             self.beliefs[self.manip_slot],

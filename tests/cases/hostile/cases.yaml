@@ -343,3 +343,10 @@ cases:
   - {id: scene_peg_of_another_radius, argv: [validate, cat], exit: 1,
      patch: [[cat/scenes/workcells.yaml, "radius_mm: 5, height_mm: 40", "radius_mm: 6, height_mm: 40"]],
      expect: ["error fit/dimension-mismatch: radius_mm = 5, but object 'peg' of scene 'peg_cell' has radius_mm = 6"]}
+  - {id: missing_dimension_reported_once, argv: [validate, cat], exit: 1,
+     patch: [[cat/instances/task-instances.yaml, "radius_mm: 5, hole_radius_mm: 5.05,", "hole_radius_mm: 5.05,"]],
+     expect: ["error sensing/missing-dimension: task model 'insert_round_peg' needs dimension 'radius_mm'"],
+     absent: ["template 'lrf_round_peg_into_hole' needs dimension 'radius_mm'"], lines: 1}
+  - {id: template_sharing_a_task_models_id, argv: [plan, --catalog, cat, peg_in_hole_r5], exit: 0,
+     patch: [[cat/sensing-tasks/lrf-templates.yaml, "  - id: lrf_round_peg_into_hole", "  - id: insert_round_peg"]],
+     expect: ["template insert_round_peg", "predicted success 0.5682"]}
