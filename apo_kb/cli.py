@@ -8,35 +8,48 @@ from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import sys
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, TextIO
-
-import yaml
+from typing import TYPE_CHECKING, Any, TextIO
 
 from apo_kb import __version__
-from apo_kb.configuration import LoadedConfiguration, load_configuration
-from apo_kb.contact import ContactAnalysis, analyse
-from apo_kb.diagnostics import Diagnostic, has_errors, printable
-from apo_kb.kb import KnowledgeBase, default_catalog, load_catalog
+from apo_kb.api import analyse, classify, load_catalog
+from apo_kb.diagnostics import Diagnostic, did_you_mean, has_errors, printable
+from apo_kb.exceptions import InvalidInputError
+from apo_kb.kb import KnowledgeBase, default_catalog
 from apo_kb.limits import LIMITS
 from apo_kb.outputs import FileOutput, OutputError, OutputSet
-from apo_kb.planning.evaluation import EVALUATORS
-from apo_kb.planning.strategy import Strategy
-from apo_kb.rules import check
-from apo_kb.schemas import check_schemas, default_schema_dir, write_schemas
-from apo_kb.transitions.enumerate import RULE_SETS, enumerate_transitions
-from apo_kb.transitions.graph import TransitionTable, transition_table
-from apo_kb.transitions.groups import group_key
-from apo_kb.transitions.paper import GroupNames, group_names
-from apo_kb.transitions.vision import classify
-from apo_kb.transitions.vocabulary import extended_vocabulary, polyhedral_vocabulary
+from apo_kb.reporters import REPORTERS, Report
+
+if TYPE_CHECKING:  # the geometry stack is imported by the commands that need it
+    from apo_kb.contact import ContactAnalysis
+    from apo_kb.planning.strategy import Strategy
+    from apo_kb.transitions.graph import TransitionTable
+    from apo_kb.transitions.paper import GroupNames
+
+# kept in step with apo_kb.planning.evaluation.EVALUATORS and
+# apo_kb.transitions.enumerate.RULE_SETS by tests/test_cli.py, so that --help needs neither
+EVALUATOR_NAMES = ("accuracy", "joint-probability", "success-probability")
+RULE_SET_NAMES = (
+    "one-new-element",
+    "physical",
+    "stop-and-entry",
+    "translations-only",
+    "unheld-entries",
+)
 
 __all__ = ["main"]
 
 EXIT_OK, EXIT_FINDINGS, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
+
+
+class UsageError(Exception):
+    """A command line that cannot run as given (exit 2, one line on stderr)."""
+
+
 EXIT_INTERRUPTED = 130  # the shell's convention for SIGINT (128 + 2)
 
 
@@ -64,10 +77,6 @@ def _error(message: str) -> None:
     print(f"apo-kb: {printable(message)}", file=sys.stderr)
 
 
-def _load(path: str) -> LoadedConfiguration:
-    return load_configuration(Path(path), path)
-
-
 # --- analyse -----------------------------------------------------------------------------
 
 
@@ -88,16 +97,16 @@ def cmd_analyse(args: argparse.Namespace, out: TextIO) -> int:
     """Analyse contact-configuration files: sextuplet, subspaces, region."""
     status = EXIT_OK
     for path in args.files:
-        loaded = _load(path)
-        if loaded.contacts is None:
+        try:
+            result = analyse(path)
+        except InvalidInputError as error:
             status = EXIT_FINDINGS
             if args.format == "json":
-                record = {"path": path, "diagnostics": [d.to_dict() for d in loaded.diagnostics]}
+                record = {"path": path, "diagnostics": [d.to_dict() for d in error.diagnostics]}
                 print(json.dumps(record), file=out)
             else:
-                _emit_diagnostics(loaded.diagnostics, out)
+                _emit_diagnostics(error.diagnostics, out)
             continue
-        result = analyse(loaded.contacts)
         if args.format == "json":
             print(json.dumps({"path": path, **result.to_dict()}), file=out)
         else:
@@ -110,9 +119,13 @@ def cmd_analyse(args: argparse.Namespace, out: TextIO) -> int:
 
 def cmd_classify(args: argparse.Namespace, out: TextIO) -> int:
     """Apply the vision rule to a transition between two configuration files."""
-    initial, final = _load(args.initial), _load(args.final)
-    problems = initial.diagnostics + final.diagnostics
-    if initial.contacts is None or final.contacts is None:
+    problems, analyses = [], []
+    for path in (args.initial, args.final):
+        try:
+            analyses.append(analyse(path))
+        except InvalidInputError as error:
+            problems += error.diagnostics
+    if problems:
         if args.format == "json":
             print(json.dumps({"diagnostics": [d.to_dict() for d in problems]}), file=out)
         else:
@@ -121,12 +134,11 @@ def cmd_classify(args: argparse.Namespace, out: TextIO) -> int:
     kb = _catalog(args, out)
     if kb is None:
         return EXIT_FINDINGS
-    need = classify(analyse(initial.contacts), analyse(final.contacts))
-    names = group_names(kb)
-    group = names.name(group_key(need))
+    result = classify(analyses[0], analyses[1], kb=kb)
     if args.format == "json":
-        print(json.dumps({**need.to_dict(), "group": group}), file=out)
+        print(json.dumps(result.to_dict()), file=out)
         return EXIT_OK
+    need, group = result.need, result.group
     change = need.translation_change
     lines = [
         f"{_sextuplet(need.initial.sextuplet)} -> {_sextuplet(need.final.sextuplet)}",
@@ -194,9 +206,13 @@ def _table_text(table: TransitionTable, names: GroupNames, paper: dict[str, int 
 
 def cmd_transitions(args: argparse.Namespace, out: TextIO) -> int:
     """Enumerate the possible transitions, classify them, print the table."""
+    from apo_kb.transitions.enumerate import RULE_SETS, enumerate_transitions
+    from apo_kb.transitions.graph import transition_table
+    from apo_kb.transitions.paper import group_names
+    from apo_kb.transitions.vocabulary import extended_vocabulary, polyhedral_vocabulary
+
     if args.rich and not args.extended:
-        print("apo-kb transitions: --rich goes with --extended", file=out)
-        return EXIT_USAGE
+        return _usage("transitions", "--rich goes with --extended")
     vocab = (
         extended_vocabulary(args.arc, rich=args.rich) if args.extended else polyhedral_vocabulary()
     )
@@ -220,12 +236,38 @@ def cmd_transitions(args: argparse.Namespace, out: TextIO) -> int:
     return EXIT_OK
 
 
+def _usage(command: str, message: str) -> int:
+    """A usage error: one line on stderr, exit 2."""
+    _error(f"{command}: {message}")
+    return EXIT_USAGE
+
+
+def _load_kb(args: argparse.Namespace, *more: Path) -> KnowledgeBase:
+    """The bundled catalogue (unless ``--no-bundled``) with every ``--catalog`` and ``more``."""
+    paths = [*args.catalog, *more]
+    if args.no_bundled and not paths:
+        raise UsageError("--no-bundled leaves nothing to load: name a catalogue with --catalog")
+    return load_catalog(
+        *paths, bundled=not args.no_bundled, mesh_roots=getattr(args, "mesh_root", [])
+    )
+
+
+def catalog_flags(args: argparse.Namespace) -> list[str]:
+    """The options that load the same catalogue again (for commands shown to the reader)."""
+    flags = ["--no-bundled"] if args.no_bundled else []
+    for path in args.catalog:
+        flags += ["--catalog", str(path)]
+    for path in getattr(args, "mesh_root", []):
+        flags += ["--mesh-root", str(path)]
+    return flags
+
+
 def _catalog(args: argparse.Namespace, out: TextIO) -> KnowledgeBase | None:
-    """The catalogue of ``--catalog``, or None after printing its errors."""
-    kb = load_catalog(Path(args.catalog))
+    """The catalogue of the command, or None after printing its load errors."""
+    kb = _load_kb(args)
     if has_errors(kb.diagnostics):
         _emit_diagnostics(kb.diagnostics, out)
-        print(f"the catalogue {args.catalog} has errors", file=out)
+        _error("the catalogue has errors; fix them first (apo-kb validate)")
         return None
     return kb
 
@@ -234,19 +276,16 @@ def _catalog(args: argparse.Namespace, out: TextIO) -> KnowledgeBase | None:
 
 
 def cmd_validate(args: argparse.Namespace, out: TextIO) -> int:
-    """Validate a catalogue folder (or one file): schema, geometry and cross-entry rules."""
-    paths = [Path(p) for p in args.paths or [str(default_catalog())]]
-    kb = load_catalog(*paths, mesh_roots=[Path(p) for p in args.mesh_root])
-    diagnostics = kb.diagnostics + check(kb)
-    if args.format == "json":
-        record = {
-            "paths": [str(p) for p in paths],
-            "files": len(kb.documents),
-            "diagnostics": [d.to_dict() for d in diagnostics],
-        }
-        print(json.dumps(record), file=out)
-    else:
-        _emit_diagnostics(diagnostics, out)
+    """Validate catalogue files or folders: schema, geometry and cross-entry rules."""
+    checked = [Path(p) for p in args.paths]
+    kb = _load_kb(args, *checked)
+    diagnostics = kb.validate(only=checked)
+    loaded = [*([] if args.no_bundled else [default_catalog()]), *map(Path, args.catalog)]
+    named = [str(p) for p in checked or loaded]
+    text = REPORTERS[args.format](diagnostics, Report(named, len(kb.documents)))
+    if text:
+        print(text, file=out)
+    if args.format == "text":
         errors = sum(1 for d in diagnostics if d.severity == "error")
         print(f"{len(kb.documents)} files, {errors} errors", file=sys.stderr)
     return EXIT_FINDINGS if has_errors(diagnostics) else EXIT_OK
@@ -257,7 +296,16 @@ def cmd_validate(args: argparse.Namespace, out: TextIO) -> int:
 
 def cmd_schema(args: argparse.Namespace, out: TextIO) -> int:
     """Export the JSON Schemas of the file kinds (or check them for drift)."""
+    from apo_kb.schemas import check_schemas, default_schema_dir, write_schemas
+
     folder = Path(args.out) if args.out else default_schema_dir()
+    if not args.check and not args.out and not folder.is_symlink():
+        # only a source checkout links apo_kb/schemas to its top-level schemas/
+        return _usage(
+            "schema export",
+            "the bundled schemas belong to the installed package; "
+            "write them elsewhere with --out DIR",
+        )
     if args.check:
         drifted = check_schemas(folder)
         for path in drifted:
@@ -336,33 +384,25 @@ def _load_operations(
 ) -> tuple[KnowledgeBase, list[str]] | int:
     """Load the catalogue plus any task-instance files named on the command line.
 
-    Returns the knowledge base and the task-instance ids to work on, or an exit
-    status after reporting catalogue diagnostics or unknown ids.
+    Returns the knowledge base and the task-instance ids to work on (those named; else
+    those of the instance files and ``--catalog`` paths named; else every one), or an
+    exit status after reporting catalogue diagnostics or unknown ids.
     """
-    from apo_kb.diagnostics import did_you_mean
-
     extra = [Path(i) for i in args.instances if i.endswith((".yaml", ".yml"))]
-    catalogs = [Path(p) for p in args.catalog or [str(default_catalog())]]
-    kb = load_catalog(*catalogs, *extra, mesh_roots=[Path(p) for p in args.mesh_root])
-    diagnostics = kb.diagnostics + check(kb)
+    kb = _load_kb(args, *extra)
+    diagnostics = kb.validate()
     if has_errors(diagnostics):
         _emit_diagnostics(diagnostics, out)
-        print(f"the catalogue has errors; fix them before running {command}", file=out)
+        _error(f"the catalogue has errors; fix them before running {command}")
         return EXIT_FINDINGS
     ids = [i for i in args.instances if not i.endswith((".yaml", ".yml"))]
-    named = {path.resolve() for path in extra}
-    ids += [
-        i
-        for i, loc in kb.instances.items()
-        if loc.source.file and loc.source.file.resolve() in named
-    ]
+    ids += kb.instances_in(extra)
+    if not ids and args.catalog:
+        ids = kb.instances_in([Path(p) for p in args.catalog])
     ids = list(dict.fromkeys(ids)) or sorted(kb.instances)  # each once, in the order named
     unknown = [i for i in ids if i not in kb.instances]
     for i in unknown:
-        print(
-            f"apo-kb {command}: no task-instance has id {i!r}{did_you_mean(i, list(kb.instances))}",
-            file=out,
-        )
+        _error(f"{command}: no task-instance has id {i!r}{did_you_mean(i, list(kb.instances))}")
     return EXIT_FINDINGS if unknown else (kb, ids)
 
 
@@ -375,11 +415,9 @@ def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
     if args.sweep:
         return _sweep(kb, ids, args.sweep, out)
     if args.svg and len(ids) != 1:
-        print(f"apo-kb plan: --svg draws one instance; {len(ids)} were named", file=out)
-        return EXIT_USAGE
+        return _usage("plan", f"--svg draws one instance; {len(ids)} were named")
     if args.out and args.format == "text":
-        print("apo-kb plan: -o writes json or yaml; add --format json or --format yaml", file=out)
-        return EXIT_USAGE
+        return _usage("plan", "-o writes json or yaml; add --format json or --format yaml")
     return _with_outputs(kb, args, lambda files: _plan_all(kb, ids, args, out, files))
 
 
@@ -397,15 +435,20 @@ def _with_outputs(kb: KnowledgeBase, args: argparse.Namespace, run: Callable[[_F
 def _plan_all(
     kb: KnowledgeBase, ids: list[str], args: argparse.Namespace, out: TextIO, files: _Files
 ) -> int:
+    import yaml
+
+    from apo_kb.api import plan
     from apo_kb.planning.instantiate import PlanningError
-    from apo_kb.planning.strategy import plan, strategy_svg
+    from apo_kb.planning.strategy import strategy_svg
 
     result, svg = files
 
     strategies, status, records = [], EXIT_OK, []
     for instance_id in ids:
         try:
-            s = plan(kb, instance_id, scratch=args.scratch, evaluator=args.evaluate)
+            s = plan(
+                kb, instance_id, scratch=args.scratch, sensor=args.sensor, evaluator=args.evaluate
+            )
         except PlanningError as error:
             print(f"{instance_id}: cannot plan: {error}", file=out)
             records.append({"operation": instance_id, "error": str(error)})
@@ -452,21 +495,16 @@ def _sweep(kb: KnowledgeBase, ids: list[str], spec: str, out: TextIO) -> int:
     try:
         numbers = [float(v) for v in values.split(",") if v]
     except ValueError:
-        print(f"apo-kb plan: --sweep takes NAME=V1,V2,..., got {spec!r}", file=out)
-        return EXIT_USAGE
+        return _usage("plan", f"--sweep takes NAME=V1,V2,..., got {spec!r}")
     if len(ids) != 1 or not name or not numbers:
-        print("apo-kb plan: --sweep needs one instance and NAME=V1,V2,...", file=out)
-        return EXIT_USAGE
-    from apo_kb.diagnostics import did_you_mean
-
+        return _usage("plan", "--sweep needs one instance and NAME=V1,V2,...")
     dimensions = list(kb.instances[ids[0]].value.dimensions)
     if name not in dimensions:
-        print(
-            f"apo-kb plan: --sweep: instance {ids[0]!r} has no dimension {name!r} "
+        return _usage(
+            "plan",
+            f"--sweep: instance {ids[0]!r} has no dimension {name!r} "
             f"(it has {', '.join(dimensions) or 'none'}){did_you_mean(name, dimensions)}",
-            file=out,
         )
-        return EXIT_USAGE
     print(
         f"{name:>12}  template theta range      feasible theta (collision-free, visible)", file=out
     )
@@ -494,6 +532,7 @@ def _commit(output: FileOutput, text: str, succeeded: bool, out: TextIO) -> None
 
 
 def _progress(done: int, total: int) -> None:
+    """A progress bar on stderr (only where stderr is a terminal, unless --progress)."""
     if done == total or done % 10 == 0:
         width = 30
         filled = int(width * done / max(total, 1))
@@ -519,10 +558,12 @@ def cmd_simulate(args: argparse.Namespace, out: TextIO) -> int:
 def _simulate_all(
     kb: KnowledgeBase, ids: list[str], args: argparse.Namespace, out: TextIO, files: _Files
 ) -> int:
+    from apo_kb.api import plan, simulate
     from apo_kb.planning.instantiate import PlanningError
-    from apo_kb.sensing.simulate import prediction_plot, simulate
+    from apo_kb.sensing.simulate import prediction_plot
 
     result, svg = files
+    progress = args.progress if args.progress is not None else sys.stderr.isatty()
 
     reports, sims, status = [], [], EXIT_OK
     for instance_id in ids:
@@ -530,12 +571,12 @@ def _simulate_all(
         try:
             sim = simulate(
                 kb,
-                instance_id,
+                plan(kb, instance_id, scratch=args.scratch, sensor=args.sensor),
                 trials=args.trials,
                 seed=args.seed,
                 max_observations=args.max_observations,
                 candidates=args.candidates,
-                progress=_progress,
+                progress=_progress if progress else None,
                 ray_phase=not args.fixed_ray_phase,
             )
         except PlanningError as error:
@@ -581,13 +622,17 @@ def cmd_docs(args: argparse.Namespace, out: TextIO) -> int:
     """Build the static HTML catalogue (pages, figures, validation report, schemas)."""
     from apo_kb.docgen import build_site
 
-    paths = [Path(p) for p in args.paths or [str(default_catalog())]]
+    if args.no_bundled and not args.catalog:
+        raise UsageError("--no-bundled leaves nothing to load: name a catalogue with --catalog")
+    paths = [*([] if args.no_bundled else [default_catalog()]), *map(Path, args.catalog)]
     print(f"building the catalogue site in {printable(args.out)} ...", file=sys.stderr)
+    label = ", ".join(["the bundled catalogue"] * (not args.no_bundled) + list(args.catalog))
     result = build_site(
         paths,
         Path(args.out),
-        label=" ".join(args.paths) or "catalog/",
+        label=label,
         mesh_roots=[Path(p) for p in args.mesh_root],
+        command_flags=shlex.join(catalog_flags(args)),
     )
     errors = sum(1 for d in result.diagnostics if d.severity == "error")
     print(
@@ -636,7 +681,16 @@ def _parser() -> argparse.ArgumentParser:
     fmt.add_argument("--format", choices=("text", "json"), default="text", help="output format")
     cat = argparse.ArgumentParser(add_help=False)
     cat.add_argument(
-        "--catalog", default=str(default_catalog()), help="catalogue folder (default: bundled)"
+        "--catalog",
+        action="append",
+        default=[],
+        metavar="PATH",
+        help="a catalogue folder or file, added to the bundled catalogue (repeatable)",
+    )
+    cat.add_argument(
+        "--no-bundled",
+        action="store_true",
+        help="leave the bundled catalogue out (then --catalog names the whole catalogue)",
     )
     meshes = argparse.ArgumentParser(add_help=False)
     meshes.add_argument(
@@ -664,7 +718,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--rules",
-        choices=sorted(RULE_SETS),
+        choices=RULE_SET_NAMES,
         default="physical",
         help="enumeration rule set (default: physical)",
     )
@@ -698,19 +752,16 @@ def _parser() -> argparse.ArgumentParser:
         help="task-instance ids, or task-instance YAML files (default: all)",
     )
     ops.add_argument(
-        "--catalog",
-        action="append",
-        metavar="PATH",
-        help="catalogue folder or file (repeatable; default: the bundled one)",
-    )
-
-    p = sub.add_parser("plan", parents=[ops, meshes], help=cmd_plan.__doc__)
-    p.add_argument(
         "--scratch", action="store_true", help="plan from scratch, without sensing task models"
     )
+    ops.add_argument(
+        "--sensor", metavar="ID", help="plan with this sensor instead of the instance's"
+    )
+
+    p = sub.add_parser("plan", parents=[ops, cat, meshes], help=cmd_plan.__doc__)
     p.add_argument(
         "--evaluate",
-        choices=sorted(EVALUATORS),
+        choices=EVALUATOR_NAMES,
         default="success-probability",
         help="evaluation function (default: success-probability)",
     )
@@ -724,7 +775,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=cmd_plan)
 
-    p = sub.add_parser("simulate", parents=[ops, meshes], help=cmd_simulate.__doc__)
+    p = sub.add_parser("simulate", parents=[ops, cat, meshes], help=cmd_simulate.__doc__)
     p.add_argument(
         "--trials",
         type=_bounded(*LIMITS_CLI["trials"]),
@@ -755,26 +806,33 @@ def _parser() -> argparse.ArgumentParser:
         help="cast the rays where the planned pose puts them in every trial (default: each "
         "trial shifts them along the slit by a random fraction of their spacing)",
     )
+    p.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="show a progress bar on stderr (default: only when stderr is a terminal)",
+    )
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("docs", help=cmd_docs.__doc__)
     docs_sub = p.add_subparsers(dest="action", required=True)
-    b = docs_sub.add_parser("build", parents=[meshes], help="generate the site")
-    b.add_argument(
-        "paths",
-        nargs="*",
-        metavar="CATALOG",
-        help="catalogue folders or files (default: the bundled catalogue)",
-    )
+    b = docs_sub.add_parser("build", parents=[cat, meshes], help="generate the site")
     b.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
     b.set_defaults(func=cmd_docs)
 
-    p = sub.add_parser("validate", parents=[fmt, meshes], help=cmd_validate.__doc__)
+    p = sub.add_parser("validate", parents=[cat, meshes], help=cmd_validate.__doc__)
     p.add_argument(
         "paths",
         nargs="*",
         metavar="PATH",
-        help="catalogue folders or files, loaded together (default: the bundled catalogue)",
+        help="files or folders to check, in the context of the catalogue (added to it; only "
+        "their problems are reported; default: check the whole catalogue)",
+    )
+    p.add_argument(
+        "--format",
+        choices=sorted(REPORTERS),
+        default="text",
+        help="text, json, github (workflow annotations) or sarif (SARIF 2.1.0)",
     )
     p.set_defaults(func=cmd_validate)
     return parser
@@ -795,7 +853,7 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
     except KeyboardInterrupt:
         print("apo-kb: interrupted; no output was changed", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except OutputError as error:
+    except (OutputError, UsageError) as error:
         _error(str(error))
         return EXIT_USAGE
     except Exception:

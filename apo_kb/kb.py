@@ -7,7 +7,7 @@ compiled as they are loaded.  Problems become diagnostics; loading never raises
 for bad input and never writes anything.
 
 Example:
-    >>> kb = load_catalog(default_catalog())
+    >>> kb = read_catalog(default_catalog())
     >>> sorted(kb.states)[:2]
     ['blind_hole', 'closed_slot']
 """
@@ -18,12 +18,14 @@ import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 from typing import Any, Generic, TypeVar, cast
 
 from pydantic import BaseModel
 
 from apo_kb.diagnostics import Diagnostic, did_you_mean
+from apo_kb.exceptions import ApoKbError
 from apo_kb.expressions import Compiled, compile_expression
 from apo_kb.models import ContactConfiguration
 from apo_kb.models.common import ExpressionMark
@@ -40,7 +42,7 @@ from apo_kb.models.walk import marked_values
 from apo_kb.outputs import Inputs
 from apo_kb.source import Document, SourceMap, load_file
 
-__all__ = ["FILE_KINDS", "KnowledgeBase", "Located", "default_catalog", "load_catalog"]
+__all__ = ["FILE_KINDS", "KnowledgeBase", "Located", "default_catalog", "read_catalog"]
 
 FILE_KINDS: dict[str, type[BaseModel]] = {
     "contact-configuration": ContactConfiguration,
@@ -184,6 +186,34 @@ class KnowledgeBase:
         """Scenes by id."""
         return cast(dict[str, Located[Scene]], self.table("scene"))
 
+    def validate(self, only: Sequence[Path] = ()) -> list[Diagnostic]:
+        """Every problem of the catalogue: what loading found, then the cross-entry rules
+        (:func:`apo_kb.rules.check`), in that order.
+
+        ``only`` (files or folders) keeps the problems found in those files; the rest of
+        the catalogue is still loaded, so that references into it resolve.
+
+        Example:
+            >>> read_catalog(default_catalog()).validate()
+            []
+        """
+        from apo_kb.rules import check  # the rules use the knowledge base: import late
+
+        found = self.diagnostics + check(self)
+        if not only:
+            return found
+        wanted = [p.resolve() for p in only]
+        return [d for d in found if _inside(Path(d.path).resolve(), wanted)]
+
+    def instances_in(self, places: Sequence[Path]) -> list[str]:
+        """The ids of the task instances read from ``places`` (files or folders), by id."""
+        wanted = [p.resolve() for p in places]
+        return [
+            i
+            for i, loc in sorted(self.instances.items())
+            if loc.source.file is not None and _inside(loc.source.file.resolve(), wanted)
+        ]
+
     def resolve(self, kind: str, ref: str, at: Located[Any], sub: str) -> Any | Diagnostic:
         """The entry of ``kind`` with id ``ref``, or a ``ref/unknown`` diagnostic at ``sub``."""
         table = self.table(kind)
@@ -194,8 +224,29 @@ class KnowledgeBase:
 
 
 def default_catalog() -> Path:
-    """The bundled catalogue folder (``catalog/`` beside the package)."""
-    return Path(__file__).resolve().parent.parent / "catalog"
+    """The bundled catalogue folder: package data (``apo_kb/catalog``), which in a source
+    checkout is a link to the top-level ``catalog/``.
+
+    Raises:
+        ApoKbError: when the package is not installed as files (from a zip archive), so
+            that the catalogue has no folder to read.
+    """
+    return package_folder("catalog")
+
+
+def package_folder(name: str) -> Path:
+    """A folder of the package's data (``catalog`` or ``schemas``), as a file-system path."""
+    found = resources.files("apo_kb") / name
+    if not isinstance(found, Path) or not found.is_dir():
+        raise ApoKbError(
+            f"the bundled {name} folder is not on the file system ({found}); "
+            "install apo-kb from its wheel or a source checkout, not as a zip archive"
+        )
+    return found
+
+
+def _inside(path: Path, places: Sequence[Path]) -> bool:
+    return any(path == p or path.is_relative_to(p) for p in places)
 
 
 def _display(path: Path) -> str:
@@ -205,8 +256,9 @@ def _display(path: Path) -> str:
         return str(path)
 
 
-def load_catalog(root: Path, *more: Path, mesh_roots: Sequence[Path] = ()) -> KnowledgeBase:
-    """Load every YAML file below ``root`` and ``more`` (folders, or single files).
+def read_catalog(root: Path, *more: Path, mesh_roots: Sequence[Path] = ()) -> KnowledgeBase:
+    """Load every YAML file below ``root`` and ``more`` (folders, or single files), and
+    nothing else (:func:`apo_kb.load_catalog` adds the bundled catalogue).
 
     A file named twice (a file inside a folder that is also given) is loaded once.
     ``mesh_roots`` are further folders that scene mesh paths may point into.
@@ -304,10 +356,19 @@ def _add(kb: KnowledgeBase, kind: str, key: str, item: Located[Any]) -> bool:
     if key in table:
         first = table[key]
         line = first.source.position(first.pointer)[0]
+        bundled = first.source.file is not None and _inside(
+            first.source.file.resolve(), [default_catalog().resolve()]
+        )
+        hint = (
+            "; the bundled catalogue has it: rename yours, or leave the bundled catalogue "
+            "out (--no-bundled, or bundled=False)"
+            if bundled
+            else ""
+        )
         kb.diagnostics.append(
             item.diagnostic(
                 "ref/duplicate-id",
-                f"id {key!r} is already used in {first.source.path} (line {line})",
+                f"id {key!r} is already used in {first.source.path} (line {line}){hint}",
                 "/id",
             )
         )

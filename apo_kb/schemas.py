@@ -13,7 +13,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from apo_kb.kb import FILE_KINDS, default_catalog
+from apo_kb.kb import FILE_KINDS, package_folder
 from apo_kb.outputs import FileOutput, Inputs, OutputError
 
 __all__ = [
@@ -30,8 +30,10 @@ SCHEMA_VERSION = 1
 
 
 def default_schema_dir() -> Path:
-    """The repository's ``schemas/`` folder (beside ``catalog/``)."""
-    return default_catalog().parent / "schemas"
+    """The bundled schemas (package data ``apo_kb/schemas``; in a source checkout a link
+    to the top-level ``schemas/``, which the catalogue's files name in their
+    ``yaml-language-server`` comments)."""
+    return package_folder("schemas")
 
 
 def schema_for(kind: str) -> dict[str, Any]:

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from apo_kb.kb import KnowledgeBase, Located, default_catalog, load_catalog
+from apo_kb.kb import KnowledgeBase, Located, default_catalog, read_catalog
 from apo_kb.planning.instantiate import PlanningError
 from apo_kb.rules import check
 from apo_kb.sensing.simulate import simulate, wilson_interval
@@ -56,7 +56,7 @@ def base() -> KnowledgeBase:
     """The bundled catalogue, loaded once per process."""
     global _KB
     if _KB is None:
-        _KB = load_catalog(default_catalog())
+        _KB = read_catalog(default_catalog())
     return _KB
 
 

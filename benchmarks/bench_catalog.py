@@ -23,7 +23,7 @@ from pathlib import Path
 
 import yaml
 
-from apo_kb.kb import default_catalog, load_catalog
+from apo_kb.kb import default_catalog, read_catalog
 from apo_kb.rules import check
 
 PER_FILE = 100
@@ -132,7 +132,7 @@ def main() -> int:
         baseline_c = time.perf_counter() - start
 
         start = time.perf_counter()
-        kb = load_catalog(root)
+        kb = read_catalog(root)
         loaded = time.perf_counter() - start
         start = time.perf_counter()
         findings = kb.diagnostics + check(kb)

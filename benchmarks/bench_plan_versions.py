@@ -22,11 +22,13 @@ from pathlib import Path
 def main() -> None:
     root = Path(sys.argv[1]).resolve()
     sys.path.insert(0, str(root))  # the checkout's own apo_kb, not the installed one
-    from apo_kb.kb import load_catalog
+    from apo_kb import kb as catalogue
     from apo_kb.planning.geometry import scene_geometry
     from apo_kb.planning.strategy import plan
 
-    kb = load_catalog(root / "catalog")
+    # read_catalog since the public API took the name load_catalog
+    read = getattr(catalogue, "read_catalog", None) or catalogue.load_catalog
+    kb = read(root / "catalog")
     operations = sorted(kb.instances)
     geometry = {op: scene_geometry(kb, kb.instances[op].value.scene) for op in operations}
     for op in operations:

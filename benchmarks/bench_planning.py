@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from apo_kb.kb import default_catalog, load_catalog
+from apo_kb.kb import default_catalog, read_catalog
 from apo_kb.planning.geometry import SceneGeometry, scene_geometry
 from apo_kb.planning.strategy import plan
 
@@ -29,7 +29,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--operations", type=int, default=1000)
     args = parser.parse_args()
-    kb = load_catalog(default_catalog())
+    kb = read_catalog(default_catalog())
     ids = sorted(kb.instances)
     geometry = {s: scene_geometry(kb, s) for s in kb.scenes}
 

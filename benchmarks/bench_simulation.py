@@ -25,7 +25,7 @@ import time
 import numpy as np
 from numpy.typing import NDArray
 
-from apo_kb.kb import default_catalog, load_catalog
+from apo_kb.kb import default_catalog, read_catalog
 from apo_kb.planning import geometry
 from apo_kb.sensing.lrf import RAYS_PER_LINE
 from apo_kb.sensing.simulate import simulate
@@ -52,7 +52,7 @@ def main() -> int:
     parser.add_argument("--fallback-trials", type=int, default=1)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
-    kb = load_catalog(default_catalog())
+    kb = read_catalog(default_catalog())
     simulate(kb, "peg_in_hole_r5", trials=1, seed=0, candidates=1)  # warm caches
     cast = geometry.RayCaster._cast
     runs = (

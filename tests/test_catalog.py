@@ -10,13 +10,13 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from apo_kb.kb import FILE_KINDS, load_catalog
+from apo_kb.kb import FILE_KINDS, read_catalog
 from apo_kb.rules import RULES, check
 from tests.conftest import CATALOG, run_cli
 
 
 def test_bundled_catalogue_has_no_findings() -> None:
-    kb = load_catalog(CATALOG)
+    kb = read_catalog(CATALOG)
     assert kb.diagnostics == []
     assert check(kb) == []
     assert len(kb.states) == 10
@@ -39,7 +39,7 @@ def test_a_wrong_triplet_is_caught(catalog_copy: Path, monkeypatch: pytest.Monke
     states = catalog_copy / "states" / "contact-states.yaml"
     _edit(states, "triplet: [2, 1, 0]", "triplet: [2, 0, 1]")
     monkeypatch.chdir(catalog_copy.parent)
-    code, out = run_cli("validate", "catalog")
+    code, out = run_cli("validate", "--no-bundled", "catalog")
     assert code == 1
     lines = out.splitlines()
     assert lines[0] == (
@@ -52,7 +52,7 @@ def test_a_wrong_triplet_is_caught(catalog_copy: Path, monkeypatch: pytest.Monke
 
 def test_a_wrong_region_is_caught(catalog_copy: Path) -> None:
     _edit(catalog_copy / "states" / "contact-states.yaml", "region: lune", "region: hemisphere")
-    found = check(load_catalog(catalog_copy))
+    found = check(read_catalog(catalog_copy))
     assert [d.code for d in found] == ["state/mismatch"]
     assert "has region 'lune', not 'hemisphere'" in found[0].message
 
@@ -63,7 +63,7 @@ def test_an_unknown_example_reference_has_a_hint(catalog_copy: Path) -> None:
         "example_final: gear_meshed",
         "example_final: gear_meshd",
     )
-    found = check(load_catalog(catalog_copy))
+    found = check(read_catalog(catalog_copy))
     assert [d.code for d in found] == ["ref/unknown"]
     assert found[0].message.endswith("did you mean 'gear_meshed'?")
     assert found[0].pointer == "/entries/0/groups/4/example_final"
@@ -75,7 +75,7 @@ def test_a_wrong_fig5_example_is_caught(catalog_copy: Path) -> None:
         "example_final: peg_in_round_hole",
         "example_final: block_in_rectangular_hole",
     )
-    found = check(load_catalog(catalog_copy))
+    found = check(read_catalog(catalog_copy))
     assert "paper/group-mismatch" in [d.code for d in found]
 
 
@@ -84,7 +84,7 @@ def test_duplicate_ids_across_files(catalog_copy: Path) -> None:
         catalog_copy / "configurations" / "peg_free.yaml",
         catalog_copy / "configurations" / "peg_free_copy.yaml",
     )
-    kb = load_catalog(catalog_copy)
+    kb = read_catalog(catalog_copy)
     assert [d.code for d in kb.diagnostics] == ["ref/duplicate-id"]
 
 
@@ -156,12 +156,12 @@ _TREE = st.recursive(
 def test_random_catalogue_files_never_raise(tmp_path: Path, kind: str, entries: list) -> None:
     path = tmp_path / "random.yaml"
     path.write_text(yaml.safe_dump({"schema_version": 1, "kind": kind, "entries": entries}))
-    kb = load_catalog(CATALOG, path)
+    kb = read_catalog(CATALOG, path)
     check(kb)  # findings or not, never an exception
 
 
 def test_a_file_named_twice_is_loaded_once() -> None:
     instances = CATALOG / "instances" / "task-instances.yaml"
-    once, twice = load_catalog(CATALOG), load_catalog(CATALOG, instances.resolve())
+    once, twice = read_catalog(CATALOG), read_catalog(CATALOG, instances.resolve())
     assert [d.code for d in twice.diagnostics] == [d.code for d in once.diagnostics]
     assert len(twice.documents) == len(once.documents)

@@ -23,7 +23,7 @@ def test_catalog_case(case: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(ROOT)
     files = sorted(case.rglob("*")) if case.is_dir() else [case]
     before = {f: f.read_bytes() for f in files if f.is_file()}
-    code, out = run_cli("validate", "catalog", str(case.relative_to(ROOT)))
+    code, out = run_cli("validate", str(case.relative_to(ROOT)))
     assert code == 1
     expected = (
         case.with_suffix(".expected") if case.is_file() else case.parent / f"{case.name}.expected"

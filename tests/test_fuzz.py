@@ -147,7 +147,7 @@ def test_a_mutated_catalogue_gets_diagnostics_never_a_crash(
     shutil.copytree(CATALOG, catalog)
     (catalog / relative).write_text(text, encoding="utf-8")
     before = _snapshot(root)
-    code, output = _run(["validate", str(catalog)])
+    code, output = _run(["validate", "--no-bundled", str(catalog)])
     assert "Traceback" not in output and "internal error" not in output, output
     assert code in (0, 1), output
     if code == 0:  # what validates, plans

@@ -242,7 +242,18 @@ def test_corpus_is_large_and_covers_every_command() -> None:
 def test_two_processes_building_one_site_leave_one_complete_site(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    command = [sys.executable, "-m", "apo_kb.cli", "docs", "build", str(SMALL), "-o", "site"]
+    command = [
+        sys.executable,
+        "-m",
+        "apo_kb.cli",
+        "docs",
+        "build",
+        "--no-bundled",
+        "--catalog",
+        str(SMALL),
+        "-o",
+        "site",
+    ]
     runs = [
         subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         for _ in range(2)
@@ -251,7 +262,13 @@ def test_two_processes_building_one_site_leave_one_complete_site(
     assert [run.returncode for run in runs] == [0, 0], results
     once = tmp_path / "once"
     monkeypatch.chdir(tmp_path)  # pages name the catalogue relative to the working folder
-    assert main(["docs", "build", str(SMALL), "-o", str(once)], io.StringIO()) == 0
+    assert (
+        main(
+            ["docs", "build", "--no-bundled", "--catalog", str(SMALL), "-o", str(once)],
+            io.StringIO(),
+        )
+        == 0
+    )
     assert _snapshot(tmp_path / "site") == _snapshot(once)  # complete: the same files
     assert sorted(p.name for p in tmp_path.iterdir()) == ["once", "site"]
 
@@ -272,6 +289,6 @@ def test_an_unreadable_catalogue_folder_is_reported(
         return real_scandir(path)
 
     monkeypatch.setattr(os, "scandir", scandir)
-    code, text = _run_in_process(["validate", str(catalog)])
+    code, text = _run_in_process(["validate", "--no-bundled", str(catalog)])
     assert code == 1
     assert "locked:0:0: error io/unreadable: cannot read the folder: Permission denied" in text

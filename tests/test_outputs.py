@@ -123,6 +123,14 @@ def test_the_site_is_refused_before_any_work(
     (tmp_path / "mine" / "notes.txt").write_text("mine")
     built = []
     monkeypatch.setattr("apo_kb.docgen.build._build", lambda *a: built.append(a))
-    code, _ = run_cli("docs", "build", "tests/cases/docs-catalog", "-o", str(tmp_path / "mine"))
+    code, _ = run_cli(
+        "docs",
+        "build",
+        "--no-bundled",
+        "--catalog",
+        "tests/cases/docs-catalog",
+        "-o",
+        str(tmp_path / "mine"),
+    )
     assert code == 2 and not built
     assert (tmp_path / "mine" / "notes.txt").read_text() == "mine"

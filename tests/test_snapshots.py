@@ -15,11 +15,11 @@ from pathlib import Path
 
 import pytest
 
-from apo_kb.kb import default_catalog, load_catalog
+from apo_kb.kb import default_catalog, read_catalog
 from tests.conftest import ROOT, run_cli
 
 SNAPSHOTS = ROOT / "tests" / "snapshots"
-OPERATIONS = sorted(load_catalog(default_catalog()).instances)
+OPERATIONS = sorted(read_catalog(default_catalog()).instances)
 UPDATE = os.environ.get("APO_KB_UPDATE_SNAPSHOTS") == "1"
 
 

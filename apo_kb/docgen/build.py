@@ -25,10 +25,9 @@ from apo_kb.contact import analyse
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.docgen.svg import graph_svg, sphere_svg
 from apo_kb.docgen.views import KIND_TITLES, EntryView, entry_views, page_path
-from apo_kb.kb import FILE_KINDS, KnowledgeBase, load_catalog
+from apo_kb.kb import FILE_KINDS, KnowledgeBase, read_catalog
 from apo_kb.models.contact_configuration import ContactConfiguration
 from apo_kb.outputs import SiteOutput
-from apo_kb.rules import check
 from apo_kb.schemas import schema_text
 from apo_kb.transitions.enumerate import RULE_SETS, enumerate_transitions
 from apo_kb.transitions.graph import TransitionTable, transition_table
@@ -176,23 +175,32 @@ def _states(kb: KnowledgeBase, site: _Site) -> list[dict[str, Any]]:
 
 
 def build_site(
-    paths: list[Path], out: Path, label: str | None = None, *, mesh_roots: list[Path] | None = None
+    paths: list[Path],
+    out: Path,
+    label: str | None = None,
+    *,
+    mesh_roots: list[Path] | None = None,
+    command_flags: str = "",
 ) -> BuildResult:
     """Build the site for the catalogue at ``paths`` into ``out`` (replaced when complete).
+
+    ``command_flags`` are the ``apo-kb`` options that load the same catalogue (the pages
+    show commands with them, so that a reader can run them as shown).
 
     Raises:
         OutputError: when ``out`` is refused (an input of the build, a folder holding the
             catalogue, a folder that is not a previous site, a file) or cannot be written;
             nothing is then changed.
     """
-    kb = load_catalog(*paths, mesh_roots=mesh_roots or [])
+    kb = read_catalog(*paths, mesh_roots=mesh_roots or [])
     output = SiteOutput.open(out, kb.inputs())
-    diagnostics = kb.diagnostics + check(kb)
+    diagnostics = kb.validate()
     errors = sum(1 for d in diagnostics if d.severity == "error")
     common = {
         "version": __version__,
         "error_count": errors,
         "catalog_label": label or ", ".join(str(p) for p in paths),
+        "command_flags": command_flags,
     }
     try:
         _build(kb, diagnostics, _Site(output, _environment(), common))

@@ -7,6 +7,7 @@ otherwise; both answer the same question (the first hit along each ray).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 from pathlib import Path
@@ -202,9 +203,23 @@ RayEngine = str
 """``"embree"`` or ``"trimesh"``."""
 
 
+class SlowRayEngineWarning(RuntimeWarning):
+    """Embree (embreex, a dependency of apo-kb) could not be imported, so trimesh's own ray
+    engine is used: the same results, but the simulator is some 275 times slower."""
+
+
 def default_ray_engine() -> RayEngine:
-    """The fastest ray engine installed: Embree (through embreex) when present."""
-    return "embree" if trimesh.ray.has_embree else "trimesh"
+    """The fastest ray engine installed: Embree (through embreex) when present; otherwise
+    trimesh's own, announced once with a :class:`SlowRayEngineWarning` (on stderr)."""
+    if trimesh.ray.has_embree:
+        return "embree"
+    warnings.warn(
+        "embreex is not importable, so trimesh's own ray engine is used (same results, "
+        "much slower); reinstall apo-kb with its dependencies to get Embree",
+        SlowRayEngineWarning,
+        stacklevel=1,  # one place, so the default filter shows it once per process
+    )
+    return "trimesh"
 
 
 RAY_BATCH: dict[RayEngine, int | None] = {"embree": None, "trimesh": 241}

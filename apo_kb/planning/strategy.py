@@ -15,6 +15,7 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
+from apo_kb.diagnostics import did_you_mean
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.sensor import Sensor
 from apo_kb.planning.candidates import Candidate, candidates
@@ -165,10 +166,12 @@ def plan(
     evaluator: str = "success-probability",
     geometry: SceneGeometry | None = None,
     dimensions: dict[str, float] | None = None,
+    sensor: str | None = None,
 ) -> Strategy:
     """Plan the sensing strategy of one instance.
 
-    ``dimensions`` overrides some of the instance's dimensions (for sweeps).
+    ``dimensions`` overrides some of the instance's dimensions (for sweeps); ``sensor``
+    plans with that sensor of the catalogue instead of the instance's.
 
     Raises:
         PlanningError: the instance cannot be planned (unknown entries, an empty feasible
@@ -178,12 +181,17 @@ def plan(
     if dimensions:  # a what-if: the same operation with other dimensions
         merged = {**op.instance.dimensions, **dimensions}
         op.instance = op.instance.model_copy(update={"dimensions": merged})
+    if sensor is not None:
+        if sensor not in kb.sensors:
+            hint = did_you_mean(sensor, list(kb.sensors))
+            raise PlanningError(f"{instance_id}: no sensor has id {sensor!r}{hint}")
+        op.instance = op.instance.model_copy(update={"sensor": sensor})
     if not op.need.needs_vision:
         raise PlanningError(f"{instance_id}: the operation needs no vision (compliant motion)")
     if op.instance.sensor not in kb.sensors or op.instance.scene not in kb.scenes:
         raise PlanningError(f"{instance_id}: its sensor or scene is not in the catalogue")
     matches = [] if scratch else bind_templates(kb, op)
-    sensor = kb.sensors[op.instance.sensor].value
+    model = kb.sensors[op.instance.sensor].value
     try:
         geometry = geometry or scene_geometry(kb, op.instance.scene)
     except SceneGeometryError as error:  # a mesh outside the catalogue
@@ -202,7 +210,7 @@ def plan(
             evaluator,
             lever_mm=lever,
         )
-        return _evaluate(strategy, sensor, geometry)
+        return _evaluate(strategy, model, geometry)
     planned = [
         _evaluate(
             Strategy(
@@ -215,7 +223,7 @@ def plan(
                 evaluator,
                 lever_mm=m.rotation_lever_mm,
             ),
-            sensor,
+            model,
             geometry,
         )
         for m in matches

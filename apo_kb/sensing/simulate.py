@@ -59,6 +59,7 @@ from apo_kb.planning.evaluation import (
 )
 from apo_kb.planning.features import PlannedFeature
 from apo_kb.planning.geometry import pose_matrix
+from apo_kb.planning.instantiate import PlanningError
 from apo_kb.planning.strategy import Strategy, plan
 from apo_kb.sensing.fitting import (
     CircleFit,
@@ -491,7 +492,7 @@ def _measure(
 
 def simulate(
     kb: KnowledgeBase,
-    instance_id: str,
+    strategy: Strategy | str,
     *,
     trials: int,
     seed: int,
@@ -501,15 +502,19 @@ def simulate(
     engine: str | None = None,
     ray_phase: bool = True,
 ) -> Simulation:
-    """Run ``trials`` trials on the chosen candidate and up to ``candidates - 1`` runners-up
-    (``engine``: ``embree`` or ``trimesh``; default the fastest installed; ``ray_phase``:
-    each scan shifts the rays along the slit by a random fraction of their spacing).
+    """Run ``trials`` trials on the strategy's chosen candidate and up to ``candidates - 1``
+    runners-up (``engine``: ``embree`` or ``trimesh``; default the fastest installed;
+    ``ray_phase``: each scan shifts the rays along the slit by a random fraction of their
+    spacing).  ``strategy`` is a planned strategy (from a template or from scratch), or an
+    instance id to plan with its defaults first.
 
     Raises:
-        PlanningError: the operation cannot be planned.
+        PlanningError: the operation cannot be planned, or the strategy was not planned
+            against scene geometry.
     """
-    s = plan(kb, instance_id)
-    assert s.geometry is not None
+    s = plan(kb, strategy) if isinstance(strategy, str) else strategy
+    if s.geometry is None:
+        raise PlanningError(f"{s.operation.instance_id}: the strategy has no scene geometry")
     sensor = kb.sensors[s.operation.instance.sensor].value
     lrf = SimulatedLRF(sensor, rigid_bodies(s), engine or s.geometry.engine)
     feasible = [c for c in s.candidates if c.feasible][:candidates]

@@ -15,7 +15,7 @@ import pytest
 
 from apo_kb.docgen import build_site
 from apo_kb.docgen.views import KIND_TITLES
-from apo_kb.kb import load_catalog
+from apo_kb.kb import read_catalog
 from tests.conftest import CATALOG, ROOT
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
@@ -95,6 +95,6 @@ def test_every_page_in_a_real_browser(tmp_path: Path) -> None:
         page.screenshot(path=str(OUTPUT / "site-states.png"), full_page=True)
         browser.close()
     assert problems == []
-    kb = load_catalog(CATALOG)
+    kb = read_catalog(CATALOG)
     entries = sum(len(kb.table(kind)) for kind in KIND_TITLES)
     assert len(pages) == entries + 5  # index, states, transitions, report, schemas

@@ -73,13 +73,13 @@ def test_entry_page_has_field_docs_source_and_links(site: Path) -> None:
 
 def test_transitions_page_shows_counts_beside_the_paper(site: Path) -> None:
     """The page shows the engine's derived counts next to the catalogue's published ones."""
-    from apo_kb.kb import load_catalog
+    from apo_kb.kb import read_catalog
     from apo_kb.transitions.enumerate import enumerate_transitions
     from apo_kb.transitions.graph import transition_table
     from apo_kb.transitions.vocabulary import extended_vocabulary, polyhedral_vocabulary
 
     page = (site / "transitions.html").read_text()
-    paper = next(iter(load_catalog(CATALOG).references.values())).value
+    paper = next(iter(read_catalog(CATALOG).references.values())).value
     for vocab, published in (
         (polyhedral_vocabulary(), paper.polyhedral),
         (extended_vocabulary(), paper.extended),
@@ -118,7 +118,7 @@ def test_a_catalogue_with_errors_still_builds(
 ) -> None:
     monkeypatch.chdir(ROOT)
     bad = "tests/cases/invalid-catalog/template_rank_deficient.yaml"
-    code, out = run_cli("docs", "build", "catalog", bad, "-o", str(tmp_path / "site"))
+    code, out = run_cli("docs", "build", "--catalog", bad, "-o", str(tmp_path / "site"))
     assert code == 1
     assert "1 errors" in out
     report = (tmp_path / "site" / "report.html").read_text()

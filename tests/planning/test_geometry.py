@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from apo_kb.kb import load_catalog
+from apo_kb.kb import read_catalog
 from apo_kb.planning.geometry import SceneGeometry, pose_matrix
 from apo_kb.tolerance import TOL
 from tests.conftest import CATALOG
@@ -13,7 +13,7 @@ from tests.conftest import CATALOG
 
 @pytest.fixture(scope="module")
 def scene() -> object:
-    return load_catalog(CATALOG).scenes["peg_cell"].value
+    return read_catalog(CATALOG).scenes["peg_cell"].value
 
 
 def test_embree_and_trimesh_engines_agree(scene: object) -> None:

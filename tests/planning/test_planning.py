@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from apo_kb.kb import KnowledgeBase, load_catalog
+from apo_kb.kb import KnowledgeBase, read_catalog
 from apo_kb.models.task_instance import Uncertainty
 from apo_kb.planning.candidates import Candidate, pose, samples
 from apo_kb.planning.evaluation import Context, predict
@@ -21,7 +21,7 @@ from tests.conftest import CATALOG, run_cli
 
 @pytest.fixture(scope="module")
 def kb() -> KnowledgeBase:
-    return load_catalog(CATALOG)
+    return read_catalog(CATALOG)
 
 
 @pytest.fixture(scope="module")
@@ -214,9 +214,11 @@ def test_no_feasible_candidate_is_reported_and_keeps_an_existing_output(tmp_path
     assert all(r["rejected"] for r in record["rejected"])
 
 
-def test_unknown_instance_and_broken_catalogue(monkeypatch: pytest.MonkeyPatch) -> None:
-    code, text = run_cli("plan", "peg_in_hole_r6")
-    assert code == 1 and "did you mean 'peg_in_hole_r5'?" in text
+def test_unknown_instance_and_broken_catalogue(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, _ = run_cli("plan", "peg_in_hole_r6")
+    assert code == 1 and "did you mean 'peg_in_hole_r5'?" in capsys.readouterr().err
     bad = "tests/cases/invalid-catalog/instance_unknown_object.yaml"
     monkeypatch.chdir(CATALOG.parent)
     code, text = run_cli("plan", bad)
@@ -250,10 +252,10 @@ def test_unreadable_mesh_is_a_clear_error(tmp_path: Path) -> None:
     assert f"{scene}:10:60: error scene/mesh-invalid: " in text
     assert "robot.stl holds no triangles" in text or "is not a readable mesh" in text
     # the library path that skips validation says the same, without a traceback
-    from apo_kb.kb import load_catalog
+    from apo_kb.kb import read_catalog
     from apo_kb.planning.geometry import SceneGeometryError, scene_geometry
 
-    kb = load_catalog(CATALOG, scene)
+    kb = read_catalog(CATALOG, scene)
     with pytest.raises(SceneGeometryError, match=r"object 'robot': .*robot\.stl"):
         _ = scene_geometry(kb, "broken_cell").meshes
 
@@ -270,7 +272,7 @@ def test_an_empty_feasible_set_for_the_dimensions_is_an_error(
     templates = catalog / "sensing-tasks" / "lrf-templates.yaml"
     text = templates.read_text().replace('min: "-90 + atan(g / (2 * r))"', 'min: "-90 + 25 * r"')
     templates.write_text(text)
-    kb = load_catalog(catalog)
+    kb = read_catalog(catalog)
     assert plan(kb, "peg_in_hole_r5").chosen is not None  # r = 5: theta from 35 to 51.3
     with pytest.raises(PlanningError, match=r"theta_deg is empty for r = 7, h = 5\.05, g = 8"):
         plan(kb, "peg_in_hole_r5", dimensions={"radius_mm": 7})
@@ -307,13 +309,16 @@ def test_an_instance_file_of_the_catalogue_plans_each_operation_once() -> None:
     _, text = run_cli("plan", str(instances), "peg_in_hole_r5", "--format", "json")
     names = [s["operation"] for s in json.loads(text)["strategies"]]
     assert "duplicate-id" not in text and names[0] == "peg_in_hole_r5"
-    assert sorted(names) == sorted(set(names)) == sorted(load_catalog(CATALOG).instances)
+    assert sorted(names) == sorted(set(names)) == sorted(read_catalog(CATALOG).instances)
 
 
-def test_svg_with_several_instances_is_a_usage_error(tmp_path: Path) -> None:
+def test_svg_with_several_instances_is_a_usage_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     svg = tmp_path / "plans.svg"
     code, out = run_cli("plan", "peg_in_hole_r5", "block_along_wall_w20", "--svg", str(svg))
-    assert code == 2 and "--svg draws one instance; 2 were named" in out
+    assert code == 2 and not out  # usage errors go to stderr
+    assert "apo-kb: plan: --svg draws one instance; 2 were named" in capsys.readouterr().err
     assert not svg.exists()
     code, _ = run_cli("plan", "--svg", str(svg))  # none named: every bundled one
     assert code == 2 and not svg.exists()

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from apo_kb.kb import load_catalog
+from apo_kb.kb import read_catalog
 from apo_kb.planning.instantiate import PlanningError
 from apo_kb.planning.strategy import plan
 from apo_kb.rules import check
@@ -58,7 +58,7 @@ def two_templates(tmp_path: Path) -> Path:
 def test_every_matching_template_is_planned_and_the_best_predicted_chosen(
     two_templates: Path,
 ) -> None:
-    kb = load_catalog(CATALOG, two_templates)
+    kb = read_catalog(CATALOG, two_templates)
     assert not check(kb)
     s = plan(kb, "peg_in_hole_r5")
     compared = dict(s.compared)
@@ -79,17 +79,17 @@ def test_a_matching_template_without_a_feasible_pose_loses(tmp_path: Path) -> No
         "schema_version: 1\nkind: sensing-task-model\nentries:\n"
         + _variant("lrf_peg_from_low", "30")
     )
-    s = plan(load_catalog(CATALOG, path), "peg_in_hole_r5")
+    s = plan(read_catalog(CATALOG, path), "peg_in_hole_r5")
     assert dict(s.compared)["lrf_peg_from_low"] is None
     assert s.template == "lrf_round_peg_into_hole" and s.chosen is not None
 
 
 def test_an_instance_may_name_its_template(two_templates: Path, tmp_path: Path) -> None:
-    kb = load_catalog(CATALOG, two_templates)
+    kb = read_catalog(CATALOG, two_templates)
     best = plan(kb, "peg_in_hole_r5")
     worse = next(t for t, _ in best.compared if t != best.template)
     instance = _peg_naming(tmp_path, worse)
-    kb = load_catalog(CATALOG, two_templates, instance)
+    kb = read_catalog(CATALOG, two_templates, instance)
     assert not check(kb)
     s = plan(kb, "peg_named")
     assert s.template == worse and [t for t, _ in s.compared] == [worse]
@@ -99,13 +99,13 @@ def test_an_instance_may_name_its_template(two_templates: Path, tmp_path: Path) 
 
 def test_a_named_template_that_does_not_match_is_an_error(tmp_path: Path) -> None:
     instance = _peg_naming(tmp_path, "lrf_block_into_hole")
-    code, out = run_cli("validate", str(CATALOG), str(instance))
+    code, out = run_cli("validate", str(instance))
     assert code == 1
     assert (
         f"{instance}:9:25: error sensing/template-mismatch: the instance names "
         "sensing_task_model 'lrf_block_into_hole', which does not match it: does not serve "
         "task model 'insert_round_peg' [/entries/0/sensing_task_model]"
     ) in out
-    kb = load_catalog(CATALOG, instance)
+    kb = read_catalog(CATALOG, instance)
     with pytest.raises(PlanningError, match="sensing_task_model 'lrf_block_into_hole' does not"):
         plan(kb, "peg_named")

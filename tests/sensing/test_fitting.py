@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from apo_kb.kb import load_catalog
+from apo_kb.kb import read_catalog
 from apo_kb.planning.candidates import pose
 from apo_kb.planning.features import PlannedFeature
 from apo_kb.planning.geometry import RAY_BATCH, pose_matrix
@@ -18,7 +18,7 @@ from apo_kb.sensing.simulate import edge_distance
 from apo_kb.tolerance import TOL
 from tests.conftest import CATALOG
 
-SENSOR = load_catalog(CATALOG).sensors["lrf"].value
+SENSOR = read_catalog(CATALOG).sensors["lrf"].value
 DEEP = SENSOR.model_copy(
     update={"range": SENSOR.range.model_copy(update={"working_area_mm": [60.0, 400.0]})}
 )

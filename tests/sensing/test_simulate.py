@@ -8,14 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from apo_kb.kb import KnowledgeBase, load_catalog
+from apo_kb.kb import KnowledgeBase, read_catalog
 from apo_kb.sensing.simulate import simulate, wilson_interval
 from tests.conftest import CATALOG, run_cli
 
 
 @pytest.fixture(scope="module")
 def kb() -> KnowledgeBase:
-    return load_catalog(CATALOG)
+    return read_catalog(CATALOG)
 
 
 def test_trials_repeat_with_the_seed(kb: KnowledgeBase) -> None:
@@ -63,15 +63,18 @@ def test_cli_report_and_plot(tmp_path: Path) -> None:
     assert plot.read_text().count("<circle") == 2
 
 
-def test_cli_shares_the_operation_arguments_with_plan(monkeypatch: pytest.MonkeyPatch) -> None:
-    code, text = run_cli("simulate", "peg_in_hole_r6", "--trials", "1")
-    assert code == 1 and "apo-kb simulate: no task-instance has id 'peg_in_hole_r6'" in text
-    assert "did you mean 'peg_in_hole_r5'?" in text
+def test_cli_shares_the_operation_arguments_with_plan(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, _ = run_cli("simulate", "peg_in_hole_r6", "--trials", "1")
+    err = capsys.readouterr().err
+    assert code == 1 and "apo-kb: simulate: no task-instance has id 'peg_in_hole_r6'" in err
+    assert "did you mean 'peg_in_hole_r5'?" in err
     monkeypatch.chdir(CATALOG.parent)
     bad = "tests/cases/invalid-catalog/instance_unknown_object.yaml"
     code, text = run_cli("simulate", bad, "--trials", "1")
     assert code == 1 and "scene/unknown-object" in text
-    assert "fix them before running simulate" in text
+    assert "fix them before running simulate" in capsys.readouterr().err
 
 
 def test_carried_objects_move_with_their_slot(kb: KnowledgeBase) -> None:

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from apo_kb.contact.lp_reference import lp_triplet
-from apo_kb.kb import default_catalog, load_catalog
+from apo_kb.kb import default_catalog, read_catalog
 from apo_kb.tolerance import TOL
 from apo_kb.transitions.enumerate import RULE_SETS, Enumeration, enumerate_transitions
 from apo_kb.transitions.graph import transition_table
@@ -126,7 +126,7 @@ def test_a_stopped_motion_never_needs_translational_vision(extended: Enumeration
 
 
 def test_fig5_groups_each_hold_their_typical_change(extended: Enumeration) -> None:
-    kb = load_catalog(default_catalog())
+    kb = read_catalog(default_catalog())
     names = group_names(kb)
     table = transition_table(extended, names)
     reference = next(iter(kb.references.values())).value
@@ -157,7 +157,7 @@ def test_closed_half_arcs_give_the_closed_states() -> None:
 def test_the_rich_vocabulary_only_adds(extended: Enumeration) -> None:
     """Letting side faces touch on one half adds states and transitions; every default
     transition stays, and the transitions in the six Fig. 5 groups are the same."""
-    names = group_names(load_catalog(default_catalog()))
+    names = group_names(read_catalog(default_catalog()))
     default = transition_table(extended, names)
     rich = transition_table(enumerate_transitions(extended_vocabulary(rich=True)), names)
     assert set(default.pairs) <= set(rich.pairs)

@@ -12,40 +12,40 @@
 #   isolate   run in a child process with a 3 GiB address-space limit and a time limit
 cases:
   # ---- outputs: nothing of the user's is ever overwritten or deleted ------------------
-  - {id: site_onto_its_catalogue, argv: [docs, build, cat, -o, cat], exit: 2,
+  - {id: site_onto_its_catalogue, argv: [docs, build, --no-bundled, --catalog, cat, -o, cat], exit: 2,
      expect: ["cat: refused: it is a catalogue folder of this run; nothing was written"]}
-  - {id: site_onto_the_working_folder, argv: [docs, build, cat, -o, .], exit: 2,
+  - {id: site_onto_the_working_folder, argv: [docs, build, --no-bundled, --catalog, cat, -o, .], exit: 2,
      expect: ["refused: it holds a catalogue folder of this run"]}
-  - {id: site_onto_catalogue_parent_by_dotdot, argv: [docs, build, cat, -o, cat/..], exit: 2,
+  - {id: site_onto_catalogue_parent_by_dotdot, argv: [docs, build, --no-bundled, --catalog, cat, -o, cat/..], exit: 2,
      expect: ["refused: it holds a catalogue folder of this run"]}
-  - {id: site_onto_a_file, argv: [docs, build, small, -o, unrelated.txt], exit: 2,
+  - {id: site_onto_a_file, argv: [docs, build, --no-bundled, --catalog, small, -o, unrelated.txt], exit: 2,
      expect: ["unrelated.txt: refused: it is a file; the site is a folder"]}
-  - {id: site_onto_a_user_folder, argv: [docs, build, small, -o, mine], exit: 2,
+  - {id: site_onto_a_user_folder, argv: [docs, build, --no-bundled, --catalog, small, -o, mine], exit: 2,
      files: {mine/notes.txt: "my notes\n"},
      expect: ["mine: refused: the folder holds files that are not an apo-kb site"]}
-  - {id: site_onto_a_catalogue_file, argv: [docs, build, cat, -o, cat/sensors/lrf.yaml], exit: 2,
+  - {id: site_onto_a_catalogue_file, argv: [docs, build, --no-bundled, --catalog, cat, -o, cat/sensors/lrf.yaml], exit: 2,
      expect: ["refused: it is an input of this run"]}
-  - {id: site_into_proc, argv: [docs, build, small, -o, /proc/apo-kb-site], exit: 2,
+  - {id: site_into_proc, argv: [docs, build, --no-bundled, --catalog, small, -o, /proc/apo-kb-site], exit: 2,
      expect: ["/proc/apo-kb-site: cannot write there"]}
-  - {id: site_into_a_new_folder, argv: [docs, build, small, -o, new/site], exit: 0,
+  - {id: site_into_a_new_folder, argv: [docs, build, --no-bundled, --catalog, small, -o, new/site], exit: 0,
      writes: [new], expect: ["wrote"]}
-  - {id: site_into_an_empty_folder, argv: [docs, build, small, -o, empty], exit: 0,
+  - {id: site_into_an_empty_folder, argv: [docs, build, --no-bundled, --catalog, small, -o, empty], exit: 0,
      mkdir: [empty], writes: [empty], expect: ["wrote"]}
-  - {id: site_over_a_previous_site, argv: [docs, build, small, -o, old], exit: 0,
+  - {id: site_over_a_previous_site, argv: [docs, build, --no-bundled, --catalog, small, -o, old], exit: 0,
      files: {old/.apo-kb-site: "apo-kb site\n", old/index.html: "old\n"}, writes: [old],
      expect: ["wrote"]}
-  - {id: site_over_a_site_built_before_the_marker, argv: [docs, build, small, -o, old], exit: 0,
+  - {id: site_over_a_site_built_before_the_marker, argv: [docs, build, --no-bundled, --catalog, small, -o, old], exit: 0,
      files: {old/index.html: "old\n", old/search-index.js: "x\n", old/assets/site.css: "x\n"},
      writes: [old], expect: ["wrote"]}
   - {id: plan_over_the_instances_it_reads, exit: 2,
-     argv: [plan, --catalog, cat, --format, json, -o, cat/instances/task-instances.yaml],
+     argv: [plan, --no-bundled, --catalog, cat, --format, json, -o, cat/instances/task-instances.yaml],
      expect: ["refused: it is an input of this run"]}
   - {id: plan_over_an_instance_file_named, exit: 2,
-     argv: [plan, --catalog, cat, extra.yaml, --format, json, -o, extra.yaml],
+     argv: [plan, --no-bundled, --catalog, cat, extra.yaml, --format, json, -o, extra.yaml],
      files: {extra.yaml: {instance: peg_copy}},
      expect: ["extra.yaml: refused: it is an input of this run"]}
   - {id: plan_svg_over_the_scene, exit: 2,
-     argv: [plan, --catalog, cat, peg_in_hole_r5, --svg, cat/scenes/workcells.yaml],
+     argv: [plan, --no-bundled, --catalog, cat, peg_in_hole_r5, --svg, cat/scenes/workcells.yaml],
      expect: ["refused: it is an input of this run"]}
   - {id: plan_same_file_twice, exit: 2,
      argv: [plan, peg_in_hole_r5, --format, json, -o, x.json, --svg, x.json],
@@ -59,23 +59,23 @@ cases:
   - {id: plan_o_with_text_format, exit: 2, argv: [plan, -o, x.json],
      expect: ["-o writes json or yaml"]}
   - {id: plan_yaml_into_the_catalogue, exit: 2,
-     argv: [plan, --catalog, cat, --format, yaml, -o, cat/new.yaml],
+     argv: [plan, --no-bundled, --catalog, cat, --format, yaml, -o, cat/new.yaml],
      expect: ["refused: it is inside a catalogue folder"]}
   - {id: plan_through_a_link_to_an_input, exit: 2,
-     argv: [plan, --catalog, cat, --format, json, -o, link.json],
+     argv: [plan, --no-bundled, --catalog, cat, --format, json, -o, link.json],
      link: [[link.json, cat/sensors/lrf.yaml]], expect: ["refused: it is an input of this run"]}
   - {id: plan_through_a_dotted_path_to_an_input, exit: 2,
-     argv: [plan, --catalog, cat, --format, json, -o, cat/../cat/sensors/lrf.yaml],
+     argv: [plan, --no-bundled, --catalog, cat, --format, json, -o, cat/../cat/sensors/lrf.yaml],
      expect: ["refused: it is an input of this run"]}
   - {id: plan_writes_a_new_file, exit: 0,
      argv: [plan, peg_in_hole_r5, --format, json, -o, plan.json], writes: [plan.json]}
   - {id: transitions_graphml_over_a_catalogue_file, exit: 2,
-     argv: [transitions, --catalog, cat, --graphml, cat/tasks/task-models.yaml],
+     argv: [transitions, --no-bundled, --catalog, cat, --graphml, cat/tasks/task-models.yaml],
      expect: ["refused: it is an input of this run"]}
   - {id: transitions_node_link_onto_the_catalogue, exit: 2,
-     argv: [transitions, --catalog, cat, --node-link, cat], expect: ["refused"]}
+     argv: [transitions, --no-bundled, --catalog, cat, --node-link, cat], expect: ["refused"]}
   - {id: simulate_over_a_catalogue_file_before_any_trial, exit: 2,
-     argv: [simulate, --catalog, cat, --trials, "5", -o, cat/sensors/lrf.yaml],
+     argv: [simulate, --no-bundled, --catalog, cat, --trials, "5", -o, cat/sensors/lrf.yaml],
      expect: ["refused: it is an input of this run"], absent: ["simulating"]}
   - {id: simulate_svg_into_proc, exit: 2,
      argv: [simulate, --trials, "5", --svg, /proc/apo-kb.svg], expect: ["cannot write there"],
@@ -85,7 +85,7 @@ cases:
      files: {res.json: "{\"previous\": true}\n"},
      expect: ["no task-instance has id 'nosuch_op'"]}
   - {id: simulate_that_cannot_plan_keeps_the_old_result, exit: 1,
-     argv: [simulate, --catalog, cat, extra.yaml, --trials, "2", -o, res.json],
+     argv: [simulate, --no-bundled, --catalog, cat, extra.yaml, --trials, "2", -o, res.json],
      files: {res.json: "{\"previous\": true}\n", extra.yaml: {instance: peg_other_sensor lrf_copy},
              cat/sensors/lrf_copy.yaml: {copy: cat/sensors/lrf.yaml}},
      patch: [[cat/sensors/lrf_copy.yaml, "id: lrf\n", "id: lrf_copy\n"]],
@@ -136,17 +136,17 @@ cases:
   - {id: analyse_a_missing_file, argv: [analyse, nosuch.yaml], exit: 1, expect: ["error io/unreadable"]}
   - {id: analyse_a_huge_file, argv: [analyse, huge.yaml], files: {huge.yaml: {huge: 17}}, exit: 1,
      expect: ["error limit/file-size"]}
-  - {id: validate_a_fifo_in_the_catalogue, argv: [validate, cat], fifo: [cat/pipe.yaml], exit: 1,
+  - {id: validate_a_fifo_in_the_catalogue, argv: [validate, --no-bundled, cat], fifo: [cat/pipe.yaml], exit: 1,
      expect: ["pipe.yaml:0:0: error io/not-regular"]}
-  - {id: validate_a_catalogue_with_a_link_loop, argv: [validate, cat], link: [[cat/loop, "."]],
+  - {id: validate_a_catalogue_with_a_link_loop, argv: [validate, --no-bundled, cat], link: [[cat/loop, "."]],
      exit: 0, expect: ["20 files, 0 errors"]}
-  - {id: validate_follows_a_linked_folder, argv: [validate, cat], exit: 1,
+  - {id: validate_follows_a_linked_folder, argv: [validate, --no-bundled, cat], exit: 1,
      link: [[cat/shared, ../small]], expect: ["ref/duplicate-id"]}
 
   # ---- YAML that would exhaust memory or recursion, or print badly -------------------
   - {id: alias_bomb, argv: [analyse, bomb.yaml], files: {bomb.yaml: {alias_bomb: 9}}, exit: 1,
      isolate: true, expect: ["error limit/alias-expansion: aliases expand to more than 100,000 values"]}
-  - {id: alias_bomb_in_the_catalogue, argv: [validate, cat], files: {cat/bomb.yaml: {alias_bomb: 9}},
+  - {id: alias_bomb_in_the_catalogue, argv: [validate, --no-bundled, cat], files: {cat/bomb.yaml: {alias_bomb: 9}},
      exit: 1, isolate: true, expect: ["error limit/alias-expansion"]}
   - {id: nesting_500_deep, argv: [analyse, deep.yaml], files: {deep.yaml: {deep: 500}}, exit: 1,
      expect: ["error limit/depth: the YAML is nested more than 64 levels deep"]}
@@ -183,7 +183,7 @@ cases:
   - {id: bidi_override_in_a_value, argv: [analyse, f.yaml], exit: 1,
      files: {f.yaml: "schema_version: 1\nkind: contact-configuration\n\"x\\u202ey\": 1\n"},
      expect: ["\\u202e"], absent: ["\u202e"]}
-  - {id: ansi_escape_in_a_catalogue_key, argv: [validate, cat], exit: 1,
+  - {id: ansi_escape_in_a_catalogue_key, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/sensors/lrf.yaml, "    title:", "    \"\\e]0;owned\\a\": 1\n    title:"]],
      expect: ["\\x1b]0;owned\\x07"], absent: ["\u001b", "\u0007"]}
   - {id: not_utf8, argv: [analyse, l.yaml], files: {l.yaml: {latin1: "kind: caf\u00e9\n"}}, exit: 1,
@@ -236,117 +236,117 @@ cases:
      isolate: true, expect: ["error limit/contacts: the contacts expand to 400 point contacts"]}
   - {id: many_contacts_within_the_limit, argv: [analyse, g.yaml], exit: 0, files: {g.yaml: {faces: 60}},
      isolate: true, expect: ["g.yaml: ("]}
-  - {id: catalogue_configuration_with_a_zero_normal, argv: [validate, cat], exit: 1,
+  - {id: catalogue_configuration_with_a_zero_normal, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/configurations/block_on_wall.yaml, "normal: [-1, 0, 0]", "normal: [0, 0, 0]"]],
      expect: ["block_on_wall.yaml:9:13: error geometry/zero-vector"]}
-  - {id: catalogue_configuration_non_planar, argv: [validate, cat], exit: 1,
+  - {id: catalogue_configuration_non_planar, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/configurations/block_on_wall.yaml, "[10, 10, 10], [10, -10, 10]", "[11, 10, 10], [10, -10, 10]"]],
      expect: ["error geometry/non-planar"]}
 
   # ---- catalogue values: physically plausible ranges ---------------------------------
-  - {id: sigma_1e300, argv: [validate, cat], exit: 1,
+  - {id: sigma_1e300, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/instances/task-instances.yaml, "object_position_sigma_mm: 0.08", "object_position_sigma_mm: 1e300"]],
      expect: ["error schema/range"]}
-  - {id: rotation_sigma_1000_degrees, argv: [validate, cat], exit: 1,
+  - {id: rotation_sigma_1000_degrees, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/instances/task-instances.yaml, "robot_position_sigma_mm: 0.02}", "robot_position_sigma_mm: 0.02, object_rotation_sigma_deg: 1000}"]],
      expect: ["error schema/range"]}
-  - {id: slit_width_1e_300, argv: [validate, cat], exit: 1,
+  - {id: slit_width_1e_300, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/sensors/lrf.yaml, "slit_width_mm: 80", "slit_width_mm: 1.0e-300"]],
      expect: ["error schema/range"]}
-  - {id: sensor_noise_1e300, argv: [validate, cat], exit: 1,
+  - {id: sensor_noise_1e300, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/sensors/lrf.yaml, "sigma_range_mm: 0.05", "sigma_range_mm: 1.0e+300"]],
      expect: ["error schema/range"]}
-  - {id: obstacle_of_1e300_mm, argv: [validate, cat], exit: 1,
+  - {id: obstacle_of_1e300_mm, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/scenes/workcells.yaml, "size_mm: [600, 600, 20]", "size_mm: [1e300, 600, 20]"]],
      expect: ["error schema/range"]}
-  - {id: peg_radius_1e_12, argv: [validate, cat], exit: 1,
+  - {id: peg_radius_1e_12, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/scenes/workcells.yaml, "radius_mm: 5, height_mm: 40", "radius_mm: 1.0e-12, height_mm: 40"]],
      expect: ["error schema/range"]}
-  - {id: dimension_1e300, argv: [validate, cat], exit: 1,
+  - {id: dimension_1e300, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/instances/task-instances.yaml, "gripper_width_mm: 8,", "gripper_width_mm: 1e300,"]],
      expect: ["error schema/range"]}
-  - {id: theta_bounds_a_billion, argv: [validate, cat], exit: 1,
+  - {id: theta_bounds_a_billion, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/sensing-tasks/lrf-templates.yaml, "theta_deg: {min: \"20\", max: \"70\"}", "theta_deg: {min: \"-1e9\", max: \"1e9\"}"]],
      expect: ["error sensing/bound-range: '-1e9' gives an azimuth of -1e+09°, beyond ±720°"]}
-  - {id: theta_bounds_1e300, argv: [validate, cat], exit: 1,
+  - {id: theta_bounds_1e300, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/sensing-tasks/lrf-templates.yaml, "theta_deg: {min: \"20\", max: \"70\"}", "theta_deg: {min: \"-1e300\", max: \"1e300\"}"]],
      expect: ["error sensing/bound-range"]}
-  - {id: theta_span_over_360, argv: [validate, cat], exit: 1,
+  - {id: theta_span_over_360, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/sensing-tasks/lrf-templates.yaml, "theta_deg: {min: \"20\", max: \"70\"}", "theta_deg: {min: \"-300\", max: \"300\"}"]],
      expect: ["error sensing/bound-range: the azimuth range spans 600°"]}
-  - {id: elevation_120, argv: [validate, cat], exit: 1,
+  - {id: elevation_120, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/sensing-tasks/lrf-templates.yaml, "elevation_deg: {min: \"35\", max: \"35\"}", "elevation_deg: {min: \"35\", max: \"120\"}"]],
      expect: ["error sensing/bound-range: '120' gives an elevation of 120°, beyond ±90°"]}
-  - {id: negative_scan_length, argv: [validate, cat], exit: 1,
+  - {id: negative_scan_length, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/sensing-tasks/lrf-templates.yaml, "scan_length_mm: \"w\"", "scan_length_mm: \"-w\""]],
      expect: ["error sensing/bound-range: '-w' gives a length of -5 mm, outside"]}
-  - {id: division_by_zero_in_a_feature, argv: [validate, cat], exit: 1,
+  - {id: division_by_zero_in_a_feature, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/sensing-tasks/lrf-templates.yaml, "at_mm: [\"0\", \"-h / 2\", \"0\"], size_mm: \"h\"}\n      - {id: e2", "at_mm: [\"0\", \"1 / (h - h)\", \"0\"], size_mm: \"h\"}\n      - {id: e2"]],
      expect: ["error expr/domain: '1 / (h - h)' has no value here"]}
-  - {id: negative_feature_size, argv: [validate, cat], exit: 1,
+  - {id: negative_feature_size, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/sensing-tasks/lrf-templates.yaml, "at_mm: [\"-h / 2\", \"0\", \"0\"], size_mm: \"h\"}", "at_mm: [\"-h / 2\", \"0\", \"0\"], size_mm: \"-h\"}"]],
      expect: ["error sensing/bound-range"]}
-  - {id: template_with_twelve_parameters_validates_quickly, argv: [validate, cat], exit: 0,
+  - {id: template_with_twelve_parameters_validates_quickly, argv: [validate, --no-bundled, cat], exit: 0,
      patch: [[cat/sensing-tasks/lrf-templates.yaml, "      h: {dimension: hole_width_mm, min: 5, max: 101}\n    features:\n      - {id: e1, primitive: straight_edge, on: hole, direction: [1, 0, 0], plane_normal: [0, 0, 1],\n         at_mm: [\"0\", \"-h / 2\", \"0\"], size_mm: \"h\"}\n      - {id: e2", "      h: {dimension: hole_width_mm, min: 5, max: 101}\n      p1: {dimension: block_width_mm, min: 5, max: 100}\n      p2: {dimension: block_width_mm, min: 5, max: 100}\n      p3: {dimension: block_width_mm, min: 5, max: 100}\n      p4: {dimension: block_width_mm, min: 5, max: 100}\n      p5: {dimension: block_width_mm, min: 5, max: 100}\n      p6: {dimension: block_width_mm, min: 5, max: 100}\n      p7: {dimension: block_width_mm, min: 5, max: 100}\n      p8: {dimension: block_width_mm, min: 5, max: 100}\n      p9: {dimension: block_width_mm, min: 5, max: 100}\n      p10: {dimension: block_width_mm, min: 5, max: 100}\n    features:\n      - {id: e1, primitive: straight_edge, on: hole, direction: [1, 0, 0], plane_normal: [0, 0, 1],\n         at_mm: [\"0\", \"-h / 2\", \"0\"], size_mm: \"h + p1 + p2 + p3 + p4 + p5 + p6 + p7 + p8 + p9 + p10 - 50\"}\n      - {id: e2"]],
      seconds: 20, expect: ["20 files, 0 errors"]}
-  - {id: template_with_seventeen_parameters, argv: [validate, cat], exit: 1,
+  - {id: template_with_seventeen_parameters, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/sensing-tasks/lrf-templates.yaml, "      h: {dimension: hole_width_mm, min: 5, max: 101}\n    features:\n      - {id: e1, primitive: straight_edge, on: hole, direction: [1, 0, 0], plane_normal: [0, 0, 1],\n         at_mm: [\"0\", \"-h / 2\", \"0\"], size_mm: \"h\"}\n      - {id: e2", "      h: {dimension: hole_width_mm, min: 5, max: 101}\n      {params: 15}\n    features:\n      - {id: e1, primitive: straight_edge, on: hole, direction: [1, 0, 0], plane_normal: [0, 0, 1],\n         at_mm: [\"0\", \"-h / 2\", \"0\"], size_mm: \"h\"}\n      - {id: e2"]],
      expect: ["error schema/too-long"]}
 
   # ---- meshes: inside the catalogue, readable, sane ----------------------------------
-  - {id: mesh_path_with_dotdot, argv: [validate, cat], exit: 1,
+  - {id: mesh_path_with_dotdot, argv: [validate, --no-bundled, cat], exit: 1,
      files: {outside.stl: {stl_box: 10}, cat/scenes/mesh.yaml: {mesh_scene: ../../outside.stl}},
      expect: ["mesh.yaml:8:63: error io/outside-catalog: mesh file '../../outside.stl' lies outside the catalogue"]}
-  - {id: mesh_absolute_path, argv: [validate, cat], exit: 1,
+  - {id: mesh_absolute_path, argv: [validate, --no-bundled, cat], exit: 1,
      files: {cat/scenes/mesh.yaml: {mesh_scene: /etc/nosuch.stl}},
      expect: ["error scene/mesh-missing: mesh file '/etc/nosuch.stl' does not exist"]}
-  - {id: mesh_absolute_path_outside, argv: [validate, cat], exit: 1,
+  - {id: mesh_absolute_path_outside, argv: [validate, --no-bundled, cat], exit: 1,
      files: {outside.stl: {stl_box: 10}, cat/scenes/mesh.yaml: {mesh_scene: "{ws}/outside.stl"}},
      expect: ["error io/outside-catalog"]}
-  - {id: mesh_link_to_outside, argv: [validate, cat], exit: 1,
+  - {id: mesh_link_to_outside, argv: [validate, --no-bundled, cat], exit: 1,
      files: {outside.stl: {stl_box: 10}, cat/scenes/mesh.yaml: {mesh_scene: box.stl}},
      link: [[cat/scenes/box.stl, ../../outside.stl]], expect: ["error io/outside-catalog"]}
-  - {id: mesh_outside_allowed_by_mesh_root, argv: [validate, cat, --mesh-root, meshes], exit: 0,
+  - {id: mesh_outside_allowed_by_mesh_root, argv: [validate, --no-bundled, cat, --mesh-root, meshes], exit: 0,
      files: {meshes/box.stl: {stl_box: 10}, cat/scenes/mesh.yaml: {mesh_scene: ../../meshes/box.stl}},
      expect: ["21 files, 0 errors"]}
-  - {id: mesh_inside_the_catalogue, argv: [validate, cat], exit: 0,
+  - {id: mesh_inside_the_catalogue, argv: [validate, --no-bundled, cat], exit: 0,
      files: {cat/scenes/box.stl: {stl_box: 10}, cat/scenes/mesh.yaml: {mesh_scene: box.stl}},
      expect: ["21 files, 0 errors"]}
-  - {id: mesh_empty_file, argv: [validate, cat], exit: 1,
+  - {id: mesh_empty_file, argv: [validate, --no-bundled, cat], exit: 1,
      files: {cat/scenes/box.stl: "", cat/scenes/mesh.yaml: {mesh_scene: box.stl}},
      expect: ["mesh.yaml:8:63: error scene/mesh-invalid"]}
-  - {id: mesh_garbage, argv: [validate, cat], exit: 1,
+  - {id: mesh_garbage, argv: [validate, --no-bundled, cat], exit: 1,
      files: {cat/scenes/box.stl: "this is not an STL file\n", cat/scenes/mesh.yaml: {mesh_scene: box.stl}},
      expect: ["error scene/mesh-invalid"]}
-  - {id: mesh_obj_with_nan, argv: [validate, cat], exit: 1,
+  - {id: mesh_obj_with_nan, argv: [validate, --no-bundled, cat], exit: 1,
      files: {cat/scenes/box.obj: "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n", cat/scenes/mesh.yaml: {mesh_scene: box.obj}},
      expect: ["error scene/mesh-invalid"]}
-  - {id: mesh_obj_with_bad_face_index, argv: [validate, cat], exit: 1,
+  - {id: mesh_obj_with_bad_face_index, argv: [validate, --no-bundled, cat], exit: 1,
      files: {cat/scenes/box.obj: "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", cat/scenes/mesh.yaml: {mesh_scene: box.obj}},
      expect: ["error scene/mesh-invalid"]}
-  - {id: mesh_a_fifo, argv: [validate, cat], exit: 1, fifo: [cat/scenes/box.stl],
+  - {id: mesh_a_fifo, argv: [validate, --no-bundled, cat], exit: 1, fifo: [cat/scenes/box.stl],
      files: {cat/scenes/mesh.yaml: {mesh_scene: box.stl}}, expect: ["error scene/mesh-invalid", "not a regular file"]}
-  - {id: mesh_in_metres_at_a_huge_scale, argv: [validate, cat], exit: 1,
+  - {id: mesh_in_metres_at_a_huge_scale, argv: [validate, --no-bundled, cat], exit: 1,
      files: {cat/scenes/box.stl: {stl_box: 10}, cat/scenes/mesh.yaml: {mesh_scene: "box.stl, scale: 1000000"}},
      expect: ["error scene/mesh-invalid", "the limit is 1e+06 mm"]}
-  - {id: mesh_missing, argv: [validate, cat], exit: 1,
+  - {id: mesh_missing, argv: [validate, --no-bundled, cat], exit: 1,
      files: {cat/scenes/mesh.yaml: {mesh_scene: nosuch.stl}}, expect: ["error scene/mesh-missing"]}
 
   # ---- physically impossible fits: refused by validate, never planned ----------------
-  - {id: interference_fit_in_a_bundled_instance, argv: [plan, --catalog, cat, peg_in_hole_r5], exit: 1,
+  - {id: interference_fit_in_a_bundled_instance, argv: [plan, --no-bundled, --catalog, cat, peg_in_hole_r5], exit: 1,
      patch: [[cat/instances/task-instances.yaml, "hole_radius_mm: 5.05,", "hole_radius_mm: 4.9,"]],
      expect: ["error fit/interference: the dimensions give a clearance of -0.1 mm per side",
               "fix them before running plan"]}
-  - {id: clearance_that_the_parts_do_not_have, argv: [validate, cat], exit: 1,
+  - {id: clearance_that_the_parts_do_not_have, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/instances/task-instances.yaml, "    clearance_mm: 0.05\n", "    clearance_mm: 0.5\n"]],
      expect: ["error fit/clearance-mismatch: clearance_mm is 0.5 but the dimensions give 0.05 mm"]}
-  - {id: scene_peg_of_another_radius, argv: [validate, cat], exit: 1,
+  - {id: scene_peg_of_another_radius, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/scenes/workcells.yaml, "radius_mm: 5, height_mm: 40", "radius_mm: 6, height_mm: 40"]],
      expect: ["error fit/dimension-mismatch: radius_mm = 5, but object 'peg' of scene 'peg_cell' has radius_mm = 6"]}
-  - {id: missing_dimension_reported_once, argv: [validate, cat], exit: 1,
+  - {id: missing_dimension_reported_once, argv: [validate, --no-bundled, cat], exit: 1,
      patch: [[cat/instances/task-instances.yaml, "radius_mm: 5, hole_radius_mm: 5.05,", "hole_radius_mm: 5.05,"]],
      expect: ["error sensing/missing-dimension: task model 'insert_round_peg' needs dimension 'radius_mm'"],
      absent: ["template 'lrf_round_peg_into_hole' needs dimension 'radius_mm'"], lines: 1}
-  - {id: template_sharing_a_task_models_id, argv: [plan, --catalog, cat, peg_in_hole_r5], exit: 0,
+  - {id: template_sharing_a_task_models_id, argv: [plan, --no-bundled, --catalog, cat, peg_in_hole_r5], exit: 0,
      patch: [[cat/sensing-tasks/lrf-templates.yaml, "  - id: lrf_round_peg_into_hole", "  - id: insert_round_peg"]],
      expect: ["template insert_round_peg", "predicted success 0.5682"]}

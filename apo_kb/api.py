@@ -1,0 +1,202 @@
+"""The library's front door: what every ``apo-kb`` command does, as one function each.
+
+The CLI (:mod:`apo_kb.cli`) is a layer over these functions; each result's ``to_dict()``
+is what the command prints with ``--format json`` (``simulate`` wraps its results in
+``{"seed", "trials", "operations": [...]}``; ``analyse`` adds the ``path`` it was given).
+Every error raised on purpose derives from :class:`~apo_kb.exceptions.ApoKbError`.
+
+The geometry stack (trimesh, Embree, fcl) is imported only by the functions that need
+it, so that loading and validating a catalogue starts quickly.
+
+Example:
+    >>> import apo_kb
+    >>> kb = apo_kb.load_catalog()
+    >>> kb.validate()
+    []
+    >>> strategy = apo_kb.plan(kb, "peg_in_hole_r5")
+    >>> strategy.template, round(strategy.chosen.probability, 3)
+    ('lrf_round_peg_into_hole', 0.568)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from apo_kb.exceptions import ApoKbError, InvalidInputError
+from apo_kb.kb import KnowledgeBase, default_catalog, read_catalog
+
+if TYPE_CHECKING:
+    from apo_kb.contact import ContactAnalysis
+    from apo_kb.models.contact_configuration import ContactConfiguration
+    from apo_kb.planning.strategy import Strategy
+    from apo_kb.sensing.simulate import Simulation
+    from apo_kb.transitions.vision import VisionNeed
+
+__all__ = ["Classification", "analyse", "classify", "load_catalog", "plan", "simulate"]
+
+
+def load_catalog(
+    *paths: str | Path, bundled: bool = True, mesh_roots: Sequence[str | Path] = ()
+) -> KnowledgeBase:
+    """Load catalogue folders or single YAML files, added to the bundled catalogue unless
+    ``bundled=False``.
+
+    Loading never raises for bad input: problems are in :attr:`KnowledgeBase.diagnostics`,
+    and :meth:`KnowledgeBase.validate` adds those of the cross-entry rules.
+    ``mesh_roots`` are further folders that scene meshes may lie in (by default only the
+    catalogue's own folders).
+
+    Raises:
+        ApoKbError: ``bundled=False`` and no path was given.
+
+    Example:
+        >>> sorted(load_catalog().instances)[:2]
+        ['block_along_wall_w20', 'block_into_hole_w20']
+    """
+    named = [Path(p) for p in paths]
+    if bundled:
+        named.insert(0, default_catalog())
+    if not named:
+        raise ApoKbError("nothing to load: name a catalogue, or keep the bundled one")
+    return read_catalog(*named, mesh_roots=[Path(p) for p in mesh_roots])
+
+
+def plan(
+    kb: KnowledgeBase,
+    operation_id: str,
+    *,
+    scratch: bool = False,
+    sensor: str | None = None,
+    evaluator: str = "success-probability",
+) -> Strategy:
+    """Plan the sensing strategy of one operation (a task instance of ``kb``): the matching
+    sensing task models bound to its dimensions, or the features chosen from scratch
+    (``scratch=True``, or when no template matches); candidate poses checked against the
+    scene and ranked by ``evaluator``.  ``sensor`` plans with that sensor instead of the
+    instance's.
+
+    A strategy with no feasible pose is returned, not raised: ``strategy.chosen`` is None
+    and its candidates say why each was rejected.
+
+    Raises:
+        PlanningError: the operation cannot be planned (unknown id, no vision needed, an
+            empty feasible set, unreadable scene geometry); the message says why.
+    """
+    from apo_kb.planning.strategy import plan as plan_strategy
+
+    return plan_strategy(kb, operation_id, scratch=scratch, evaluator=evaluator, sensor=sensor)
+
+
+def simulate(
+    kb: KnowledgeBase,
+    strategy: Strategy,
+    *,
+    trials: int,
+    seed: int = 0,
+    candidates: int = 1,
+    max_observations: int = 3,
+    ray_phase: bool = True,
+    progress: Callable[[int, int], None] | None = None,
+) -> Simulation:
+    """Execute a planned strategy in simulation: ``trials`` Monte Carlo trials of its chosen
+    pose and of up to ``candidates - 1`` runners-up, each as a single shot and as the
+    observe–adjust–insert loop of up to ``max_observations`` scans.  The same seed gives
+    the same result; ``progress(done, total)`` is called after every trial.
+
+    Raises:
+        PlanningError: the strategy was not planned against scene geometry.
+    """
+    from apo_kb.sensing.simulate import simulate as run
+
+    return run(
+        kb,
+        strategy,
+        trials=trials,
+        seed=seed,
+        candidates=candidates,
+        max_observations=max_observations,
+        ray_phase=ray_phase,
+        progress=progress,
+    )
+
+
+def analyse(configuration: str | Path | ContactConfiguration) -> ContactAnalysis:
+    """The DOF sextuplet of a contact configuration and its subspaces (maintaining,
+    detaching, constraining), from a ``contact-configuration`` file or model.
+
+    Raises:
+        InvalidInputError: the file or model has problems (``error.diagnostics``: each with
+            file, line, column, code and JSON pointer).
+
+    Example:
+        >>> analyse(default_catalog() / "configurations" / "peg_in_round_hole.yaml").sextuplet
+        (1, 0, 2, 1, 0, 0)
+    """
+    from apo_kb.configuration import contact_set_of, load_configuration
+    from apo_kb.contact import analyse as analyse_contacts
+
+    if isinstance(configuration, str | Path):
+        loaded = load_configuration(Path(configuration), str(configuration))
+        contacts, problems = loaded.contacts, loaded.diagnostics
+    else:
+        contacts, problems = contact_set_of(configuration)
+    if contacts is None or problems:
+        raise InvalidInputError(f"the contact configuration {configuration}", problems)
+    return analyse_contacts(contacts)
+
+
+@dataclass(frozen=True)
+class Classification:
+    """A transition between two contact configurations under the vision rule."""
+
+    need: VisionNeed
+    """The DOF changes, what to observe, and whether vision is needed."""
+
+    group: str | None
+    """The paper's group letter of the transition (None when it needs no vision or the
+    catalogue's paper reference does not name it)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """What ``apo-kb classify --format json`` prints."""
+        return {**self.need.to_dict(), "group": self.group}
+
+
+def classify(
+    initial: str | Path | ContactConfiguration | ContactAnalysis,
+    final: str | Path | ContactConfiguration | ContactAnalysis,
+    *,
+    kb: KnowledgeBase | None = None,
+) -> Classification:
+    """Apply the vision rule to the transition from ``initial`` to ``final`` (files, models
+    or analyses): a DOF that goes from maintaining to constraining must be observed.  The
+    group letters come from ``kb``'s paper reference (default: the bundled catalogue's).
+
+    Raises:
+        InvalidInputError: a configuration has problems.
+
+    Example:
+        >>> folder = default_catalog() / "configurations"
+        >>> c = classify(folder / "peg_free.yaml", folder / "peg_in_round_hole.yaml")
+        >>> c.need.needs_vision, c.group
+        (True, 'd')
+    """
+    from apo_kb.contact import ContactAnalysis
+    from apo_kb.transitions.groups import group_key
+    from apo_kb.transitions.paper import group_names
+    from apo_kb.transitions.vision import classify as vision_rule
+
+    def analysed(c: str | Path | ContactConfiguration | ContactAnalysis) -> ContactAnalysis:
+        return c if isinstance(c, ContactAnalysis) else analyse(c)
+
+    need = vision_rule(analysed(initial), analysed(final))
+    names = group_names(kb if kb is not None else _bundled())
+    return Classification(need, names.name(group_key(need)))
+
+
+@lru_cache(maxsize=1)
+def _bundled() -> KnowledgeBase:
+    return read_catalog(default_catalog())
