@@ -298,9 +298,11 @@ class RayCaster:
         assert self._trimesh is not None
         distances = np.full(len(origins), np.inf)
         faces = np.full(len(origins), -1, dtype=np.intp)
-        locations, rays, tris = self._trimesh.intersects_location(
-            origins, directions, multiple_hits=False
-        )
+        # trimesh's barycentric test divides by zero on zero-area triangles (no hit there)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            locations, rays, tris = self._trimesh.intersects_location(
+                origins, directions, multiple_hits=False
+            )
         if len(rays):
             d = np.linalg.norm(locations - origins[rays], axis=1)
             order = np.lexsort((d, rays))  # per ray, the nearest hit first
