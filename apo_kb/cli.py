@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any, TextIO
 from apo_kb import __version__
 from apo_kb.api import analyse, classify, load_catalog
 from apo_kb.diagnostics import Diagnostic, did_you_mean, has_errors, printable
-from apo_kb.exceptions import InvalidInputError
+from apo_kb.exceptions import ApoKbError, InvalidInputError
 from apo_kb.kb import KnowledgeBase, default_catalog
 from apo_kb.limits import LIMITS
 from apo_kb.outputs import FileOutput, OutputError, OutputSet
@@ -46,7 +46,7 @@ __all__ = ["main"]
 EXIT_OK, EXIT_FINDINGS, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
 
 
-class UsageError(Exception):
+class UsageError(ApoKbError):
     """A command line that cannot run as given (exit 2, one line on stderr)."""
 
 
