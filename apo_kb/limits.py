@@ -48,7 +48,7 @@ class Limits:
     the count: 256 points take 0.5 s and 150 MB, 1,024 took 28 s and 9 GB (measured)."""
 
     template_parameters: int = 16
-    """Most parameters of one sensing task model (the bundled ones have at most 2)."""
+    """Most parameters of one sensing task model (the bundled ones have at most 4)."""
 
     feasible_samples: int = 1024
     """Most parameter points at which a template's expressions are checked by ``validate``."""

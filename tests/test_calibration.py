@@ -103,13 +103,16 @@ def test_the_reliability_diagram_is_svg(tmp_path: Path) -> None:
 
 
 def test_a_face_where_its_object_is_not_is_not_counted() -> None:
-    """Found by the study (seed 1): the pin template places the pin's top face at a fixed
-    height (z = 6, the bundled pin's), so on a smaller pin its points float in the air; the
-    prediction counted them (P 0.693) and the simulation never succeeded (0 of 40).  The
-    laser passes through such points, so they no longer count: the pose is rejected."""
+    """Found by the study (seed 1): the pin template placed the pin's top face at a fixed
+    height (z = 6, the bundled pin's), so on a smaller pin its points floated in the air;
+    the prediction counted them (P 0.693) and the simulation never succeeded (0 of 40).
+    The laser passes through such points, so they no longer count: the pose is rejected.
+    The template now takes the height from the instance (``pin_top_z_mm``); the floating
+    face is made here by giving the scaled pin the bundled pin's height."""
     s = bench.Spec(0, "pin_into_groove_s6", 5.072, 0.0401, 0.1193, 0.0305, 1.679, 0.0, False)
     kb, operation = bench.build(s)
-    strategy = plan(kb, operation)
+    assert plan(kb, operation).chosen is not None  # the template scales with the pin
+    strategy = plan(kb, operation, dimensions={"pin_top_z_mm": 6.0})
     assert strategy.chosen is None
     assert any(
         "feature f2: 0 of its points pass (needs 3); no surface at the feature's point"
@@ -133,13 +136,16 @@ def test_by_archetype_on_hand_built_records() -> None:
 
 
 def test_an_edge_where_its_part_is_not_is_not_counted() -> None:
-    """Found by the study (seed 1): the gear template places its flanks at fixed heights
-    (z = -8 and -20, the bundled gears'), so on a gear of pitch radius 21 mm they float;
+    """Found by the study (seed 1): the gear template placed its flanks at fixed heights
+    (z = -8 and -20, the bundled gears'), so on a gear of pitch radius 21 mm they floated;
     the prediction counted the edge points (P 0.892) and every simulated trial found none
     ("a line fit needs at least 3 points, got 0").  Probes beside each edge point find no
-    surface on either side, so the pose is rejected."""
+    surface on either side, so the pose is rejected.  The template now takes the heights
+    from the instance; the floating flanks are made here by giving the bundled heights."""
     s = bench.Spec(0, "gear_mating_m1", 21.006, 0.1431, 0.1527, 0.0131, 1.522, 0.0, False)
     kb, operation = bench.build(s)
-    strategy = plan(kb, operation)
+    assert plan(kb, operation).chosen is not None  # the template scales with the gears
+    fixed = {"gear_face_z_mm": -8.0, "fixed_gear_face_z_mm": -20.0}
+    strategy = plan(kb, operation, dimensions=fixed)
     assert strategy.chosen is None
     assert any("no surface beside the edge's point" in c.rejected for c in strategy.candidates)

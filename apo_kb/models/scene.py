@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
@@ -22,6 +23,7 @@ __all__ = [
     "Shape",
     "ShapeQuantity",
     "measure",
+    "measure_object",
 ]
 
 
@@ -151,8 +153,10 @@ ShapeQuantity = Literal[
     "module_mm",
     "pitch_radius_mm",
     "teeth",
+    "top_z_mm",
 ]
-"""A size that a parametric shape measures (see :func:`measure`)."""
+"""A size that a parametric shape measures, or (``top_z_mm``) where its object's top lies
+in the task frame (see :func:`measure_object`)."""
 
 
 def measure(shape: object, quantity: str) -> float | None:
@@ -186,6 +190,44 @@ def measure(shape: object, quantity: str) -> float | None:
         }
         return values.get(quantity)
     return None
+
+
+def _half_extents(shape: object) -> tuple[float, float, float] | None:
+    """Half the size of a parametric shape's bounding box in its own frame."""
+    if isinstance(shape, Box | FrameShape):
+        x, y, z = shape.size_mm
+        return x / 2, y / 2, z / 2
+    if isinstance(shape, CylinderShape | AnnulusShape | GearShape):
+        radius = (
+            shape.radius_mm
+            if isinstance(shape, CylinderShape)
+            else shape.outer_radius_mm
+            if isinstance(shape, AnnulusShape)
+            else shape.module_mm * (shape.teeth / 2 + 1)
+        )
+        return radius, radius, shape.height_mm / 2
+    return None
+
+
+def measure_object(obj: SceneObject, quantity: str) -> float | None:
+    """:func:`measure` of the object's shape, and ``top_z_mm``: the highest z of the shape's
+    bounding box in the task frame, its pose applied (exact for an upright prism).
+
+    Example:
+        >>> gear = SceneObject(id="g", role="part", pose=Pose(position_mm=[0, 0, -13]),
+        ...     shape=GearShape(type="gear", teeth=40, module_mm=1, height_mm=10))
+        >>> measure_object(gear, "top_z_mm"), measure_object(gear, "pitch_radius_mm")
+        (-8.0, 20.0)
+    """
+    if quantity != "top_z_mm":
+        return measure(obj.shape, quantity)
+    half = _half_extents(obj.shape)
+    if half is None:
+        return None
+    a, b = (math.radians(v) for v in obj.pose.rotation_deg[:2])
+    # z of R_z R_y R_x applied to a corner: -sin b x + cos b (sin a y + cos a z)
+    rows = (-math.sin(b), math.cos(b) * math.sin(a), math.cos(b) * math.cos(a))
+    return obj.pose.position_mm[2] + sum(abs(r) * h for r, h in zip(rows, half, strict=True))
 
 
 Shape = Annotated[

@@ -18,7 +18,7 @@ import numpy as np
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.expressions import ExpressionDomainError
 from apo_kb.kb import KnowledgeBase, Located
-from apo_kb.models.scene import Scene, SceneObject, measure
+from apo_kb.models.scene import Scene, SceneObject, measure_object
 from apo_kb.models.task_instance import TaskInstance
 from apo_kb.models.task_model import TaskModel
 from apo_kb.rules.registry import rule
@@ -114,11 +114,12 @@ def _measures(
         wanted = {d: q for d, q in slot.measures.items() if d in instance.dimensions}
         if obj is None or not wanted:
             continue
-        if obj.shape.type == "mesh":
-            found += _mesh_units(kb, located, scene, obj, wanted)
+        if obj.shape.type == "mesh":  # sizes only: where a mesh's top lies is not checked
+            sizes = {d: q for d, q in wanted.items() if q != "top_z_mm"}
+            found += _mesh_units(kb, located, scene, obj, sizes)
             continue
         for dimension, quantity in wanted.items():
-            value, size = instance.dimensions[dimension], measure(obj.shape, quantity)
+            value, size = instance.dimensions[dimension], measure_object(obj, quantity)
             if size is None:
                 message = (
                     f"slot {slot.name!r} measures {dimension} as the {quantity} of its object, "

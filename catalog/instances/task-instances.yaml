@@ -43,7 +43,8 @@ entries:
     bindings:
       - {slot: gear, object: gear}
       - {slot: fixed_gear, object: fixed_gear}
-    dimensions: {pitch_radius_mm: 20, module_mm: 1, teeth: 40}
+    dimensions: {pitch_radius_mm: 20, module_mm: 1, teeth: 40,
+                 gear_face_z_mm: -8, fixed_gear_face_z_mm: -20}
     clearance_mm: 0.05
     motion:
       grasp: [0, 0, 20]
@@ -84,7 +85,7 @@ entries:
     bindings:
       - {slot: shaft, object: shaft, carries: [pin]}
       - {slot: housing, object: housing}
-    dimensions: {shaft_radius_mm: 6}
+    dimensions: {shaft_radius_mm: 6, pin_length_mm: 4, pin_width_mm: 2, pin_top_z_mm: 6}
     clearance_mm: 0.05
     motion: {grasp: [0, 0, 50], approach: [0, 0, 0], depart: [0, 0, 80]}
     uncertainty: {object_position_sigma_mm: 0.1, robot_position_sigma_mm: 0.03}

@@ -125,12 +125,15 @@ entries:
     parameters:
       p: {dimension: pitch_radius_mm, min: 5, max: 100}
       m: {dimension: module_mm, min: 0.2, max: 10}
+      zg: {dimension: gear_face_z_mm, min: -500, max: 500}
+      zf: {dimension: fixed_gear_face_z_mm, min: -500, max: 500}
     features:
-      # a flank runs radially from the root (p - 1.25 m) to the tip (p + m) of its gear
+      # a flank runs radially from the root (p - 1.25 m) to the tip (p + m) of its gear, on
+      # the gear's top face
       - {id: e1, primitive: straight_edge, on: gear, direction: [1, 0, 0], plane_normal: [0, 0, 1],
-         at_mm: ["p - m / 8", "0", "-8"], size_mm: "2.25 * m"}
+         at_mm: ["p - m / 8", "0", "zg"], size_mm: "2.25 * m"}
       - {id: e1p, primitive: straight_edge, on: fixed_gear, direction: [1, 0, 0], plane_normal: [0, 0, 1],
-         at_mm: ["p + m / 8", "0", "-20"], size_mm: "2.25 * m"}
+         at_mm: ["p + m / 8", "0", "zf"], size_mm: "2.25 * m"}
     feasible_positions:
       theta_deg: {min: "150", max: "210"}
       standoff_mm: {min: "150", max: "400"}
@@ -147,11 +150,16 @@ entries:
     observe: {translation: [[0, 0, 1]], rotation: false}
     parameters:
       s: {dimension: shaft_radius_mm, min: 2, max: 40}
+      l: {dimension: pin_length_mm, min: 0.5, max: 40}
+      w: {dimension: pin_width_mm, min: 0.5, max: 40}
+      t: {dimension: pin_top_z_mm, min: -500, max: 500}
     features:
+      # the housing's top face (z = 0) beside the groove, just beyond the pin's reach
       - {id: f1, primitive: planar_face, on: housing, plane_normal: [0, 0, 1],
-         at_mm: ["s + 8", "0", "0"], size_mm: "6"}
+         at_mm: ["s + 2 * l", "0", "0"], size_mm: "1.5 * l"}
+      # the pin's top face (on the shaft's slot, which carries the pin)
       - {id: f2, primitive: planar_face, on: shaft, plane_normal: [0, 0, 1],
-         at_mm: ["s + 2", "0", "6"], size_mm: "2"}
+         at_mm: ["s + l / 2", "0", "t"], size_mm: "w"}
     feasible_positions:
       theta_deg: {min: "135", max: "225"}
       standoff_mm: {min: "150", max: "400"}

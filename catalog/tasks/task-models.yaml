@@ -85,12 +85,15 @@ entries:
       sextuplet_change: [[1, 0, 2, 1, 0, 0], [1, 0, 2, 0, 0, 1]]
     slots:
       - {name: gear, role: manipulated, shape_family: gear,
-         measures: {module_mm: module_mm, teeth: teeth, pitch_radius_mm: pitch_radius_mm}}
-      - {name: fixed_gear, role: environment, shape_family: gear}
+         measures: {module_mm: module_mm, teeth: teeth, pitch_radius_mm: pitch_radius_mm,
+                    gear_face_z_mm: top_z_mm}}
+      - {name: fixed_gear, role: environment, shape_family: gear,
+         measures: {fixed_gear_face_z_mm: top_z_mm}}
     relations:
       - {type: in_mesh, between: [gear, fixed_gear]}
     motion_macro: {name: approach_insert, parameters: [grasp, approach, depart]}
-    dimensions: [module_mm, teeth, pitch_radius_mm]
+    # the faces' heights place the flanks the sensor measures (where the gears are now)
+    dimensions: [module_mm, teeth, pitch_radius_mm, gear_face_z_mm, fixed_gear_face_z_mm]
 
   - id: turn_pin_into_groove
     title: Turn a pinned shaft so that its pin enters a circumferential groove (group f)
@@ -106,4 +109,7 @@ entries:
     relations:
       - {type: coaxial, between: [shaft, housing]}
     motion_macro: {name: approach_rotate, parameters: [grasp, approach, depart]}
-    dimensions: [shaft_radius_mm]
+    # the pin (carried by the shaft): how far it stands out of the shaft, its width, and the
+    # height of its top face; no slot binds the pin, so validate does not check these
+    # against the scene
+    dimensions: [shaft_radius_mm, pin_length_mm, pin_width_mm, pin_top_z_mm]
