@@ -25,6 +25,12 @@ assert _SPEC is not None and _SPEC.loader is not None
 bench: Any = importlib.util.module_from_spec(_SPEC)
 sys.modules["bench_calibration"] = bench
 _SPEC.loader.exec_module(bench)
+_SCALE_SPEC = importlib.util.spec_from_file_location(
+    "bench_scale", ROOT / "benchmarks" / "bench_scale.py"
+)
+assert _SCALE_SPEC is not None and _SCALE_SPEC.loader is not None
+bench_scale: Any = importlib.util.module_from_spec(_SCALE_SPEC)
+_SCALE_SPEC.loader.exec_module(bench_scale)
 
 
 def test_generation_is_deterministic_and_covers_every_task_model() -> None:
@@ -149,3 +155,23 @@ def test_an_edge_where_its_part_is_not_is_not_counted() -> None:
     strategy = plan(kb, operation, dimensions=fixed)
     assert strategy.chosen is None
     assert any("no surface beside the edge's point" in c.rejected for c in strategy.candidates)
+
+
+SCALES_BADLY = {"peg_in_hole_r5", "block_into_hole_w20", "screwdriver_on_m8_bolt"}
+"""Templates that still plan a part twice as large markedly worse (docs/calibration.md)."""
+
+
+@pytest.mark.parametrize(
+    "archetype",
+    [
+        pytest.param(a, marks=pytest.mark.xfail(strict=True, reason="does not scale yet"))
+        if a in SCALES_BADLY
+        else a
+        for a in bench.ARCHETYPES
+    ],
+)
+def test_a_part_twice_as_large_plans_about_as_well(archetype: str) -> None:
+    """Issue 10, item 5: the whole cell scaled by 2, clearance and errors unchanged."""
+    single, double = bench_scale.table([1.0, 2.0], [archetype])[archetype]
+    assert single is not None and double is not None
+    assert double >= single - 0.02

@@ -33,6 +33,12 @@ class SensorRange(Model):
     working_area_mm: Annotated[list[Positive], Field(min_length=2, max_length=2)] | None = None
     """Laser range finder: the part of the slit (along, across) where measured points are kept."""
 
+    scan_pitch_mm: Positive | None = None
+    """Laser range finder: the largest step between two laser lines of a scan.  A scan is
+    at least 11 lines; a longer one takes as many more as keep its lines this close, so
+    that a larger part is sampled as densely as a small one (default: 11 lines whatever
+    the scan's length)."""
+
     max_incidence_deg: Annotated[float, Field(gt=0, lt=90, allow_inf_nan=False)] = 60.0
     """Steepest angle between the laser and a surface normal that still gives a point."""
 

@@ -45,6 +45,7 @@ __all__ = [
     "candidates",
     "pose",
     "samples",
+    "scan_lines",
     "working_area",
 ]
 
@@ -54,7 +55,8 @@ THETA_STEP_DEG = 5.0
 """Spacing of the candidate azimuths."""
 
 SCAN_POSITIONS = 11
-"""Laser lines per scan (positions along the insertion direction)."""
+"""Laser lines of a scan (positions along the insertion direction), at least; a sensor's
+``scan_pitch_mm`` adds lines to a longer scan (:func:`scan_lines`)."""
 
 RAYS_PER_LINE = 241
 """Rays (measured points) per laser line, spread over the slit's width at the standoff."""
@@ -153,6 +155,23 @@ class Candidate:
         return not self.rejected
 
 
+def scan_lines(sensor: Sensor, scan_length: float) -> int:
+    """How many laser lines a scan of ``scan_length`` takes: :data:`SCAN_POSITIONS`, or as
+    many as keep them ``scan_pitch_mm`` apart when the sensor gives one.
+
+    Example:
+        >>> from types import SimpleNamespace as S
+        >>> lrf = S(range=S(scan_pitch_mm=2.0))
+        >>> scan_lines(lrf, 20.0), scan_lines(lrf, 20.2), scan_lines(lrf, 40.0)
+        (11, 12, 21)
+    """
+    pitch = sensor.range.scan_pitch_mm
+    if pitch is None:
+        return SCAN_POSITIONS
+    steps = math.ceil(scan_length / pitch - TOL.round_off)
+    return max(SCAN_POSITIONS, steps + 1)
+
+
 def pose(
     target: FloatArray,
     theta: float,
@@ -170,7 +189,8 @@ def pose(
     # The camera sits off the laser plane, on its lower side: it looks at the features at a
     # shallower angle than the laser, under whatever holds the manipulated object.
     camera = origin - (sensor.baseline_mm or 0.0) * off_plane / np.linalg.norm(off_plane)
-    offsets = np.linspace(-0.5, 0.5, SCAN_POSITIONS)[:, None] * scan_length * VERTICAL
+    lines = scan_lines(sensor, scan_length)
+    offsets = np.linspace(-0.5, 0.5, lines)[:, None] * scan_length * VERTICAL
     width = sensor.range.slit_width_mm or 2 * standoff * math.tan(
         math.radians(sensor.range.fov_deg / 2)
     )

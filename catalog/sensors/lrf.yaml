@@ -17,6 +17,9 @@ entries:
       fov_deg: 30
       slit_width_mm: 80
       working_area_mm: [60, 20]
+      # the arm steps the laser line at most 2 mm (the bundled scans' step: 20 mm in 10),
+      # so a longer scan takes more lines instead of spreading 11 further apart
+      scan_pitch_mm: 2
       max_incidence_deg: 60
     noise:
       model: gaussian
