@@ -11,21 +11,10 @@ import pytest
 from apo_kb.diagnostics import CODES, Diagnostic
 from apo_kb.reporters import REPORTERS, Report, sarif_log
 from tests.conftest import run_cli
+from tests.test_api import PEG_COPY
 
-TYPO = """schema_version: 1
-kind: task-instance
-entries:
-  - id: my_peg
-    titel: my peg
-    task_model: insert_round_peg
-    scene: peg_cell
-    sensor: lrf
-    bindings: [{slot: peg, object: peg}, {slot: hole, object: hole_block}]
-    dimensions: {radius_mm: 5, hole_radius_mm: 5.05, gripper_width_mm: 8, depth_mm: 15}
-    clearance_mm: 0.05
-    motion: {grasp: [0, 0, 40], approach: [0, 0, 5], depart: [0, 0, 80]}
-    uncertainty: {object_position_sigma_mm: 0.08, robot_position_sigma_mm: 0.02}
-"""
+TYPO = PEG_COPY.replace("  - id: my_peg\n", "  - id: my_peg\n    titel: my peg\n")
+"""A task instance with a typo on line 5 (``titel``)."""
 
 HAND_BUILT = [
     Diagnostic("cat/a,b.yaml", 3, 5, "error", "ref/unknown", "no sensor 'x:y'\nnext 100%", "/s"),
