@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from apo_kb.contact.subspace import complement_basis
 from apo_kb.contact.vectors import cross, unit_rows
 from apo_kb.models.sensor import Sensor
-from apo_kb.planning.features import VERTICAL, PlannedFeature
+from apo_kb.planning.features import VERTICAL, PlannedFeature, face_patch
 from apo_kb.planning.geometry import SceneGeometry
 from apo_kb.planning.instantiate import Feasible
 from apo_kb.tolerance import TOL
@@ -218,8 +218,9 @@ def working_area(sensor: Sensor, pose: Pose) -> tuple[float, float]:
     return width, 2 * float(sensor.range.max_distance_mm)
 
 
-def samples(f: PlannedFeature, p: Pose) -> Samples:
-    """Where the scan at ``p`` measures feature ``f`` (see :class:`Samples`)."""
+def samples(f: PlannedFeature, p: Pose, window: float = 0.0) -> Samples:
+    """Where the scan at ``p`` measures feature ``f`` (see :class:`Samples`); a planar
+    face only on its :func:`~apo_kb.planning.features.face_patch` for ``window``."""
     normal = f.normal if f.normal is not None else VERTICAL
     plane = cross(p.view, p.slit)
     plane = plane / np.linalg.norm(plane)  # normal of every laser plane of the scan
@@ -245,7 +246,7 @@ def samples(f: PlannedFeature, p: Pose) -> Samples:
         origins = np.concatenate([p.scan[on], p.scan[on]])
         return _samples(f.centre + f.size * radial, radial, origins, normal)
     if f.kind == "planar_face":
-        return _face_samples(f, p, plane, offset, normal, u)
+        return _face_samples(f, p, plane, offset, normal, u, face_patch(f.size, window))
     return _cylinder_samples(f, p, plane, offset, normal, u)
 
 
@@ -260,9 +261,11 @@ def _face_samples(
     offset: FloatArray,
     normal: FloatArray,
     u: FloatArray,
+    side: float,
 ) -> Samples:
-    """A square patch of side ``size``: where each laser plane crosses it, a segment, sampled
-    evenly, each sample standing for its share of the segment's rays."""
+    """A square patch of side ``side`` about the face's centre: where each laser plane
+    crosses it, a segment, sampled evenly, each sample standing for its share of the
+    segment's rays."""
     along = cross(plane, normal)
     if float(np.linalg.norm(along)) <= TOL.planarity:
         return _no_samples()
@@ -271,7 +274,7 @@ def _face_samples(
     # each plane's foot in the face (from its centre), then the part of its line in the square
     foot = (offset / float(slope @ slope))[:, None] * (slope @ u)[None, :]
     start, direction = foot @ u.T, u @ along  # in the face's axes
-    half = f.size / 2
+    half = side / 2
     with np.errstate(divide="ignore", invalid="ignore"):
         t1 = (-half - start) / direction
         t2 = (half - start) / direction
@@ -379,9 +382,9 @@ class _Check:
     failures: list[str]
 
 
-def _local_checks(feature: PlannedFeature, c: Candidate, sensor: Sensor) -> _Check:
+def _local_checks(feature: PlannedFeature, c: Candidate, sensor: Sensor, window: float) -> _Check:
     """Range, field of view and incidence (no ray casting)."""
-    s = samples(feature, c.pose)
+    s = samples(feature, c.pose, window)
     p, rng = c.pose, sensor.range
     rays = s.points - s.origins
     dist = np.linalg.norm(rays, axis=1)
@@ -505,9 +508,15 @@ def azimuths(low: float, high: float, step: float) -> FloatArray:
 
 
 def candidates(
-    features: list[PlannedFeature], feasible: Feasible, sensor: Sensor, geometry: SceneGeometry
+    features: list[PlannedFeature],
+    feasible: Feasible,
+    sensor: Sensor,
+    geometry: SceneGeometry,
+    window: float = 0.0,
 ) -> list[Candidate]:
-    """Every candidate pose of the feasible set, checked."""
+    """Every candidate pose of the feasible set, checked; ``window`` is the search window
+    of the measurement (:func:`~apo_kb.planning.features.search_window`), which shrinks
+    the part of a planar face whose points count (:func:`~apo_kb.planning.features.face_patch`)."""
     target = np.mean([f.centre for f in features], axis=0)
     thetas = azimuths(*feasible.theta_deg, THETA_STEP_DEG)
     e_low, e_high = feasible.elevation_deg
@@ -525,7 +534,7 @@ def candidates(
         if hit:
             c.rejected = f"sensor body collides with {', '.join(hit)}"
         if not c.rejected:
-            checks += [_local_checks(f, c, sensor) for f in features]
+            checks += [_local_checks(f, c, sensor, window) for f in features]
     _lines_of_sight(checks, geometry, "laser")
     _edges_on_surfaces(checks, geometry)
     _lines_of_sight(checks, geometry, "camera")

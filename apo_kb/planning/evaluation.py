@@ -48,6 +48,7 @@ from apo_kb.contact.subspace import float_rank, span_basis
 from apo_kb.models.sensor import Sensor
 from apo_kb.models.task_instance import Uncertainty
 from apo_kb.planning.candidates import Candidate
+from apo_kb.planning.coverage import edge_shift_sigma, enough_points
 from apo_kb.planning.features import VERTICAL, PlannedFeature
 from apo_kb.tolerance import TOL
 
@@ -113,7 +114,12 @@ class Prediction:
     """Covariance of the relative position in the observed directions."""
 
     probability: float
-    """Predicted success probability (independent form)."""
+    """Predicted success probability (independent form): the insertion's, times
+    :attr:`enough_points`."""
+
+    enough_points: float = 1.0
+    """Probability that every feature's fit gets the points it needs
+    (:mod:`apo_kb.planning.coverage`)."""
 
 
 def measurement_rows(
@@ -225,11 +231,31 @@ def predict(c: Candidate, ctx: Context) -> Prediction:
     if ctx.manipulated not in slots:
         total += robot  # the manipulated object is where the robot thinks it is
     sigma = [math.sqrt(max(float(total[j, j]), 0.0)) for j in range(k)]
-    probability = success_probability(total, k, ctx.clearance_mm, ctx.lever_mm)
+    enough = math.prod(_enough(f, c, ctx) for f in ctx.features)
+    probability = success_probability(total, k, ctx.clearance_mm, ctx.lever_mm) * enough
     sigma_rot = math.sqrt(max(float(total[k, k]), 0.0)) if ctx.rotation else None
     return Prediction(
-        sigma, None if sigma_rot is None else math.degrees(sigma_rot), total[:k, :k], probability
+        sigma,
+        None if sigma_rot is None else math.degrees(sigma_rot),
+        total[:k, :k],
+        probability,
+        enough,
     )
+
+
+def _enough(f: PlannedFeature, c: Candidate, ctx: Context) -> float:
+    """:func:`~apo_kb.planning.coverage.enough_points` with the errors of ``f``'s object."""
+    u = ctx.uncertainty
+    shift = 0.0
+    if f.kind == "straight_edge":
+        if f.slot == ctx.manipulated:
+            turn = u.robot_position_sigma_mm / (ctx.lever_mm or 1.0) if ctx.rotation else 0.0
+            xy = z = u.robot_position_sigma_mm
+        else:
+            turn = math.radians(u.object_rotation_sigma_deg) if ctx.rotation else 0.0
+            xy, z = u.object_position_sigma_mm, 0.0
+        shift = edge_shift_sigma(f, c.pose, xy, z, turn)
+    return enough_points(f, c.passing[f.id], shift)
 
 
 def success_probability(
@@ -263,7 +289,7 @@ def _joint(c: Candidate, ctx: Context, p: Prediction) -> float:
         np.zeros(len(p.sigma_mm)), p.covariance, MONTE_CARLO_SAMPLES
     )
     inside = float((np.abs(samples) <= ctx.clearance_mm).all(axis=1).mean())
-    return inside * rotation
+    return inside * rotation * p.enough_points
 
 
 def _accuracy(c: Candidate, ctx: Context, p: Prediction) -> float:

@@ -17,6 +17,7 @@ Example:
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -33,9 +34,11 @@ __all__ = [
     "VERTICAL",
     "FeatureGeometryError",
     "PlannedFeature",
+    "face_patch",
     "measured",
     "measures_all",
     "missing_directions",
+    "search_window",
     "smallest_spanning",
 ]
 
@@ -176,3 +179,39 @@ def smallest_spanning(
             if measures_all(parts, observe, rotation):
                 return list(subset)
     return None
+
+
+def search_window(
+    features: Sequence[PlannedFeature],
+    object_sigma_mm: float,
+    robot_sigma_mm: float,
+    rotation_sigma_deg: float,
+    rotation: bool,
+) -> float:
+    """How far from where it is expected a feature's points are looked for in a scan:
+    three deviations of the position errors (and of the rotation's, at the farthest
+    feature, when the rotation is observed), plus 1 mm.  The measurement procedure uses
+    it (``sensing/simulate.py``), so the prediction does too.
+
+    Example:
+        >>> round(search_window([], 0.1, 0.03, 0.0, False), 6)
+        1.3
+    """
+    reach = max((float(np.hypot(*f.centre[:2])) + f.size / 2 for f in features), default=0.0)
+    turn = math.radians(rotation_sigma_deg) * reach if rotation else 0.0
+    return 3 * max(object_sigma_mm, robot_sigma_mm, turn) + 1.0
+
+
+def face_patch(size: float, window: float) -> float:
+    """The side of the square of a planar face whose points a scan's plane fit uses: the
+    face shrunk by the search window on every side, so that no neighbouring surface of a
+    displaced object falls in it, but never less than twice the window; a face no wider
+    than that is used whole (the fit's level filter then drops a neighbour's points).
+    Before 2026-12-16 the patch did not grow with the face: with a window of 1.3 mm, a
+    2.6 mm face kept all of it and a 4 mm face only 1.4 mm.
+
+    Example:
+        >>> round(face_patch(6.0, 1.3), 6), face_patch(4.0, 1.3), face_patch(2.0, 1.3)
+        (3.4, 2.6, 2.0)
+    """
+    return max(size - 2 * window, min(size, 2 * window))

@@ -20,7 +20,7 @@ from apo_kb.kb import KnowledgeBase
 from apo_kb.models.sensor import Sensor
 from apo_kb.planning.candidates import Candidate, candidates
 from apo_kb.planning.evaluation import EVALUATORS, Context, observe_basis, predict
-from apo_kb.planning.features import PlannedFeature
+from apo_kb.planning.features import PlannedFeature, search_window
 from apo_kb.planning.geometry import SceneGeometry, SceneGeometryError, scene_geometry
 from apo_kb.planning.instantiate import (
     Feasible,
@@ -247,8 +247,16 @@ def _evaluate(strategy: Strategy, sensor: Sensor, geometry: SceneGeometry) -> St
     """
     op, evaluator = strategy.operation, strategy.evaluator
     strategy.geometry = geometry
+    u = op.instance.uncertainty
+    window = search_window(
+        strategy.features,
+        u.object_position_sigma_mm,
+        u.robot_position_sigma_mm,
+        u.object_rotation_sigma_deg,
+        op.need.observe_rotation,
+    )
     try:
-        found = candidates(strategy.features, strategy.feasible, sensor, geometry)
+        found = candidates(strategy.features, strategy.feasible, sensor, geometry, window)
         strategy.warnings = geometry.warnings
     except SceneGeometryError as error:
         raise PlanningError(str(error)) from error

@@ -57,7 +57,7 @@ from apo_kb.planning.evaluation import (
     priors,
     success_probability,
 )
-from apo_kb.planning.features import PlannedFeature
+from apo_kb.planning.features import PlannedFeature, face_patch, search_window
 from apo_kb.planning.geometry import pose_matrix
 from apo_kb.planning.instantiate import PlanningError
 from apo_kb.planning.strategy import Strategy, plan
@@ -213,9 +213,13 @@ class _Trial:
         }
         # how far a feature may be from where it is expected: three deviations of the
         # position errors (and of the rotation's, at the farthest feature), plus a margin
-        reach = max((float(np.hypot(*f.centre[:2])) + f.size / 2 for f in s.features), default=0.0)
-        turn = math.radians(u.object_rotation_sigma_deg) * reach if self.rotation else 0.0
-        self.window = 3 * max(u.object_position_sigma_mm, self.sigma_robot, turn) + 1.0
+        self.window = search_window(
+            s.features,
+            u.object_position_sigma_mm,
+            self.sigma_robot,
+            u.object_rotation_sigma_deg,
+            self.rotation,
+        )
         self.outlier_mm = OUTLIER_SIGMAS * _point_sigma(lrf.sensor.noise, 0.0)
         # where the rays fall along the slit, as a fraction of their spacing: the sensor's
         # arm does not place the rays to a fraction of their spacing, so each scan draws it
@@ -469,7 +473,7 @@ def _measure(
         rel = points - c
         # the patch, shrunk by the window so that no neighbouring surface of a displaced
         # object falls in it
-        half = f.size / 2 - window if f.size / 2 > window else f.size / 2
+        half = face_patch(f.size, window) / 2
         in_plane = np.abs(rel @ complement_basis(2, n[None, :]).T).max(axis=1)
         chosen = points[(np.abs(rel @ n) <= window) & (in_plane <= half)]
         # without the points off the face's level (a neighbouring face's): the median is
