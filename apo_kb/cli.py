@@ -242,14 +242,29 @@ def _usage(command: str, message: str) -> int:
     return EXIT_USAGE
 
 
-def _load_kb(args: argparse.Namespace, *more: Path) -> KnowledgeBase:
-    """The bundled catalogue (unless ``--no-bundled``) with every ``--catalog`` and ``more``."""
-    paths = [*args.catalog, *more]
+def _catalog_paths(args: argparse.Namespace, *more: Path) -> list[Path]:
+    """Every ``--catalog`` path and ``more`` (without the bundled catalogue).
+
+    Raises:
+        UsageError: ``--no-bundled`` leaves nothing to load.
+    """
+    paths = [*map(Path, args.catalog), *more]
     if args.no_bundled and not paths:
         raise UsageError("--no-bundled leaves nothing to load: name a catalogue with --catalog")
+    return paths
+
+
+def _load_kb(args: argparse.Namespace, *more: Path) -> KnowledgeBase:
+    """The bundled catalogue (unless ``--no-bundled``) with every ``--catalog`` and ``more``."""
     return load_catalog(
-        *paths, bundled=not args.no_bundled, mesh_roots=getattr(args, "mesh_root", [])
+        *_catalog_paths(args, *more),
+        bundled=not args.no_bundled,
+        mesh_roots=getattr(args, "mesh_root", []),
     )
+
+
+def _with_bundled(args: argparse.Namespace, paths: list[Path]) -> list[Path]:
+    return paths if args.no_bundled else [default_catalog(), *paths]
 
 
 def catalog_flags(args: argparse.Namespace) -> list[str]:
@@ -280,8 +295,7 @@ def cmd_validate(args: argparse.Namespace, out: TextIO) -> int:
     checked = [Path(p) for p in args.paths]
     kb = _load_kb(args, *checked)
     diagnostics = kb.validate(only=checked)
-    loaded = [*([] if args.no_bundled else [default_catalog()]), *map(Path, args.catalog)]
-    named = [str(p) for p in checked or loaded]
+    named = [str(p) for p in checked or _with_bundled(args, _catalog_paths(args))]
     text = REPORTERS[args.format](diagnostics, Report(named, len(kb.documents)))
     if text:
         print(text, file=out)
@@ -622,9 +636,7 @@ def cmd_docs(args: argparse.Namespace, out: TextIO) -> int:
     """Build the static HTML catalogue (pages, figures, validation report, schemas)."""
     from apo_kb.docgen import build_site
 
-    if args.no_bundled and not args.catalog:
-        raise UsageError("--no-bundled leaves nothing to load: name a catalogue with --catalog")
-    paths = [*([] if args.no_bundled else [default_catalog()]), *map(Path, args.catalog)]
+    paths = _with_bundled(args, _catalog_paths(args))
     print(f"building the catalogue site in {printable(args.out)} ...", file=sys.stderr)
     label = ", ".join(["the bundled catalogue"] * (not args.no_bundled) + list(args.catalog))
     result = build_site(
