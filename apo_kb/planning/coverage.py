@@ -20,8 +20,9 @@ the simulated execution draws them (``sensing/simulate.py``):
 
 The prediction multiplies the insertion's probability by these probabilities
 (:func:`apo_kb.planning.evaluation.predict`).  Without them, a pose whose feature had
-exactly its ``min_points`` was predicted as if the fit could not fail.  On the gears'
-flanks (three crossings of a 0.76 mm edge) it failed in 19 of 20 simulated trials.
+exactly its ``min_points`` was predicted as if the fit could not fail.  On a generated
+gear's flanks (three crossings of a 0.76 mm edge), predicted 0.934, every one of 20
+simulated trials failed its fit (19 with two points, one with one).
 """
 
 from __future__ import annotations
