@@ -13,7 +13,8 @@ the simulated execution draws them (``sensing/simulate.py``):
   its position error (and rotation error, at the edge's distance from the axis).  A laser
   plane with normal ``n`` crosses an edge of direction ``d`` displaced by ``δ`` at
   ``t − (δ · n) / (d · n)`` along it.  A crossing near an end of a short edge falls off
-  it when the edge moves, so the count of points is integrated over that Gaussian shift.
+  it when the edge moves, so the count of points is integrated, exactly, over that
+  Gaussian shift.
   A circle's crossings stay on it, and a face's points are taken from a patch inside the
   face whatever its displacement (:func:`~apo_kb.planning.features.face_patch`), so
   neither depends on the displacement.
@@ -27,6 +28,7 @@ simulated trials failed its fit (19 with two points, one with one).
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -35,12 +37,13 @@ from numpy.typing import NDArray
 from apo_kb.planning.candidates import Pose, Samples
 from apo_kb.planning.features import PlannedFeature
 
-__all__ = ["SHIFT_NODES", "at_least", "edge_shift_sigma", "enough_points"]
+__all__ = ["at_least", "edge_shift_sigma", "enough_points"]
 
 FloatArray = NDArray[np.float64]
 
-SHIFT_NODES = 81
-"""Points of the Gaussian shift at which an edge's count is evaluated (over ±4 σ)."""
+
+def _normal_cdf(x: float) -> float:
+    return 0.5 * (1.0 + math.erf(x / math.sqrt(2.0))) if math.isfinite(x) else float(x > 0)
 
 
 def at_least(expected: FloatArray, needed: int) -> float:
@@ -99,11 +102,22 @@ def enough_points(f: PlannedFeature, passing: Samples, shift_sigma: float) -> fl
         return at_least(rays, needed)
     if f.kind == "straight_edge" and f.direction is not None:
         t = (passing.points - f.centre) @ f.direction
-        if shift_sigma <= 0.0:
+        if shift_sigma <= 0.0 or len(t) < needed:
             return 1.0 if len(t) >= needed else 0.0
-        shifts = np.linspace(-4.0, 4.0, SHIFT_NODES)
-        weights = np.exp(-0.5 * shifts**2)
-        on = np.abs(t[None, :] - shifts[:, None] * shift_sigma) <= f.size / 2
-        enough = on.sum(axis=1) >= needed
-        return float(weights[enough].sum() / weights.sum())
+        # the count is constant between the shifts at which a crossing enters or leaves
+        # the edge: add up the Gaussian's mass over the stretches where it is enough
+        cuts = np.sort(np.concatenate([t - f.size / 2, t + f.size / 2]))
+        bounds = [-math.inf, *cuts.tolist(), math.inf]
+        total = 0.0
+        for low, high in itertools.pairwise(bounds):
+            if high <= low:
+                continue
+            middle = (
+                (low + high) / 2
+                if math.isfinite(low + high)
+                else (high - 1.0 if math.isinf(low) else low + 1.0)
+            )
+            if int((np.abs(t - middle) <= f.size / 2).sum()) >= needed:
+                total += _normal_cdf(high / shift_sigma) - _normal_cdf(low / shift_sigma)
+        return total
     return 1.0 if len(passing.points) >= needed else 0.0
