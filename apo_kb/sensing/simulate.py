@@ -577,9 +577,19 @@ def _run(
     for count in range(1, limit + 1):
         if count > 1:
             seen = _attempt(t, c, expected)
-        if isinstance(seen, FittingError):
+        if isinstance(seen, FittingError) and count == 1:
             outcome.observations += count
             outcome.failures[f"fit failed: {seen}"] += 1
+            return
+        if isinstance(seen, FittingError):
+            # a later scan that cannot be fitted adds nothing: insert where the earlier
+            # estimates have put the object (before, the trial was counted as failed,
+            # so the loop did worse than one look where fits fail at random)
+            outcome.observations += count
+            if t.within(t.true_error()):
+                outcome.loop += 1
+            else:
+                outcome.failures["inserted outside the clearance"] += 1
             return
         estimate, covariance, forecast = seen
         # observe again only when one more scan like this one is predicted to help

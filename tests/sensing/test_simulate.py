@@ -159,3 +159,30 @@ def test_the_loop_never_does_worse_than_one_look(kb: KnowledgeBase, instance: st
     outcome = simulate(kb, instance, trials=80, seed=5, candidates=1).outcomes[0]
     high = wilson_interval(outcome.loop, outcome.trials)[1]
     assert high >= outcome.single_shot / outcome.trials, (outcome.loop, outcome.single_shot)
+
+
+def test_a_later_scan_that_cannot_be_fitted_does_not_fail_the_trial(
+    kb: KnowledgeBase, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Every scan after the first fails its fit: the loop then inserts where the first
+    estimate put the peg, as the single shot does (each with its own draw of the robot's
+    error for the move), instead of counting the trial as failed."""
+    from apo_kb.sensing import simulate as module
+    from apo_kb.sensing.fitting import FittingError
+
+    real, calls = module._attempt, {"n": 0}
+
+    def first_only(t: object, c: object, expected: object) -> object:
+        calls["n"] += 1
+        if t is not calls.get("trial"):
+            calls["trial"] = t
+            return real(t, c, expected)  # type: ignore[arg-type]
+        return FittingError("a line fit needs at least 3 points, got 2")
+
+    monkeypatch.setattr(module, "_attempt", first_only)
+    outcome = simulate(kb, "peg_in_hole_r5", trials=40, seed=2, candidates=1).outcomes[0]
+    assert calls["n"] > 40  # the loop did ask for later scans (the peg's loop takes three)
+    assert not any(k.startswith("fit failed") for k in outcome.failures)
+    assert outcome.loop + outcome.failures["inserted outside the clearance"] == outcome.trials
+    low, high = wilson_interval(outcome.loop, outcome.trials)
+    assert low <= outcome.single_shot / outcome.trials <= high
