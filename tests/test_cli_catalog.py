@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import html
+import json
 import shlex
 import subprocess
 import sys
@@ -73,7 +74,11 @@ def test_classify_and_transitions_take_the_same_options(mine: Path) -> None:
     code, out = run_cli("classify", "--no-bundled", "--catalog", "mine", str(free), str(hole))
     assert code == 0 and "group:               2t-m-m" in out  # no paper reference: no letter
     code, out = run_cli("transitions", "--catalog", "mine", "--format", "json")
-    assert code == 0 and '"transitions": 13' in out
+    table = json.loads(out)
+    # the paper's counts come from the bundled reference, loaded beside mine/; the derived
+    # counts do not depend on the catalogue
+    assert code == 0 and table["paper"]["transitions"] == 13
+    assert table["counts"] == json.loads(run_cli("transitions", "--format", "json")[1])["counts"]
 
 
 def test_the_pages_plan_command_runs_as_shown(mine: Path) -> None:
