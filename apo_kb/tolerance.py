@@ -84,6 +84,10 @@ class Tolerance:
     """The largest step of that probe, in millimetres: below half a narrow slot's width, so
     one probe of a slot's edge still lands on the face beside the slot."""
 
+    search_margin_mm: float = 1.0
+    """What a scan's search window adds to the three deviations of the displacement
+    within which a feature's points are looked for (``planning/features.search_window``)."""
+
     length: float = 1e-9
     """Relative length below which two points coincide or a length is zero
     (relative to the size of the geometry involved)."""

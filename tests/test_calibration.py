@@ -114,8 +114,10 @@ def test_a_face_where_its_object_is_not_is_not_counted() -> None:
     the prediction counted them (P 0.693) and the simulation never succeeded (0 of 40).
     The laser passes through such points, so they no longer count: the pose is rejected.
     The template now takes the height from the instance (``pin_top_z_mm``); the floating
-    face is made here by giving the scaled pin the bundled pin's height."""
-    s = bench.Spec(0, "pin_into_groove_s6", 5.072, 0.0401, 0.1193, 0.0305, 1.679, 0.0, False)
+    face is made here by giving the scaled pin the bundled pin's height.  The sensor's
+    noise is ×0.5 here, not the study's ×1.679: a small face's patch now keeps the points'
+    error from its boundary, and at ×1.679 no laser line crosses the patch at all."""
+    s = bench.Spec(0, "pin_into_groove_s6", 5.072, 0.0401, 0.1193, 0.0305, 0.5, 0.0, False)
     kb, operation = bench.build(s)
     assert plan(kb, operation).chosen is not None  # the template scales with the pin
     strategy = plan(kb, operation, dimensions={"pin_top_z_mm": 6.0})
@@ -157,7 +159,7 @@ def test_an_edge_where_its_part_is_not_is_not_counted() -> None:
     assert any("no surface beside the edge's point" in c.rejected for c in strategy.candidates)
 
 
-SCALES_BADLY = {"peg_in_hole_r5", "block_into_hole_w20", "screwdriver_on_m8_bolt"}
+SCALES_BADLY = {"peg_in_hole_r5", "block_into_hole_w20"}
 """Templates that still plan a part twice as large markedly worse (docs/calibration.md)."""
 
 
@@ -175,3 +177,93 @@ def test_a_part_twice_as_large_plans_about_as_well(archetype: str) -> None:
     single, double = bench_scale.table([1.0, 2.0], [archetype])[archetype]
     assert single is not None and double is not None
     assert double >= single - 0.02
+
+
+def _study_operation(seed: int, index: int) -> tuple[Any, Any]:
+    """A generated operation of the study, planned: its strategy and the chosen pose."""
+    kb, operation = bench.build(bench.spec(seed, index))
+    strategy = plan(kb, operation)
+    assert strategy.chosen is not None
+    return kb, strategy
+
+
+def test_a_shadow_boundary_beside_a_rim_is_not_taken_for_the_rim() -> None:
+    """Found by the study (seed 1, operation 66: a 3.2 mm peg over its hole): the nominal
+    scan has steps within 0.3 mm of the rim where the peg's shadow begins, beside no
+    sample the plan counts; taken for the rim, they lay 0.25 mm outside it on average and
+    pulled the fitted centre 0.065 mm off.  They are no longer expected of the rim."""
+    from apo_kb.sensing.fitting import edge_events
+    from apo_kb.sensing.simulate import (
+        EDGE_STEP_MM,
+        EXPECTED_MM,
+        SimulatedLRF,
+        edge_distance,
+        expected_events,
+        rigid_bodies,
+    )
+
+    kb, s = _study_operation(1, 66)
+    rim = next(f for f in s.features if f.kind == "circular_edge")
+    lrf = SimulatedLRF(kb.sensors["lrf"].value, rigid_bodies(s), s.geometry.engine)
+    events = edge_events(lrf.scan(s.chosen.pose), EDGE_STEP_MM)
+    near = int((edge_distance(rim, events.points) <= EXPECTED_MM).sum())
+    expected = expected_events(lrf, s.chosen, s.features)[rim.id]
+    passing = s.chosen.passing[rim.id].points
+    assert 0 < len(expected) < near  # some steps near the rim are not the rim's
+    for _, _, point in expected:  # each expected one lies beside a counted sample
+        gap = min(float(((point - p) ** 2).sum() ** 0.5) for p in passing)
+        assert gap <= EXPECTED_MM + s.chosen.pose.ray_spacing_mm
+
+
+def test_a_displaced_objects_shadow_beside_an_edge_rejects_its_points() -> None:
+    """The prediction's side of the same cause: an edge point whose face is shadowed by
+    another object within the displacement's reach does not count (seed 1, operation 10:
+    gears, where the gear above shadows the fixed gear's flank)."""
+    kb, operation = bench.build(bench.spec(1, 10))
+    strategy = plan(kb, operation)
+    assert any(
+        "a shadow of gear beside the edge's point" in c.rejected for c in strategy.candidates
+    )
+
+
+def test_a_straight_edges_points_stay_away_from_its_corners() -> None:
+    """Found by the study (seed 1, operation 55: a 10.8 mm block into its hole): the scan
+    line that crossed the hole's corner gave points of both edges to each edge's fit, 0.3 to
+    0.4 mm off, and the fitted offset's error was 0.10 mm where the fit claimed 0.054 mm.
+    The plan now counts an edge's points only its trim (three deviations of its ends'
+    displacement along it) from its ends, and the measurement expects no others."""
+    from apo_kb.planning.features import edge_trim, object_errors
+
+    _, s = _study_operation(1, 55)
+    u = s.operation.instance.uncertainty
+    rotation = s.operation.need.observe_rotation
+    for f in (f for f in s.features if f.kind == "straight_edge"):
+        errors = object_errors(f.slot, s.operation.manipulated, u, rotation, s.lever_mm)
+        trim = edge_trim(f, errors)
+        assert trim > 0
+        along = abs((s.chosen.passing[f.id].points - f.centre) @ f.direction)
+        assert (along <= f.size / 2 - trim + 1e-9).all()
+
+
+def test_a_face_too_small_for_its_margin_gives_no_points() -> None:
+    """Found by the study (seed 1, operation 11: a pin 0.77 mm wide seen with a lateral
+    error of 0.2 mm): points of the surfaces beside the pin's face fell in it, and its
+    plane fit came out 0.15 mm low on average.  A small face's points are now taken only
+    as far from its boundary as its object's errors and the sensor's may move them; this
+    face has no room left (nor, from most poses, the 2.3 mm housing face beside the
+    groove, whose object is off by 0.2 mm), so no pose can measure it."""
+    from apo_kb.planning.candidates import samples
+    from apo_kb.planning.features import face_patch, patch_margin
+
+    kb, operation = bench.build(bench.spec(1, 11))
+    strategy = plan(kb, operation)
+    assert strategy.chosen is None
+    rejected = [c for c in strategy.candidates if not c.rejected.startswith("sensor body")]
+    assert rejected and all(
+        "0 of its points pass (needs 3); no laser line of the scan crosses it" in c.rejected
+        for c in rejected
+    )
+    pin = next(f for f in strategy.features if f.id == "f2")
+    margin = patch_margin(0.0, kb.sensors["lrf"].value.noise)  # the sensor's error alone
+    assert face_patch(pin.size, 10.0, margin) <= 0
+    assert not len(samples(pin, rejected[0].pose, 10.0, 0.0, margin).points)

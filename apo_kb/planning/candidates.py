@@ -21,6 +21,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections import Counter
+from collections.abc import Mapping, Set
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,7 +30,13 @@ from numpy.typing import NDArray
 from apo_kb.contact.subspace import complement_basis
 from apo_kb.contact.vectors import cross, unit_rows
 from apo_kb.models.sensor import Sensor
-from apo_kb.planning.features import VERTICAL, PlannedFeature, face_patch
+from apo_kb.planning.features import (
+    VERTICAL,
+    PlannedFeature,
+    edge_span,
+    face_patch,
+    patch_margin,
+)
 from apo_kb.planning.geometry import SceneGeometry
 from apo_kb.planning.instantiate import Feasible
 from apo_kb.tolerance import TOL
@@ -218,9 +225,13 @@ def working_area(sensor: Sensor, pose: Pose) -> tuple[float, float]:
     return width, 2 * float(sensor.range.max_distance_mm)
 
 
-def samples(f: PlannedFeature, p: Pose, window: float = 0.0) -> Samples:
+def samples(
+    f: PlannedFeature, p: Pose, window: float = 0.0, trim: float = 0.0, margin: float = 0.0
+) -> Samples:
     """Where the scan at ``p`` measures feature ``f`` (see :class:`Samples`); a planar
-    face only on its :func:`~apo_kb.planning.features.face_patch` for ``window``."""
+    face only on its :func:`~apo_kb.planning.features.face_patch` for ``window`` and
+    ``margin``, a straight edge only on its :func:`~apo_kb.planning.features.edge_span`
+    for ``trim``."""
     normal = f.normal if f.normal is not None else VERTICAL
     plane = cross(p.view, p.slit)
     plane = plane / np.linalg.norm(plane)  # normal of every laser plane of the scan
@@ -230,7 +241,7 @@ def samples(f: PlannedFeature, p: Pose, window: float = 0.0) -> Samples:
         if abs(along) <= TOL.planarity:
             return _no_samples()
         t = offset / along
-        on = np.abs(t) <= f.size / 2
+        on = np.abs(t) <= edge_span(f.size, trim) / 2
         points = f.centre + t[on, None] * f.direction
         return _samples(points, np.tile(f.directions[0], (len(points), 1)), p.scan[on], normal)
     u = complement_basis(2, unit_rows(normal[None, :]))
@@ -246,7 +257,10 @@ def samples(f: PlannedFeature, p: Pose, window: float = 0.0) -> Samples:
         origins = np.concatenate([p.scan[on], p.scan[on]])
         return _samples(f.centre + f.size * radial, radial, origins, normal)
     if f.kind == "planar_face":
-        return _face_samples(f, p, plane, offset, normal, u, face_patch(f.size, window))
+        side = face_patch(f.size, window, margin)
+        if side <= 0:
+            return _no_samples()
+        return _face_samples(f, p, plane, offset, normal, u, side)
     return _cylinder_samples(f, p, plane, offset, normal, u)
 
 
@@ -382,9 +396,12 @@ class _Check:
     failures: list[str]
 
 
-def _local_checks(feature: PlannedFeature, c: Candidate, sensor: Sensor, window: float) -> _Check:
-    """Range, field of view and incidence (no ray casting)."""
-    s = samples(feature, c.pose, window)
+def _local_checks(
+    feature: PlannedFeature, c: Candidate, sensor: Sensor, window: float, own: float
+) -> _Check:
+    """Range, field of view and incidence (no ray casting); ``own``: how far the feature's
+    object may move it (:func:`~apo_kb.planning.features.feature_reaches`)."""
+    s = samples(feature, c.pose, window, own, patch_margin(own, sensor.noise))
     p, rng = c.pose, sensor.range
     rays = s.points - s.origins
     dist = np.linalg.norm(rays, axis=1)
@@ -413,10 +430,21 @@ def _local_checks(feature: PlannedFeature, c: Candidate, sensor: Sensor, window:
     return _Check(c, feature, s, ok & ~steep, failures)
 
 
-def _edges_on_surfaces(checks: list[_Check], geometry: SceneGeometry) -> None:
+def _edges_on_surfaces(
+    checks: list[_Check], geometry: SceneGeometry, reach: float, bodies: Mapping[str, Set[str]]
+) -> None:
     """An edge's sample counts only where its face is: of two laser rays aimed a small step
     to either side across the edge (``TOL.edge_probe``), one must end on a surface there.
-    A ray to the edge itself may graze past its boundary, so it cannot tell."""
+    A ray to the edge itself may graze past its boundary, so it cannot tell.
+
+    And only where no shadow lies beside it on its face: the face is seen by the laser and
+    by the camera out to ``reach`` across the edge (``reach``: how far
+    the objects may move relative to each other, :func:`~apo_kb.planning.features.
+    displacement_reach`).  Otherwise a displaced object's shadow can cover the edge, and the
+    step the scan shows beside it is the shadow's boundary, which the measurement takes for
+    the edge (on a peg over its hole, such points lay 0.25 mm off the rim on average).  The
+    shadows of the edge's own object (``bodies``: slot → the objects that move with it)
+    move with the edge, so they do not count."""
     parts = [
         (check, np.flatnonzero(check.ok))
         for check in checks
@@ -435,14 +463,62 @@ def _edges_on_surfaces(checks: list[_Check], geometry: SceneGeometry) -> None:
     length = np.linalg.norm(t - o, axis=1)
     hits, _ = geometry.first_hits(o, (t - o) / length[:, None])
     landed = np.abs(hits - length) <= TOL.visibility * length
-    start = 0
+    start, faces = 0, []
     for check, idx in parts:
         n = len(idx)
-        either = landed[start : start + n] | landed[start + n : start + 2 * n]
-        for j in np.flatnonzero(~either):
+        sides = np.column_stack([landed[start : start + n], landed[start + n : start + 2 * n]])
+        for j in np.flatnonzero(~sides.any(axis=1)):
             check.ok[idx[j]] = False
             check.failures.append("no surface beside the edge's point: the part is not there")
+        faces.append(sides)
         start += 2 * n
+    _shadows_beside(parts, faces, geometry, reach, bodies)
+
+
+def _shadows_beside(
+    parts: list[tuple[_Check, NDArray[np.intp]]],
+    faces: list[NDArray[np.bool_]],
+    geometry: SceneGeometry,
+    reach: float,
+    bodies: Mapping[str, Set[str]],
+) -> None:
+    """Of the edge samples still counted, reject those whose face (the side of the edge
+    where the probe landed, ``faces``) is blocked from the laser or the camera at
+    ``reach`` across the edge by an object that does not move with
+    the edge."""
+    origins, targets, owners = [], [], []
+    for (check, idx), sides in zip(parts, faces, strict=True):
+        p = check.candidate.pose
+        distance = reach
+        for column, sign in enumerate((1.0, -1.0)):
+            keep = np.flatnonzero(sides[:, column] & check.ok[idx])
+            if not len(keep):
+                continue
+            point = (
+                check.samples.points[idx[keep]]
+                + sign * distance * check.samples.measures[idx[keep]]
+            )
+            for offset in (0.0, p.camera - p.origin):
+                origins.append(check.samples.origins[idx[keep]] + offset)
+                targets.append(point)
+                owners.append((check, idx[keep]))
+    if not origins:
+        return
+    o, t = np.concatenate(origins), np.concatenate(targets)
+    length = np.linalg.norm(t - o, axis=1)
+    hits, objects = geometry.first_hits(o, (t - o) / length[:, None])
+    blocked = hits < length * (1 - TOL.visibility)
+    start = 0
+    for check, idx in owners:
+        own = bodies.get(check.feature.slot, frozenset())
+        for j in np.flatnonzero(blocked[start : start + len(idx)]):
+            if check.ok[idx[j]] and objects[start + j] not in own:
+                check.ok[idx[j]] = False
+                check.failures.append(
+                    f"a shadow of {objects[start + j]} beside the edge's point: a displaced "
+                    "object's shadow can cover the edge"
+                )
+        start += len(idx)
 
 
 _FACES = ("planar_face", "cylindrical_face")
@@ -513,10 +589,19 @@ def candidates(
     sensor: Sensor,
     geometry: SceneGeometry,
     window: float = 0.0,
+    reach: float = 0.0,
+    bodies: Mapping[str, Set[str]] | None = None,
+    own: Mapping[str, float] | None = None,
 ) -> list[Candidate]:
     """Every candidate pose of the feasible set, checked; ``window`` is the search window
     of the measurement (:func:`~apo_kb.planning.features.search_window`), which shrinks
-    the part of a planar face whose points count (:func:`~apo_kb.planning.features.face_patch`)."""
+    the part of a planar face whose points count (:func:`~apo_kb.planning.features.face_patch`);
+    ``reach``, how far the objects may move relative to each other
+    (:func:`~apo_kb.planning.features.displacement_reach`), how far beside an edge its
+    face must be free of the shadows of objects that do not move with it (``bodies``: slot
+    → the objects bound to it and those they carry); ``own``, feature id → how far its
+    object's errors may move it (:func:`~apo_kb.planning.features.feature_reaches`), which
+    trims a straight edge's ends and a small face's boundary."""
     target = np.mean([f.centre for f in features], axis=0)
     thetas = azimuths(*feasible.theta_deg, THETA_STEP_DEG)
     e_low, e_high = feasible.elevation_deg
@@ -534,9 +619,11 @@ def candidates(
         if hit:
             c.rejected = f"sensor body collides with {', '.join(hit)}"
         if not c.rejected:
-            checks += [_local_checks(f, c, sensor, window) for f in features]
+            checks += [
+                _local_checks(f, c, sensor, window, (own or {}).get(f.id, 0.0)) for f in features
+            ]
     _lines_of_sight(checks, geometry, "laser")
-    _edges_on_surfaces(checks, geometry)
+    _edges_on_surfaces(checks, geometry, reach, bodies or {})
     _lines_of_sight(checks, geometry, "camera")
     for check in checks:
         c, f = check.candidate, check.feature

@@ -49,7 +49,7 @@ from apo_kb.models.sensor import Sensor
 from apo_kb.models.task_instance import Uncertainty
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.coverage import edge_shift_sigma, enough_points
-from apo_kb.planning.features import VERTICAL, PlannedFeature
+from apo_kb.planning.features import VERTICAL, PlannedFeature, object_errors
 from apo_kb.tolerance import TOL
 
 __all__ = [
@@ -245,16 +245,10 @@ def predict(c: Candidate, ctx: Context) -> Prediction:
 
 def _enough(f: PlannedFeature, c: Candidate, ctx: Context) -> float:
     """:func:`~apo_kb.planning.coverage.enough_points` with the errors of ``f``'s object."""
-    u = ctx.uncertainty
     shift = 0.0
     if f.kind == "straight_edge":
-        if f.slot == ctx.manipulated:
-            turn = u.robot_position_sigma_mm / (ctx.lever_mm or 1.0) if ctx.rotation else 0.0
-            xy = z = u.robot_position_sigma_mm
-        else:
-            turn = math.radians(u.object_rotation_sigma_deg) if ctx.rotation else 0.0
-            xy, z = u.object_position_sigma_mm, 0.0
-        shift = edge_shift_sigma(f, c.pose, xy, z, turn)
+        errors = object_errors(f.slot, ctx.manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)
+        shift = edge_shift_sigma(f, c.pose, *errors)
     return enough_points(f, c.passing[f.id], shift)
 
 

@@ -28,16 +28,25 @@ from apo_kb.contact.subspace import complement_basis, float_rank, span_basis
 from apo_kb.contact.vectors import DegenerateGeometryError, as_directions, cross, unit_rows
 from apo_kb.exceptions import ApoKbError
 from apo_kb.models.features import FeatureKind, Measures
+from apo_kb.models.sensor import Noise
+from apo_kb.models.task_instance import Uncertainty
 from apo_kb.tolerance import TOL
 
 __all__ = [
     "VERTICAL",
     "FeatureGeometryError",
     "PlannedFeature",
+    "displacement_reach",
+    "edge_span",
+    "edge_trim",
     "face_patch",
+    "feature_reaches",
     "measured",
     "measures_all",
     "missing_directions",
+    "object_errors",
+    "own_reach",
+    "patch_margin",
     "search_window",
     "smallest_spanning",
 ]
@@ -181,37 +190,151 @@ def smallest_spanning(
     return None
 
 
-def search_window(
+def displacement_reach(
     features: Sequence[PlannedFeature],
     object_sigma_mm: float,
     robot_sigma_mm: float,
     rotation_sigma_deg: float,
     rotation: bool,
 ) -> float:
-    """How far from where it is expected a feature's points are looked for in a scan:
-    three deviations of the position errors (and of the rotation's, at the farthest
-    feature, when the rotation is observed), plus 1 mm.  The measurement procedure uses
-    it (``sensing/simulate.py``), so the prediction does too.
+    """How far a feature may be from where it is expected: three deviations of the
+    position errors (and of the rotation's, at the farthest feature, when the rotation is
+    observed).  Two objects' surfaces, such as an edge and the boundary of another
+    object's shadow beside it, may move this far relative to each other.
 
     Example:
-        >>> round(search_window([], 0.1, 0.03, 0.0, False), 6)
-        1.3
+        >>> round(displacement_reach([], 0.1, 0.03, 0.0, False), 6)
+        0.3
     """
     reach = max((float(np.hypot(*f.centre[:2])) + f.size / 2 for f in features), default=0.0)
     turn = math.radians(rotation_sigma_deg) * reach if rotation else 0.0
-    return 3 * max(object_sigma_mm, robot_sigma_mm, turn) + 1.0
+    return 3 * max(object_sigma_mm, robot_sigma_mm, turn)
 
 
-def face_patch(size: float, window: float) -> float:
+def search_window(reach: float) -> float:
+    """How far from where it is expected a feature's points are looked for in a scan: the
+    :func:`displacement_reach`, plus ``TOL.search_margin_mm``.  The measurement procedure
+    uses it (``sensing/simulate.py``), so the prediction does too.
+
+    Example:
+        >>> round(search_window(displacement_reach([], 0.1, 0.03, 0.0, False)), 6)
+        1.3
+    """
+    return reach + TOL.search_margin_mm
+
+
+def edge_span(size: float, trim: float) -> float:
+    """The length of a straight edge whose points a scan's line fit uses: the edge less
+    ``trim`` (:func:`edge_trim`) at each end, where its corner may have moved and the
+    edge that meets it there gives points too (on a generated square hole, such points
+    lay 0.3-0.4 mm off the edge, against 0.08 mm elsewhere).
+
+    Example:
+        >>> edge_span(10.0, 0.3), edge_span(0.5, 0.3)
+        (9.4, 0.0)
+    """
+    return max(size - 2 * trim, 0.0)
+
+
+def object_errors(
+    slot: str, manipulated: str, u: Uncertainty, rotation: bool, lever_mm: float | None
+) -> tuple[float, float, float]:
+    """The position errors of the object bound to ``slot`` before sensing: per horizontal
+    axis, vertical (mm), and about the vertical (rad, 0 when the rotation is not
+    observed).  The manipulated object has the robot's; the others the localisation's."""
+    if slot == manipulated:
+        turn = u.robot_position_sigma_mm / (lever_mm or 1.0) if rotation else 0.0
+        return u.robot_position_sigma_mm, u.robot_position_sigma_mm, turn
+    turn = math.radians(u.object_rotation_sigma_deg) if rotation else 0.0
+    return u.object_position_sigma_mm, 0.0, turn
+
+
+def feature_reaches(
+    features: Sequence[PlannedFeature],
+    manipulated: str,
+    u: Uncertainty,
+    rotation: bool,
+    lever_mm: float | None,
+) -> dict[str, float]:
+    """Feature id → how far its object's errors (:func:`object_errors`) may move it: a
+    straight edge's :func:`edge_trim`, any other feature's :func:`own_reach`."""
+    out = {}
+    for f in features:
+        errors = object_errors(f.slot, manipulated, u, rotation, lever_mm)
+        out[f.id] = edge_trim(f, errors) if f.kind == "straight_edge" else own_reach(f, errors)
+    return out
+
+
+def own_reach(f: PlannedFeature, errors: tuple[float, float, float]) -> float:
+    """Three deviations of how far a feature's object's ``errors`` may move its farthest
+    point, in any direction.
+
+    Example:
+        >>> f = PlannedFeature("f", "peg", "planar_face", "planar_face",
+        ...     np.array([[0.0, 0, 1]]), False, np.array([3.0, 4, 0]), 2.0)
+        >>> round(own_reach(f, (0.1, 0.0, 0.01)), 6)
+        0.349857
+    """
+    xy, z, turn = errors
+    lever = float(np.hypot(*f.centre[:2])) + f.size / 2
+    return 3 * math.sqrt(xy**2 + z**2 + (turn * lever) ** 2)
+
+
+def edge_trim(f: PlannedFeature, errors: tuple[float, float, float]) -> float:
+    """How far a straight edge's ends may move along it: three deviations of its object's
+    ``errors`` (:func:`object_errors`) along the edge's direction (a turn about the
+    vertical moves both ends along it alike).  0 for other kinds.
+
+    Example:
+        >>> f = PlannedFeature("e", "hole", "straight_edge", "straight_edge",
+        ...     np.array([[0.0, 1, 0]]), False, np.array([0.0, -5, 0]), 10.0,
+        ...     np.array([1.0, 0, 0]))
+        >>> round(edge_trim(f, (0.1, 0.0, 0.01)), 6)
+        0.33541
+    """
+    if f.kind != "straight_edge" or f.direction is None:
+        return 0.0
+    xy, z, turn = errors
+    u = f.direction / np.linalg.norm(f.direction)
+    lever = float(-f.centre[1] * u[0] + f.centre[0] * u[1])  # (z × centre) · u
+    return 3 * math.sqrt(xy**2 * (u[0] ** 2 + u[1] ** 2) + z**2 * u[2] ** 2 + (turn * lever) ** 2)
+
+
+def face_patch(size: float, window: float, margin: float = 0.0) -> float:
     """The side of the square of a planar face whose points a scan's plane fit uses: the
     face shrunk by the search window on every side, so that no neighbouring surface of a
     displaced object falls in it, but never less than twice the window; a face no wider
-    than that is used whole (the fit's level filter then drops a neighbour's points).
+    than that is used whole less ``margin`` (:func:`patch_margin`) on every side (the
+    fit's level filter then drops a neighbour's points, where there are enough of the
+    face's); 0 or less: the face cannot be measured apart from its neighbours.
     Before 2026-12-16 the patch did not grow with the face: with a window of 1.3 mm, a
     2.6 mm face kept all of it and a 4 mm face only 1.4 mm.
 
     Example:
         >>> round(face_patch(6.0, 1.3), 6), face_patch(4.0, 1.3), face_patch(2.0, 1.3)
         (3.4, 2.6, 2.0)
+        >>> round(face_patch(2.0, 1.3, 0.4), 6), round(face_patch(0.7, 1.3, 0.4), 6)
+        (1.2, -0.1)
     """
-    return max(size - 2 * window, min(size, 2 * window))
+    return max(size - 2 * window, min(size - 2 * margin, 2 * window))
+
+
+PATCH_SIGMAS = 3.0
+"""Deviations of a point's error that a face's patch keeps from the face's boundary."""
+
+
+def patch_margin(reach: float, noise: Noise) -> float:
+    """How far from a small face's boundary its points are taken: how far its object may
+    move it (``reach``, :func:`own_reach`) and ``PATCH_SIGMAS`` deviations of a point's
+    error in any direction, combined.  A point near the boundary may be a neighbouring surface's,
+    moved into the face by the displacement or by the sensor's error (its lateral error
+    along the slit, above all): on a generated pin of width 0.77 mm seen with a lateral
+    error of 0.2 mm, the face's plane fit came out 0.15 mm low on average.
+
+    Example:
+        >>> from types import SimpleNamespace as S
+        >>> round(patch_margin(0.3, S(sigma_range_mm=0.05, sigma_lateral_mm=0.1)), 3)
+        0.45
+    """
+    point = math.hypot(noise.sigma_range_mm, noise.sigma_lateral_mm)
+    return math.hypot(reach, PATCH_SIGMAS * point)

@@ -20,7 +20,12 @@ from apo_kb.kb import KnowledgeBase
 from apo_kb.models.sensor import Sensor
 from apo_kb.planning.candidates import Candidate, candidates
 from apo_kb.planning.evaluation import EVALUATORS, Context, observe_basis, predict
-from apo_kb.planning.features import PlannedFeature, search_window
+from apo_kb.planning.features import (
+    PlannedFeature,
+    displacement_reach,
+    feature_reaches,
+    search_window,
+)
 from apo_kb.planning.geometry import SceneGeometry, SceneGeometryError, scene_geometry
 from apo_kb.planning.instantiate import (
     Feasible,
@@ -248,15 +253,23 @@ def _evaluate(strategy: Strategy, sensor: Sensor, geometry: SceneGeometry) -> St
     op, evaluator = strategy.operation, strategy.evaluator
     strategy.geometry = geometry
     u = op.instance.uncertainty
-    window = search_window(
+    errors = (
         strategy.features,
         u.object_position_sigma_mm,
         u.robot_position_sigma_mm,
         u.object_rotation_sigma_deg,
         op.need.observe_rotation,
     )
+    reach = displacement_reach(*errors)
+    window = search_window(reach)
     try:
-        found = candidates(strategy.features, strategy.feasible, sensor, geometry, window)
+        bodies = {b.slot: {b.object, *b.carries} for b in op.instance.bindings}
+        own = feature_reaches(
+            strategy.features, op.manipulated, u, op.need.observe_rotation, strategy.lever_mm
+        )
+        found = candidates(
+            strategy.features, strategy.feasible, sensor, geometry, window, reach, bodies, own
+        )
         strategy.warnings = geometry.warnings
     except SceneGeometryError as error:
         raise PlanningError(str(error)) from error

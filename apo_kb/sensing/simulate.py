@@ -57,7 +57,14 @@ from apo_kb.planning.evaluation import (
     priors,
     success_probability,
 )
-from apo_kb.planning.features import PlannedFeature, face_patch, search_window
+from apo_kb.planning.features import (
+    PlannedFeature,
+    displacement_reach,
+    face_patch,
+    feature_reaches,
+    patch_margin,
+    search_window,
+)
 from apo_kb.planning.geometry import pose_matrix
 from apo_kb.planning.instantiate import PlanningError
 from apo_kb.planning.strategy import Strategy, plan
@@ -213,13 +220,18 @@ class _Trial:
         }
         # how far a feature may be from where it is expected: three deviations of the
         # position errors (and of the rotation's, at the farthest feature), plus a margin
-        self.window = search_window(
+        errors = (
             s.features,
             u.object_position_sigma_mm,
             self.sigma_robot,
             u.object_rotation_sigma_deg,
             self.rotation,
         )
+        self.window = search_window(displacement_reach(*errors))
+        # a small face's points are taken as far from its boundary as its object's errors
+        # and the sensor's may move them
+        own = feature_reaches(s.features, self.manip_slot, u, self.rotation, s.lever_mm)
+        self.margins = {k: patch_margin(v, lrf.sensor.noise) for k, v in own.items()}
         self.outlier_mm = OUTLIER_SIGMAS * _point_sigma(lrf.sensor.noise, 0.0)
         # where the rays fall along the slit, as a fraction of their spacing: the sensor's
         # arm does not place the rays to a fraction of their spacing, so each scan draws it
@@ -271,7 +283,7 @@ class _Trial:
                     f,
                     lines,
                     edges.get(f.id, np.zeros((0, 3))),
-                    self.window,
+                    (self.window, self.margins[f.id]),
                     self.q,
                     self.rotation,
                     self.outlier_mm,
@@ -370,14 +382,37 @@ Expected = dict[str, list[tuple[int, int, FloatArray]]]
 
 def expected_events(lrf: SimulatedLRF, c: Candidate, features: list[PlannedFeature]) -> Expected:
     """Model-based prediction: the edge events of each feature in a noise-free scan of the
-    nominal scene from the same pose."""
+    nominal scene from the same pose, where the plan counts the feature's points.
+
+    An event counts for a feature when it lies within ``EXPECTED_MM`` of the feature and
+    within ``EXPECTED_MM`` plus one ray spacing of one of the candidate's passing samples
+    on the same laser line.  Without the second condition the boundary of another object's
+    shadow that falls near the edge, where the plan sees no edge, was taken for it (on a
+    peg over its hole, such events lay 0.25 mm off the rim on average)."""
     events = edge_events(lrf.scan(c.pose), EDGE_STEP_MM)
     out = {}
     for f in features:
         if f.kind in ("straight_edge", "circular_edge") and len(events.points):
-            near = np.flatnonzero(edge_distance(f, events.points) <= EXPECTED_MM)
-            out[f.id] = [(int(events.line[i]), int(events.side[i]), events.points[i]) for i in near]
+            near = edge_distance(f, events.points) <= EXPECTED_MM
+            near &= _planned(events, c, f.id)
+            out[f.id] = [
+                (int(events.line[i]), int(events.side[i]), events.points[i])
+                for i in np.flatnonzero(near)
+            ]
     return out
+
+
+def _planned(events: EdgeEvents, c: Candidate, feature_id: str) -> NDArray[np.bool_]:
+    """Which events lie beside one of the candidate's passing samples of the feature, on
+    the same laser line."""
+    s = c.passing.get(feature_id)
+    if s is None or not len(s.points):
+        return np.zeros(len(events.points), dtype=bool)
+    p = c.pose
+    line = np.argmin(np.linalg.norm(s.origins[:, None, :] - p.scan[None, :, :], axis=2), axis=1)
+    same = events.line[:, None] == line[None, :]
+    distance = np.linalg.norm(events.points[:, None, :] - s.points[None, :, :], axis=2)
+    return np.asarray((same & (distance <= EXPECTED_MM + p.ray_spacing_mm)).any(axis=1))
 
 
 def _match(events: EdgeEvents, expected: Expected, reach_mm: float) -> dict[str, FloatArray]:
@@ -434,16 +469,21 @@ def _measure(
     f: PlannedFeature,
     lines: list[ScanLine],
     edges: FloatArray,
-    window: float,
+    reaches: tuple[float, float],
     q: FloatArray,
     rotation: bool,
     outlier_mm: float,
     edge_outlier_mm: float,
 ) -> Measured:
-    """Rows, measured values and noise of one feature, from its fit to the scan (a face's
-    points farther than ``outlier_mm`` from their median level are left out; an edge's
-    farther than ``edge_outlier_mm`` from its first fit are left out of a second one)."""
+    """Rows, measured values and noise of one feature, from its fit to the scan
+    (``reaches``: the search window and a small face's
+    :func:`~apo_kb.planning.features.patch_margin`; a face's points farther
+    than ``outlier_mm`` from their median level are left out; an edge's farther than
+    ``edge_outlier_mm`` from its first fit are left out of a second one; an edge's points
+    are those matched to :func:`expected_events`, which lie on its planned samples, so a
+    straight edge's on its :func:`~apo_kb.planning.features.edge_span`)."""
     c = f.centre
+    window, margin = reaches
     if f.kind == "straight_edge":
         assert f.direction is not None
         chosen = edges[edge_distance(f, edges) <= window]
@@ -473,7 +513,7 @@ def _measure(
         rel = points - c
         # the patch, shrunk by the window so that no neighbouring surface of a displaced
         # object falls in it
-        half = face_patch(f.size, window) / 2
+        half = face_patch(f.size, window, margin) / 2
         in_plane = np.abs(rel @ complement_basis(2, n[None, :]).T).max(axis=1)
         chosen = points[(np.abs(rel @ n) <= window) & (in_plane <= half)]
         # without the points off the face's level (a neighbouring face's): the median is

@@ -11,6 +11,7 @@ from __future__ import annotations
 import copy
 from functools import cache
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -30,8 +31,11 @@ def _geometry(scene: str) -> SceneGeometry:
 
 
 def _predicted(kb: KnowledgeBase, operation: str) -> float:
+    """The chosen pose's prediction; 0 when no pose is feasible (nothing to predict)."""
     s = plan(kb, operation, geometry=_geometry(kb.instances[operation].value.scene))
-    assert s.chosen is not None and s.chosen.probability is not None
+    if s.chosen is None:
+        return 0.0
+    assert s.chosen.probability is not None
     return s.chosen.probability
 
 
@@ -62,6 +66,13 @@ def _with_noise(sensor_id: str, factor: float) -> KnowledgeBase:
 
 def _not_lower(after: float, before: float) -> bool:
     return after >= before - TOL.round_off * max(1.0, before)
+
+
+@pytest.mark.parametrize("operation", OPERATIONS)
+def test_every_bundled_operation_plans_so_the_comparisons_are_not_with_zero(
+    operation: str,
+) -> None:
+    assert _predicted(KB, operation) > 0.0
 
 
 FACTORS = st.sampled_from([1.25, 1.5, 2.0, 3.0])

@@ -122,9 +122,9 @@ def test_an_edge_point_of_the_other_slot_edge_does_not_pull_the_fit() -> None:
     points = np.column_stack([x, rng.normal(0, 0.01, 11), np.zeros(11)])
     points = np.vstack([points, [[5.5, 1.2, 0.0]]])
     q = np.array([[0.0, 1.0, 0.0]])
-    _, values, _ = _measure(edge, [], points, 2.0, q, False, 0.3, 0.4)
+    _, values, _ = _measure(edge, [], points, (2.0, 0.0), q, False, 0.3, 0.4)
     assert abs(float(values[0])) < 0.02
-    _, pulled, _ = _measure(edge, [], points, 2.0, q, False, 0.3, 10.0)  # no point left out
+    _, pulled, _ = _measure(edge, [], points, (2.0, 0.0), q, False, 0.3, 10.0)  # no point left out
     assert abs(float(pulled[0])) > 0.05
 
 
