@@ -86,7 +86,7 @@ class Tolerance:
 
     search_margin_mm: float = 1.0
     """What a scan's search window adds to the three deviations of the displacement
-    within which a feature's points are looked for (``planning/features.search_window``)."""
+    within which a feature's points are looked for (``sensor_geometry/features.search_window``)."""
 
     length: float = 1e-9
     """Relative length below which two points coincide or a length is zero

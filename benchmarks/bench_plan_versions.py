@@ -22,9 +22,17 @@ from pathlib import Path
 def main() -> None:
     root = Path(sys.argv[1]).resolve()
     sys.path.insert(0, str(root))  # the checkout's own apo_kb, not the installed one
+    import importlib
+
     from apo_kb import kb as catalogue
-    from apo_kb.planning.geometry import scene_geometry
     from apo_kb.planning.strategy import plan
+
+    # the scene geometry moved from planning/ to sensor_geometry/ on 2026-12-16
+    try:
+        scene = importlib.import_module("apo_kb.sensor_geometry.scene")
+    except ImportError:
+        scene = importlib.import_module("apo_kb.planning.geometry")
+    scene_geometry = scene.scene_geometry
 
     # read_catalog since the public API took the name load_catalog
     read = getattr(catalogue, "read_catalog", None) or catalogue.load_catalog

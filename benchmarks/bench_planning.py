@@ -21,8 +21,8 @@ import time
 import numpy as np
 
 from apo_kb.kb import default_catalog, read_catalog
-from apo_kb.planning.geometry import SceneGeometry, scene_geometry
 from apo_kb.planning.strategy import plan
+from apo_kb.sensor_geometry.scene import SceneGeometry, scene_geometry
 
 
 def main() -> int:

@@ -232,7 +232,7 @@ def test_a_straight_edges_points_stay_away_from_its_corners() -> None:
     0.4 mm off, and the fitted offset's error was 0.10 mm where the fit claimed 0.054 mm.
     The plan now counts an edge's points only its trim (three deviations of its ends'
     displacement along it) from its ends, and the measurement expects no others."""
-    from apo_kb.planning.features import edge_trim, object_errors
+    from apo_kb.sensor_geometry.features import edge_trim, object_errors
 
     _, s = _study_operation(1, 55)
     u = s.operation.instance.uncertainty
@@ -252,8 +252,8 @@ def test_a_face_too_small_for_its_margin_gives_no_points() -> None:
     as far from its boundary as its object's errors and the sensor's may move them; this
     face has no room left (nor, from most poses, the 2.3 mm housing face beside the
     groove, whose object is off by 0.2 mm), so no pose can measure it."""
-    from apo_kb.planning.candidates import samples
-    from apo_kb.planning.features import face_patch, patch_margin
+    from apo_kb.sensor_geometry.features import face_patch, patch_margin
+    from apo_kb.sensor_geometry.samples import samples
 
     kb, operation = bench.build(bench.spec(1, 11))
     strategy = plan(kb, operation)

@@ -310,9 +310,9 @@ def _strategy_lines(
     site: _Site, kb: KnowledgeBase, instance_id: str, figures: list[dict[str, str]]
 ) -> list[str]:
     """The planned strategy of an instance, in a few lines, and its candidates' SVG."""
-    from apo_kb.planning.geometry import SceneGeometryError
     from apo_kb.planning.instantiate import PlanningError
     from apo_kb.planning.strategy import plan, strategy_svg
+    from apo_kb.sensor_geometry.scene import SceneGeometryError
 
     try:
         s = plan(kb, instance_id)

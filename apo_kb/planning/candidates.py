@@ -10,10 +10,10 @@ elevation range, at the middle of the standoff range.
 
 A candidate is rejected, with its reason, when the sensor body, grown to hold
 its whole scan, collides with the scene (other robots included), or when a feature
-has fewer than its primitive's ``min_points`` samples (:func:`samples`: where the
-scan's laser planes cross it) that are within range, field of view and working
-area, reached by the laser, seen by the camera, and not too steeply inclined to
-the laser.
+has fewer than its primitive's ``min_points`` samples
+(:func:`~apo_kb.sensor_geometry.samples.samples`: where the scan's laser planes cross
+it) that are within range, field of view and working area, reached by the laser, seen
+by the camera, and not too steeply inclined to the laser.
 """
 
 from __future__ import annotations
@@ -27,114 +27,26 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from apo_kb.contact.subspace import complement_basis
-from apo_kb.contact.vectors import cross, unit_rows
+from apo_kb.contact.vectors import cross
 from apo_kb.models.sensor import Sensor
-from apo_kb.planning.features import (
-    VERTICAL,
-    PlannedFeature,
-    edge_span,
-    face_patch,
-    patch_margin,
-)
-from apo_kb.planning.geometry import SceneGeometry
 from apo_kb.planning.instantiate import Feasible
+from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, patch_margin
+from apo_kb.sensor_geometry.pose import Pose, pose, working_area
+from apo_kb.sensor_geometry.samples import Samples, samples
+from apo_kb.sensor_geometry.scene import SceneGeometry
 from apo_kb.tolerance import TOL
 
 __all__ = [
-    "RAYS_PER_LINE",
-    "SCAN_POSITIONS",
     "THETA_STEP_DEG",
     "Candidate",
-    "Pose",
-    "Samples",
     "azimuths",
     "candidates",
-    "pose",
-    "samples",
-    "scan_lines",
-    "working_area",
 ]
 
 FloatArray = NDArray[np.float64]
 
 THETA_STEP_DEG = 5.0
 """Spacing of the candidate azimuths."""
-
-SCAN_POSITIONS = 11
-"""Laser lines of a scan (positions along the insertion direction), at least; a sensor's
-``scan_pitch_mm`` adds lines to a longer scan (:func:`scan_lines`)."""
-
-RAYS_PER_LINE = 241
-"""Rays (measured points) per laser line, spread over the slit's width at the standoff."""
-
-
-@dataclass(frozen=True)
-class Pose:
-    """A sensor pose at the middle of its scan."""
-
-    theta_deg: float
-    """Azimuth of the laser."""
-
-    elevation_deg: float
-    """Angle of the view below the horizontal."""
-
-    standoff_mm: float
-    """Distance to the target."""
-
-    origin: FloatArray
-    """Laser origin."""
-
-    view: FloatArray
-    """Unit view direction (towards the target)."""
-
-    slit: FloatArray
-    """Unit direction of the laser line (horizontal, across the view)."""
-
-    camera: FloatArray
-    """Camera position (at the baseline from the laser, off the laser plane)."""
-
-    scan: FloatArray
-    """Laser origins of the scan (rows), parallel to the insertion direction."""
-
-    ray_spacing_mm: float
-    """Spacing of the laser's rays along the slit at the standoff."""
-
-
-@dataclass(frozen=True)
-class Samples:
-    """Where a scan from one pose measures a feature: one row per sample.
-
-    Every sample lies where one of the scan's laser planes crosses the feature: an edge
-    crossing is one edge point; a face's crossing (a segment of a plane's patch, a curve on
-    a cylinder) is sampled evenly, each sample standing for its share of the rays there.
-    """
-
-    points: FloatArray
-    """Sample points on the feature (rows)."""
-
-    normals: FloatArray
-    """Surface normal at each sample (for the incidence)."""
-
-    measures: FloatArray
-    """Unit direction each sample measures: across a straight edge, radial on a circle or
-    cylinder, the normal of a plane."""
-
-    origins: FloatArray
-    """Laser origin of the scan line that measures each sample."""
-
-    weight: FloatArray
-    """Measured points each sample stands for."""
-
-    def subset(self, keep: NDArray[np.bool_]) -> Samples:
-        """The samples where ``keep`` holds."""
-        return Samples(
-            self.points[keep],
-            self.normals[keep],
-            self.measures[keep],
-            self.origins[keep],
-            self.weight[keep],
-        )
 
 
 @dataclass
@@ -160,211 +72,6 @@ class Candidate:
     def feasible(self) -> bool:
         """Whether no check rejected the candidate."""
         return not self.rejected
-
-
-def scan_lines(sensor: Sensor, scan_length: float) -> int:
-    """How many laser lines a scan of ``scan_length`` takes: :data:`SCAN_POSITIONS`, or as
-    many as keep them ``scan_pitch_mm`` apart when the sensor gives one.
-
-    Example:
-        >>> from types import SimpleNamespace as S
-        >>> lrf = S(range=S(scan_pitch_mm=2.0))
-        >>> scan_lines(lrf, 20.0), scan_lines(lrf, 20.2), scan_lines(lrf, 40.0)
-        (11, 12, 21)
-    """
-    pitch = sensor.range.scan_pitch_mm
-    if pitch is None:
-        return SCAN_POSITIONS
-    steps = math.ceil(scan_length / pitch - TOL.round_off)
-    return max(SCAN_POSITIONS, steps + 1)
-
-
-def pose(
-    target: FloatArray,
-    theta: float,
-    elevation: float,
-    standoff: float,
-    sensor: Sensor,
-    scan_length: float,
-) -> Pose:
-    """The pose looking at ``target`` from ``theta``/``elevation`` at ``standoff``."""
-    t, e = np.radians(theta), np.radians(elevation)
-    view = np.array([np.cos(e) * np.cos(t), np.cos(e) * np.sin(t), -np.sin(e)])
-    slit = np.array([-np.sin(t), np.cos(t), 0.0])
-    origin = target - standoff * view
-    off_plane = cross(view, slit)
-    # The camera sits off the laser plane, on its lower side: it looks at the features at a
-    # shallower angle than the laser, under whatever holds the manipulated object.
-    camera = origin - (sensor.baseline_mm or 0.0) * off_plane / np.linalg.norm(off_plane)
-    lines = scan_lines(sensor, scan_length)
-    offsets = np.linspace(-0.5, 0.5, lines)[:, None] * scan_length * VERTICAL
-    width = sensor.range.slit_width_mm or 2 * standoff * math.tan(
-        math.radians(sensor.range.fov_deg / 2)
-    )
-    return Pose(
-        theta,
-        elevation,
-        standoff,
-        origin,
-        view,
-        slit,
-        camera,
-        origin + offsets,
-        width / (RAYS_PER_LINE - 1),
-    )
-
-
-def working_area(sensor: Sensor, pose: Pose) -> tuple[float, float]:
-    """Where a laser line keeps its points: the extent along the slit (at the standoff) and
-    the depth range about the standoff, along the view (``working_area_mm``; without it, the
-    whole slit and the sensor's whole range)."""
-    if sensor.range.working_area_mm is not None:
-        along, across = sensor.range.working_area_mm
-        return float(along), float(across)
-    width = pose.ray_spacing_mm * (RAYS_PER_LINE - 1)
-    return width, 2 * float(sensor.range.max_distance_mm)
-
-
-def samples(
-    f: PlannedFeature, p: Pose, window: float = 0.0, trim: float = 0.0, margin: float = 0.0
-) -> Samples:
-    """Where the scan at ``p`` measures feature ``f`` (see :class:`Samples`); a planar
-    face only on its :func:`~apo_kb.planning.features.face_patch` for ``window`` and
-    ``margin``, a straight edge only on its :func:`~apo_kb.planning.features.edge_span`
-    for ``trim``."""
-    normal = f.normal if f.normal is not None else VERTICAL
-    plane = cross(p.view, p.slit)
-    plane = plane / np.linalg.norm(plane)  # normal of every laser plane of the scan
-    offset = (p.scan - f.centre) @ plane  # each laser plane's offset from the feature centre
-    if f.kind == "straight_edge" and f.direction is not None:
-        along = float(f.direction @ plane)
-        if abs(along) <= TOL.planarity:
-            return _no_samples()
-        t = offset / along
-        on = np.abs(t) <= edge_span(f.size, trim) / 2
-        points = f.centre + t[on, None] * f.direction
-        return _samples(points, np.tile(f.directions[0], (len(points), 1)), p.scan[on], normal)
-    u = complement_basis(2, unit_rows(normal[None, :]))
-    if f.kind == "circular_edge":
-        a, b = float(u[0] @ plane), float(u[1] @ plane)
-        reach = math.hypot(a, b) * f.size
-        if reach <= TOL.length:
-            return _no_samples()
-        on = np.abs(offset) <= reach
-        spread = np.arccos(offset[on] / reach)
-        phi = math.atan2(b, a) + np.concatenate([spread, -spread])
-        radial = np.cos(phi)[:, None] * u[0] + np.sin(phi)[:, None] * u[1]
-        origins = np.concatenate([p.scan[on], p.scan[on]])
-        return _samples(f.centre + f.size * radial, radial, origins, normal)
-    if f.kind == "planar_face":
-        side = face_patch(f.size, window, margin)
-        if side <= 0:
-            return _no_samples()
-        return _face_samples(f, p, plane, offset, normal, u, side)
-    return _cylinder_samples(f, p, plane, offset, normal, u)
-
-
-FACE_SAMPLES_PER_LINE = 5
-"""Samples that stand for one laser line's crossing of a face."""
-
-
-def _face_samples(
-    f: PlannedFeature,
-    p: Pose,
-    plane: FloatArray,
-    offset: FloatArray,
-    normal: FloatArray,
-    u: FloatArray,
-    side: float,
-) -> Samples:
-    """A square patch of side ``side`` about the face's centre: where each laser plane
-    crosses it, a segment, sampled evenly, each sample standing for its share of the
-    segment's rays."""
-    along = cross(plane, normal)
-    if float(np.linalg.norm(along)) <= TOL.planarity:
-        return _no_samples()
-    along = along / np.linalg.norm(along)
-    slope = u @ plane  # the laser planes' normal, within the face
-    # each plane's foot in the face (from its centre), then the part of its line in the square
-    foot = (offset / float(slope @ slope))[:, None] * (slope @ u)[None, :]
-    start, direction = foot @ u.T, u @ along  # in the face's axes
-    half = side / 2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t1 = (-half - start) / direction
-        t2 = (half - start) / direction
-    inside = np.abs(start) <= half  # lines parallel to an axis: inside its band, or not
-    low = np.where(
-        np.isnan(t1) | np.isinf(t1), np.where(inside, -np.inf, np.inf), np.minimum(t1, t2)
-    )
-    high = np.where(
-        np.isnan(t2) | np.isinf(t2), np.where(inside, np.inf, -np.inf), np.maximum(t1, t2)
-    )
-    low, high = low.max(axis=1), high.min(axis=1)
-    crossed = high - low > TOL.length
-    share = (high - low)[crossed] / FACE_SAMPLES_PER_LINE
-    t = low[crossed, None] + (np.arange(FACE_SAMPLES_PER_LINE) + 0.5)[None, :] * share[:, None]
-    points = (f.centre + foot[crossed])[:, None, :] + t[..., None] * along
-    count = FACE_SAMPLES_PER_LINE
-    return _samples(
-        points.reshape(-1, 3),
-        np.tile(f.directions[0], (len(share) * count, 1)),
-        np.repeat(p.scan[crossed], count, axis=0),
-        normal,
-        np.repeat(share / p.ray_spacing_mm, count),
-    )
-
-
-CYLINDER_ANGLES = 24
-"""Angles a cylinder is sampled at, per laser line."""
-
-
-def _cylinder_samples(
-    f: PlannedFeature,
-    p: Pose,
-    plane: FloatArray,
-    offset: FloatArray,
-    axis: FloatArray,
-    u: FloatArray,
-) -> Samples:
-    """A cylinder of radius ``size`` about ``axis`` through the centre, ``±0.8 size`` along
-    it: where each laser plane crosses it, at evenly spaced angles."""
-    rise = float(axis @ plane)
-    if abs(rise) <= TOL.planarity:
-        return _no_samples()
-    angles = np.radians(np.arange(CYLINDER_ANGLES) * 360.0 / CYLINDER_ANGLES)
-    radial = np.cos(angles)[:, None] * u[0] + np.sin(angles)[:, None] * u[1]
-    height = (-offset[:, None] - f.size * (radial @ plane)[None, :]) / rise  # (lines, angles)
-    line, angle = np.nonzero(np.abs(height) <= 0.8 * f.size)
-    points = f.centre + f.size * radial[angle] + height[line, angle][:, None] * axis
-    weight = f.size * 2 * math.pi / CYLINDER_ANGLES / p.ray_spacing_mm
-    # the surface normal at each sample is its radial direction, which it also measures
-    normals = radial[angle].reshape(-1, 3)
-    return Samples(
-        points.reshape(-1, 3), normals, normals, p.scan[line], np.full(len(line), weight)
-    )
-
-
-def _samples(
-    points: FloatArray,
-    measures: FloatArray,
-    origins: FloatArray,
-    normal: FloatArray,
-    weight: FloatArray | None = None,
-) -> Samples:
-    """Samples with one surface normal (weight 1 each unless given)."""
-    n = len(points)
-    return Samples(
-        points.reshape(-1, 3),
-        np.tile(normal, (n, 1)),
-        measures.reshape(-1, 3),
-        origins.reshape(-1, 3),
-        np.ones(n) if weight is None else weight,
-    )
-
-
-def _no_samples() -> Samples:
-    empty = np.zeros((0, 3))
-    return Samples(empty, empty, empty, empty, np.zeros(0))
 
 
 def _swept_size(sensor: Sensor, scan_length: float, p: Pose) -> list[float]:
@@ -400,7 +107,7 @@ def _local_checks(
     feature: PlannedFeature, c: Candidate, sensor: Sensor, window: float, own: float
 ) -> _Check:
     """Range, field of view and incidence (no ray casting); ``own``: how far the feature's
-    object may move it (:func:`~apo_kb.planning.features.feature_reaches`)."""
+    object may move it (:func:`~apo_kb.sensor_geometry.features.feature_reaches`)."""
     s = samples(feature, c.pose, window, own, patch_margin(own, sensor.noise))
     p, rng = c.pose, sensor.range
     rays = s.points - s.origins
@@ -439,7 +146,7 @@ def _edges_on_surfaces(
 
     And only where no shadow lies beside it on its face: the face is seen by the laser and
     by the camera out to ``reach`` across the edge (``reach``: how far
-    the objects may move relative to each other, :func:`~apo_kb.planning.features.
+    the objects may move relative to each other, :func:`~apo_kb.sensor_geometry.features.
     displacement_reach`).  Otherwise a displaced object's shadow can cover the edge, and the
     step the scan shows beside it is the shadow's boundary, which the measurement takes for
     the edge (on a peg over its hole, such points lay 0.25 mm off the rim on average).  The
@@ -593,15 +300,15 @@ def candidates(
     bodies: Mapping[str, Set[str]] | None = None,
     own: Mapping[str, float] | None = None,
 ) -> list[Candidate]:
-    """Every candidate pose of the feasible set, checked; ``window`` is the search window
-    of the measurement (:func:`~apo_kb.planning.features.search_window`), which shrinks
-    the part of a planar face whose points count (:func:`~apo_kb.planning.features.face_patch`);
-    ``reach``, how far the objects may move relative to each other
-    (:func:`~apo_kb.planning.features.displacement_reach`), how far beside an edge its
-    face must be free of the shadows of objects that do not move with it (``bodies``: slot
-    → the objects bound to it and those they carry); ``own``, feature id → how far its
-    object's errors may move it (:func:`~apo_kb.planning.features.feature_reaches`), which
-    trims a straight edge's ends and a small face's boundary."""
+    """Every candidate pose of the feasible set, checked (the functions named are in
+    :mod:`apo_kb.sensor_geometry.features`).  ``window`` is the search window of the
+    measurement (``search_window``), which shrinks the part of a planar face whose points
+    count (``face_patch``); ``reach``, how far the objects may move relative to each other
+    (``displacement_reach``), how far beside an edge its face must be free of the shadows
+    of objects that do not move with it (``bodies``: slot → the objects bound to it and
+    those they carry); ``own``, feature id → how far its object's errors may move it
+    (``feature_reaches``), which trims a straight edge's ends and a small face's
+    boundary."""
     target = np.mean([f.centre for f in features], axis=0)
     thetas = azimuths(*feasible.theta_deg, THETA_STEP_DEG)
     e_low, e_high = feasible.elevation_deg

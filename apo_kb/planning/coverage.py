@@ -16,7 +16,7 @@ the simulated execution draws them (``sensing/simulate.py``):
   it when the edge moves, so the count of points is integrated, exactly, over that
   Gaussian shift.
   A circle's crossings stay on it, and a face's points are taken from a patch inside the
-  face whatever its displacement (:func:`~apo_kb.planning.features.face_patch`), so
+  face whatever its displacement (:func:`~apo_kb.sensor_geometry.features.face_patch`), so
   neither depends on the displacement.
 
 The prediction multiplies the insertion's probability by these probabilities
@@ -34,8 +34,9 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from apo_kb.planning.candidates import Pose, Samples
-from apo_kb.planning.features import PlannedFeature
+from apo_kb.sensor_geometry.features import PlannedFeature
+from apo_kb.sensor_geometry.pose import Pose
+from apo_kb.sensor_geometry.samples import Samples
 
 __all__ = ["at_least", "edge_shift_sigma", "enough_points"]
 

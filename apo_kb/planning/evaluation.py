@@ -49,7 +49,7 @@ from apo_kb.models.sensor import Sensor
 from apo_kb.models.task_instance import Uncertainty
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.coverage import edge_shift_sigma, enough_points
-from apo_kb.planning.features import VERTICAL, PlannedFeature, object_errors
+from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, object_errors
 from apo_kb.tolerance import TOL
 
 __all__ = [

@@ -22,7 +22,7 @@ from apo_kb.kb import KnowledgeBase
 from apo_kb.models.sensing_task import SensingTaskModel, span_problem, value_problem
 from apo_kb.models.task_instance import TaskInstance
 from apo_kb.models.task_model import TaskModel
-from apo_kb.planning.features import FeatureGeometryError, PlannedFeature, measured
+from apo_kb.sensor_geometry.features import FeatureGeometryError, PlannedFeature, measured
 from apo_kb.transitions.groups import group_key
 from apo_kb.transitions.paper import group_names
 from apo_kb.transitions.vision import VisionNeed, classify

@@ -20,13 +20,6 @@ from apo_kb.kb import KnowledgeBase
 from apo_kb.models.sensor import Sensor
 from apo_kb.planning.candidates import Candidate, candidates
 from apo_kb.planning.evaluation import EVALUATORS, Context, observe_basis, predict
-from apo_kb.planning.features import (
-    PlannedFeature,
-    displacement_reach,
-    feature_reaches,
-    search_window,
-)
-from apo_kb.planning.geometry import SceneGeometry, SceneGeometryError, scene_geometry
 from apo_kb.planning.instantiate import (
     Feasible,
     Operation,
@@ -35,6 +28,13 @@ from apo_kb.planning.instantiate import (
     operation,
 )
 from apo_kb.planning.scratch import scratch_feasible, select
+from apo_kb.sensor_geometry.features import (
+    PlannedFeature,
+    displacement_reach,
+    feature_reaches,
+    search_window,
+)
+from apo_kb.sensor_geometry.scene import SceneGeometry, SceneGeometryError, scene_geometry
 from apo_kb.tolerance import TOL
 
 __all__ = ["Strategy", "plan", "strategy_svg", "theta_intervals"]

@@ -146,7 +146,7 @@ def _mesh_units(
     wanted: Mapping[str, str],
 ) -> list[Diagnostic]:
     """A mesh whose sizes match the dimensions only once multiplied by a unit's factor."""
-    from apo_kb.planning.geometry import checked_mesh
+    from apo_kb.sensor_geometry.scene import checked_mesh
 
     assert obj.shape.type == "mesh"
     path = kb.mesh_file(scene, obj.shape.path)

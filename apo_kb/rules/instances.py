@@ -54,7 +54,7 @@ def _mesh_problem(
             f"mesh file {relative!r} lies outside the catalogue ({path.resolve()}); "
             "allow its folder with --mesh-root",
         )
-    from apo_kb.planning.geometry import checked_mesh
+    from apo_kb.sensor_geometry.scene import checked_mesh
 
     mesh = checked_mesh(kb, path, scale)
     return ("scene/mesh-invalid", mesh) if isinstance(mesh, str) else None

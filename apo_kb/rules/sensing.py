@@ -12,8 +12,8 @@ from apo_kb.expressions import ExpressionDomainError
 from apo_kb.kb import KnowledgeBase, Located
 from apo_kb.limits import LIMITS
 from apo_kb.models.sensing_task import Parameter, SensingTaskModel, span_problem, value_problem
-from apo_kb.planning.features import FeatureGeometryError, measured, measures_all
 from apo_kb.rules.registry import rule
+from apo_kb.sensor_geometry.features import FeatureGeometryError, measured, measures_all
 from apo_kb.transitions.groups import group_key
 from apo_kb.transitions.paper import group_names
 from apo_kb.transitions.vision import VisionNeed, classify

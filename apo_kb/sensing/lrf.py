@@ -24,8 +24,8 @@ import trimesh
 from numpy.typing import NDArray
 
 from apo_kb.models.sensor import Sensor
-from apo_kb.planning.candidates import RAYS_PER_LINE, Pose, working_area
-from apo_kb.planning.geometry import RayCaster, RayEngine, default_ray_engine
+from apo_kb.sensor_geometry.pose import RAYS_PER_LINE, Pose, working_area
+from apo_kb.sensor_geometry.scene import RayCaster, RayEngine, default_ray_engine
 from apo_kb.tolerance import TOL
 
 __all__ = ["RAYS_PER_LINE", "ScanLine", "SimulatedLRF"]

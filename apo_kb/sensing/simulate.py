@@ -57,15 +57,6 @@ from apo_kb.planning.evaluation import (
     priors,
     success_probability,
 )
-from apo_kb.planning.features import (
-    PlannedFeature,
-    displacement_reach,
-    face_patch,
-    feature_reaches,
-    patch_margin,
-    search_window,
-)
-from apo_kb.planning.geometry import pose_matrix
 from apo_kb.planning.instantiate import PlanningError
 from apo_kb.planning.strategy import Strategy, plan
 from apo_kb.sensing.fitting import (
@@ -78,6 +69,15 @@ from apo_kb.sensing.fitting import (
     fit_plane,
 )
 from apo_kb.sensing.lrf import ScanLine, SimulatedLRF
+from apo_kb.sensor_geometry.features import (
+    PlannedFeature,
+    displacement_reach,
+    face_patch,
+    feature_reaches,
+    patch_margin,
+    search_window,
+)
+from apo_kb.sensor_geometry.scene import pose_matrix
 from apo_kb.tolerance import TOL
 
 __all__ = [
@@ -477,11 +477,11 @@ def _measure(
 ) -> Measured:
     """Rows, measured values and noise of one feature, from its fit to the scan
     (``reaches``: the search window and a small face's
-    :func:`~apo_kb.planning.features.patch_margin`; a face's points farther
+    :func:`~apo_kb.sensor_geometry.features.patch_margin`; a face's points farther
     than ``outlier_mm`` from their median level are left out; an edge's farther than
     ``edge_outlier_mm`` from its first fit are left out of a second one; an edge's points
     are those matched to :func:`expected_events`, which lie on its planned samples, so a
-    straight edge's on its :func:`~apo_kb.planning.features.edge_span`)."""
+    straight edge's on its :func:`~apo_kb.sensor_geometry.features.edge_span`)."""
     c = f.centre
     window, margin = reaches
     if f.kind == "straight_edge":

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from apo_kb.planning.candidates import Samples
 from apo_kb.planning.coverage import at_least, enough_points
-from apo_kb.planning.features import PlannedFeature
+from apo_kb.sensor_geometry.features import PlannedFeature
+from apo_kb.sensor_geometry.samples import Samples
 
 
 def _edge(size: float) -> PlannedFeature:

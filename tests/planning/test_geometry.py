@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from apo_kb.kb import read_catalog
-from apo_kb.planning.geometry import SceneGeometry, pose_matrix
+from apo_kb.sensor_geometry.scene import SceneGeometry, pose_matrix
 from apo_kb.tolerance import TOL
 from tests.conftest import CATALOG
 

@@ -16,8 +16,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from apo_kb.kb import KnowledgeBase, Located, read_catalog
-from apo_kb.planning.geometry import SceneGeometry, scene_geometry
 from apo_kb.planning.strategy import plan
+from apo_kb.sensor_geometry.scene import SceneGeometry, scene_geometry
 from apo_kb.tolerance import TOL
 from tests.conftest import CATALOG
 

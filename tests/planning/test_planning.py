@@ -11,10 +11,12 @@ import pytest
 
 from apo_kb.kb import KnowledgeBase, read_catalog
 from apo_kb.models.task_instance import Uncertainty
-from apo_kb.planning.candidates import Candidate, pose, samples
+from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.evaluation import Context, predict
-from apo_kb.planning.features import PlannedFeature, measured, smallest_spanning
 from apo_kb.planning.strategy import Strategy, plan
+from apo_kb.sensor_geometry.features import PlannedFeature, measured, smallest_spanning
+from apo_kb.sensor_geometry.pose import pose
+from apo_kb.sensor_geometry.samples import samples
 from apo_kb.tolerance import TOL
 from tests.conftest import CATALOG, run_cli
 
@@ -253,7 +255,7 @@ def test_unreadable_mesh_is_a_clear_error(tmp_path: Path) -> None:
     assert "robot.stl holds no triangles" in text or "is not a readable mesh" in text
     # the library path that skips validation says the same, without a traceback
     from apo_kb.kb import read_catalog
-    from apo_kb.planning.geometry import SceneGeometryError, scene_geometry
+    from apo_kb.sensor_geometry.scene import SceneGeometryError, scene_geometry
 
     kb = read_catalog(CATALOG, scene)
     with pytest.raises(SceneGeometryError, match=r"object 'robot': .*robot\.stl"):
@@ -282,7 +284,7 @@ def test_a_mesh_that_is_not_watertight_is_flagged(tmp_path: Path) -> None:
     import trimesh
 
     from apo_kb.models.scene import Scene
-    from apo_kb.planning.geometry import SceneGeometry
+    from apo_kb.sensor_geometry.scene import SceneGeometry
 
     box = trimesh.creation.box(extents=[10, 10, 10])
     box.update_faces(np.arange(len(box.faces) - 2))  # drop one side: not watertight

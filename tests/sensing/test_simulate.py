@@ -102,8 +102,8 @@ def test_fuse_is_the_scalar_kalman_update() -> None:
 def test_an_edge_point_of_the_other_slot_edge_does_not_pull_the_fit() -> None:
     """Eleven points on the edge y = 0 and one of the slot's other edge, 1.2 mm away: the
     second fit leaves it out, so the measured offset is the edge's, not 0.1 mm off."""
-    from apo_kb.planning.features import PlannedFeature
     from apo_kb.sensing.simulate import _measure
+    from apo_kb.sensor_geometry.features import PlannedFeature
 
     edge = PlannedFeature(
         "e",
