@@ -33,7 +33,7 @@ if TYPE_CHECKING:
     from apo_kb.contact import ContactAnalysis
     from apo_kb.models.contact_configuration import ContactConfiguration
     from apo_kb.planning.strategy import Strategy
-    from apo_kb.sensing.simulate import Simulation
+    from apo_kb.sensing.outcome import Simulation
     from apo_kb.transitions.vision import VisionNeed
 
 __all__ = ["Classification", "analyse", "classify", "load_catalog", "plan", "simulate"]

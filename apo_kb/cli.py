@@ -574,7 +574,7 @@ def _simulate_all(
 ) -> int:
     from apo_kb.api import plan, simulate
     from apo_kb.planning.instantiate import PlanningError
-    from apo_kb.sensing.simulate import prediction_plot
+    from apo_kb.sensing.outcome import prediction_plot
 
     result, svg = files
     progress = args.progress if args.progress is not None else sys.stderr.isatty()

@@ -37,7 +37,8 @@ import numpy as np
 from apo_kb.kb import KnowledgeBase, Located, default_catalog, read_catalog
 from apo_kb.planning.instantiate import PlanningError
 from apo_kb.rules import check
-from apo_kb.sensing.simulate import simulate, wilson_interval
+from apo_kb.sensing.outcome import unit_axes, wilson_interval
+from apo_kb.sensing.simulate import simulate
 
 ARCHETYPES = {  # bundled operation -> (its size dimension, what the clearance adjusts)
     "peg_in_hole_r5": ("radius_mm", "peg"),
@@ -342,32 +343,9 @@ def reliability(poses: list[tuple[float, float]], bins: int = 10) -> list[dict[s
 
 def reliability_svg(table: list[dict[str, Any]], title: str, size: int = 360) -> str:
     """The reliability diagram: mean observed against mean predicted per bin (area ~ count)."""
-    pad = 44
-    span = size - 2 * pad
-
-    def x(v: float) -> float:
-        return pad + v * span
-
-    def y(v: float) -> float:
-        return size - pad - v * span
-
+    names = (f"reliability diagram: {title}", title)
+    parts, x, y = unit_axes(size, 44, names, "predicted success", "observed (single shot)")
     most = max((row["count"] for row in table), default=1)
-    parts = [
-        f'<svg xmlns="http://www.w3.org/2000/svg" width="{size}" height="{size}" '
-        f'viewBox="0 0 {size} {size}" font-family="sans-serif" font-size="11">',
-        f'<rect x="{pad}" y="{pad}" width="{span}" height="{span}" fill="none" stroke="#999"/>',
-        f'<line x1="{x(0)}" y1="{y(0)}" x2="{x(1)}" y2="{y(1)}" stroke="#bbb" '
-        'stroke-dasharray="4 3"/>',
-        f'<text x="{size / 2}" y="{pad - 14}" text-anchor="middle">{title}</text>',
-        f'<text x="{size / 2}" y="{size - 10}" text-anchor="middle">predicted success</text>',
-        f'<text x="14" y="{size / 2}" transform="rotate(-90 14 {size / 2})" '
-        'text-anchor="middle">observed (single shot)</text>',
-    ]
-    for tick in (0.0, 0.5, 1.0):
-        parts.append(
-            f'<text x="{x(tick)}" y="{size - pad + 14}" text-anchor="middle">{tick:g}</text>'
-        )
-        parts.append(f'<text x="{pad - 6}" y="{y(tick) + 4}" text-anchor="end">{tick:g}</text>')
     points = " ".join(f"{x(r['predicted']):.1f},{y(r['observed']):.1f}" for r in table)
     if points:
         parts.append(f'<polyline points="{points}" fill="none" stroke="#1f77b4"/>')

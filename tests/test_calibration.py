@@ -192,15 +192,15 @@ def test_a_shadow_boundary_beside_a_rim_is_not_taken_for_the_rim() -> None:
     scan has steps within 0.3 mm of the rim where the peg's shadow begins, beside no
     sample the plan counts; taken for the rim, they lay 0.25 mm outside it on average and
     pulled the fitted centre 0.065 mm off.  They are no longer expected of the rim."""
-    from apo_kb.sensing.fitting import edge_events
-    from apo_kb.sensing.simulate import (
+    from apo_kb.sensing.association import (
         EDGE_STEP_MM,
         EXPECTED_MM,
-        SimulatedLRF,
         edge_distance,
         expected_events,
-        rigid_bodies,
     )
+    from apo_kb.sensing.fitting import edge_events
+    from apo_kb.sensing.lrf import SimulatedLRF
+    from apo_kb.sensing.trial import rigid_bodies
 
     kb, s = _study_operation(1, 66)
     rim = next(f for f in s.features if f.kind == "circular_edge")

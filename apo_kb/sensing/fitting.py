@@ -145,8 +145,8 @@ def edge_events(lines: Sequence[ScanLine], min_step_mm: float) -> EdgeEvents:
     ray across the step would have met that surface; its estimate is the midpoint of the
     two, which removes the bias of taking the last point (half the ray spacing) on average.
     Which events belong to a feature is decided by matching with a predicted scan
-    (:func:`apo_kb.sensing.simulate.expected_events`) and by distance from the feature
-    (:func:`apo_kb.sensing.simulate.edge_distance`).  The lines of a scan share their ray
+    (:func:`apo_kb.sensing.association.expected_events`) and by distance from the feature
+    (:func:`apo_kb.sensing.association.edge_distance`).  The lines of a scan share their ray
     directions."""
     if not lines:
         return EdgeEvents(np.zeros((0, 3)), *(np.zeros(0, dtype=np.intp) for _ in range(3)))

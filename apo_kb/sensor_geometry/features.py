@@ -214,7 +214,7 @@ def displacement_reach(
 def search_window(reach: float) -> float:
     """How far from where it is expected a feature's points are looked for in a scan: the
     :func:`displacement_reach`, plus ``TOL.search_margin_mm``.  The measurement procedure
-    uses it (``sensing/simulate.py``), so the prediction does too.
+    uses it (``sensing/trial.py``), so the prediction does too.
 
     Example:
         >>> round(search_window(displacement_reach([], 0.1, 0.03, 0.0, False)), 6)

@@ -9,9 +9,9 @@ import pytest
 import trimesh
 
 from apo_kb.kb import read_catalog
+from apo_kb.sensing.association import edge_distance
 from apo_kb.sensing.fitting import FittingError, edge_events, fit_circle, fit_line, fit_plane
 from apo_kb.sensing.lrf import ScanLine, SimulatedLRF
-from apo_kb.sensing.simulate import edge_distance
 from apo_kb.sensor_geometry.features import PlannedFeature
 from apo_kb.sensor_geometry.pose import pose
 from apo_kb.sensor_geometry.scene import RAY_BATCH, pose_matrix

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from apo_kb.kb import KnowledgeBase, read_catalog
-from apo_kb.sensing.simulate import simulate, wilson_interval
+from apo_kb.sensing.outcome import wilson_interval
+from apo_kb.sensing.simulate import simulate
 from tests.conftest import CATALOG, run_cli
 
 
@@ -79,7 +80,7 @@ def test_cli_shares_the_operation_arguments_with_plan(
 
 def test_carried_objects_move_with_their_slot(kb: KnowledgeBase) -> None:
     from apo_kb.planning.strategy import plan
-    from apo_kb.sensing.simulate import MANIPULATED, rigid_bodies
+    from apo_kb.sensing.trial import MANIPULATED, rigid_bodies
 
     s = plan(kb, "pin_into_groove_s6")
     bodies = rigid_bodies(s)
@@ -102,7 +103,7 @@ def test_fuse_is_the_scalar_kalman_update() -> None:
 def test_an_edge_point_of_the_other_slot_edge_does_not_pull_the_fit() -> None:
     """Eleven points on the edge y = 0 and one of the slot's other edge, 1.2 mm away: the
     second fit leaves it out, so the measured offset is the edge's, not 0.1 mm off."""
-    from apo_kb.sensing.simulate import _measure
+    from apo_kb.sensing.measurement import measure
     from apo_kb.sensor_geometry.features import PlannedFeature
 
     edge = PlannedFeature(
@@ -122,9 +123,9 @@ def test_an_edge_point_of_the_other_slot_edge_does_not_pull_the_fit() -> None:
     points = np.column_stack([x, rng.normal(0, 0.01, 11), np.zeros(11)])
     points = np.vstack([points, [[5.5, 1.2, 0.0]]])
     q = np.array([[0.0, 1.0, 0.0]])
-    _, values, _ = _measure(edge, [], points, (2.0, 0.0), q, False, 0.3, 0.4)
+    _, values, _ = measure(edge, [], points, (2.0, 0.0), q, False, 0.3, 0.4)
     assert abs(float(values[0])) < 0.02
-    _, pulled, _ = _measure(edge, [], points, (2.0, 0.0), q, False, 0.3, 10.0)  # no point left out
+    _, pulled, _ = measure(edge, [], points, (2.0, 0.0), q, False, 0.3, 10.0)  # no point left out
     assert abs(float(pulled[0])) > 0.05
 
 

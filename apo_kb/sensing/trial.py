@@ -1,0 +1,197 @@
+"""One simulated trial: the truth (the objects' errors), the scene's rigid bodies displaced
+by it, the beliefs about each object, and one observation that updates them."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import trimesh
+from numpy.typing import NDArray
+
+from apo_kb.planning.candidates import Candidate
+from apo_kb.planning.evaluation import fuse, observe_basis, priors
+from apo_kb.planning.strategy import Strategy
+from apo_kb.sensing.association import EDGE_STEP_MM, Expected, match_events
+from apo_kb.sensing.fitting import edge_events
+from apo_kb.sensing.lrf import SimulatedLRF
+from apo_kb.sensing.measurement import OUTLIER_SIGMAS, block_diagonal, measure, point_sigma
+from apo_kb.sensor_geometry.features import (
+    displacement_reach,
+    feature_reaches,
+    patch_margin,
+    search_window,
+)
+from apo_kb.sensor_geometry.scene import pose_matrix
+
+__all__ = ["ENVIRONMENT", "FIXED", "MANIPULATED", "Observation", "Trial", "rigid_bodies"]
+
+FloatArray = NDArray[np.float64]
+
+Observation = tuple[FloatArray, FloatArray, FloatArray]
+"""An observation's estimated relative error, its covariance, and the covariance that one
+more such scan, after correcting by the estimate, is forecast to leave."""
+
+
+ENVIRONMENT, MANIPULATED, FIXED = "environment", "manipulated", "fixed"
+"""The rigid bodies of a trial: the objects bound to environment slots move together by
+the localisation error, those bound to the manipulated slot by the robot's; the rest of the
+scene stays."""
+
+
+def rigid_bodies(s: Strategy) -> dict[str, trimesh.Trimesh]:
+    """The scene's meshes concatenated into the trial's rigid bodies."""
+    assert s.geometry is not None
+    op = s.operation
+    body = {
+        name: MANIPULATED if b.slot == op.manipulated else ENVIRONMENT
+        for b in op.instance.bindings
+        for name in (b.object, *b.carries)
+    }
+    parts: dict[str, list[trimesh.Trimesh]] = {}
+    for name, mesh in s.geometry.meshes.items():
+        parts.setdefault(body.get(name, FIXED), []).append(mesh)
+    out = {}
+    for name, meshes in parts.items():
+        joined = trimesh.util.concatenate(meshes)
+        assert isinstance(joined, trimesh.Trimesh)
+        out[name] = joined
+    return out
+
+
+class Trial:
+    """The truth of one trial and the machinery to observe it."""
+
+    def __init__(
+        self, s: Strategy, lrf: SimulatedLRF, rng: np.random.Generator, ray_phase: bool = True
+    ) -> None:
+        op = s.operation
+        u = op.instance.uncertainty
+        self.s, self.lrf, self.rng = s, lrf, rng
+        self.q = observe_basis(op.need.observe_translation)
+        self.rotation = op.need.observe_rotation
+        self.lever = s.lever_mm or 1.0
+        self.env_slot, self.manip_slot = op.environment, op.manipulated
+        self.sigma_robot = u.robot_position_sigma_mm
+        self.t_env = np.array([*rng.normal(0, u.object_position_sigma_mm, 2), 0.0])
+        self.r_env = (
+            rng.normal(0, math.radians(u.object_rotation_sigma_deg)) if self.rotation else 0.0
+        )
+        self.t_manip = rng.normal(0, self.sigma_robot, 3)
+        self.r_manip = rng.normal(0, self.sigma_robot / self.lever) if self.rotation else 0.0
+        self.env_prior, self.robot_prior = priors(u, self.q, self.rotation, s.lever_mm)
+        # what is believed about each object's displacement in the observed DOFs (mean,
+        # covariance): the priors at first; each scan updates them with its own measurements
+        # only (the prior enters once), and each move shifts the manipulated object's by the
+        # command (the robot knows its commands, not their errors) and widens it by its error
+        zero = np.zeros(len(self.robot_prior))
+        self.beliefs: dict[str, tuple[FloatArray, FloatArray]] = {
+            self.env_slot: (zero, self.env_prior),
+            self.manip_slot: (zero, self.robot_prior),
+        }
+        # how far a feature may be from where it is expected: three deviations of the
+        # position errors (and of the rotation's, at the farthest feature), plus a margin
+        errors = (
+            s.features,
+            u.object_position_sigma_mm,
+            self.sigma_robot,
+            u.object_rotation_sigma_deg,
+            self.rotation,
+        )
+        self.window = search_window(displacement_reach(*errors))
+        # a small face's points are taken as far from its boundary as its object's errors
+        # and the sensor's may move them
+        own = feature_reaches(s.features, self.manip_slot, u, self.rotation, s.lever_mm)
+        self.margins = {k: patch_margin(v, lrf.sensor.noise) for k, v in own.items()}
+        self.outlier_mm = OUTLIER_SIGMAS * point_sigma(lrf.sensor.noise, 0.0)
+        # where the rays fall along the slit, as a fraction of their spacing: the sensor's
+        # arm does not place the rays to a fraction of their spacing, so each scan draws it
+        # (the first here; the loop draws it again before each further scan)
+        self.ray_phase = ray_phase
+        self.phase = self.draw_phase()
+
+    def draw_phase(self) -> float:
+        """Where the rays fall along the slit, as a fraction of their spacing."""
+        return float(self.rng.uniform(-0.5, 0.5)) if self.ray_phase else 0.0
+
+    def _offsets(self) -> dict[str, FloatArray]:
+        return {
+            ENVIRONMENT: pose_matrix(list(self.t_env), [0.0, 0.0, math.degrees(self.r_env)]),
+            MANIPULATED: pose_matrix(list(self.t_manip), [0.0, 0.0, math.degrees(self.r_manip)]),
+        }
+
+    def true_error(self) -> FloatArray:
+        """Relative error in the observed DOFs (environment minus manipulated), then rotation."""
+        t = self.q @ (self.t_env - self.t_manip)
+        return np.array([*t, self.r_env - self.r_manip]) if self.rotation else t
+
+    def within(self, error: FloatArray) -> bool:
+        c = self.s.operation.instance.clearance_mm
+        k = len(self.q)
+        ok = bool(np.all(np.abs(error[:k]) <= c))
+        return ok and (not self.rotation or abs(float(error[k])) <= c / self.lever)
+
+    def observe(self, c: Candidate, expected: Expected) -> Observation:
+        """Update the beliefs with one scan; return the estimated relative error, its
+        covariance, and the covariance one more such scan after correcting would leave.
+
+        On the first scan (the priors as beliefs) this is what the prediction computes for
+        the pose, before the correcting motion.
+
+        Raises:
+            FittingError: a feature could not be fitted (its reason is the message).
+        """
+        p = c.pose
+        shift = self.phase * p.ray_spacing_mm * p.slit
+        p = replace(p, origin=p.origin + shift, camera=p.camera + shift, scan=p.scan + shift)
+        lines = self.lrf.scan(p, self.rng, self._offsets())
+        edges = match_events(edge_events(lines, EDGE_STEP_MM), expected, self.window)
+        edge_outlier_mm = OUTLIER_SIGMAS * point_sigma(self.lrf.sensor.noise, p.ray_spacing_mm)
+        forecast = np.zeros_like(self.robot_prior)
+        for slot in sorted({f.slot for f in self.s.features}):
+            parts = [
+                measure(
+                    f,
+                    lines,
+                    edges.get(f.id, np.zeros((0, 3))),
+                    (self.window, self.margins[f.id]),
+                    self.q,
+                    self.rotation,
+                    self.outlier_mm,
+                    edge_outlier_mm,
+                )
+                for f in self.s.features
+                if f.slot == slot
+            ]
+            rows = np.concatenate([r for r, _, _ in parts])
+            values = np.concatenate([v for _, v, _ in parts])
+            noise = block_diagonal([n for _, _, n in parts])
+            # what the features do not fix stays at the belief's mean (at first the prior's:
+            # no displacement), as in the prediction, which uses the same priors and update
+            mean, belief = self.beliefs[slot]
+            gain, posterior = fuse(belief, rows, noise)
+            self.beliefs[slot] = (mean + gain @ (values - rows @ mean), posterior)
+            widened = posterior + (self.robot_prior if slot == self.manip_slot else 0.0)
+            forecast = forecast + fuse(widened, rows, noise)[1]
+        # an object no feature observes keeps its belief (the peg's widened by the move)
+        observed = {f.slot for f in self.s.features}
+        for slot, widening in ((self.env_slot, 0.0), (self.manip_slot, self.robot_prior)):
+            if slot not in observed:
+                forecast = forecast + self.beliefs[slot][1] + widening
+        (env, env_cov), (manip, manip_cov) = (
+            self.beliefs[self.env_slot],
+            self.beliefs[self.manip_slot],
+        )
+        return np.asarray(env - manip), env_cov + manip_cov, forecast
+
+    def move(self, correction: FloatArray) -> None:
+        """The robot moves the peg by ``correction`` (in the observed DOFs), with its error."""
+        k = len(self.q)
+        mean, belief = self.beliefs[self.manip_slot]
+        self.beliefs[self.manip_slot] = (mean + correction, belief + self.robot_prior)
+        self.t_manip = (
+            self.t_manip + self.q.T @ correction[:k] + self.rng.normal(0, self.sigma_robot, 3)
+        )
+        if self.rotation:
+            self.r_manip += float(correction[k]) + self.rng.normal(0, self.sigma_robot / self.lever)
