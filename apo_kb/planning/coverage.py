@@ -9,6 +9,14 @@ the simulated execution draws them (``sensing/simulate.py``):
   fraction of their spacing.  A laser line that crosses a face over ``e`` ray spacings
   gives ``⌊e⌋`` or ``⌈e⌉`` points, the latter with probability ``e − ⌊e⌋``.  The lines
   are taken as independent, and the total is their Poisson-binomial sum.
+* **The points' own error.**  A face's point counts when its *measured* position lies
+  on the face's patch, and the sensor's range and lateral errors move it along its laser
+  line; near the patch's ends a point may fall out, or one beyond them in.  With that
+  error (in ray spacings, ``noise``) a line's count is the Poisson-binomial sum over its
+  rays of the probability that each lands on the patch, averaged over the ray phase
+  (:func:`line_counts`).  Before 2026-12-16 this was left out: the bundled pin's face,
+  crossed by one line of 3.1 rays for a fit that needs 3, was predicted never to fail,
+  while 23 of 200 simulated scans gave it two points.
 * **The object's displacement.**  A straight edge is where its object is, which is off by
   its position error (and rotation error, at the edge's distance from the axis).  A laser
   plane with normal ``n`` crosses an edge of direction ``d`` displaced by ``δ`` at
@@ -38,7 +46,14 @@ from apo_kb.sensor_geometry.features import PlannedFeature
 from apo_kb.sensor_geometry.pose import Pose
 from apo_kb.sensor_geometry.samples import Samples
 
-__all__ = ["at_least", "edge_shift_sigma", "enough_points"]
+__all__ = [
+    "PHASES",
+    "at_least",
+    "edge_shift_sigma",
+    "enough_points",
+    "face_noise",
+    "line_counts",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -47,14 +62,61 @@ def _normal_cdf(x: float) -> float:
     return 0.5 * (1.0 + math.erf(x / math.sqrt(2.0))) if math.isfinite(x) else float(x > 0)
 
 
-def at_least(expected: FloatArray, needed: int) -> float:
-    """The probability that lines giving ``⌊e⌋`` or ``⌈e⌉`` points each (``⌈e⌉`` with
-    probability ``e − ⌊e⌋``, independently) give ``needed`` points or more.
+PHASES = 64
+"""Ray phases a line's count is averaged over when its points' error is counted."""
+
+
+def line_counts(expected: float, noise: float) -> FloatArray:
+    """The distribution of one laser line's points on a patch ``expected`` ray spacings
+    long (entry ``k``: the probability of ``k`` points), when each point's measured
+    position along the line is off by a Gaussian error of ``noise`` ray spacings and the
+    ray phase is uniform.
+
+    Example:
+        >>> [round(float(v), 3) for v in line_counts(2.5, 0.0)]
+        [0.0, 0.0, 0.5, 0.5]
+        >>> counts = line_counts(3.1, 0.25)
+        >>> round(float(counts[:3].sum()), 3), round(float(counts @ np.arange(len(counts))), 3)
+        (0.096, 3.1)
+    """
+    if noise <= 0.0:
+        whole = math.floor(expected)
+        out = np.zeros(whole + 2)
+        out[whole], out[whole + 1] = 1.0 - (expected - whole), expected - whole
+        return out
+    phases = (np.arange(PHASES) + 0.5) / PHASES
+    rays = np.arange(math.floor(-4 * noise) - 1, math.ceil(expected + 4 * noise) + 2)
+    at = rays[None, :] + phases[:, None]  # each ray's true place along the line
+    erf = np.vectorize(math.erf)
+    inside = 0.5 * (
+        erf((expected - at) / (noise * math.sqrt(2))) - erf(-at / (noise * math.sqrt(2)))
+    )
+    total = np.zeros(len(rays) + 1)
+    for row in inside:
+        counts = np.array([1.0])
+        for p in row:
+            counts = np.concatenate([counts * (1 - p), [0.0]]) + np.concatenate([[0.0], counts * p])
+        total[: len(counts)] += counts
+    return total / PHASES
+
+
+def at_least(expected: FloatArray, needed: int, noise: float = 0.0) -> float:
+    """The probability that lines crossing a patch over ``expected`` ray spacings each
+    (independently; :func:`line_counts`, with their points' error of ``noise`` ray
+    spacings) give ``needed`` points or more.  Without the error a line gives ``⌊e⌋`` or
+    ``⌈e⌉`` points, ``⌈e⌉`` with probability ``e − ⌊e⌋``.
 
     Example:
         >>> at_least(np.array([2.5]), 3), at_least(np.array([1.5, 1.5]), 3)
         (0.5, 0.75)
+        >>> round(at_least(np.array([3.1]), 3, 0.25), 3)
+        0.904
     """
+    if noise > 0.0:
+        total = np.array([1.0])
+        for e in expected:
+            total = np.convolve(total, line_counts(float(e), noise))
+        return float(total[needed:].sum())
     whole = np.floor(expected)
     base = int(whole.sum())
     if base >= needed:
@@ -90,9 +152,13 @@ def edge_shift_sigma(
     return math.sqrt(variance) / abs(along)
 
 
-def enough_points(f: PlannedFeature, passing: Samples, shift_sigma: float) -> float:
+def enough_points(
+    f: PlannedFeature, passing: Samples, shift_sigma: float, noise: float = 0.0
+) -> float:
     """The probability that one scan gives ``f`` at least its ``min_points`` points, from
-    its passing samples; ``shift_sigma`` is the edge's :func:`edge_shift_sigma`."""
+    its passing samples; ``shift_sigma`` is the edge's :func:`edge_shift_sigma`,
+    ``noise`` a planar face's points' error along their lines, in ray spacings
+    (:func:`face_noise`)."""
     needed = f.min_points
     if f.kind in ("planar_face", "cylindrical_face"):
         if not len(passing.points):
@@ -100,7 +166,7 @@ def enough_points(f: PlannedFeature, passing: Samples, shift_sigma: float) -> fl
         lines, index = np.unique(passing.origins, axis=0, return_inverse=True)
         rays: FloatArray = np.zeros(len(lines))
         np.add.at(rays, index.ravel(), passing.weight)
-        return at_least(rays, needed)
+        return at_least(rays, needed, noise if f.kind == "planar_face" else 0.0)
     if f.kind == "straight_edge" and f.direction is not None:
         t = (passing.points - f.centre) @ f.direction
         if shift_sigma <= 0.0 or len(t) < needed:
@@ -122,3 +188,23 @@ def enough_points(f: PlannedFeature, passing: Samples, shift_sigma: float) -> fl
                 total += _normal_cdf(high / shift_sigma) - _normal_cdf(low / shift_sigma)
         return total
     return 1.0 if len(passing.points) >= needed else 0.0
+
+
+def face_noise(
+    f: PlannedFeature, pose: Pose, sigma_range_mm: float, sigma_lateral_mm: float
+) -> float:
+    """The deviation of a planar face's measured point along its laser line, in ray
+    spacings: the range error along the view and the lateral error along the slit, each
+    projected on the line's direction in the face (0 for other kinds)."""
+    if f.kind != "planar_face" or f.normal is None:
+        return 0.0
+    plane = np.cross(pose.view, pose.slit)
+    along = np.cross(plane, f.normal)
+    length = float(np.linalg.norm(along))
+    if length <= 0.0:
+        return 0.0
+    along = along / length
+    sigma = math.hypot(
+        sigma_range_mm * float(pose.view @ along), sigma_lateral_mm * float(pose.slit @ along)
+    )
+    return sigma / pose.ray_spacing_mm

@@ -48,7 +48,7 @@ from apo_kb.contact.subspace import float_rank, span_basis
 from apo_kb.models.sensor import Sensor
 from apo_kb.models.task_instance import Uncertainty
 from apo_kb.planning.candidates import Candidate
-from apo_kb.planning.coverage import edge_shift_sigma, enough_points
+from apo_kb.planning.coverage import edge_shift_sigma, enough_points, face_noise
 from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, object_errors
 from apo_kb.tolerance import TOL
 
@@ -249,7 +249,9 @@ def _enough(f: PlannedFeature, c: Candidate, ctx: Context) -> float:
     if f.kind == "straight_edge":
         errors = object_errors(f.slot, ctx.manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)
         shift = edge_shift_sigma(f, c.pose, *errors)
-    return enough_points(f, c.passing[f.id], shift)
+    noise = ctx.sensor.noise
+    along = face_noise(f, c.pose, noise.sigma_range_mm, noise.sigma_lateral_mm)
+    return enough_points(f, c.passing[f.id], shift, along)
 
 
 def success_probability(

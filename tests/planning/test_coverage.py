@@ -68,3 +68,33 @@ def test_a_face_counts_rays_not_samples() -> None:
         np.repeat([[0.0, 0.0, 0.0], [0.0, 0.0, 2.0]], 5, axis=0), np.full(10, 0.3),
     )  # fmt: skip
     assert enough_points(face, two, 0.0) == pytest.approx(0.75)
+
+
+def test_line_counts_against_sampled_phases_and_errors() -> None:
+    """A line over a patch ``e`` ray spacings long, rays at a uniform phase, each measured
+    position off by a Gaussian error: the count's distribution against sampling."""
+    from apo_kb.planning.coverage import line_counts
+
+    rng = np.random.default_rng(2)
+    for e, noise in ((3.1, 0.25), (1.4, 0.6), (5.0, 1.0), (0.7, 0.1)):
+        phase = rng.uniform(0.0, 1.0, 40_000)
+        rays = np.arange(-10, int(e) + 12)
+        measured = rays[None, :] + phase[:, None] + rng.normal(0.0, noise, (len(phase), len(rays)))
+        counts = ((measured >= 0.0) & (measured <= e)).sum(axis=1)
+        sampled = np.bincount(counts, minlength=len(rays) + 2) / len(phase)
+        model = line_counts(e, noise)
+        size = max(len(model), len(sampled))
+        model, sampled = (
+            np.pad(model, (0, size - len(model))),
+            np.pad(sampled, (0, size - len(sampled))),
+        )
+        assert np.abs(model - sampled).max() < 0.01, (e, noise)
+
+
+def test_a_faces_points_error_can_cost_a_line_its_third_point() -> None:
+    """The bundled pin's face: one line of 3.1 rays, a fit that needs 3.  Without the
+    points' error it never fails; with 0.25 ray spacings of it, about one scan in ten."""
+    assert at_least(np.array([3.1]), 3) == 1.0
+    assert 0.85 < at_least(np.array([3.1]), 3, 0.25) < 0.95
+    values = [at_least(np.array([3.1]), 3, s) for s in (0.1, 0.25, 0.5, 1.0)]
+    assert values == sorted(values, reverse=True)
