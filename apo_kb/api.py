@@ -185,8 +185,8 @@ def classify(
         (True, 'd')
     """
     from apo_kb.contact import ContactAnalysis
+    from apo_kb.facts import group_names
     from apo_kb.transitions.groups import group_key
-    from apo_kb.transitions.paper import group_names
     from apo_kb.transitions.vision import classify as vision_rule
 
     def analysed(c: str | Path | ContactConfiguration | ContactAnalysis) -> ContactAnalysis:

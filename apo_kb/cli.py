@@ -28,7 +28,7 @@ if TYPE_CHECKING:  # the geometry stack is imported by the commands that need it
     from apo_kb.contact import ContactAnalysis
     from apo_kb.planning.strategy import Strategy
     from apo_kb.transitions.graph import TransitionTable
-    from apo_kb.transitions.paper import GroupNames
+    from apo_kb.transitions.groups import GroupNames
 
 # kept in step with apo_kb.planning.evaluation.EVALUATORS and
 # apo_kb.transitions.enumerate.RULE_SETS by tests/test_cli.py, so that --help needs neither
@@ -158,10 +158,13 @@ def cmd_classify(args: argparse.Namespace, out: TextIO) -> int:
 
 
 def _paper_counts(kb: KnowledgeBase, extended: bool) -> dict[str, int | None]:
-    for ref in kb.references.values():
-        counts = ref.value.extended if extended else ref.value.polyhedral
-        return counts.model_dump()
-    return {}
+    from apo_kb.facts import paper_reference
+
+    ref = paper_reference(kb)
+    if ref is None:
+        return {}
+    counts = ref.value.extended if extended else ref.value.polyhedral
+    return counts.model_dump()
 
 
 def _table_text(table: TransitionTable, names: GroupNames, paper: dict[str, int | None]) -> str:
@@ -206,9 +209,9 @@ def _table_text(table: TransitionTable, names: GroupNames, paper: dict[str, int 
 
 def cmd_transitions(args: argparse.Namespace, out: TextIO) -> int:
     """Enumerate the possible transitions, classify them, print the table."""
+    from apo_kb.facts import group_names
     from apo_kb.transitions.enumerate import RULE_SETS, enumerate_transitions
     from apo_kb.transitions.graph import transition_table
-    from apo_kb.transitions.paper import group_names
     from apo_kb.transitions.vocabulary import extended_vocabulary, polyhedral_vocabulary
 
     if args.rich and not args.extended:

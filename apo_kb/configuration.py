@@ -16,16 +16,13 @@ import numpy as np
 from pydantic import TypeAdapter, ValidationError
 
 from apo_kb.contact import (
-    ContactAnalysis,
     ContactSet,
     DegenerateGeometryError,
-    analyse,
     cylinder_contacts,
     face_contacts,
 )
 from apo_kb.contact.vectors import as_directions
 from apo_kb.diagnostics import Diagnostic
-from apo_kb.kb import KnowledgeBase
 from apo_kb.limits import LIMITS
 from apo_kb.models.contact_configuration import (
     Contact,
@@ -39,7 +36,6 @@ from apo_kb.source import SourceMap, load_file, load_text
 
 __all__ = [
     "LoadedConfiguration",
-    "analyse_configuration",
     "contact_set_of",
     "expand_contact",
     "load_configuration",
@@ -190,13 +186,3 @@ def load_configuration(path: Path | str, display: str | None = None) -> LoadedCo
 def load_configuration_text(text: str, path: str = "<string>") -> LoadedConfiguration:
     """:func:`load_configuration` for YAML text."""
     return _finish(path, load_text(text, path))
-
-
-def analyse_configuration(kb: KnowledgeBase, ref: str) -> ContactAnalysis | None:
-    """The analysis of catalogue configuration ``ref`` (None if unknown or degenerate), cached."""
-    cache: dict[str, ContactAnalysis | None] = kb.cache.setdefault("analyses", {})
-    if ref not in cache:
-        located = kb.configurations.get(ref)
-        contacts = contact_set_of(located.value, located.source)[0] if located else None
-        cache[ref] = analyse(contacts) if contacts is not None else None
-    return cache[ref]

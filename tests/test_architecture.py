@@ -22,6 +22,7 @@ LAYERS: list[set[str]] = [
     {"kb"},
     {"configuration", "schemas"},
     {"transitions"},
+    {"facts"},
     {"sensor_geometry"},
     {"rules"},
     {"planning"},
@@ -38,15 +39,12 @@ KNOWN_UPWARD: dict[tuple[str, str], str] = {
 }
 """(module, unit it imports) → why it still points up, and the step that removes it."""
 
-NOT_THE_CATALOGUE: dict[str, set[str]] = {"contact": {"kb", "configuration", "models"}}
-"""Units that must not import the catalogue's (issue 11, step 2, for ``transitions``)."""
-
-KNOWN_CATALOGUE_IMPORTS = {
-    ("apo_kb.transitions.paper", "kb"),
-    ("apo_kb.transitions.paper", "configuration"),
+NOT_THE_CATALOGUE: dict[str, set[str]] = {
+    "contact": {"kb", "configuration", "models"},
+    "transitions": {"kb", "configuration"},
 }
-"""``transitions/`` still reads the catalogue's paper reference: step 2 moves that to the
-module of facts derived from the catalogue."""
+"""Units that compute on values and must not read the catalogue (``facts`` reads it for
+them; for ``transitions``, issue 11, step 2)."""
 
 
 def _unit(module: str) -> str:
@@ -121,7 +119,3 @@ def test_contact_and_transitions_do_not_read_the_catalogue() -> None:
     imports = _imports()
     for owner, forbidden in NOT_THE_CATALOGUE.items():
         assert not {(m, u) for m, u in imports if _unit(m) == owner and u in forbidden}
-    catalogue = {
-        (m, u) for m, u in imports if _unit(m) == "transitions" and u in ("kb", "configuration")
-    }
-    assert catalogue == KNOWN_CATALOGUE_IMPORTS

@@ -25,13 +25,14 @@ from apo_kb.contact import analyse
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.docgen.svg import graph_svg, sphere_svg
 from apo_kb.docgen.views import KIND_TITLES, EntryView, entry_views, page_path
+from apo_kb.facts import group_names, paper_reference
 from apo_kb.kb import FILE_KINDS, KnowledgeBase, read_catalog
 from apo_kb.models.contact_configuration import ContactConfiguration
 from apo_kb.outputs import SiteOutput
 from apo_kb.schemas import schema_text
 from apo_kb.transitions.enumerate import RULE_SETS, enumerate_transitions
 from apo_kb.transitions.graph import TransitionTable, transition_table
-from apo_kb.transitions.paper import GroupNames, group_names
+from apo_kb.transitions.groups import GroupNames
 from apo_kb.transitions.vocabulary import extended_vocabulary, polyhedral_vocabulary
 
 __all__ = ["BuildResult", "build_site"]
@@ -250,7 +251,8 @@ def _build(kb: KnowledgeBase, diagnostics: list[Diagnostic], site: _Site) -> Non
     site.page("states.html", "states.html.j2", title="Contact states", states=_states(kb, site))
 
     tables = []
-    paper = next(iter(kb.references.values())).value if kb.references else None
+    ref = paper_reference(kb)
+    paper = ref.value if ref is not None else None
     for name, heading, vocab in (
         ("polyhedral", "Translation only, polyhedral objects", polyhedral_vocabulary()),
         ("extended", "Planar and cylindrical surfaces, one rotation", extended_vocabulary()),

@@ -15,17 +15,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from apo_kb.configuration import analyse_configuration
 from apo_kb.exceptions import ApoKbError
 from apo_kb.expressions import ExpressionDomainError
+from apo_kb.facts import group_names, task_need
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.sensing_task import SensingTaskModel, span_problem, value_problem
 from apo_kb.models.task_instance import TaskInstance
 from apo_kb.models.task_model import TaskModel
 from apo_kb.sensor_geometry.features import FeatureGeometryError, PlannedFeature, measured
 from apo_kb.transitions.groups import group_key
-from apo_kb.transitions.paper import group_names
-from apo_kb.transitions.vision import VisionNeed, classify
+from apo_kb.transitions.vision import VisionNeed
 
 __all__ = [
     "Feasible",
@@ -128,11 +127,9 @@ def operation(kb: KnowledgeBase, instance_id: str) -> Operation:
     if task_located is None:
         raise PlanningError(f"task model {instance.task_model!r} is not in the catalogue")
     task = task_located.value
-    initial = analyse_configuration(kb, task.transition.initial)
-    final = analyse_configuration(kb, task.transition.final)
-    if initial is None or final is None:
+    need = task_need(kb, task.id)
+    if need is None:
         raise PlanningError(f"task model {task.id!r}: its configurations cannot be analysed")
-    need = classify(initial, final)
     return Operation(instance_id, instance, task, need, group_names(kb).name(group_key(need)))
 
 

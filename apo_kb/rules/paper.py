@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from apo_kb.diagnostics import Diagnostic
+from apo_kb.facts import classify_paper_groups
 from apo_kb.kb import KnowledgeBase
 from apo_kb.rules.registry import rule
-from apo_kb.transitions.paper import classify_paper_groups
 
 
 @rule("paper-groups-match", "paper/group-mismatch", "paper/group-ambiguous")

@@ -6,17 +6,16 @@ import itertools
 
 import numpy as np
 
-from apo_kb.configuration import analyse_configuration
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.expressions import ExpressionDomainError
+from apo_kb.facts import group_names, task_need
 from apo_kb.kb import KnowledgeBase, Located
 from apo_kb.limits import LIMITS
 from apo_kb.models.sensing_task import Parameter, SensingTaskModel, span_problem, value_problem
 from apo_kb.rules.registry import rule
 from apo_kb.sensor_geometry.features import FeatureGeometryError, measured, measures_all
 from apo_kb.transitions.groups import group_key
-from apo_kb.transitions.paper import group_names
-from apo_kb.transitions.vision import VisionNeed, classify
+from apo_kb.transitions.vision import VisionNeed
 
 GRID = 5
 """Values per parameter at which a template's feasible set is checked (min to max)."""
@@ -40,18 +39,6 @@ def primitives_observable(kb: KnowledgeBase) -> list[Diagnostic]:
                     )
                 )
     return found
-
-
-def task_need(kb: KnowledgeBase, task_id: str) -> VisionNeed | None:
-    """The vision rule applied to a task model's transition (None if it cannot be analysed)."""
-    task = kb.task_models.get(task_id)
-    if task is None:
-        return None
-    initial = analyse_configuration(kb, task.value.transition.initial)
-    final = analyse_configuration(kb, task.value.transition.final)
-    if initial is None or final is None:
-        return None
-    return classify(initial, final)
 
 
 @rule("task-transitions-derived", "sensing/sextuplet-mismatch")

@@ -27,8 +27,7 @@ from typing import Any
 import networkx as nx
 
 from apo_kb.transitions.enumerate import Enumeration, Realisation, StateKey
-from apo_kb.transitions.groups import GroupKey, group_key
-from apo_kb.transitions.paper import GroupNames
+from apo_kb.transitions.groups import GroupKey, GroupNames, group_key
 from apo_kb.transitions.vision import VisionNeed
 
 __all__ = ["TransitionCase", "TransitionTable", "transition_table"]
@@ -168,7 +167,7 @@ class TransitionTable:
 
 def transition_table(enumeration: Enumeration, names: GroupNames | None = None) -> TransitionTable:
     """Collect an enumeration's realisations into cases, and build the graph."""
-    names = names or GroupNames({}, {})
+    names = names or GroupNames({})
     buckets: dict[tuple[StateKey, StateKey, int, bool], list[Realisation]] = defaultdict(list)
     for r in enumeration.realisations:
         need = enumeration.needs[(r.initial, r.final)]

@@ -19,11 +19,12 @@ Example:
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import NamedTuple
 
 from apo_kb.transitions.vision import VisionNeed
 
-__all__ = ["GroupKey", "group_key"]
+__all__ = ["GroupKey", "GroupNames", "group_key"]
 
 _SHORT = {"maintaining": "m", "detaching": "d", "constraining": "c"}
 
@@ -57,3 +58,18 @@ def group_key(need: VisionNeed) -> GroupKey | None:
     return GroupKey(
         len(need.observe_translation), need.initial.rotation.kind, need.final.rotation.kind
     )
+
+
+@dataclass(frozen=True)
+class GroupNames:
+    """Letters of the derived groups, from the paper's examples
+    (:func:`apo_kb.facts.group_names` attaches them from the catalogue)."""
+
+    letters: dict[GroupKey, str]
+    """Group key → Fig. 5 letter."""
+
+    def name(self, key: GroupKey | None) -> str | None:
+        """The letter of ``key``, or its descriptive name when Fig. 5 has no such group."""
+        if key is None:
+            return None
+        return self.letters.get(key, key.name)

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from apo_kb.contact.lp_reference import lp_triplet
+from apo_kb.facts import group_names
 from apo_kb.kb import default_catalog, read_catalog
 from apo_kb.tolerance import TOL
 from apo_kb.transitions.enumerate import RULE_SETS, Enumeration, enumerate_transitions
 from apo_kb.transitions.graph import transition_table
-from apo_kb.transitions.paper import group_names
 from apo_kb.transitions.vocabulary import extended_vocabulary, polyhedral_vocabulary
 
 
