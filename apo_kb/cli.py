@@ -13,7 +13,7 @@ import sys
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TextIO
+from typing import TextIO
 
 from apo_kb import __version__
 from apo_kb.api import analyse, classify, load_catalog
@@ -22,13 +22,15 @@ from apo_kb.exceptions import ApoKbError, InvalidInputError
 from apo_kb.kb import KnowledgeBase, default_catalog
 from apo_kb.limits import LIMITS
 from apo_kb.outputs import FileOutput, OutputError, OutputSet
+from apo_kb.report.text import (
+    analysis_text,
+    classification_text,
+    plan_row,
+    plan_text,
+    simulation_table,
+    transition_table_text,
+)
 from apo_kb.reporters import REPORTERS, Report
-
-if TYPE_CHECKING:  # the geometry stack is imported by the commands that need it
-    from apo_kb.contact import ContactAnalysis
-    from apo_kb.planning.strategy import Strategy
-    from apo_kb.transitions.graph import TransitionTable
-    from apo_kb.transitions.groups import GroupNames
 
 # kept in step with apo_kb.planning.evaluation.EVALUATORS and
 # apo_kb.transitions.enumerate.RULE_SETS by tests/test_cli.py, so that --help needs neither
@@ -53,20 +55,6 @@ class UsageError(ApoKbError):
 EXIT_INTERRUPTED = 130  # the shell's convention for SIGINT (128 + 2)
 
 
-def _vec(row: Sequence[float] | Any) -> str:
-    return "[" + ", ".join(f"{x:.6g}" for x in (v + 0.0 for v in row)) + "]"
-
-
-def _basis(rows: Any) -> str:
-    return " ".join(_vec(r) for r in rows) if len(rows) else "-"
-
-
-def _sextuplet(s: Sequence[int]) -> str:
-    if len(s) == 6:
-        return "({}, {}, {}; {}, {}, {})".format(*s)
-    return "({}, {}, {})".format(*s)
-
-
 def _emit_diagnostics(diagnostics: list[Diagnostic], out: TextIO) -> None:
     for d in diagnostics:
         print(d, file=out)  # str(d) escapes control characters
@@ -78,19 +66,6 @@ def _error(message: str) -> None:
 
 
 # --- analyse -----------------------------------------------------------------------------
-
-
-def _analysis_text(path: str, result: ContactAnalysis) -> str:
-    t = result.translation
-    return "\n".join(
-        [
-            f"{path}: {_sextuplet(result.sextuplet)}  {t.region}, rotation {result.rotation.kind}"
-            + ("" if result.exact else "  (float arithmetic)"),
-            f"  maintaining   {_basis(t.maintaining)}",
-            f"  detaching     {_basis(t.detaching)}",
-            f"  constraining  {_basis(t.constraining)}",
-        ]
-    )
 
 
 def cmd_analyse(args: argparse.Namespace, out: TextIO) -> int:
@@ -110,7 +85,7 @@ def cmd_analyse(args: argparse.Namespace, out: TextIO) -> int:
         if args.format == "json":
             print(json.dumps({"path": path, **result.to_dict()}), file=out)
         else:
-            print(_analysis_text(path, result), file=out)
+            print(analysis_text(path, result), file=out)
     return status
 
 
@@ -138,19 +113,7 @@ def cmd_classify(args: argparse.Namespace, out: TextIO) -> int:
     if args.format == "json":
         print(json.dumps(result.to_dict()), file=out)
         return EXIT_OK
-    need, group = result.need, result.group
-    change = need.translation_change
-    lines = [
-        f"{_sextuplet(need.initial.sextuplet)} -> {_sextuplet(need.final.sextuplet)}",
-        f"  translation: {change.maintaining_to_detaching} maintaining->detaching, "
-        f"{change.detaching_to_constraining} detaching->constraining, "
-        f"{change.maintaining_to_constraining} maintaining->constraining",
-        f"  observe translation: {_basis(need.observe_translation)}",
-        f"  observe rotation:    {'yes' if need.observe_rotation else 'no'}",
-        f"  needs vision:        {'yes' if need.needs_vision else 'no'}",
-        f"  group:               {group or '-'}",
-    ]
-    print("\n".join(lines), file=out)
+    print(classification_text(result.need, result.group), file=out)
     return EXIT_OK
 
 
@@ -165,46 +128,6 @@ def _paper_counts(kb: KnowledgeBase, extended: bool) -> dict[str, int | None]:
         return {}
     counts = ref.value.extended if extended else ref.value.polyhedral
     return counts.model_dump()
-
-
-def _table_text(table: TransitionTable, names: GroupNames, paper: dict[str, int | None]) -> str:
-    e = table.enumeration
-    lines = [
-        f"analysis: {e.vocabulary.name}; rules: {e.rules.name} ({e.rules.description})",
-        "",
-        f"{'initial':<22} {'final':<22} {'vision':<6} {'observe':<9} {'group':<7} "
-        f"{'found':>5}  example",
-    ]
-    for c in table.cases:
-        observe = f"{c.observe_translations}T" + ("+R" if c.observe_rotation else "")
-        added = sorted(c.example.final - c.example.initial)
-        example = (
-            f"{'+'.join(sorted(c.example.initial)) or 'free'}: {c.example.motion}"
-            f" -> {'stop ' if c.example.stop else ''}{'+'.join(added)}"
-        )
-        lines.append(
-            f"{_sextuplet(c.initial):<22} {_sextuplet(c.final):<22} "
-            f"{'yes' if c.needs_vision else 'no':<6} {observe if c.needs_vision else '-':<9} "
-            f"{names.name(c.group) or '-':<7} {c.realisations:>5}  {example}"
-        )
-    counts = table.counts()
-    lines += ["", f"{'':<26}{'derived':>8}{'paper':>8}"]
-    for count, label in [
-        ("states", "states"),
-        ("transitions", "transitions"),
-        ("vision", "transitions needing vision"),
-        ("groups", "groups"),
-    ]:
-        published = paper.get(count)
-        lines.append(f"{label:<26}{counts[count]:>8}{'-' if published is None else published:>8}")
-    if table.groups:
-        lines += ["", "groups (key: translations observed, rotation before-after):"]
-        by_name = sorted(table.groups.items(), key=lambda kv: names.name(kv[0]) or "")
-        for key, cases in by_name:
-            pairs = ", ".join(f"{_sextuplet(c.initial)}->{_sextuplet(c.final)}" for c in cases)
-            label = f"({names.letters[key]}) {key.name}" if key in names.letters else key.name
-            lines.append(f"  {label}: {len(cases)}: {pairs}")
-    return "\n".join(lines)
 
 
 def cmd_transitions(args: argparse.Namespace, out: TextIO) -> int:
@@ -231,7 +154,7 @@ def cmd_transitions(args: argparse.Namespace, out: TextIO) -> int:
         if args.format == "json":
             print(json.dumps({**table.to_dict(names), "paper": paper}), file=out)
         else:
-            print(_table_text(table, names, paper), file=out)
+            print(transition_table_text(table, names, paper), file=out)
         if graphml:
             graphml.commit(table.graphml())
         if node_link:
@@ -336,66 +259,6 @@ def cmd_schema(args: argparse.Namespace, out: TextIO) -> int:
 # --- plan ------------------------------------------------------------------------------
 
 
-def _plan_row(s: Strategy) -> str:
-    chosen = s.chosen
-    feats = ",".join(f.id for f in s.features)
-    feasible = sum(1 for c in s.candidates if c.feasible)
-    where = (
-        f"{chosen.pose.theta_deg:7.1f} {chosen.pose.elevation_deg:5.1f}"
-        if chosen
-        else f"{'-':>7} {'-':>5}"
-    )
-    prob = f"{chosen.probability:.4f}" if chosen and chosen.probability is not None else "-"
-    return (
-        f"{s.operation.instance_id:<24} {s.operation.group or '-':<6} {s.path:<9} "
-        f"{feats:<22} {where} {feasible:>4}/{len(s.candidates):<4} {prob:>8}"
-    )
-
-
-def _plan_text(s: Strategy) -> str:
-    d = s.to_dict()
-    lines = [
-        f"operation {d['operation']} (task model {d['task_model']}, group {d['group']})",
-        f"  path: {s.path}" + (f", template {s.template}" if s.template else ""),
-        "  why: " + "; ".join(s.reasons),
-    ]
-    lines += [f"  not matched: {r['template']}: {r['reason']}" for r in d["templates_rejected"]]
-    if len(s.compared) > 1:
-        lines += [
-            f"  compared: {t}: predicted {'-' if p is None else f'{p:.4f}'}" for t, p in s.compared
-        ]
-    lines.append(
-        f"  observe translation: {_basis(s.operation.need.observe_translation)}; "
-        f"rotation: {'yes' if s.operation.need.observe_rotation else 'no'}"
-    )
-    for f in s.features:
-        lines.append(
-            f"  feature {f.id}: {f.kind} on {f.slot} at {_vec(f.centre)}, measures "
-            f"{_basis(f.directions)}{' and the rotation' if f.fixes_rotation else ''}"
-        )
-    lines += [f"  warning: {w}" for w in s.warnings]
-    chosen = s.chosen
-    if chosen is None:
-        lines.append("  no feasible candidate; the reasons:")
-    else:
-        lines.append(
-            f"  chosen: theta {chosen.pose.theta_deg:g} deg, elevation "
-            f"{chosen.pose.elevation_deg:g} deg, standoff {chosen.pose.standoff_mm:g} mm, "
-            f"predicted success {chosen.probability:.4f}"
-        )
-        lines.append(
-            "  predicted sigma after sensing: "
-            + ", ".join(f"{k} {v:.4g}" for k, v in chosen.sigma.items())
-        )
-    reasons: dict[str, int] = {}
-    for c in s.candidates:
-        if not c.feasible:
-            reasons[c.rejected] = reasons.get(c.rejected, 0) + 1
-    for reason, count in sorted(reasons.items(), key=lambda kv: (-kv[1], kv[0])):
-        lines.append(f"  rejected x{count}: {reason}")
-    return "\n".join(lines)
-
-
 def _load_operations(
     args: argparse.Namespace, out: TextIO, command: str
 ) -> tuple[KnowledgeBase, list[str]] | int:
@@ -479,7 +342,7 @@ def _plan_all(
             _commit(svg, strategy_svg(s), s.chosen is not None, out)
     if args.format == "text":
         if len(ids) == 1 and strategies:
-            print(_plan_text(strategies[0]), file=out)
+            print(plan_text(strategies[0]), file=out)
         else:
             print(
                 f"{'operation':<24} {'group':<6} {'path':<9} {'features':<22} {'theta':>7} "
@@ -487,7 +350,7 @@ def _plan_all(
                 file=out,
             )
             for s in strategies:
-                print(_plan_row(s), file=out)
+                print(plan_row(s), file=out)
     else:
         payload = records[0] if len(records) == 1 else {"strategies": records}
         text = (
@@ -608,22 +471,7 @@ def _simulate_all(
             file=out,
         )
     else:
-        print(
-            f"{'operation':<24} {'theta':>6} {'elev':>5} {'predicted':>9} "
-            f"{'single shot (95% CI)':>24} {'loop':>6} {'obs':>5}  failures",
-            file=out,
-        )
-        for report in reports:
-            for c in report["candidates"]:
-                low, high = c["single_shot"]["ci95"]
-                fails = "; ".join(f"{k} x{v}" for k, v in c["failures"].items()) or "-"
-                print(
-                    f"{report['operation']:<24} {c['theta_deg']:6.1f} {c['elevation_deg']:5.1f} "
-                    f"{c['predicted']:9.3f} {c['single_shot']['rate']:8.3f} "
-                    f"[{low:.3f}, {high:.3f}] "
-                    f"{c['loop']['rate']:6.3f} {c['loop']['mean_observations']:5.2f}  {fails}",
-                    file=out,
-                )
+        print(simulation_table(reports), file=out)
     if result:
         payload = {"seed": args.seed, "trials": args.trials, "operations": reports}
         _commit(result, json.dumps(payload, indent=1), status == EXIT_OK, out)

@@ -27,7 +27,7 @@ LAYERS: list[set[str]] = [
     {"rules"},
     {"planning"},
     {"sensing"},
-    {"api", "docgen", "reporters"},
+    {"api", "docgen", "reporters", "report"},
     {"cli", "apo_kb"},
 ]
 """The layers, lowest first (docs/architecture.md); ``apo_kb`` is the package's

@@ -29,6 +29,7 @@ from apo_kb.facts import group_names, paper_reference
 from apo_kb.kb import FILE_KINDS, KnowledgeBase, read_catalog
 from apo_kb.models.contact_configuration import ContactConfiguration
 from apo_kb.outputs import SiteOutput
+from apo_kb.report.text import sextuplet
 from apo_kb.schemas import schema_text
 from apo_kb.transitions.enumerate import RULE_SETS, enumerate_transitions
 from apo_kb.transitions.graph import TransitionTable, transition_table
@@ -83,10 +84,6 @@ class _Site:
         self.write(relative, html)
 
 
-def _sextuplet(state: tuple[int, ...]) -> str:
-    return ("({}, {}, {}; {}, {}, {})" if len(state) == 6 else "({}, {}, {})").format(*state)
-
-
 def _table_context(
     name: str, heading: str, table: TransitionTable, names: GroupNames, paper: dict[str, Any]
 ) -> dict[str, Any]:
@@ -114,16 +111,14 @@ def _table_context(
             {
                 "name": names.name(key),
                 "key": key.name,
-                "pairs": ", ".join(
-                    f"{_sextuplet(c.initial)} → {_sextuplet(c.final)}" for c in cases
-                ),
+                "pairs": ", ".join(f"{sextuplet(c.initial)} → {sextuplet(c.final)}" for c in cases),
             }
             for key, cases in groups
         ],
         "cases": [
             {
-                "initial": _sextuplet(c.initial),
-                "final": _sextuplet(c.final),
+                "initial": sextuplet(c.initial),
+                "final": sextuplet(c.final),
                 "vision": c.needs_vision,
                 "observe": (
                     f"{c.observe_translations} translation(s)"
@@ -288,7 +283,7 @@ def _entry_page(site: _Site, kb: KnowledgeBase, e: EntryView, kind_title: str) -
             result = analyse(contacts)
             src = f"figures/configuration-{e.id}.svg"
             alt = (
-                f"admissible translations of {e.id}: {_sextuplet(result.sextuplet)}, "
+                f"admissible translations of {e.id}: {sextuplet(result.sextuplet)}, "
                 f"{result.translation.region}"
             )
             site.write(src, sphere_svg(result.translation, alt))

@@ -6,13 +6,14 @@ precision and fixed random seeds, so the same catalogue gives the same bytes.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from xml.sax.saxutils import escape
 
 import numpy as np
 from numpy.typing import NDArray
 
 from apo_kb.contact import TranslationAnalysis
+from apo_kb.report.text import sextuplet
 from apo_kb.tolerance import TOL
 from apo_kb.transitions.graph import TransitionTable
 from apo_kb.transitions.groups import GroupKey
@@ -105,10 +106,6 @@ def sphere_svg(t: TranslationAnalysis, title: str, size: int = 220) -> str:
     return "\n".join(parts) + "\n"
 
 
-def _label(state: Sequence[int]) -> str:
-    return ("({}, {}, {}; {}, {}, {})" if len(state) == 6 else "({}, {}, {})").format(*state)
-
-
 def graph_svg(table: TransitionTable, letters: Mapping[GroupKey, str]) -> str:
     """The transition graph: states in columns by maintaining DOFs, vision transitions in red."""
     states = table.enumeration.state_keys
@@ -151,7 +148,7 @@ def graph_svg(table: TransitionTable, letters: Mapping[GroupKey, str]) -> str:
         )
         mx, my = (sx + ex) / 2 + bend, (y0 + y1) / 2
         group = letters.get(case.group, "") if case.group is not None else ""
-        tip = f"{_label(case.initial)} -> {_label(case.final)}"
+        tip = f"{sextuplet(case.initial)} -> {sextuplet(case.final)}"
         tip += f": vision, group {group}" if case.needs_vision else ": no vision"
         parts.append(
             f'<path d="M{sx:.1f},{y0:.1f} Q{mx:.1f},{my:.1f} {ex:.1f},{y1:.1f}" '
@@ -165,7 +162,7 @@ def graph_svg(table: TransitionTable, letters: Mapping[GroupKey, str]) -> str:
         )
         parts.append(
             f'<text x="{x:.1f}" y="{y + 4:.1f}" font-size="12" text-anchor="middle" '
-            f'font-family="monospace">{_label(s)}</text>'
+            f'font-family="monospace">{sextuplet(s)}</text>'
         )
     parts.append("</svg>")
     return "\n".join(parts) + "\n"

@@ -1,0 +1,1 @@
+"""The output layer: results as text (:mod:`~apo_kb.report.text`)."""

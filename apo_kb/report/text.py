@@ -1,0 +1,195 @@
+"""Text output of the results: what ``apo-kb`` prints for a contact analysis, a transition
+table, a plan and a simulation, and the formatting of vectors and sextuplets that the
+docs site shares (issue 11, step 3, in part).  Pure functions of the results; the CLI
+only chooses which to print.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from apo_kb.contact import ContactAnalysis
+    from apo_kb.planning.strategy import Strategy
+    from apo_kb.transitions.graph import TransitionTable
+    from apo_kb.transitions.groups import GroupNames
+    from apo_kb.transitions.vision import VisionNeed
+
+__all__ = [
+    "analysis_text",
+    "basis",
+    "classification_text",
+    "plan_row",
+    "plan_text",
+    "sextuplet",
+    "simulation_table",
+    "transition_table_text",
+    "vec",
+]
+
+
+def vec(row: Sequence[float] | Any) -> str:
+    return "[" + ", ".join(f"{x:.6g}" for x in (v + 0.0 for v in row)) + "]"
+
+
+def basis(rows: Any) -> str:
+    return " ".join(vec(r) for r in rows) if len(rows) else "-"
+
+
+def sextuplet(s: Sequence[int]) -> str:
+    if len(s) == 6:
+        return "({}, {}, {}; {}, {}, {})".format(*s)
+    return "({}, {}, {})".format(*s)
+
+
+def analysis_text(path: str, result: ContactAnalysis) -> str:
+    t = result.translation
+    return "\n".join(
+        [
+            f"{path}: {sextuplet(result.sextuplet)}  {t.region}, rotation {result.rotation.kind}"
+            + ("" if result.exact else "  (float arithmetic)"),
+            f"  maintaining   {basis(t.maintaining)}",
+            f"  detaching     {basis(t.detaching)}",
+            f"  constraining  {basis(t.constraining)}",
+        ]
+    )
+
+
+def classification_text(need: VisionNeed, group: str | None) -> str:
+    """The classify command's text: the sextuplet change, the DOFs to observe and the
+    group of a transition."""
+    change = need.translation_change
+    lines = [
+        f"{sextuplet(need.initial.sextuplet)} -> {sextuplet(need.final.sextuplet)}",
+        f"  translation: {change.maintaining_to_detaching} maintaining->detaching, "
+        f"{change.detaching_to_constraining} detaching->constraining, "
+        f"{change.maintaining_to_constraining} maintaining->constraining",
+        f"  observe translation: {basis(need.observe_translation)}",
+        f"  observe rotation:    {'yes' if need.observe_rotation else 'no'}",
+        f"  needs vision:        {'yes' if need.needs_vision else 'no'}",
+        f"  group:               {group or '-'}",
+    ]
+    return "\n".join(lines)
+
+
+def transition_table_text(
+    table: TransitionTable, names: GroupNames, paper: dict[str, int | None]
+) -> str:
+    e = table.enumeration
+    lines = [
+        f"analysis: {e.vocabulary.name}; rules: {e.rules.name} ({e.rules.description})",
+        "",
+        f"{'initial':<22} {'final':<22} {'vision':<6} {'observe':<9} {'group':<7} "
+        f"{'found':>5}  example",
+    ]
+    for c in table.cases:
+        observe = f"{c.observe_translations}T" + ("+R" if c.observe_rotation else "")
+        added = sorted(c.example.final - c.example.initial)
+        example = (
+            f"{'+'.join(sorted(c.example.initial)) or 'free'}: {c.example.motion}"
+            f" -> {'stop ' if c.example.stop else ''}{'+'.join(added)}"
+        )
+        lines.append(
+            f"{sextuplet(c.initial):<22} {sextuplet(c.final):<22} "
+            f"{'yes' if c.needs_vision else 'no':<6} {observe if c.needs_vision else '-':<9} "
+            f"{names.name(c.group) or '-':<7} {c.realisations:>5}  {example}"
+        )
+    counts = table.counts()
+    lines += ["", f"{'':<26}{'derived':>8}{'paper':>8}"]
+    for count, label in [
+        ("states", "states"),
+        ("transitions", "transitions"),
+        ("vision", "transitions needing vision"),
+        ("groups", "groups"),
+    ]:
+        published = paper.get(count)
+        lines.append(f"{label:<26}{counts[count]:>8}{'-' if published is None else published:>8}")
+    if table.groups:
+        lines += ["", "groups (key: translations observed, rotation before-after):"]
+        by_name = sorted(table.groups.items(), key=lambda kv: names.name(kv[0]) or "")
+        for key, cases in by_name:
+            pairs = ", ".join(f"{sextuplet(c.initial)}->{sextuplet(c.final)}" for c in cases)
+            label = f"({names.letters[key]}) {key.name}" if key in names.letters else key.name
+            lines.append(f"  {label}: {len(cases)}: {pairs}")
+    return "\n".join(lines)
+
+
+def plan_row(s: Strategy) -> str:
+    chosen = s.chosen
+    feats = ",".join(f.id for f in s.features)
+    feasible = sum(1 for c in s.candidates if c.feasible)
+    where = (
+        f"{chosen.pose.theta_deg:7.1f} {chosen.pose.elevation_deg:5.1f}"
+        if chosen
+        else f"{'-':>7} {'-':>5}"
+    )
+    prob = f"{chosen.probability:.4f}" if chosen and chosen.probability is not None else "-"
+    return (
+        f"{s.operation.instance_id:<24} {s.operation.group or '-':<6} {s.path:<9} "
+        f"{feats:<22} {where} {feasible:>4}/{len(s.candidates):<4} {prob:>8}"
+    )
+
+
+def plan_text(s: Strategy) -> str:
+    d = s.to_dict()
+    lines = [
+        f"operation {d['operation']} (task model {d['task_model']}, group {d['group']})",
+        f"  path: {s.path}" + (f", template {s.template}" if s.template else ""),
+        "  why: " + "; ".join(s.reasons),
+    ]
+    lines += [f"  not matched: {r['template']}: {r['reason']}" for r in d["templates_rejected"]]
+    if len(s.compared) > 1:
+        lines += [
+            f"  compared: {t}: predicted {'-' if p is None else f'{p:.4f}'}" for t, p in s.compared
+        ]
+    lines.append(
+        f"  observe translation: {basis(s.operation.need.observe_translation)}; "
+        f"rotation: {'yes' if s.operation.need.observe_rotation else 'no'}"
+    )
+    for f in s.features:
+        lines.append(
+            f"  feature {f.id}: {f.kind} on {f.slot} at {vec(f.centre)}, measures "
+            f"{basis(f.directions)}{' and the rotation' if f.fixes_rotation else ''}"
+        )
+    lines += [f"  warning: {w}" for w in s.warnings]
+    chosen = s.chosen
+    if chosen is None:
+        lines.append("  no feasible candidate; the reasons:")
+    else:
+        lines.append(
+            f"  chosen: theta {chosen.pose.theta_deg:g} deg, elevation "
+            f"{chosen.pose.elevation_deg:g} deg, standoff {chosen.pose.standoff_mm:g} mm, "
+            f"predicted success {chosen.probability:.4f}"
+        )
+        lines.append(
+            "  predicted sigma after sensing: "
+            + ", ".join(f"{k} {v:.4g}" for k, v in chosen.sigma.items())
+        )
+    reasons: dict[str, int] = {}
+    for c in s.candidates:
+        if not c.feasible:
+            reasons[c.rejected] = reasons.get(c.rejected, 0) + 1
+    for reason, count in sorted(reasons.items(), key=lambda kv: (-kv[1], kv[0])):
+        lines.append(f"  rejected x{count}: {reason}")
+    return "\n".join(lines)
+
+
+def simulation_table(reports: list[dict[str, Any]]) -> str:
+    """The simulate command's table: one row per simulated candidate of each operation's
+    report (:meth:`apo_kb.sensing.outcome.Simulation.to_dict`)."""
+    lines = [
+        f"{'operation':<24} {'theta':>6} {'elev':>5} {'predicted':>9} "
+        f"{'single shot (95% CI)':>24} {'loop':>6} {'obs':>5}  failures"
+    ]
+    for report in reports:
+        for c in report["candidates"]:
+            low, high = c["single_shot"]["ci95"]
+            fails = "; ".join(f"{k} x{v}" for k, v in c["failures"].items()) or "-"
+            lines.append(
+                f"{report['operation']:<24} {c['theta_deg']:6.1f} {c['elevation_deg']:5.1f} "
+                f"{c['predicted']:9.3f} {c['single_shot']['rate']:8.3f} "
+                f"[{low:.3f}, {high:.3f}] "
+                f"{c['loop']['rate']:6.3f} {c['loop']['mean_observations']:5.2f}  {fails}"
+            )
+    return "\n".join(lines)
