@@ -6,6 +6,11 @@ model of their kind, and indexed by id per kind.  Expressions in templates are
 compiled as they are loaded.  Problems become diagnostics; loading never raises
 for bad input and never writes anything.
 
+Why one module of about 400 lines: the loader, the index by id and the reference
+resolution share the knowledge base's tables and its diagnostics; the bundled
+catalogue's location (``default_catalog``) is here because every entry point starts
+from it.
+
 Example:
     >>> kb = read_catalog(default_catalog())
     >>> sorted(kb.states)[:2]

@@ -15,6 +15,10 @@ Python values from those nodes itself, so that
   cannot block), nesting, the values aliases expand to and the length of numbers
   are limited, each as a ``limit/*`` diagnostic.
 
+Why one module of about 400 lines: the node walk, the position map and the limits
+work on the same composed nodes in one pass; split, every part would need PyYAML's
+node internals.
+
 Example:
     >>> doc = load_text("a:\\n  - 1\\n  - no\\n", "x.yaml")
     >>> doc.data, doc.source.position("/a/1")

@@ -3,6 +3,10 @@
 Collision uses trimesh's collision manager (python-fcl).  Ray casting uses
 Embree through embreex when it is installed and trimesh's own ray engine
 otherwise; both answer the same question (the first hit along each ray).
+
+Why one module of about 400 lines: reading a scene's meshes (bounded, checked, cached
+per knowledge base), placing them by their poses, and answering collision and ray
+queries on them are one concern, the scene as the planner and the simulation see it.
 """
 
 from __future__ import annotations
