@@ -1,7 +1,11 @@
-"""The ``apo-kb`` command: thin subcommands over the library.
+"""The ``apo-kb`` subcommands: each reads its arguments, calls the library and prints its
+result (text from :mod:`apo_kb.report.text`, or JSON), with the exit codes of
+:mod:`apo_kb.cli`.
 
-Results go to stdout, progress and logs to stderr.  Exit codes: 0 clean,
-1 findings (diagnostics with errors), 2 usage, 3 internal error.
+Why one module of about 500 lines: eight subcommands share the helpers that read the
+catalogue flags, load the catalogue once and refuse a catalogue with errors, and that
+commit output files only when a run succeeds.  One module per subcommand is the next
+step of issue 11's output layer, once the JSON branches move there too.
 """
 
 from __future__ import annotations
@@ -10,18 +14,15 @@ import argparse
 import json
 import shlex
 import sys
-import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
-from apo_kb import __version__
 from apo_kb.api import analyse, classify, load_catalog
 from apo_kb.diagnostics import Diagnostic, did_you_mean, has_errors, printable
 from apo_kb.exceptions import ApoKbError, InvalidInputError
 from apo_kb.kb import KnowledgeBase, default_catalog
-from apo_kb.limits import LIMITS
-from apo_kb.outputs import FileOutput, OutputError, OutputSet
+from apo_kb.outputs import FileOutput, OutputSet
 from apo_kb.report.text import (
     analysis_text,
     classification_text,
@@ -32,18 +33,24 @@ from apo_kb.report.text import (
 )
 from apo_kb.reporters import REPORTERS, Report
 
-# kept in step with apo_kb.planning.evaluation.EVALUATORS and
-# apo_kb.transitions.enumerate.RULE_SETS by tests/test_cli.py, so that --help needs neither
-EVALUATOR_NAMES = ("accuracy", "joint-probability", "success-probability")
-RULE_SET_NAMES = (
-    "one-new-element",
-    "physical",
-    "stop-and-entry",
-    "translations-only",
-    "unheld-entries",
-)
-
-__all__ = ["main"]
+__all__ = [
+    "EXIT_FINDINGS",
+    "EXIT_INTERNAL",
+    "EXIT_INTERRUPTED",
+    "EXIT_OK",
+    "EXIT_USAGE",
+    "UsageError",
+    "catalog_flags",
+    "cmd_analyse",
+    "cmd_classify",
+    "cmd_docs",
+    "cmd_plan",
+    "cmd_schema",
+    "cmd_simulate",
+    "cmd_transitions",
+    "cmd_validate",
+    "report_error",
+]
 
 EXIT_OK, EXIT_FINDINGS, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
 
@@ -60,7 +67,7 @@ def _emit_diagnostics(diagnostics: list[Diagnostic], out: TextIO) -> None:
         print(d, file=out)  # str(d) escapes control characters
 
 
-def _error(message: str) -> None:
+def report_error(message: str) -> None:
     """One line on stderr, control characters escaped (paths and ids come from the user)."""
     print(f"apo-kb: {printable(message)}", file=sys.stderr)
 
@@ -164,7 +171,7 @@ def cmd_transitions(args: argparse.Namespace, out: TextIO) -> int:
 
 def _usage(command: str, message: str) -> int:
     """A usage error: one line on stderr, exit 2."""
-    _error(f"{command}: {message}")
+    report_error(f"{command}: {message}")
     return EXIT_USAGE
 
 
@@ -208,7 +215,7 @@ def _catalog(args: argparse.Namespace, out: TextIO) -> KnowledgeBase | None:
     kb = _load_kb(args)
     if has_errors(kb.diagnostics):
         _emit_diagnostics(kb.diagnostics, out)
-        _error("the catalogue has errors; fix them first (apo-kb validate)")
+        report_error("the catalogue has errors; fix them first (apo-kb validate)")
         return None
     return kb
 
@@ -273,7 +280,7 @@ def _load_operations(
     diagnostics = kb.validate()
     if has_errors(diagnostics):
         _emit_diagnostics(diagnostics, out)
-        _error(f"the catalogue has errors; fix them before running {command}")
+        report_error(f"the catalogue has errors; fix them before running {command}")
         return EXIT_FINDINGS
     ids = [i for i in args.instances if not i.endswith((".yaml", ".yml"))]
     ids += kb.instances_in(extra)
@@ -282,7 +289,9 @@ def _load_operations(
     ids = list(dict.fromkeys(ids)) or sorted(kb.instances)  # each once, in the order named
     unknown = [i for i in ids if i not in kb.instances]
     for i in unknown:
-        _error(f"{command}: no task-instance has id {i!r}{did_you_mean(i, list(kb.instances))}")
+        report_error(
+            f"{command}: no task-instance has id {i!r}{did_you_mean(i, list(kb.instances))}"
+        )
     return EXIT_FINDINGS if unknown else (kb, ids)
 
 
@@ -508,222 +517,3 @@ def cmd_docs(args: argparse.Namespace, out: TextIO) -> int:
 
 
 # --- parser ------------------------------------------------------------------------------
-
-
-def _bounded(low: int, high: int) -> Callable[[str], int]:
-    """An argparse type: a whole number from ``low`` to ``high``."""
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"{value} is outside {low}..{high}")
-        return value
-
-    return parse
-
-
-LIMITS_CLI: dict[str, tuple[int, int]] = {
-    "trials": (1, LIMITS.trials),
-    "seed": (0, LIMITS.seed),
-    "max_observations": (1, LIMITS.max_observations),
-    "candidates": (1, LIMITS.simulated_candidates),
-}
-"""Ranges of the numeric options (argparse rejects anything outside with exit 2)."""
-
-
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="apo-kb", description="Task-oriented visual sensing strategies for robot assembly."
-    )
-    parser.add_argument("--version", action="version", version=f"apo-kb {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
-    fmt = argparse.ArgumentParser(add_help=False)
-    fmt.add_argument("--format", choices=("text", "json"), default="text", help="output format")
-    cat = argparse.ArgumentParser(add_help=False)
-    cat.add_argument(
-        "--catalog",
-        action="append",
-        default=[],
-        metavar="PATH",
-        help="a catalogue folder or file, added to the bundled catalogue (repeatable)",
-    )
-    cat.add_argument(
-        "--no-bundled",
-        action="store_true",
-        help="leave the bundled catalogue out (then --catalog names the whole catalogue)",
-    )
-    meshes = argparse.ArgumentParser(add_help=False)
-    meshes.add_argument(
-        "--mesh-root",
-        action="append",
-        default=[],
-        metavar="DIR",
-        help="also allow scene meshes inside DIR (repeatable; default: only inside the catalogue)",
-    )
-
-    p = sub.add_parser("analyse", parents=[fmt], help=cmd_analyse.__doc__)
-    p.add_argument("files", nargs="+", metavar="FILE", help="contact-configuration YAML files")
-    p.set_defaults(func=cmd_analyse)
-
-    p = sub.add_parser("classify", parents=[fmt, cat], help=cmd_classify.__doc__)
-    p.add_argument("initial", metavar="INITIAL", help="initial contact-configuration file")
-    p.add_argument("final", metavar="FINAL", help="final contact-configuration file")
-    p.set_defaults(func=cmd_classify)
-
-    p = sub.add_parser("transitions", parents=[fmt, cat], help=cmd_transitions.__doc__)
-    p.add_argument(
-        "--extended",
-        action="store_true",
-        help="planar and cylindrical surfaces with one rotation (default: polyhedral, translation)",
-    )
-    p.add_argument(
-        "--rules",
-        choices=RULE_SET_NAMES,
-        default="physical",
-        help="enumeration rule set (default: physical)",
-    )
-    p.add_argument(
-        "--arc",
-        choices=("open", "closed"),
-        default="open",
-        help="half cylinder contact model for --extended (default: open)",
-    )
-    p.add_argument(
-        "--rich",
-        action="store_true",
-        help="with --extended: side faces may also touch on one half (slower)",
-    )
-    p.add_argument("--graphml", metavar="FILE", help="also write the graph as GraphML")
-    p.add_argument("--node-link", metavar="FILE", help="also write the graph as node-link JSON")
-    p.set_defaults(func=cmd_transitions)
-
-    p = sub.add_parser("schema", help=cmd_schema.__doc__)
-    schema_sub = p.add_subparsers(dest="action", required=True)
-    e = schema_sub.add_parser("export", help="write schemas/<kind>/v1.json for every kind")
-    e.add_argument("--check", action="store_true", help="fail on drift instead of writing")
-    e.add_argument("--out", metavar="DIR", help="folder to write to (default: schemas/)")
-    e.set_defaults(func=cmd_schema)
-
-    ops = argparse.ArgumentParser(add_help=False)
-    ops.add_argument(
-        "instances",
-        nargs="*",
-        metavar="INSTANCE",
-        help="task-instance ids, or task-instance YAML files (default: all)",
-    )
-    ops.add_argument(
-        "--scratch", action="store_true", help="plan from scratch, without sensing task models"
-    )
-    ops.add_argument(
-        "--sensor", metavar="ID", help="plan with this sensor instead of the instance's"
-    )
-
-    p = sub.add_parser("plan", parents=[ops, cat, meshes], help=cmd_plan.__doc__)
-    p.add_argument(
-        "--evaluate",
-        choices=EVALUATOR_NAMES,
-        default="success-probability",
-        help="evaluation function (default: success-probability)",
-    )
-    p.add_argument("--format", choices=("text", "json", "yaml"), default="text")
-    p.add_argument("-o", "--out", metavar="FILE", help="write the strategy (json or yaml) here")
-    p.add_argument("--svg", metavar="FILE", help="one instance: draw the candidates from above")
-    p.add_argument(
-        "--sweep",
-        metavar="DIM=V1,V2,...",
-        help="one instance: the feasible theta as dimension DIM takes each value",
-    )
-    p.set_defaults(func=cmd_plan)
-
-    p = sub.add_parser("simulate", parents=[ops, cat, meshes], help=cmd_simulate.__doc__)
-    p.add_argument(
-        "--trials",
-        type=_bounded(*LIMITS_CLI["trials"]),
-        default=200,
-        help="trials per candidate (default 200)",
-    )
-    p.add_argument(
-        "--seed", type=_bounded(*LIMITS_CLI["seed"]), default=0, help="random seed (default 0)"
-    )
-    p.add_argument(
-        "--max-observations",
-        type=_bounded(*LIMITS_CLI["max_observations"]),
-        default=3,
-        help="observations the loop may make (default 3)",
-    )
-    p.add_argument(
-        "--candidates",
-        type=_bounded(*LIMITS_CLI["candidates"]),
-        default=3,
-        help="the chosen pose and this many minus one runners-up (default 3)",
-    )
-    p.add_argument("--format", choices=("text", "json"), default="text")
-    p.add_argument("-o", "--out", metavar="FILE", help="also write the report as JSON")
-    p.add_argument("--svg", metavar="FILE", help="plot predicted against observed success")
-    p.add_argument(
-        "--fixed-ray-phase",
-        action="store_true",
-        help="cast the rays where the planned pose puts them in every trial (default: each "
-        "trial shifts them along the slit by a random fraction of their spacing)",
-    )
-    p.add_argument(
-        "--progress",
-        action=argparse.BooleanOptionalAction,
-        default=None,
-        help="show a progress bar on stderr (default: only when stderr is a terminal)",
-    )
-    p.set_defaults(func=cmd_simulate)
-
-    p = sub.add_parser("docs", help=cmd_docs.__doc__)
-    docs_sub = p.add_subparsers(dest="action", required=True)
-    b = docs_sub.add_parser("build", parents=[cat, meshes], help="generate the site")
-    b.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
-    b.set_defaults(func=cmd_docs)
-
-    p = sub.add_parser("validate", parents=[cat, meshes], help=cmd_validate.__doc__)
-    p.add_argument(
-        "paths",
-        nargs="*",
-        metavar="PATH",
-        help="files or folders to check, in the context of the catalogue (added to it; only "
-        "their problems are reported; default: check the whole catalogue)",
-    )
-    p.add_argument(
-        "--format",
-        choices=sorted(REPORTERS),
-        default="text",
-        help="text, json, github (workflow annotations) or sarif (SARIF 2.1.0)",
-    )
-    p.set_defaults(func=cmd_validate)
-    return parser
-
-
-def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
-    """Run ``apo-kb`` with ``argv``; return the exit code."""
-    parser = _parser()
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as stop:  # argparse: --help (0) or usage error (2)
-        return int(stop.code or 0)
-    func: Callable[[argparse.Namespace, TextIO], int] = args.func
-    try:
-        return func(args, out or sys.stdout)
-    except BrokenPipeError:
-        return EXIT_OK
-    except KeyboardInterrupt:
-        print("apo-kb: interrupted; no output was changed", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except (OutputError, UsageError) as error:
-        _error(str(error))
-        return EXIT_USAGE
-    except Exception:
-        print("apo-kb: internal error (please report it with this trace):", file=sys.stderr)
-        traceback.print_exc(file=sys.stderr)
-        return EXIT_INTERNAL
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

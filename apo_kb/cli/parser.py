@@ -1,0 +1,215 @@
+"""The ``apo-kb`` argument parser: every subcommand, its options and its help."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+
+from apo_kb import __version__
+from apo_kb.cli import commands
+from apo_kb.limits import LIMITS
+from apo_kb.reporters import REPORTERS
+
+__all__ = ["EVALUATOR_NAMES", "RULE_SET_NAMES", "parser"]
+
+# kept in step with apo_kb.planning.evaluation.EVALUATORS and
+# apo_kb.transitions.enumerate.RULE_SETS by tests/test_cli.py, so that --help needs neither
+EVALUATOR_NAMES = ("accuracy", "joint-probability", "success-probability")
+RULE_SET_NAMES = (
+    "one-new-element",
+    "physical",
+    "stop-and-entry",
+    "translations-only",
+    "unheld-entries",
+)
+
+
+def _bounded(low: int, high: int) -> Callable[[str], int]:
+    """An argparse type: a whole number from ``low`` to ``high``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{value} is outside {low}..{high}")
+        return value
+
+    return parse
+
+
+LIMITS_CLI: dict[str, tuple[int, int]] = {
+    "trials": (1, LIMITS.trials),
+    "seed": (0, LIMITS.seed),
+    "max_observations": (1, LIMITS.max_observations),
+    "candidates": (1, LIMITS.simulated_candidates),
+}
+"""Ranges of the numeric options (argparse rejects anything outside with exit 2)."""
+
+
+def parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="apo-kb", description="Task-oriented visual sensing strategies for robot assembly."
+    )
+    parser.add_argument("--version", action="version", version=f"apo-kb {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    fmt = argparse.ArgumentParser(add_help=False)
+    fmt.add_argument("--format", choices=("text", "json"), default="text", help="output format")
+    cat = argparse.ArgumentParser(add_help=False)
+    cat.add_argument(
+        "--catalog",
+        action="append",
+        default=[],
+        metavar="PATH",
+        help="a catalogue folder or file, added to the bundled catalogue (repeatable)",
+    )
+    cat.add_argument(
+        "--no-bundled",
+        action="store_true",
+        help="leave the bundled catalogue out (then --catalog names the whole catalogue)",
+    )
+    meshes = argparse.ArgumentParser(add_help=False)
+    meshes.add_argument(
+        "--mesh-root",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="also allow scene meshes inside DIR (repeatable; default: only inside the catalogue)",
+    )
+
+    p = sub.add_parser("analyse", parents=[fmt], help=commands.cmd_analyse.__doc__)
+    p.add_argument("files", nargs="+", metavar="FILE", help="contact-configuration YAML files")
+    p.set_defaults(func=commands.cmd_analyse)
+
+    p = sub.add_parser("classify", parents=[fmt, cat], help=commands.cmd_classify.__doc__)
+    p.add_argument("initial", metavar="INITIAL", help="initial contact-configuration file")
+    p.add_argument("final", metavar="FINAL", help="final contact-configuration file")
+    p.set_defaults(func=commands.cmd_classify)
+
+    p = sub.add_parser("transitions", parents=[fmt, cat], help=commands.cmd_transitions.__doc__)
+    p.add_argument(
+        "--extended",
+        action="store_true",
+        help="planar and cylindrical surfaces with one rotation (default: polyhedral, translation)",
+    )
+    p.add_argument(
+        "--rules",
+        choices=RULE_SET_NAMES,
+        default="physical",
+        help="enumeration rule set (default: physical)",
+    )
+    p.add_argument(
+        "--arc",
+        choices=("open", "closed"),
+        default="open",
+        help="half cylinder contact model for --extended (default: open)",
+    )
+    p.add_argument(
+        "--rich",
+        action="store_true",
+        help="with --extended: side faces may also touch on one half (slower)",
+    )
+    p.add_argument("--graphml", metavar="FILE", help="also write the graph as GraphML")
+    p.add_argument("--node-link", metavar="FILE", help="also write the graph as node-link JSON")
+    p.set_defaults(func=commands.cmd_transitions)
+
+    p = sub.add_parser("schema", help=commands.cmd_schema.__doc__)
+    schema_sub = p.add_subparsers(dest="action", required=True)
+    e = schema_sub.add_parser("export", help="write schemas/<kind>/v1.json for every kind")
+    e.add_argument("--check", action="store_true", help="fail on drift instead of writing")
+    e.add_argument("--out", metavar="DIR", help="folder to write to (default: schemas/)")
+    e.set_defaults(func=commands.cmd_schema)
+
+    ops = argparse.ArgumentParser(add_help=False)
+    ops.add_argument(
+        "instances",
+        nargs="*",
+        metavar="INSTANCE",
+        help="task-instance ids, or task-instance YAML files (default: all)",
+    )
+    ops.add_argument(
+        "--scratch", action="store_true", help="plan from scratch, without sensing task models"
+    )
+    ops.add_argument(
+        "--sensor", metavar="ID", help="plan with this sensor instead of the instance's"
+    )
+
+    p = sub.add_parser("plan", parents=[ops, cat, meshes], help=commands.cmd_plan.__doc__)
+    p.add_argument(
+        "--evaluate",
+        choices=EVALUATOR_NAMES,
+        default="success-probability",
+        help="evaluation function (default: success-probability)",
+    )
+    p.add_argument("--format", choices=("text", "json", "yaml"), default="text")
+    p.add_argument("-o", "--out", metavar="FILE", help="write the strategy (json or yaml) here")
+    p.add_argument("--svg", metavar="FILE", help="one instance: draw the candidates from above")
+    p.add_argument(
+        "--sweep",
+        metavar="DIM=V1,V2,...",
+        help="one instance: the feasible theta as dimension DIM takes each value",
+    )
+    p.set_defaults(func=commands.cmd_plan)
+
+    p = sub.add_parser("simulate", parents=[ops, cat, meshes], help=commands.cmd_simulate.__doc__)
+    p.add_argument(
+        "--trials",
+        type=_bounded(*LIMITS_CLI["trials"]),
+        default=200,
+        help="trials per candidate (default 200)",
+    )
+    p.add_argument(
+        "--seed", type=_bounded(*LIMITS_CLI["seed"]), default=0, help="random seed (default 0)"
+    )
+    p.add_argument(
+        "--max-observations",
+        type=_bounded(*LIMITS_CLI["max_observations"]),
+        default=3,
+        help="observations the loop may make (default 3)",
+    )
+    p.add_argument(
+        "--candidates",
+        type=_bounded(*LIMITS_CLI["candidates"]),
+        default=3,
+        help="the chosen pose and this many minus one runners-up (default 3)",
+    )
+    p.add_argument("--format", choices=("text", "json"), default="text")
+    p.add_argument("-o", "--out", metavar="FILE", help="also write the report as JSON")
+    p.add_argument("--svg", metavar="FILE", help="plot predicted against observed success")
+    p.add_argument(
+        "--fixed-ray-phase",
+        action="store_true",
+        help="cast the rays where the planned pose puts them in every trial (default: each "
+        "trial shifts them along the slit by a random fraction of their spacing)",
+    )
+    p.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="show a progress bar on stderr (default: only when stderr is a terminal)",
+    )
+    p.set_defaults(func=commands.cmd_simulate)
+
+    p = sub.add_parser("docs", help=commands.cmd_docs.__doc__)
+    docs_sub = p.add_subparsers(dest="action", required=True)
+    b = docs_sub.add_parser("build", parents=[cat, meshes], help="generate the site")
+    b.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
+    b.set_defaults(func=commands.cmd_docs)
+
+    p = sub.add_parser("validate", parents=[cat, meshes], help=commands.cmd_validate.__doc__)
+    p.add_argument(
+        "paths",
+        nargs="*",
+        metavar="PATH",
+        help="files or folders to check, in the context of the catalogue (added to it; only "
+        "their problems are reported; default: check the whole catalogue)",
+    )
+    p.add_argument(
+        "--format",
+        choices=sorted(REPORTERS),
+        default="text",
+        help="text, json, github (workflow annotations) or sarif (SARIF 2.1.0)",
+    )
+    p.set_defaults(func=commands.cmd_validate)
+    return parser
