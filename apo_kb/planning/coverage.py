@@ -41,6 +41,7 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.special import ndtr
 
 from apo_kb.sensor_geometry.features import PlannedFeature
 from apo_kb.sensor_geometry.pose import Pose
@@ -65,6 +66,10 @@ def _normal_cdf(x: float) -> float:
 PHASES = 64
 """Ray phases a line's count is averaged over when its points' error is counted."""
 
+SURE_SIGMAS = 7.0
+"""A ray this many deviations of its point's error inside both ends of a patch is taken
+to land on it (the chance it does not is below 1e-11)."""
+
 
 def line_counts(expected: float, noise: float) -> FloatArray:
     """The distribution of one laser line's points on a patch ``expected`` ray spacings
@@ -87,17 +92,23 @@ def line_counts(expected: float, noise: float) -> FloatArray:
     phases = (np.arange(PHASES) + 0.5) / PHASES
     rays = np.arange(math.floor(-4 * noise) - 1, math.ceil(expected + 4 * noise) + 2)
     at = rays[None, :] + phases[:, None]  # each ray's true place along the line
-    erf = np.vectorize(math.erf)
-    inside = 0.5 * (
-        erf((expected - at) / (noise * math.sqrt(2))) - erf(-at / (noise * math.sqrt(2)))
+    inside = ndtr((expected - at) / noise) - ndtr(-at / noise)  # (phases, rays)
+    # rays this far inside both ends land on the patch at every phase (to within
+    # Φ(−SURE_SIGMAS)): counted as sure, so that only the rays near the ends are summed
+    sure = (at.min(axis=0) >= SURE_SIGMAS * noise) & (
+        at.max(axis=0) <= expected - SURE_SIGMAS * noise
     )
-    total = np.zeros(len(rays) + 1)
-    for row in inside:
-        counts = np.array([1.0])
-        for p in row:
-            counts = np.concatenate([counts * (1 - p), [0.0]]) + np.concatenate([[0.0], counts * p])
-        total[: len(counts)] += counts
-    return total / PHASES
+    uncertain = inside[:, ~sure]
+    # the Poisson-binomial count of every phase at once, one ray at a time
+    counts = np.zeros((PHASES, uncertain.shape[1] + 1))
+    counts[:, 0] = 1.0
+    for k in range(uncertain.shape[1]):
+        p = uncertain[:, k : k + 1]
+        counts[:, 1:] = counts[:, 1:] * (1 - p) + counts[:, :-1] * p
+        counts[:, 0] *= 1 - p[:, 0]
+    out = np.zeros(len(rays) + 1)
+    out[int(sure.sum()) : int(sure.sum()) + counts.shape[1]] = counts.mean(axis=0)
+    return out
 
 
 def at_least(expected: FloatArray, needed: int, noise: float = 0.0) -> float:
@@ -113,6 +124,10 @@ def at_least(expected: FloatArray, needed: int, noise: float = 0.0) -> float:
         0.904
     """
     if noise > 0.0:
+        # the rays that land at every phase (line_counts' sure ones) already suffice
+        sure = np.floor(expected - 2 * SURE_SIGMAS * noise) - 1
+        if float(np.maximum(sure, 0.0).sum()) >= needed:
+            return 1.0
         total = np.array([1.0])
         for e in expected:
             total = np.convolve(total, line_counts(float(e), noise))

@@ -9,6 +9,7 @@ its verdict, and the chosen pose with its predicted success probability.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
 from xml.sax.saxutils import escape
@@ -294,10 +295,13 @@ def _evaluate(strategy: Strategy, sensor: Sensor, geometry: SceneGeometry) -> St
             if p.sigma_rotation_deg is not None:
                 c.sigma["rotation_deg"] = p.sigma_rotation_deg
             scores[id(c)] = score(c, ctx, p)
+    # scores within round-off of each other are a tie, broken by the pose (mirror-image
+    # poses score the same up to the order of floating-point sums)
+    digits = round(-math.log10(TOL.round_off))
     found.sort(
         key=lambda c: (
             not c.feasible,
-            -scores.get(id(c), 0.0),
+            -round(scores.get(id(c), 0.0), digits),
             c.pose.theta_deg,
             c.pose.elevation_deg,
         )
