@@ -36,8 +36,9 @@ import numpy as np
 
 from apo_kb.kb import KnowledgeBase, Located, default_catalog, read_catalog
 from apo_kb.planning.instantiate import PlanningError
+from apo_kb.report.svg import unit_axes
 from apo_kb.rules import check
-from apo_kb.sensing.outcome import unit_axes, wilson_interval
+from apo_kb.sensing.outcome import wilson_interval
 from apo_kb.sensing.simulate import simulate
 
 ARCHETYPES = {  # bundled operation -> (its size dimension, what the clearance adjusts)

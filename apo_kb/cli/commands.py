@@ -328,7 +328,7 @@ def _plan_all(
 
     from apo_kb.api import plan
     from apo_kb.planning.instantiate import PlanningError
-    from apo_kb.planning.strategy import strategy_svg
+    from apo_kb.report.svg import strategy_svg
 
     result, svg = files
 
@@ -449,7 +449,7 @@ def _simulate_all(
 ) -> int:
     from apo_kb.api import plan, simulate
     from apo_kb.planning.instantiate import PlanningError
-    from apo_kb.sensing.outcome import prediction_plot
+    from apo_kb.report.svg import prediction_plot
 
     result, svg = files
     progress = args.progress if args.progress is not None else sys.stderr.isatty()

@@ -308,7 +308,8 @@ def _strategy_lines(
 ) -> list[str]:
     """The planned strategy of an instance, in a few lines, and its candidates' SVG."""
     from apo_kb.planning.instantiate import PlanningError
-    from apo_kb.planning.strategy import plan, strategy_svg
+    from apo_kb.planning.strategy import plan
+    from apo_kb.report.svg import strategy_svg
     from apo_kb.sensor_geometry.scene import SceneGeometryError
 
     try:

@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
-from xml.sax.saxutils import escape
 
 import numpy as np
 
@@ -38,7 +37,7 @@ from apo_kb.sensor_geometry.features import (
 from apo_kb.sensor_geometry.scene import SceneGeometry, SceneGeometryError, scene_geometry
 from apo_kb.tolerance import TOL
 
-__all__ = ["Strategy", "plan", "strategy_svg", "theta_intervals"]
+__all__ = ["Strategy", "plan", "theta_intervals"]
 
 PlanPath = Literal["template", "scratch"]
 
@@ -328,74 +327,3 @@ def _scratch_lever(features: list[PlannedFeature]) -> float:
     return max(
         (float(np.hypot(f.centre[0], f.centre[1])) + f.size / 2 for f in features), default=1.0
     )
-
-
-def strategy_svg(strategy: Strategy, size: int = 480) -> str:
-    """The scene from above, candidates coloured by outcome, the chosen one marked."""
-    assert strategy.geometry is not None, "a planned strategy has its geometry"
-    meshes = strategy.geometry.meshes
-    bounds = np.array([m.bounds for m in meshes.values()])
-    poses = [c.pose.origin for c in strategy.candidates]
-    xy = (
-        np.concatenate([bounds[:, :, :2].reshape(-1, 2), np.array(poses)[:, :2]])
-        if poses
-        else bounds[:, :, :2].reshape(-1, 2)
-    )
-    low, high = xy.min(axis=0) - 20, xy.max(axis=0) + 20
-    scale = (size - 40) / float(max(high - low))
-
-    def sx(x: float) -> float:
-        return float(20 + (x - low[0]) * scale)
-
-    def sy(y: float) -> float:
-        return float(size - 20 - (y - low[1]) * scale)
-
-    title = f"{strategy.operation.instance_id}: sensor candidates seen from above"
-    parts = [
-        f'<svg xmlns="http://www.w3.org/2000/svg" width="{size}" height="{size}" '
-        f'viewBox="0 0 {size} {size}" role="img" aria-label="{escape(title)}">',
-        f"<title>{escape(title)}</title>",
-        f'<rect width="{size}" height="{size}" fill="#ffffff"/>',
-    ]
-    for name, mesh in sorted(meshes.items(), key=lambda kv: kv[1].bounds[1][2]):
-        (x0, y0, _), (x1, y1, _) = mesh.bounds
-        parts.append(
-            f'<rect x="{sx(x0):.1f}" y="{sy(y1):.1f}" width="{(x1 - x0) * scale:.1f}" '
-            f'height="{(y1 - y0) * scale:.1f}" fill="#dfe6ec" stroke="#7f8c8d" '
-            f'fill-opacity="0.6"><title>{escape(name)}</title></rect>'
-        )
-    for f in strategy.features:
-        parts.append(
-            f'<circle cx="{sx(f.centre[0]):.1f}" cy="{sy(f.centre[1]):.1f}" r="3" '
-            f'fill="#8e44ad"><title>feature {escape(f.id)}</title></circle>'
-        )
-    chosen = strategy.chosen
-    for c in sorted(strategy.candidates, key=lambda c: c.pose.theta_deg):
-        x, y = c.pose.origin[:2]
-        colour = "#27ae60" if c.feasible else "#c0392b"
-        tip = f"theta {c.pose.theta_deg:g}: " + (
-            f"P = {c.probability:.4f}" if c.feasible else c.rejected
-        )
-        parts.append(
-            f'<circle cx="{sx(x):.1f}" cy="{sy(y):.1f}" r="4" fill="{colour}">'
-            f"<title>{escape(tip)}</title></circle>"
-        )
-    if chosen is not None:
-        x, y = chosen.pose.origin[:2]
-        tx, ty = (chosen.pose.origin + chosen.pose.standoff_mm * chosen.pose.view)[:2]
-        parts.append(
-            f'<line x1="{sx(x):.1f}" y1="{sy(y):.1f}" x2="{sx(tx):.1f}" y2="{sy(ty):.1f}" '
-            'stroke="#2c3e50" stroke-width="1.5" stroke-dasharray="4 3"/>'
-        )
-        parts.append(
-            f'<circle cx="{sx(x):.1f}" cy="{sy(y):.1f}" r="8" fill="none" '
-            'stroke="#2c3e50" stroke-width="2"><title>chosen</title></circle>'
-        )
-    legend = [("#27ae60", "feasible"), ("#c0392b", "rejected"), ("#8e44ad", "feature")]
-    for i, (colour, label) in enumerate(legend):
-        parts.append(
-            f'<circle cx="{30 + i * 90}" cy="16" r="5" fill="{colour}"/>'
-            f'<text x="{40 + i * 90}" y="20" font-size="12">{label}</text>'
-        )
-    parts.append("</svg>")
-    return "\n".join(parts) + "\n"

@@ -1,23 +1,16 @@
 """What the simulated trials of a strategy gave: success counts per candidate pose, their
-95 % intervals, the report and its figure."""
+95 % intervals and the report (its figure is :func:`apo_kb.report.svg.prediction_plot`)."""
 
 from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 from apo_kb.planning.strategy import Strategy
 
-__all__ = [
-    "CandidateOutcome",
-    "Simulation",
-    "prediction_plot",
-    "unit_axes",
-    "wilson_interval",
-]
+__all__ = ["CandidateOutcome", "Simulation", "wilson_interval"]
 
 
 def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float, float]:
@@ -107,73 +100,3 @@ class Simulation:
             "seed": self.seed,
             "candidates": [o.to_dict() for o in self.outcomes],
         }
-
-
-def unit_axes(
-    size: int, pad: int, names: tuple[str, str], x_label: str, y_label: str
-) -> tuple[list[str], Callable[[float], float], Callable[[float], float]]:
-    """The frame of an SVG plot of one rate against another, both 0-1: the opening
-    elements (the frame, the diagonal where the two agree, the axis labels and ticks)
-    and the maps from a rate to the x and y coordinates.  ``names``: the figure's
-    accessible name and its title."""
-    label, title = names
-    span = size - 2 * pad
-
-    def x(v: float) -> float:
-        return pad + v * span
-
-    def y(v: float) -> float:
-        return size - pad - v * span
-
-    parts = [
-        f'<svg xmlns="http://www.w3.org/2000/svg" width="{size}" height="{size}" '
-        f'viewBox="0 0 {size} {size}" role="img" aria-label="{label}">',
-        f"<title>{title}</title>",
-        f'<rect width="{size}" height="{size}" fill="#ffffff"/>',
-        f'<rect x="{pad}" y="{pad}" width="{span}" height="{span}" fill="none" stroke="#7f8c8d"/>',
-        f'<line x1="{x(0)}" y1="{y(0)}" x2="{x(1)}" y2="{y(1)}" stroke="#bdc3c7" '
-        'stroke-dasharray="4 3"/>',
-        f'<text x="{size / 2}" y="{size - 12}" font-size="12" '
-        f'text-anchor="middle">{x_label}</text>',
-        f'<text x="14" y="{size / 2}" font-size="12" text-anchor="middle" '
-        f'transform="rotate(-90 14 {size / 2})">{y_label}</text>',
-    ]
-    for tick in (0.0, 0.5, 1.0):
-        parts.append(
-            f'<text x="{x(tick):.1f}" y="{size - pad + 16}" font-size="10" '
-            f'text-anchor="middle">{tick:g}</text>'
-        )
-        parts.append(
-            f'<text x="{pad - 8}" y="{y(tick) + 3:.1f}" font-size="10" '
-            f'text-anchor="end">{tick:g}</text>'
-        )
-    return parts, x, y
-
-
-def prediction_plot(simulations: list[Simulation], size: int = 420) -> str:
-    """SVG: observed single-shot success (with its 95 % interval) against predicted, one point
-    per simulated candidate, and the diagonal where they agree."""
-    names = (
-        "predicted against observed success",
-        "Predicted against observed success (single shot, 95 % Wilson intervals)",
-    )
-    parts, x, y = unit_axes(size, 50, names, "predicted", "observed")
-    for sim in simulations:
-        for o in sim.outcomes:
-            rate = o.single_shot / max(o.trials, 1)
-            low, high = wilson_interval(o.single_shot, o.trials)
-            colour = "#27ae60" if low <= o.predicted <= high else "#c0392b"
-            tip = (
-                f"{sim.strategy.operation.instance_id} theta {o.theta_deg:g}: predicted "
-                f"{o.predicted:.3f}, observed {rate:.3f} [{low:.3f}, {high:.3f}]"
-            )
-            parts.append(
-                f'<line x1="{x(o.predicted):.1f}" y1="{y(low):.1f}" '
-                f'x2="{x(o.predicted):.1f}" y2="{y(high):.1f}" stroke="{colour}"/>'
-            )
-            parts.append(
-                f'<circle cx="{x(o.predicted):.1f}" cy="{y(rate):.1f}" r="4" '
-                f'fill="{colour}"><title>{tip}</title></circle>'
-            )
-    parts.append("</svg>")
-    return "\n".join(parts) + "\n"
