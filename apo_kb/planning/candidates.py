@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 from apo_kb.contact.vectors import cross
 from apo_kb.models.sensor import Sensor
 from apo_kb.planning.instantiate import Feasible
-from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, patch_margin
+from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, patch_margin, search_window
 from apo_kb.sensor_geometry.pose import Pose, pose, working_area
 from apo_kb.sensor_geometry.samples import Samples, samples
 from apo_kb.sensor_geometry.scene import SceneGeometry
@@ -145,13 +145,13 @@ def _edges_on_surfaces(
     A ray to the edge itself may graze past its boundary, so it cannot tell.
 
     And only where no shadow lies beside it on its face: the face is seen by the laser and
-    by the camera out to ``reach`` across the edge (``reach``: how far
-    the objects may move relative to each other, :func:`~apo_kb.sensor_geometry.features.
-    displacement_reach`).  Otherwise a displaced object's shadow can cover the edge, and the
-    step the scan shows beside it is the shadow's boundary, which the measurement takes for
-    the edge (on a peg over its hole, such points lay 0.25 mm off the rim on average).  The
-    shadows of the edge's own object (``bodies``: slot → the objects that move with it)
-    move with the edge, so they do not count."""
+    by the camera out to ``reach`` across the edge (how far the objects may move relative
+    to each other, :func:`~apo_kb.sensor_geometry.features.displacement_reach`).
+    Otherwise a displaced object's shadow can cover the edge, and the step the scan shows
+    beside it is the shadow's boundary, which the measurement takes for the edge (on a peg
+    over its hole, such points lay 0.25 mm off the rim on average).  The shadows of the
+    edge's own object (``bodies``: slot → the objects that move with it) move with the
+    edge, so they do not count."""
     parts = [
         (check, np.flatnonzero(check.ok))
         for check in checks
@@ -191,19 +191,16 @@ def _shadows_beside(
 ) -> None:
     """Of the edge samples still counted, reject those whose face (the side of the edge
     where the probe landed, ``faces``) is blocked from the laser or the camera at
-    ``reach`` across the edge by an object that does not move with
-    the edge."""
+    ``reach`` across the edge by an object that does not move with the edge."""
     origins, targets, owners = [], [], []
     for (check, idx), sides in zip(parts, faces, strict=True):
         p = check.candidate.pose
-        distance = reach
         for column, sign in enumerate((1.0, -1.0)):
             keep = np.flatnonzero(sides[:, column] & check.ok[idx])
             if not len(keep):
                 continue
             point = (
-                check.samples.points[idx[keep]]
-                + sign * distance * check.samples.measures[idx[keep]]
+                check.samples.points[idx[keep]] + sign * reach * check.samples.measures[idx[keep]]
             )
             for offset in (0.0, p.camera - p.origin):
                 origins.append(check.samples.origins[idx[keep]] + offset)
@@ -295,20 +292,20 @@ def candidates(
     feasible: Feasible,
     sensor: Sensor,
     geometry: SceneGeometry,
-    window: float = 0.0,
     reach: float = 0.0,
     bodies: Mapping[str, Set[str]] | None = None,
     own: Mapping[str, float] | None = None,
 ) -> list[Candidate]:
     """Every candidate pose of the feasible set, checked (the functions named are in
-    :mod:`apo_kb.sensor_geometry.features`).  ``window`` is the search window of the
-    measurement (``search_window``), which shrinks the part of a planar face whose points
-    count (``face_patch``); ``reach``, how far the objects may move relative to each other
-    (``displacement_reach``), how far beside an edge its face must be free of the shadows
-    of objects that do not move with it (``bodies``: slot → the objects bound to it and
-    those they carry); ``own``, feature id → how far its object's errors may move it
-    (``feature_reaches``), which trims a straight edge's ends and a small face's
-    boundary."""
+    :mod:`apo_kb.sensor_geometry.features`).  ``reach`` is how far the objects may move
+    relative to each other (``displacement_reach``): how far beside an edge its face must
+    be free of the shadows of objects that do not move with it (``bodies``: slot → the
+    objects bound to it and those they carry), and, with the search margin, the
+    measurement's search window (``search_window``), which shrinks the part of a planar
+    face whose points count (``face_patch``).  ``own``: feature id → how far its object's
+    errors may move it (``feature_reaches``), which trims a straight edge's ends and a
+    small face's boundary."""
+    window = search_window(reach)
     target = np.mean([f.centre for f in features], axis=0)
     thetas = azimuths(*feasible.theta_deg, THETA_STEP_DEG)
     e_low, e_high = feasible.elevation_deg

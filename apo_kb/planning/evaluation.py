@@ -189,14 +189,19 @@ def priors(
     """Covariances before sensing, in the observed DOFs (then the rotation): the
     environment object's (horizontal localisation error) and the manipulated object's (the
     robot's error, which is also the error of each correcting motion)."""
-    lever = lever_mm or 1.0
-    horizontal = np.diag([1.0, 1.0, 0.0]) * u.object_position_sigma_mm**2
-    env = q @ horizontal @ q.T
-    robot = np.eye(len(q)) * u.robot_position_sigma_mm**2
-    if rotation:
-        env = _with_rotation(env, math.radians(u.object_rotation_sigma_deg) ** 2)
-        robot = _with_rotation(robot, (u.robot_position_sigma_mm / lever) ** 2)
+    env, robot = (
+        _prior(object_errors(manipulated, u, rotation, lever_mm), q, rotation)
+        for manipulated in (False, True)
+    )
     return env, robot
+
+
+def _prior(errors: tuple[float, float, float], q: FloatArray, rotation: bool) -> FloatArray:
+    """One object's covariance in the observed DOFs (then the rotation), from its
+    :func:`~apo_kb.sensor_geometry.features.object_errors`."""
+    xy, z, turn = errors
+    translation: FloatArray = q @ np.diag([xy**2, xy**2, z**2]) @ q.T
+    return _with_rotation(translation, turn**2) if rotation else translation
 
 
 def _with_rotation(translation: FloatArray, variance: float) -> FloatArray:
@@ -247,7 +252,8 @@ def _enough(f: PlannedFeature, c: Candidate, ctx: Context) -> float:
     """:func:`~apo_kb.planning.coverage.enough_points` with the errors of ``f``'s object."""
     shift = 0.0
     if f.kind == "straight_edge":
-        errors = object_errors(f.slot, ctx.manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)
+        manipulated = f.slot == ctx.manipulated
+        errors = object_errors(manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)
         shift = edge_shift_sigma(f, c.pose, *errors)
     noise = ctx.sensor.noise
     along = face_noise(f, c.pose, noise.sigma_range_mm, noise.sigma_lateral_mm)

@@ -32,7 +32,6 @@ from apo_kb.sensor_geometry.features import (
     PlannedFeature,
     displacement_reach,
     feature_reaches,
-    search_window,
 )
 from apo_kb.sensor_geometry.scene import SceneGeometry, SceneGeometryError, scene_geometry
 from apo_kb.tolerance import TOL
@@ -253,22 +252,14 @@ def _evaluate(strategy: Strategy, sensor: Sensor, geometry: SceneGeometry) -> St
     op, evaluator = strategy.operation, strategy.evaluator
     strategy.geometry = geometry
     u = op.instance.uncertainty
-    errors = (
-        strategy.features,
-        u.object_position_sigma_mm,
-        u.robot_position_sigma_mm,
-        u.object_rotation_sigma_deg,
-        op.need.observe_rotation,
-    )
-    reach = displacement_reach(*errors)
-    window = search_window(reach)
+    reach = displacement_reach(strategy.features, u, op.need.observe_rotation)
     try:
         bodies = {b.slot: {b.object, *b.carries} for b in op.instance.bindings}
         own = feature_reaches(
             strategy.features, op.manipulated, u, op.need.observe_rotation, strategy.lever_mm
         )
         found = candidates(
-            strategy.features, strategy.feasible, sensor, geometry, window, reach, bodies, own
+            strategy.features, strategy.feasible, sensor, geometry, reach, bodies, own
         )
         strategy.warnings = geometry.warnings
     except SceneGeometryError as error:

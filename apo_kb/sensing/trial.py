@@ -92,14 +92,7 @@ class Trial:
         }
         # how far a feature may be from where it is expected: three deviations of the
         # position errors (and of the rotation's, at the farthest feature), plus a margin
-        errors = (
-            s.features,
-            u.object_position_sigma_mm,
-            self.sigma_robot,
-            u.object_rotation_sigma_deg,
-            self.rotation,
-        )
-        self.window = search_window(displacement_reach(*errors))
+        self.window = search_window(displacement_reach(s.features, u, self.rotation))
         # a small face's points are taken as far from its boundary as its object's errors
         # and the sensor's may move them
         own = feature_reaches(s.features, self.manip_slot, u, self.rotation, s.lever_mm)

@@ -190,25 +190,22 @@ def smallest_spanning(
     return None
 
 
-def displacement_reach(
-    features: Sequence[PlannedFeature],
-    object_sigma_mm: float,
-    robot_sigma_mm: float,
-    rotation_sigma_deg: float,
-    rotation: bool,
-) -> float:
+def displacement_reach(features: Sequence[PlannedFeature], u: Uncertainty, rotation: bool) -> float:
     """How far a feature may be from where it is expected: three deviations of the
     position errors (and of the rotation's, at the farthest feature, when the rotation is
     observed).  Two objects' surfaces, such as an edge and the boundary of another
     object's shadow beside it, may move this far relative to each other.
 
     Example:
-        >>> round(displacement_reach([], 0.1, 0.03, 0.0, False), 6)
+        >>> from types import SimpleNamespace as S
+        >>> u = S(object_position_sigma_mm=0.1, robot_position_sigma_mm=0.03,
+        ...       object_rotation_sigma_deg=0.0)
+        >>> round(displacement_reach([], u, False), 6)
         0.3
     """
     reach = max((float(np.hypot(*f.centre[:2])) + f.size / 2 for f in features), default=0.0)
-    turn = math.radians(rotation_sigma_deg) * reach if rotation else 0.0
-    return 3 * max(object_sigma_mm, robot_sigma_mm, turn)
+    turn = math.radians(u.object_rotation_sigma_deg) * reach if rotation else 0.0
+    return 3 * max(u.object_position_sigma_mm, u.robot_position_sigma_mm, turn)
 
 
 def search_window(reach: float) -> float:
@@ -217,7 +214,7 @@ def search_window(reach: float) -> float:
     uses it (``sensing/trial.py``), so the prediction does too.
 
     Example:
-        >>> round(search_window(displacement_reach([], 0.1, 0.03, 0.0, False)), 6)
+        >>> round(search_window(0.3), 6)
         1.3
     """
     return reach + TOL.search_margin_mm
@@ -237,12 +234,13 @@ def edge_span(size: float, trim: float) -> float:
 
 
 def object_errors(
-    slot: str, manipulated: str, u: Uncertainty, rotation: bool, lever_mm: float | None
+    manipulated: bool, u: Uncertainty, rotation: bool, lever_mm: float | None
 ) -> tuple[float, float, float]:
-    """The position errors of the object bound to ``slot`` before sensing: per horizontal
-    axis, vertical (mm), and about the vertical (rad, 0 when the rotation is not
-    observed).  The manipulated object has the robot's; the others the localisation's."""
-    if slot == manipulated:
+    """The position errors of an object before sensing: per horizontal axis, vertical (mm),
+    and about the vertical (rad, 0 when the rotation is not observed).  The manipulated
+    object has the robot's (which is also the error of each correcting motion), the
+    others the localisation's (horizontal only)."""
+    if manipulated:
         turn = u.robot_position_sigma_mm / (lever_mm or 1.0) if rotation else 0.0
         return u.robot_position_sigma_mm, u.robot_position_sigma_mm, turn
     turn = math.radians(u.object_rotation_sigma_deg) if rotation else 0.0
@@ -260,7 +258,7 @@ def feature_reaches(
     straight edge's :func:`edge_trim`, any other feature's :func:`own_reach`."""
     out = {}
     for f in features:
-        errors = object_errors(f.slot, manipulated, u, rotation, lever_mm)
+        errors = object_errors(f.slot == manipulated, u, rotation, lever_mm)
         out[f.id] = edge_trim(f, errors) if f.kind == "straight_edge" else own_reach(f, errors)
     return out
 
