@@ -88,6 +88,12 @@ class Tolerance:
     """What a scan's search window adds to the three deviations of the displacement
     within which a feature's points are looked for (``sensor_geometry/features.search_window``)."""
 
+    angle_deg: float = 1e-9
+    """An angle within this many degrees of a sensor's limit (field of view, incidence) is
+    at the limit, which is allowed.  A pose aimed exactly at the limit (a 30° elevation
+    onto a wall with a 60° limit) would otherwise pass or fail by the last bit of
+    ``arccos``, which differs between CPUs (numpy picks its SIMD kernels per machine)."""
+
     length: float = 1e-9
     """Relative length below which two points coincide or a length is zero
     (relative to the size of the geometry involved)."""

@@ -117,7 +117,9 @@ def _local_checks(
     in_range = (dist >= rng.min_distance_mm) & (dist <= rng.max_distance_mm)
     failures += ["out of range"] * int((~in_range).sum())
     ok = in_range
-    in_view = np.degrees(np.arccos(np.clip(unit @ p.view, -1, 1))) <= rng.fov_deg / 2
+    in_view = (
+        np.degrees(np.arccos(np.clip(unit @ p.view, -1, 1))) <= rng.fov_deg / 2 + TOL.angle_deg
+    )
     failures += ["outside the field of view"] * int((ok & ~in_view).sum())
     ok = ok & in_view
     along_area, depth_area = working_area(sensor, p)
@@ -128,7 +130,7 @@ def _local_checks(
     ok = ok & in_area
     facing = np.einsum("ij,ij->i", unit, s.normals)
     incidence = np.degrees(np.arccos(np.clip(np.abs(facing), 0, 1)))
-    steep = incidence > rng.max_incidence_deg
+    steep = incidence > rng.max_incidence_deg + TOL.angle_deg
     if feature.kind == "cylindrical_face":  # only the side of the cylinder facing the laser
         steep |= facing > 0
     failures += ["incidence too steep"] * int((ok & steep).sum())

@@ -150,3 +150,37 @@ def test_a_mirrored_scene_gets_the_mirrored_poses_with_the_same_prediction() -> 
     assert len(base) >= 2 and len({theta for theta, _ in base}) == len(base)
     # the obstacle matters: the mirrored scene rejects poses the base one accepts
     assert base != feasible(_peg_cell(False), 1.0)
+
+
+@pytest.mark.parametrize("direction", [-1.0, 1.0])
+def test_a_pose_at_a_sensor_limit_does_not_hang_on_the_last_bit(
+    direction: float, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The scratch plan of the wall aims poses at exactly the laser's 60° incidence limit
+    (elevation 30° onto the vertical wall).  numpy's arccos differs in its last bit between
+    CPUs; moved by one ulp either way, the plan must stay the same (TOL.angle_deg)."""
+    import numpy as np
+
+    import apo_kb.planning.candidates as candidates
+
+    def shifted(x: object) -> object:
+        exact = np.arccos(x)  # type: ignore[call-overload]
+        return np.nextafter(exact, direction * np.inf)
+
+    kb = read_catalog(CATALOG)
+    before = plan(kb, "block_along_wall_w20", scratch=True).to_dict()
+    monkeypatch.setattr(candidates, "np", _NumpyWith(arccos=shifted))
+    after = plan(kb, "block_along_wall_w20", scratch=True).to_dict()
+    assert after == before
+
+
+class _NumpyWith:
+    """numpy with some functions replaced (for one module under test)."""
+
+    def __init__(self, **replaced: object) -> None:
+        import numpy as np
+
+        self._np, self._replaced = np, replaced
+
+    def __getattr__(self, name: str) -> object:
+        return self._replaced.get(name, getattr(self._np, name))
