@@ -12,7 +12,18 @@ The public API (:mod:`apo_kb.api`, documented in ``docs/python-api.md``)::
 Every error raised on purpose derives from :class:`ApoKbError`.
 """
 
-from apo_kb.api import Classification, analyse, classify, load_catalog, plan, simulate
+from apo_kb.api import (
+    Classification,
+    SweepRow,
+    TransitionReport,
+    analyse,
+    classify,
+    load_catalog,
+    plan,
+    simulate,
+    sweep,
+    transition_report,
+)
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.exceptions import ApoKbError, InvalidInputError
 from apo_kb.kb import KnowledgeBase, default_catalog
@@ -25,6 +36,8 @@ __all__ = [
     "Diagnostic",
     "InvalidInputError",
     "KnowledgeBase",
+    "SweepRow",
+    "TransitionReport",
     "__version__",
     "analyse",
     "classify",
@@ -32,4 +45,6 @@ __all__ = [
     "load_catalog",
     "plan",
     "simulate",
+    "sweep",
+    "transition_report",
 ]

@@ -31,12 +31,26 @@ from apo_kb.kb import KnowledgeBase, default_catalog, read_catalog
 
 if TYPE_CHECKING:
     from apo_kb.contact import ContactAnalysis
+    from apo_kb.contact.elements import HalfArc
     from apo_kb.models.contact_configuration import ContactConfiguration
     from apo_kb.planning.strategy import Strategy
     from apo_kb.sensing.outcome import Simulation
+    from apo_kb.transitions.graph import TransitionTable
+    from apo_kb.transitions.groups import GroupNames
     from apo_kb.transitions.vision import VisionNeed
 
-__all__ = ["Classification", "analyse", "classify", "load_catalog", "plan", "simulate"]
+__all__ = [
+    "Classification",
+    "SweepRow",
+    "TransitionReport",
+    "analyse",
+    "classify",
+    "load_catalog",
+    "plan",
+    "simulate",
+    "sweep",
+    "transition_report",
+]
 
 
 def load_catalog(
@@ -122,6 +136,101 @@ def simulate(
         ray_phase=ray_phase,
         progress=progress,
     )
+
+
+@dataclass(frozen=True)
+class SweepRow:
+    """One value of a swept dimension and the azimuths it leaves feasible."""
+
+    value: float
+    """The dimension's value."""
+
+    theta_range_deg: tuple[float, float] | None
+    """The template's range of azimuth (None when the operation could not be planned)."""
+
+    feasible_deg: list[tuple[float, float]]
+    """The collision-free, visible azimuths as closed intervals."""
+
+    error: str | None = None
+    """Why the operation could not be planned with this value (None when it could)."""
+
+
+def sweep(
+    kb: KnowledgeBase, operation_id: str, dimension: str, values: Sequence[float]
+) -> list[SweepRow]:
+    """Plan one operation again for each value of one dimension and say which azimuths stay
+    feasible (the paper's Fig. 8: the feasible theta against the radius).
+
+    Raises:
+        PlanningError: the operation is unknown or has no dimension ``dimension``.
+    """
+    from apo_kb.planning.candidates import THETA_STEP_DEG
+    from apo_kb.planning.instantiate import PlanningError
+    from apo_kb.planning.strategy import plan as plan_strategy
+    from apo_kb.planning.strategy import theta_intervals
+
+    rows = []
+    for value in values:
+        try:
+            s = plan_strategy(kb, operation_id, dimensions={dimension: value})
+        except PlanningError as error:
+            rows.append(SweepRow(value, None, [], str(error)))
+            continue
+        low, high = s.feasible.theta_deg
+        rows.append(SweepRow(value, (low, high), theta_intervals(s, THETA_STEP_DEG)))
+    return rows
+
+
+@dataclass(frozen=True)
+class TransitionReport:
+    """The enumerated transitions of a vocabulary, classified, beside the paper's counts."""
+
+    table: TransitionTable
+    """The cases, the graph and the counts."""
+
+    names: GroupNames
+    """The paper's group letters and names (from the catalogue's paper reference)."""
+
+    paper: dict[str, int | None]
+    """The paper's counts for this vocabulary (empty without a paper reference)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """What ``apo-kb transitions --format json`` prints."""
+        return {**self.table.to_dict(self.names), "paper": self.paper}
+
+
+def transition_report(
+    kb: KnowledgeBase,
+    *,
+    extended: bool = False,
+    arc: HalfArc = "open",
+    rich: bool = False,
+    rules: str = "physical",
+) -> TransitionReport:
+    """Enumerate the contact-state transitions of the polyhedral vocabulary (or the
+    extended one, with ``arc`` and ``rich``) under the rule set ``rules``, classify each
+    by the vision rule and group them (the paper's Tables 1 and 2).
+
+    Raises:
+        ApoKbError: ``rich`` without ``extended``, or an unknown rule set.
+    """
+    from apo_kb.facts import group_names, paper_reference
+    from apo_kb.transitions.enumerate import RULE_SETS, enumerate_transitions
+    from apo_kb.transitions.graph import transition_table
+    from apo_kb.transitions.vocabulary import extended_vocabulary, polyhedral_vocabulary
+
+    if rich and not extended:
+        raise ApoKbError("rich goes with extended")
+    if rules not in RULE_SETS:
+        raise ApoKbError(f"no rule set {rules!r} (there are {', '.join(sorted(RULE_SETS))})")
+    vocab = extended_vocabulary(arc, rich=rich) if extended else polyhedral_vocabulary()
+    names = group_names(kb)
+    table = transition_table(enumerate_transitions(vocab, RULE_SETS[rules]), names)
+    ref = paper_reference(kb)
+    paper: dict[str, int | None] = {}
+    if ref is not None:
+        paper = (ref.value.extended if extended else ref.value.polyhedral).model_dump()
+    return TransitionReport(table, names, paper)
 
 
 def analyse(configuration: str | Path | ContactConfiguration) -> ContactAnalysis:

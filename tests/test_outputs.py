@@ -65,7 +65,7 @@ def test_ctrl_c_exits_130_with_one_line(
     def interrupted(*_: object) -> int:
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli.commands, "cmd_validate", interrupted)  # the parser reads it there
+    monkeypatch.setattr(cli.catalog, "cmd_validate", interrupted)  # the parser reads it there
     code = cli.main(["validate"], io.StringIO())
     err = capsys.readouterr().err
     assert code == 130

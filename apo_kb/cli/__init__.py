@@ -2,8 +2,12 @@
 
 Results go to stdout, progress and logs to stderr.  Exit codes: 0 clean,
 1 findings (diagnostics with errors), 2 usage, 3 internal error.  The parser is in
-:mod:`~apo_kb.cli.parser`, the subcommands in :mod:`~apo_kb.cli.commands`; this module
-runs one.
+:mod:`~apo_kb.cli.parser`, what the subcommands share in :mod:`~apo_kb.cli.common`, the
+subcommands in :mod:`~apo_kb.cli.contacts` (``analyse``, ``classify``, ``transitions``),
+:mod:`~apo_kb.cli.catalog` (``validate``, ``schema``, ``docs``),
+:mod:`~apo_kb.cli.planning` (``plan``) and :mod:`~apo_kb.cli.simulation` (``simulate``);
+this module runs one.  Each subcommand calls one library function
+(:mod:`apo_kb.api`) and prints its result through :mod:`apo_kb.report`.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ import traceback
 from collections.abc import Callable, Sequence
 from typing import TextIO
 
-from apo_kb.cli.commands import (
+from apo_kb.cli.common import (
     EXIT_INTERNAL,
     EXIT_INTERRUPTED,
     EXIT_OK,

@@ -6,7 +6,7 @@ import argparse
 from collections.abc import Callable
 
 from apo_kb import __version__
-from apo_kb.cli import commands
+from apo_kb.cli import catalog, contacts, planning, simulation
 from apo_kb.limits import LIMITS
 from apo_kb.reporters import REPORTERS
 
@@ -78,16 +78,16 @@ def parser() -> argparse.ArgumentParser:
         help="also allow scene meshes inside DIR (repeatable; default: only inside the catalogue)",
     )
 
-    p = sub.add_parser("analyse", parents=[fmt], help=commands.cmd_analyse.__doc__)
+    p = sub.add_parser("analyse", parents=[fmt], help=contacts.cmd_analyse.__doc__)
     p.add_argument("files", nargs="+", metavar="FILE", help="contact-configuration YAML files")
-    p.set_defaults(func=commands.cmd_analyse)
+    p.set_defaults(func=contacts.cmd_analyse)
 
-    p = sub.add_parser("classify", parents=[fmt, cat], help=commands.cmd_classify.__doc__)
+    p = sub.add_parser("classify", parents=[fmt, cat], help=contacts.cmd_classify.__doc__)
     p.add_argument("initial", metavar="INITIAL", help="initial contact-configuration file")
     p.add_argument("final", metavar="FINAL", help="final contact-configuration file")
-    p.set_defaults(func=commands.cmd_classify)
+    p.set_defaults(func=contacts.cmd_classify)
 
-    p = sub.add_parser("transitions", parents=[fmt, cat], help=commands.cmd_transitions.__doc__)
+    p = sub.add_parser("transitions", parents=[fmt, cat], help=contacts.cmd_transitions.__doc__)
     p.add_argument(
         "--extended",
         action="store_true",
@@ -112,14 +112,14 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--graphml", metavar="FILE", help="also write the graph as GraphML")
     p.add_argument("--node-link", metavar="FILE", help="also write the graph as node-link JSON")
-    p.set_defaults(func=commands.cmd_transitions)
+    p.set_defaults(func=contacts.cmd_transitions)
 
-    p = sub.add_parser("schema", help=commands.cmd_schema.__doc__)
+    p = sub.add_parser("schema", help=catalog.cmd_schema.__doc__)
     schema_sub = p.add_subparsers(dest="action", required=True)
     e = schema_sub.add_parser("export", help="write schemas/<kind>/v1.json for every kind")
     e.add_argument("--check", action="store_true", help="fail on drift instead of writing")
     e.add_argument("--out", metavar="DIR", help="folder to write to (default: schemas/)")
-    e.set_defaults(func=commands.cmd_schema)
+    e.set_defaults(func=catalog.cmd_schema)
 
     ops = argparse.ArgumentParser(add_help=False)
     ops.add_argument(
@@ -135,7 +135,7 @@ def parser() -> argparse.ArgumentParser:
         "--sensor", metavar="ID", help="plan with this sensor instead of the instance's"
     )
 
-    p = sub.add_parser("plan", parents=[ops, cat, meshes], help=commands.cmd_plan.__doc__)
+    p = sub.add_parser("plan", parents=[ops, cat, meshes], help=planning.cmd_plan.__doc__)
     p.add_argument(
         "--evaluate",
         choices=EVALUATOR_NAMES,
@@ -150,9 +150,9 @@ def parser() -> argparse.ArgumentParser:
         metavar="DIM=V1,V2,...",
         help="one instance: the feasible theta as dimension DIM takes each value",
     )
-    p.set_defaults(func=commands.cmd_plan)
+    p.set_defaults(func=planning.cmd_plan)
 
-    p = sub.add_parser("simulate", parents=[ops, cat, meshes], help=commands.cmd_simulate.__doc__)
+    p = sub.add_parser("simulate", parents=[ops, cat, meshes], help=simulation.cmd_simulate.__doc__)
     p.add_argument(
         "--trials",
         type=_bounded(*LIMITS_CLI["trials"]),
@@ -189,15 +189,15 @@ def parser() -> argparse.ArgumentParser:
         default=None,
         help="show a progress bar on stderr (default: only when stderr is a terminal)",
     )
-    p.set_defaults(func=commands.cmd_simulate)
+    p.set_defaults(func=simulation.cmd_simulate)
 
-    p = sub.add_parser("docs", help=commands.cmd_docs.__doc__)
+    p = sub.add_parser("docs", help=catalog.cmd_docs.__doc__)
     docs_sub = p.add_subparsers(dest="action", required=True)
     b = docs_sub.add_parser("build", parents=[cat, meshes], help="generate the site")
     b.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
-    b.set_defaults(func=commands.cmd_docs)
+    b.set_defaults(func=catalog.cmd_docs)
 
-    p = sub.add_parser("validate", parents=[cat, meshes], help=commands.cmd_validate.__doc__)
+    p = sub.add_parser("validate", parents=[cat, meshes], help=catalog.cmd_validate.__doc__)
     p.add_argument(
         "paths",
         nargs="*",
@@ -211,5 +211,5 @@ def parser() -> argparse.ArgumentParser:
         default="text",
         help="text, json, github (workflow annotations) or sarif (SARIF 2.1.0)",
     )
-    p.set_defaults(func=commands.cmd_validate)
+    p.set_defaults(func=catalog.cmd_validate)
     return parser

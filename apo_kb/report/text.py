@@ -1,7 +1,7 @@
 """Text output of the results: what ``apo-kb`` prints for a contact analysis, a transition
-table, a plan and a simulation, and the formatting of vectors and sextuplets that the
-docs site shares (issue 11, step 3, in part).  Pure functions of the results; the CLI
-only chooses which to print.
+table, a plan, a sweep and a simulation, and the formatting of vectors and sextuplets
+that the docs site shares.  Pure functions of the results; the CLI only chooses which to
+print.
 """
 
 from __future__ import annotations
@@ -10,8 +10,10 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from apo_kb.api import SweepRow
     from apo_kb.contact import ContactAnalysis
     from apo_kb.planning.strategy import Strategy
+    from apo_kb.sensing.outcome import Simulation
     from apo_kb.transitions.graph import TransitionTable
     from apo_kb.transitions.groups import GroupNames
     from apo_kb.transitions.vision import VisionNeed
@@ -21,9 +23,11 @@ __all__ = [
     "basis",
     "classification_text",
     "plan_row",
+    "plan_table",
     "plan_text",
     "sextuplet",
     "simulation_table",
+    "sweep_table",
     "transition_table_text",
     "vec",
 ]
@@ -115,6 +119,15 @@ def transition_table_text(
     return "\n".join(lines)
 
 
+def plan_table(strategies: Sequence[Strategy]) -> str:
+    """The plan command's table of several operations: one row each."""
+    header = (
+        f"{'operation':<24} {'group':<6} {'path':<9} {'features':<22} {'theta':>7} "
+        f"{'elev':>5} {'feasible':>9} {'P':>8}"
+    )
+    return "\n".join([header, *map(plan_row, strategies)])
+
+
 def plan_row(s: Strategy) -> str:
     chosen = s.chosen
     feats = ",".join(f.id for f in s.features)
@@ -175,21 +188,34 @@ def plan_text(s: Strategy) -> str:
     return "\n".join(lines)
 
 
-def simulation_table(reports: list[dict[str, Any]]) -> str:
-    """The simulate command's table: one row per simulated candidate of each operation's
-    report (:meth:`apo_kb.sensing.outcome.Simulation.to_dict`)."""
+def simulation_table(simulations: Sequence[Simulation]) -> str:
+    """The simulate command's table: one row per simulated candidate of each operation."""
     lines = [
         f"{'operation':<24} {'theta':>6} {'elev':>5} {'predicted':>9} "
         f"{'single shot (95% CI)':>24} {'loop':>6} {'obs':>5}  failures"
     ]
-    for report in reports:
-        for c in report["candidates"]:
-            low, high = c["single_shot"]["ci95"]
-            fails = "; ".join(f"{k} x{v}" for k, v in c["failures"].items()) or "-"
+    for sim in simulations:
+        for c in sim.outcomes:
+            low, high = c.single_shot_ci95
+            fails = "; ".join(f"{k} x{v}" for k, v in sorted(c.failures.items())) or "-"
             lines.append(
-                f"{report['operation']:<24} {c['theta_deg']:6.1f} {c['elevation_deg']:5.1f} "
-                f"{c['predicted']:9.3f} {c['single_shot']['rate']:8.3f} "
+                f"{sim.strategy.operation.instance_id:<24} {c.theta_deg:6.1f} "
+                f"{c.elevation_deg:5.1f} {c.predicted:9.3f} {c.single_shot_rate:8.3f} "
                 f"[{low:.3f}, {high:.3f}] "
-                f"{c['loop']['rate']:6.3f} {c['loop']['mean_observations']:5.2f}  {fails}"
+                f"{c.loop_rate:6.3f} {c.mean_observations:5.2f}  {fails}"
             )
+    return "\n".join(lines)
+
+
+def sweep_table(dimension: str, rows: Sequence[SweepRow]) -> str:
+    """The ``plan --sweep`` table: each value's template range of azimuth and the
+    feasible azimuths (the paper's Fig. 8)."""
+    lines = [f"{dimension:>12}  template theta range      feasible theta (collision-free, visible)"]
+    for row in rows:
+        if row.theta_range_deg is None:
+            lines.append(f"{row.value:>12g}  cannot plan: {row.error}")
+            continue
+        low, high = row.theta_range_deg
+        free = ", ".join(f"[{a:g}, {b:g}]" for a, b in row.feasible_deg) or "none"
+        lines.append(f"{row.value:>12g}  [{low:7.2f}, {high:7.2f}]        {free}")
     return "\n".join(lines)

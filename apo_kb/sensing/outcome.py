@@ -57,9 +57,29 @@ class CandidateOutcome:
     failures: Counter[str] = field(default_factory=Counter)
     """Reasons the trials that failed ended with (the loop's)."""
 
+    @property
+    def single_shot_rate(self) -> float:
+        """The single shot's success rate."""
+        return self.single_shot / max(self.trials, 1)
+
+    @property
+    def single_shot_ci95(self) -> tuple[float, float]:
+        """The single shot's 95 % interval (Wilson)."""
+        return wilson_interval(self.single_shot, self.trials)
+
+    @property
+    def loop_rate(self) -> float:
+        """The loop's success rate."""
+        return self.loop / max(self.trials, 1)
+
+    @property
+    def mean_observations(self) -> float:
+        """Observations the loop made per trial."""
+        return self.observations / max(self.trials, 1)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary."""
-        low, high = wilson_interval(self.single_shot, self.trials)
+        low, high = self.single_shot_ci95
         l_low, l_high = wilson_interval(self.loop, self.trials)
         return {
             "theta_deg": self.theta_deg,
@@ -67,13 +87,13 @@ class CandidateOutcome:
             "predicted": round(self.predicted, 6),
             "trials": self.trials,
             "single_shot": {
-                "rate": self.single_shot / max(self.trials, 1),
+                "rate": self.single_shot_rate,
                 "ci95": [round(low, 6), round(high, 6)],
             },
             "loop": {
-                "rate": self.loop / max(self.trials, 1),
+                "rate": self.loop_rate,
                 "ci95": [round(l_low, 6), round(l_high, 6)],
-                "mean_observations": self.observations / max(self.trials, 1),
+                "mean_observations": self.mean_observations,
             },
             "failures": dict(sorted(self.failures.items())),
             "agrees": low <= self.predicted <= high,
