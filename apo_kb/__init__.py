@@ -27,6 +27,7 @@ from apo_kb.api import (
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.exceptions import ApoKbError, InvalidInputError
 from apo_kb.kb import KnowledgeBase, default_catalog
+from apo_kb.operation import PlanningError
 
 __version__ = "0.1.0"
 
@@ -36,6 +37,7 @@ __all__ = [
     "Diagnostic",
     "InvalidInputError",
     "KnowledgeBase",
+    "PlanningError",
     "SweepRow",
     "TransitionReport",
     "__version__",

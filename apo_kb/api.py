@@ -164,8 +164,8 @@ def sweep(
     Raises:
         PlanningError: the operation is unknown or has no dimension ``dimension``.
     """
+    from apo_kb.operation import PlanningError
     from apo_kb.planning.candidates import THETA_STEP_DEG
-    from apo_kb.planning.instantiate import PlanningError
     from apo_kb.planning.strategy import plan as plan_strategy
     from apo_kb.planning.strategy import theta_intervals
 

@@ -46,6 +46,7 @@ from apo_kb.models.validation import validate_document
 from apo_kb.models.walk import marked_values
 from apo_kb.outputs import Inputs
 from apo_kb.source import Document, SourceMap, load_file
+from apo_kb.templates import CompiledTemplate, compile_template
 
 __all__ = ["FILE_KINDS", "KnowledgeBase", "Located", "default_catalog", "read_catalog"]
 
@@ -98,6 +99,10 @@ class KnowledgeBase:
     expressions: dict[tuple[str, str, str], Compiled] = field(default_factory=dict)
     """(entry kind, entry id, JSON pointer inside the entry) → compiled expression (ids are
     unique per kind only: a template and a task model may share one)."""
+
+    templates: dict[str, CompiledTemplate] = field(default_factory=dict)
+    """Sensing task model id → the template compiled (only those whose every expression
+    compiled)."""
 
     diagnostics: list[Diagnostic] = field(default_factory=list)
     """Problems found while loading (the rules add theirs separately)."""
@@ -388,8 +393,10 @@ def _compile(kb: KnowledgeBase, kind: str, located: Located[Any]) -> None:
     entry = located.value
     # a template's expressions use its parameters; a task model's, its dimensions
     names = set(getattr(entry, "parameters", None) or getattr(entry, "dimensions", None) or [])
+    compiled_here: dict[str, Compiled | None] = {}
     for pointer, text, _ in marked_values(entry, ExpressionMark):
         compiled, problems = compile_expression(text, names)
+        compiled_here[pointer] = compiled
         if compiled is not None:
             kb.expressions[(kind, entry.id, pointer)] = compiled
         full = located.pointer + pointer
@@ -406,3 +413,7 @@ def _compile(kb: KnowledgeBase, kind: str, located: Located[Any]) -> None:
                     full,
                 )
             )
+    if isinstance(entry, SensingTaskModel):
+        template = compile_template(entry, compiled_here)
+        if template is not None:
+            kb.templates[entry.id] = template

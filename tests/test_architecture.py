@@ -19,10 +19,11 @@ LAYERS: list[set[str]] = [
     {"exceptions"},
     {"source", "expressions", "outputs", "contact"},
     {"models"},
+    {"templates"},
     {"kb"},
     {"configuration", "schemas"},
     {"transitions"},
-    {"facts"},
+    {"facts", "operation"},
     {"sensor_geometry"},
     {"rules"},
     {"planning"},
@@ -35,7 +36,6 @@ LAYERS: list[set[str]] = [
 
 KNOWN_UPWARD: dict[tuple[str, str], str] = {
     ("apo_kb.kb", "rules"): "KnowledgeBase.validate runs the rules (late import): step 2",
-    ("apo_kb.rules.instances", "planning"): "binds templates with planning.instantiate: step 5",
 }
 """(module, unit it imports) → why it still points up, and the step that removes it."""
 

@@ -41,7 +41,7 @@ def _plan_all(
     kb: KnowledgeBase, ids: list[str], args: argparse.Namespace, out: TextIO, files: Files
 ) -> int:
     from apo_kb.api import plan
-    from apo_kb.planning.instantiate import PlanningError
+    from apo_kb.operation import PlanningError
     from apo_kb.report.svg import strategy_svg
 
     result, svg = files

@@ -42,7 +42,7 @@ def _simulate_all(
     kb: KnowledgeBase, ids: list[str], args: argparse.Namespace, out: TextIO, files: Files
 ) -> int:
     from apo_kb.api import plan, simulate
-    from apo_kb.planning.instantiate import PlanningError
+    from apo_kb.operation import PlanningError
     from apo_kb.report.svg import prediction_plot
 
     result, svg = files

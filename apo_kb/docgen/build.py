@@ -307,7 +307,7 @@ def _strategy_lines(
     site: _Site, kb: KnowledgeBase, instance_id: str, figures: list[dict[str, str]]
 ) -> list[str]:
     """The planned strategy of an instance, in a few lines, and its candidates' SVG."""
-    from apo_kb.planning.instantiate import PlanningError
+    from apo_kb.operation import PlanningError
     from apo_kb.planning.strategy import plan
     from apo_kb.report.svg import strategy_svg
     from apo_kb.sensor_geometry.scene import SceneGeometryError

@@ -11,34 +11,17 @@ the bound parameters.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from apo_kb.exceptions import ApoKbError
-from apo_kb.expressions import ExpressionDomainError
-from apo_kb.facts import group_names, task_need
 from apo_kb.kb import KnowledgeBase
-from apo_kb.models.sensing_task import SensingTaskModel, span_problem, value_problem
-from apo_kb.models.task_instance import TaskInstance
-from apo_kb.models.task_model import TaskModel
+from apo_kb.models.sensing_task import SensingTaskModel
+from apo_kb.operation import Operation, PlanningError, template_mismatch
 from apo_kb.sensor_geometry.features import FeatureGeometryError, PlannedFeature, measured
-from apo_kb.transitions.groups import group_key
-from apo_kb.transitions.vision import VisionNeed
+from apo_kb.templates import RANGES
 
-__all__ = [
-    "Feasible",
-    "Operation",
-    "PlanningError",
-    "TemplateMatch",
-    "bind_templates",
-    "operation",
-    "template_mismatch",
-]
-
-
-class PlanningError(ApoKbError, ValueError):
-    """The operation cannot be planned: say why (a missing entry, an empty feasible set, ...)."""
+__all__ = ["Feasible", "TemplateMatch", "bind_templates"]
 
 
 @dataclass(frozen=True)
@@ -79,80 +62,6 @@ class TemplateMatch:
 
     rotation_lever_mm: float | None
     """Lever of the rotation, when the rotation is observed."""
-
-
-@dataclass
-class Operation:
-    """What is known about the operation before choosing features and poses."""
-
-    instance_id: str
-    """The instantiated task model."""
-
-    instance: TaskInstance
-    """Its values."""
-
-    task: TaskModel
-    """Its abstract task model."""
-
-    need: VisionNeed
-    """The vision rule applied to the task model's transition."""
-
-    group: str | None
-    """The derived group name (Fig. 5 letter where the paper has one)."""
-
-    rejected: list[tuple[str, str]] = field(default_factory=list)
-    """Templates that did not match, with the first reason."""
-
-    @property
-    def manipulated(self) -> str:
-        """The manipulated slot's name."""
-        return next(s.name for s in self.task.slots if s.role == "manipulated")
-
-    @property
-    def environment(self) -> str:
-        """The first environment slot's name."""
-        return next(s.name for s in self.task.slots if s.role == "environment")
-
-
-def operation(kb: KnowledgeBase, instance_id: str) -> Operation:
-    """Resolve an instance, its task model, and the DOFs its transition must observe.
-
-    Raises:
-        PlanningError: an unknown instance, task model or configuration.
-    """
-    if instance_id not in kb.instances:
-        raise PlanningError(f"no task-instance has id {instance_id!r}")
-    instance = kb.instances[instance_id].value
-    task_located = kb.task_models.get(instance.task_model)
-    if task_located is None:
-        raise PlanningError(f"task model {instance.task_model!r} is not in the catalogue")
-    task = task_located.value
-    need = task_need(kb, task.id)
-    if need is None:
-        raise PlanningError(f"task model {task.id!r}: its configurations cannot be analysed")
-    return Operation(instance_id, instance, task, need, group_names(kb).name(group_key(need)))
-
-
-def template_mismatch(template: SensingTaskModel, op: Operation) -> str:
-    """Why ``template`` does not serve the operation (sensor, task model, group, shape family,
-    dimensions in range), or "" when it does."""
-    inst, task = op.instance, op.task
-    shape = next(s.shape_family for s in task.slots if s.role == "manipulated")
-    if template.sensor != inst.sensor:
-        return f"for sensor {template.sensor!r}, not {inst.sensor!r}"
-    if task.id not in template.task_models:
-        return f"does not serve task model {task.id!r}"
-    if template.group != op.group:
-        return f"group {template.group!r}, the operation is in {op.group!r}"
-    if template.shape_family != shape:
-        return f"for shape family {template.shape_family!r}, not {shape!r}"
-    for name, p in template.parameters.items():
-        value = inst.dimensions.get(p.dimension)
-        if value is None:
-            return f"parameter {name!r} needs dimension {p.dimension!r}, which the instance lacks"
-        if not p.min <= value <= p.max:
-            return f"{p.dimension} = {value:g} is outside [{p.min:g}, {p.max:g}]"
-    return ""
 
 
 def bind_templates(kb: KnowledgeBase, op: Operation) -> list[TemplateMatch]:
@@ -196,20 +105,6 @@ def bind_templates(kb: KnowledgeBase, op: Operation) -> list[TemplateMatch]:
     return matches
 
 
-def _value(kb: KnowledgeBase, template_id: str, pointer: str, values: dict[str, float]) -> float:
-    compiled = kb.expressions.get(("sensing-task-model", template_id, pointer))
-    if compiled is None:
-        raise PlanningError(f"template {template_id!r}: {pointer} did not compile")
-    try:
-        value = compiled.evaluate(values)
-    except ExpressionDomainError as error:
-        raise PlanningError(f"template {template_id!r}: {error}") from error
-    problem = value_problem(pointer, value)
-    if problem:
-        raise PlanningError(f"template {template_id!r}: {compiled.text!r} gives {problem}")
-    return value
-
-
 def _bind(
     kb: KnowledgeBase,
     template_id: str,
@@ -217,13 +112,17 @@ def _bind(
     op: Operation,
     values: dict[str, float],
 ) -> TemplateMatch:
+    compiled = kb.templates.get(template_id)
+    if compiled is None:
+        raise PlanningError(f"template {template_id!r}: its expressions did not compile")
+    bound = compiled.bind(values)
+    if isinstance(bound, list):
+        shown = ", ".join(f"{k} = {v:g}" for k, v in values.items()) or "no parameters"
+        raise PlanningError(f"template {template_id!r}: {bound[0].message} (at {shown})")
     features = []
-    for index, f in enumerate(template.features):
+    for b in bound.features:
+        f = b.model
         primitive = kb.primitives[f.primitive].value
-        at = np.array(
-            [_value(kb, template_id, f"/features/{index}/at_mm/{k}", values) for k in range(3)]
-        )
-        size = _value(kb, template_id, f"/features/{index}/size_mm", values)
         try:
             directions, rotation = measured(
                 primitive.measures, direction=f.direction, plane_normal=f.plane_normal, axis=f.axis
@@ -239,29 +138,14 @@ def _bind(
                 f.primitive,
                 directions,
                 rotation,
-                at,
-                size,
+                np.array(b.at_mm),
+                b.size_mm,
                 None if f.direction is None else np.array(f.direction, dtype=float),
                 None if normal is None else np.array(normal, dtype=float) / np.linalg.norm(normal),
                 primitive.min_points,
             )
         )
-    bounds = {}
-    for name in ("theta_deg", "standoff_mm", "elevation_deg"):
-        low = _value(kb, template_id, f"/feasible_positions/{name}/min", values)
-        high = _value(kb, template_id, f"/feasible_positions/{name}/max", values)
-        if low > high:
-            shown = ", ".join(f"{k} = {v:g}" for k, v in values.items())
-            raise PlanningError(f"template {template_id!r}: {name} is empty for {shown}")
-        if name == "theta_deg" and (problem := span_problem(low, high)):
-            raise PlanningError(f"template {template_id!r}: {problem}")
-        bounds[name] = (low, high)
-    scan = _value(kb, template_id, "/feasible_positions/scan_length_mm", values)
-    lever = (
-        _value(kb, template_id, "/observe/rotation_lever_mm", values)
-        if template.observe.rotation_lever_mm is not None
-        else None
-    )
+    theta, standoff, elevation = (bound.ranges[name] for name in RANGES)
     shape = next(s.shape_family for s in op.task.slots if s.role == "manipulated")
     reasons = [
         f"sensor {template.sensor}",
@@ -275,6 +159,6 @@ def _bind(
         reasons,
         values,
         features,
-        Feasible(bounds["theta_deg"], bounds["standoff_mm"], bounds["elevation_deg"], scan),
-        lever,
+        Feasible(theta, standoff, elevation, bound.scan_length_mm),
+        bound.rotation_lever_mm,
     )

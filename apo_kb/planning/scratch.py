@@ -38,7 +38,8 @@ from apo_kb.configuration import expand_contact
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.contact_configuration import CylinderContact, FaceContact, PointContact
 from apo_kb.models.features import FeatureKind
-from apo_kb.planning.instantiate import Feasible, Operation, PlanningError
+from apo_kb.operation import Operation, PlanningError
+from apo_kb.planning.instantiate import Feasible
 from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, measured, smallest_spanning
 
 __all__ = ["OBSERVE_RATIO", "candidate_features", "observed_slots", "scratch_feasible", "select"]

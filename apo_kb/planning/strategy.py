@@ -18,15 +18,10 @@ import numpy as np
 from apo_kb.diagnostics import did_you_mean
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.sensor import Sensor
+from apo_kb.operation import Operation, PlanningError, operation
 from apo_kb.planning.candidates import Candidate, candidates
 from apo_kb.planning.evaluation import EVALUATORS, Context, observe_basis, predict
-from apo_kb.planning.instantiate import (
-    Feasible,
-    Operation,
-    PlanningError,
-    bind_templates,
-    operation,
-)
+from apo_kb.planning.instantiate import Feasible, bind_templates
 from apo_kb.planning.scratch import scratch_feasible, select
 from apo_kb.sensor_geometry.features import (
     PlannedFeature,

@@ -62,7 +62,7 @@ def _mesh_problem(
 
 def _named_template_problem(kb: KnowledgeBase, located: Located[TaskInstance], named: str) -> str:
     """Why the template an instance names does not match its operation ("" if it does)."""
-    from apo_kb.planning.instantiate import PlanningError, operation, template_mismatch
+    from apo_kb.operation import PlanningError, operation, template_mismatch
 
     try:
         op = operation(kb, located.value.id)

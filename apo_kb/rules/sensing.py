@@ -7,11 +7,10 @@ import itertools
 import numpy as np
 
 from apo_kb.diagnostics import Diagnostic
-from apo_kb.expressions import ExpressionDomainError
 from apo_kb.facts import group_names, task_need
 from apo_kb.kb import KnowledgeBase, Located
 from apo_kb.limits import LIMITS
-from apo_kb.models.sensing_task import Parameter, SensingTaskModel, span_problem, value_problem
+from apo_kb.models.sensing_task import Parameter, SensingTaskModel
 from apo_kb.rules.registry import rule
 from apo_kb.sensor_geometry.features import FeatureGeometryError, measured, measures_all
 from apo_kb.transitions.groups import group_key
@@ -260,42 +259,18 @@ def feasible_sets_nonempty(kb: KnowledgeBase) -> list[Diagnostic]:
     when planning."""
     found = []
     for template_id, located in kb.sensing_tasks.items():
-        template = located.value
-        compiled = sorted(
-            (pointer, c)
-            for (kind, owner, pointer), c in kb.expressions.items()
-            if kind == "sensing-task-model" and owner == template_id
-        )
+        compiled = kb.templates.get(template_id)
+        if compiled is None:
+            continue  # its expressions' own diagnostics say why
         reported: set[str] = set()
-        for point in parameter_points(template.parameters):
+        for point in parameter_points(located.value.parameters):
+            bound = compiled.bind(point)
+            if not isinstance(bound, list):
+                continue
             where = ", ".join(f"{k} = {v:g}" for k, v in point.items()) or "always"
-            values: dict[str, float] = {}
-            for pointer, expression in compiled:
-                if pointer in reported:
-                    continue
-                try:
-                    values[pointer] = expression.evaluate(point)
-                except ExpressionDomainError as error:
-                    found.append(located.diagnostic("expr/domain", f"{error} ({where})", pointer))
-                    reported.add(pointer)
-                    continue
-                problem = value_problem(pointer, values[pointer])
-                if problem:
-                    message = f"{expression.text!r} gives {problem} ({where})"
-                    found.append(located.diagnostic("sensing/bound-range", message, pointer))
-                    reported.add(pointer)
-            for name in ("theta_deg", "standoff_mm", "elevation_deg"):
-                base = f"/feasible_positions/{name}"
-                lo, hi = values.get(f"{base}/min"), values.get(f"{base}/max")
-                if base in reported or lo is None or hi is None:
-                    continue
-                if lo > hi:
-                    message = f"{name} is empty at {where}: min {lo:g} > max {hi:g}"
-                    found.append(located.diagnostic("sensing/empty-feasible-set", message, base))
-                    reported.add(base)
-                elif name == "theta_deg" and (problem := span_problem(lo, hi)):
-                    found.append(
-                        located.diagnostic("sensing/bound-range", f"{problem} ({where})", base)
-                    )
-                    reported.add(base)
+            for problem in bound:
+                if problem.pointer not in reported:
+                    message = f"{problem.message} ({where})"
+                    found.append(located.diagnostic(problem.code, message, problem.pointer))
+                    reported.add(problem.pointer)
     return found

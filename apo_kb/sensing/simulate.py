@@ -47,9 +47,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from apo_kb.kb import KnowledgeBase
+from apo_kb.operation import PlanningError
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.evaluation import success_probability
-from apo_kb.planning.instantiate import PlanningError
 from apo_kb.planning.strategy import Strategy, plan
 from apo_kb.sensing.association import Expected, expected_events
 from apo_kb.sensing.fitting import FittingError

@@ -267,7 +267,7 @@ def test_an_empty_feasible_set_for_the_dimensions_is_an_error(
 ) -> None:
     import shutil
 
-    from apo_kb.planning.instantiate import PlanningError
+    from apo_kb.operation import PlanningError
 
     catalog = tmp_path / "catalog"
     shutil.copytree(CATALOG, catalog)
@@ -276,7 +276,9 @@ def test_an_empty_feasible_set_for_the_dimensions_is_an_error(
     templates.write_text(text)
     kb = read_catalog(catalog)
     assert plan(kb, "peg_in_hole_r5").chosen is not None  # r = 5: theta from 35 to 51.3
-    with pytest.raises(PlanningError, match=r"theta_deg is empty for r = 7, h = 5\.05, g = 8"):
+    with pytest.raises(
+        PlanningError, match=r"theta_deg is empty: min .* \(at r = 7, h = 5\.05, g = 8\)"
+    ):
         plan(kb, "peg_in_hole_r5", dimensions={"radius_mm": 7})
 
 
