@@ -26,9 +26,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from apo_kb.kb import default_catalog, read_catalog
-from apo_kb.planning import geometry
 from apo_kb.sensing.lrf import RAYS_PER_LINE
 from apo_kb.sensing.simulate import simulate
+from apo_kb.sensor_geometry import scene as geometry
 
 
 def _through_trimesh_wrapper(
