@@ -25,6 +25,7 @@ LAYERS: list[set[str]] = [
     {"transitions"},
     {"facts", "operation"},
     {"sensor_geometry"},
+    {"primitives"},
     {"rules"},
     {"planning"},
     {"sensing"},
@@ -109,7 +110,7 @@ def test_the_sensor_model_does_not_import_the_planner() -> None:
     """Issue 11, step 1: the simulated sensor and the fits build on the sensor-geometry
     layer, not on planning (only the simulated execution runs a plan)."""
     for module, unit in _imports():
-        if module in ("apo_kb.sensing.lrf", "apo_kb.sensing.fitting"):
+        if module in ("apo_kb.sensing.lrf", "apo_kb.sensing.events"):
             assert unit != "planning", module
         if module.startswith("apo_kb.sensor_geometry"):
             assert _layer(unit) <= _layer("sensor_geometry"), (module, unit)

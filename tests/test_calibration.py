@@ -192,13 +192,9 @@ def test_a_shadow_boundary_beside_a_rim_is_not_taken_for_the_rim() -> None:
     scan has steps within 0.3 mm of the rim where the peg's shadow begins, beside no
     sample the plan counts; taken for the rim, they lay 0.25 mm outside it on average and
     pulled the fitted centre 0.065 mm off.  They are no longer expected of the rim."""
-    from apo_kb.sensing.association import (
-        EDGE_STEP_MM,
-        EXPECTED_MM,
-        edge_distance,
-        expected_events,
-    )
-    from apo_kb.sensing.fitting import edge_events
+    from apo_kb.primitives import kind_of
+    from apo_kb.sensing.association import EDGE_STEP_MM, EXPECTED_MM, expected_events
+    from apo_kb.sensing.events import edge_events
     from apo_kb.sensing.lrf import SimulatedLRF
     from apo_kb.sensing.trial import rigid_bodies
 
@@ -206,7 +202,7 @@ def test_a_shadow_boundary_beside_a_rim_is_not_taken_for_the_rim() -> None:
     rim = next(f for f in s.features if f.kind == "circular_edge")
     lrf = SimulatedLRF(kb.sensors["lrf"].value, rigid_bodies(s), s.geometry.engine)
     events = edge_events(lrf.scan(s.chosen.pose), EDGE_STEP_MM)
-    near = int((edge_distance(rim, events.points) <= EXPECTED_MM).sum())
+    near = int((kind_of(rim).edge_distance(rim, events.points) <= EXPECTED_MM).sum())
     expected = expected_events(lrf, s.chosen, s.features)[rim.id]
     passing = s.chosen.passing[rim.id].points
     assert 0 < len(expected) < near  # some steps near the rim are not the rim's
@@ -232,7 +228,8 @@ def test_a_straight_edges_points_stay_away_from_its_corners() -> None:
     0.4 mm off, and the fitted offset's error was 0.10 mm where the fit claimed 0.054 mm.
     The plan now counts an edge's points only its trim (three deviations of its ends'
     displacement along it) from its ends, and the measurement expects no others."""
-    from apo_kb.sensor_geometry.features import edge_trim, object_errors
+    from apo_kb.primitives.straight_edge import edge_trim
+    from apo_kb.sensor_geometry.features import object_errors
 
     _, s = _study_operation(1, 55)
     u = s.operation.instance.uncertainty
@@ -252,8 +249,8 @@ def test_a_face_too_small_for_its_margin_gives_no_points() -> None:
     as far from its boundary as its object's errors and the sensor's may move them; this
     face has no room left (nor, from most poses, the 2.3 mm housing face beside the
     groove, whose object is off by 0.2 mm), so no pose can measure it."""
+    from apo_kb.primitives import samples
     from apo_kb.sensor_geometry.features import face_patch, patch_margin
-    from apo_kb.sensor_geometry.samples import samples
 
     kb, operation = bench.build(bench.spec(1, 11))
     strategy = plan(kb, operation)

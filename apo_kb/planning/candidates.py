@@ -11,7 +11,7 @@ elevation range, at the middle of the standoff range.
 A candidate is rejected, with its reason, when the sensor body, grown to hold
 its whole scan, collides with the scene (other robots included), or when a feature
 has fewer than its primitive's ``min_points`` samples
-(:func:`~apo_kb.sensor_geometry.samples.samples`: where the scan's laser planes cross
+(:func:`~apo_kb.primitives.samples`: where the scan's laser planes cross
 it) that are within range, field of view and working area, reached by the laser, seen
 by the camera, and not too steeply inclined to the laser.
 """
@@ -30,9 +30,10 @@ from numpy.typing import NDArray
 from apo_kb.contact.vectors import cross
 from apo_kb.models.sensor import Sensor
 from apo_kb.planning.instantiate import Feasible
+from apo_kb.primitives import kind_of, samples
 from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, patch_margin, search_window
 from apo_kb.sensor_geometry.pose import Pose, pose, working_area
-from apo_kb.sensor_geometry.samples import Samples, samples
+from apo_kb.sensor_geometry.samples import Samples
 from apo_kb.sensor_geometry.scene import SceneGeometry
 from apo_kb.tolerance import TOL
 
@@ -131,7 +132,7 @@ def _local_checks(
     facing = np.einsum("ij,ij->i", unit, s.normals)
     incidence = np.degrees(np.arccos(np.clip(np.abs(facing), 0, 1)))
     steep = incidence > rng.max_incidence_deg + TOL.angle_deg
-    if feature.kind == "cylindrical_face":  # only the side of the cylinder facing the laser
+    if kind_of(feature).facing_side_only:  # a cylinder's far side gives no points
         steep |= facing > 0
     failures += ["incidence too steep"] * int((ok & steep).sum())
     if not len(s.points):
@@ -157,7 +158,7 @@ def _edges_on_surfaces(
     parts = [
         (check, np.flatnonzero(check.ok))
         for check in checks
-        if check.feature.kind not in _FACES and check.ok.any()
+        if kind_of(check.feature).is_edge and check.ok.any()
     ]
     if not parts:
         return
@@ -227,10 +228,6 @@ def _shadows_beside(
         start += len(idx)
 
 
-_FACES = ("planar_face", "cylindrical_face")
-"""Feature kinds whose samples lie inside a surface (not on its boundary)."""
-
-
 def _lines_of_sight(checks: list[_Check], geometry: SceneGeometry, who: str) -> None:
     """Cast every remaining ray from the laser (or the camera) in one batch; mark blocked."""
     parts = [(check, np.flatnonzero(check.ok)) for check in checks]
@@ -258,7 +255,7 @@ def _lines_of_sight(checks: list[_Check], geometry: SceneGeometry, who: str) -> 
         for j in np.flatnonzero(mine):
             check.ok[idx[j]] = False
             check.failures.append(f"{who} line of sight blocked by {objects[start + j]}")
-        if who == "laser" and check.feature.kind in _FACES:
+        if who == "laser" and not kind_of(check.feature).is_edge:
             for j in np.flatnonzero(missing[start : start + len(idx)]):
                 check.ok[idx[j]] = False
                 check.failures.append(

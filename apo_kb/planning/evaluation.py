@@ -48,8 +48,10 @@ from apo_kb.contact.subspace import float_rank, span_basis
 from apo_kb.models.sensor import Sensor
 from apo_kb.models.task_instance import Uncertainty
 from apo_kb.planning.candidates import Candidate
-from apo_kb.planning.coverage import edge_shift_sigma, enough_points, face_noise
-from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, object_errors
+from apo_kb.planning.coverage import enough_points
+from apo_kb.primitives import kind_of
+from apo_kb.primitives.rows import direction_rows
+from apo_kb.sensor_geometry.features import PlannedFeature, object_errors
 from apo_kb.tolerance import TOL
 
 __all__ = [
@@ -57,7 +59,6 @@ __all__ = [
     "Context",
     "Prediction",
     "fuse",
-    "measurement_rows",
     "predict",
     "priors",
     "sample_rows",
@@ -122,33 +123,6 @@ class Prediction:
     (:mod:`apo_kb.planning.coverage`)."""
 
 
-def measurement_rows(
-    f: PlannedFeature, q: FloatArray, rotation: bool, at: FloatArray | None = None
-) -> FloatArray:
-    """How a fitted feature's parameters depend on its object's displacement.
-
-    Unknowns: the displacement in the observed directions ``q`` (rows) and, when
-    ``rotation``, the rotation about the vertical (radians).  One row per direction the
-    feature measures, at the point ``at`` (default its centre: the feature moves by
-    ``t + θ z × at``), then, for a straight edge that fixes the rotation, a row for its
-    direction's angle.  The simulated execution estimates displacements with these rows.
-    """
-    point = f.centre if at is None else at
-    rows = _rows(f.directions, np.tile(point, (len(f.directions), 1)), q, rotation)
-    if rotation and f.kind == "straight_edge" and f.fixes_rotation:
-        rows = np.vstack([rows, [0.0] * len(q) + [1.0]])
-    return rows
-
-
-def _rows(measures: FloatArray, points: FloatArray, q: FloatArray, rotation: bool) -> FloatArray:
-    """One row per measured direction ``m`` at point ``p``: ``[Q m, m · (z × p)]`` (a point
-    off the axis sees the rotation as a displacement)."""
-    rows = measures @ q.T
-    if rotation:
-        rows = np.column_stack([rows, np.einsum("ij,ij->i", measures, np.cross(VERTICAL, points))])
-    return np.asarray(rows, dtype=np.float64).reshape(len(measures), len(q) + int(rotation))
-
-
 def sample_rows(f: PlannedFeature, c: Candidate, ctx: Context) -> tuple[FloatArray, FloatArray]:
     """Rows (one per passing sample) and their variances: what the scan at ``c`` tells
     about ``f``'s object."""
@@ -162,11 +136,11 @@ def sample_rows(f: PlannedFeature, c: Candidate, ctx: Context) -> tuple[FloatArr
     unit = rays / np.linalg.norm(rays, axis=1)[:, None]
     along = s.measures @ p.slit
     lateral = noise.sigma_lateral_mm**2 * np.ones(len(s.points))
-    if f.kind in ("straight_edge", "circular_edge"):
+    if kind_of(f).is_edge:  # where the edge falls between two rays
         lateral = lateral + (p.ray_spacing_mm * depth / p.standoff_mm) ** 2 / 12
     var = (noise.sigma_range_mm * np.einsum("ij,ij->i", unit, s.measures)) ** 2
     var = var + along**2 * lateral
-    rows = _rows(s.measures, s.points, ctx.observe, ctx.rotation)
+    rows = direction_rows(s.measures, s.points, ctx.observe, ctx.rotation)
     return rows, np.maximum(var, TOL.round_off) / s.weight
 
 
@@ -250,14 +224,9 @@ def predict(c: Candidate, ctx: Context) -> Prediction:
 
 def _enough(f: PlannedFeature, c: Candidate, ctx: Context) -> float:
     """:func:`~apo_kb.planning.coverage.enough_points` with the errors of ``f``'s object."""
-    shift = 0.0
-    if f.kind == "straight_edge":
-        manipulated = f.slot == ctx.manipulated
-        errors = object_errors(manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)
-        shift = edge_shift_sigma(f, c.pose, *errors)
-    noise = ctx.sensor.noise
-    along = face_noise(f, c.pose, noise.sigma_range_mm, noise.sigma_lateral_mm)
-    return enough_points(f, c.passing[f.id], shift, along)
+    manipulated = f.slot == ctx.manipulated
+    errors = object_errors(manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)
+    return enough_points(f, c.passing[f.id], c.pose, errors, ctx.sensor.noise)
 
 
 def success_probability(

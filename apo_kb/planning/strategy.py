@@ -23,11 +23,8 @@ from apo_kb.planning.candidates import Candidate, candidates
 from apo_kb.planning.evaluation import EVALUATORS, Context, observe_basis, predict
 from apo_kb.planning.instantiate import Feasible, bind_templates
 from apo_kb.planning.scratch import scratch_feasible, select
-from apo_kb.sensor_geometry.features import (
-    PlannedFeature,
-    displacement_reach,
-    feature_reaches,
-)
+from apo_kb.primitives import feature_reaches
+from apo_kb.sensor_geometry.features import PlannedFeature, displacement_reach
 from apo_kb.sensor_geometry.scene import SceneGeometry, SceneGeometryError, scene_geometry
 from apo_kb.tolerance import TOL
 

@@ -7,7 +7,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from apo_kb.planning.candidates import Candidate
-from apo_kb.sensing.fitting import EdgeEvents, edge_events
+from apo_kb.primitives import kind_of
+from apo_kb.sensing.events import EdgeEvents, edge_events
 from apo_kb.sensing.lrf import SimulatedLRF
 from apo_kb.sensor_geometry.features import PlannedFeature
 
@@ -15,7 +16,6 @@ __all__ = [
     "EDGE_STEP_MM",
     "EXPECTED_MM",
     "Expected",
-    "edge_distance",
     "expected_events",
     "match_events",
     "planned_events",
@@ -25,21 +25,6 @@ FloatArray = NDArray[np.float64]
 
 EDGE_STEP_MM = 0.25
 """Height step along a laser line that counts as an edge."""
-
-
-def edge_distance(f: PlannedFeature, points: FloatArray) -> FloatArray:
-    """Distance of edge points from a feature's nominal edge (inf for non-edge features)."""
-    height = np.abs(points[:, 2] - f.centre[2])
-    if f.kind == "straight_edge" and f.direction is not None:
-        u = f.direction[:2] / np.linalg.norm(f.direction[:2])
-        rel = points[:, :2] - f.centre[:2]
-        across = np.abs(rel @ np.array([-u[1], u[0]]))
-        beyond = np.maximum(np.abs(rel @ u) - f.size / 2, 0.0)
-        return np.asarray(np.hypot(np.hypot(across, beyond), height))
-    if f.kind == "circular_edge":
-        radial = np.abs(np.linalg.norm(points[:, :2] - f.centre[:2], axis=1) - f.size)
-        return np.asarray(np.hypot(radial, height))
-    return np.full(len(points), np.inf)
 
 
 EXPECTED_MM = 0.3
@@ -62,8 +47,9 @@ def expected_events(lrf: SimulatedLRF, c: Candidate, features: list[PlannedFeatu
     events = edge_events(lrf.scan(c.pose), EDGE_STEP_MM)
     out = {}
     for f in features:
-        if f.kind in ("straight_edge", "circular_edge") and len(events.points):
-            near = edge_distance(f, events.points) <= EXPECTED_MM
+        kind = kind_of(f)
+        if kind.is_edge and len(events.points):
+            near = kind.edge_distance(f, events.points) <= EXPECTED_MM
             near &= planned_events(events, c, f.id)
             out[f.id] = [
                 (int(events.line[i]), int(events.side[i]), events.points[i])

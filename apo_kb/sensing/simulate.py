@@ -5,11 +5,13 @@ A trial draws the truth: the environment object displaced by its localisation er
 the vertical) and the manipulated object by the robot's positioning error
 (``robot_position_sigma_mm`` per axis).  The peg waits just before the hole; the range
 finder scans from the candidate pose (:mod:`apo_kb.sensing.lrf`, rays against the
-displaced meshes, with noise); each feature is fitted (:mod:`apo_kb.sensing.fitting`) to
-the edge points matched to the predicted scan's; the fits update each object's prior
+displaced meshes, with noise); each feature is fitted by its kind
+(:meth:`apo_kb.primitives.base.Primitive.measure`) to the edge points matched to the
+predicted scan's (:mod:`apo_kb.sensing.events`, :mod:`apo_kb.sensing.association`) or
+to the points on its face; the fits update each object's prior
 (:func:`apo_kb.planning.evaluation.fuse`, with the prediction's priors) to its displacement
 in the DOFs to observe, with the measurement rows of
-:func:`apo_kb.planning.evaluation.measurement_rows`.
+:meth:`apo_kb.primitives.base.Primitive.rows`.
 
 Two procedures are run on the same truths, from the same first observation:
 
@@ -51,8 +53,8 @@ from apo_kb.operation import PlanningError
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.evaluation import success_probability
 from apo_kb.planning.strategy import Strategy, plan
+from apo_kb.primitives.fits import FittingError
 from apo_kb.sensing.association import Expected, expected_events
-from apo_kb.sensing.fitting import FittingError
 from apo_kb.sensing.lrf import SimulatedLRF
 from apo_kb.sensing.outcome import CandidateOutcome, Simulation
 from apo_kb.sensing.trial import Observation, Trial, rigid_bodies

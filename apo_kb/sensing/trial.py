@@ -13,13 +13,14 @@ from numpy.typing import NDArray
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.evaluation import fuse, observe_basis, priors
 from apo_kb.planning.strategy import Strategy
+from apo_kb.primitives import feature_reaches, kind_of
+from apo_kb.primitives.base import Seen
 from apo_kb.sensing.association import EDGE_STEP_MM, Expected, match_events
-from apo_kb.sensing.fitting import edge_events
+from apo_kb.sensing.events import edge_events
 from apo_kb.sensing.lrf import SimulatedLRF
-from apo_kb.sensing.measurement import OUTLIER_SIGMAS, block_diagonal, measure, point_sigma
+from apo_kb.sensing.measurement import OUTLIER_SIGMAS, block_diagonal, point_sigma
 from apo_kb.sensor_geometry.features import (
     displacement_reach,
-    feature_reaches,
     patch_margin,
     search_window,
 )
@@ -141,18 +142,22 @@ class Trial:
         lines = self.lrf.scan(p, self.rng, self._offsets())
         edges = match_events(edge_events(lines, EDGE_STEP_MM), expected, self.window)
         edge_outlier_mm = OUTLIER_SIGMAS * point_sigma(self.lrf.sensor.noise, p.ray_spacing_mm)
+        points = np.concatenate([line.points[line.valid] for line in lines]).reshape(-1, 3)
         forecast = np.zeros_like(self.robot_prior)
         for slot in sorted({f.slot for f in self.s.features}):
             parts = [
-                measure(
+                kind_of(f).measure(
                     f,
-                    lines,
-                    edges.get(f.id, np.zeros((0, 3))),
-                    (self.window, self.margins[f.id]),
+                    Seen(
+                        edges.get(f.id, np.zeros((0, 3))),
+                        points,
+                        self.window,
+                        self.margins[f.id],
+                        self.outlier_mm,
+                        edge_outlier_mm,
+                    ),
                     self.q,
                     self.rotation,
-                    self.outlier_mm,
-                    edge_outlier_mm,
                 )
                 for f in self.s.features
                 if f.slot == slot

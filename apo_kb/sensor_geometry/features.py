@@ -38,9 +38,7 @@ __all__ = [
     "PlannedFeature",
     "displacement_reach",
     "edge_span",
-    "edge_trim",
     "face_patch",
-    "feature_reaches",
     "measured",
     "measures_all",
     "missing_directions",
@@ -222,9 +220,10 @@ def search_window(reach: float) -> float:
 
 def edge_span(size: float, trim: float) -> float:
     """The length of a straight edge whose points a scan's line fit uses: the edge less
-    ``trim`` (:func:`edge_trim`) at each end, where its corner may have moved and the
-    edge that meets it there gives points too (on a generated square hole, such points
-    lay 0.3-0.4 mm off the edge, against 0.08 mm elsewhere).
+    ``trim`` (:func:`apo_kb.primitives.straight_edge.edge_trim`) at each end, where its
+    corner may have moved and the edge that meets it there gives points too (on a
+    generated square hole, such points lay 0.3-0.4 mm off the edge, against 0.08 mm
+    elsewhere).
 
     Example:
         >>> edge_span(10.0, 0.3), edge_span(0.5, 0.3)
@@ -247,22 +246,6 @@ def object_errors(
     return u.object_position_sigma_mm, 0.0, turn
 
 
-def feature_reaches(
-    features: Sequence[PlannedFeature],
-    manipulated: str,
-    u: Uncertainty,
-    rotation: bool,
-    lever_mm: float | None,
-) -> dict[str, float]:
-    """Feature id → how far its object's errors (:func:`object_errors`) may move it: a
-    straight edge's :func:`edge_trim`, any other feature's :func:`own_reach`."""
-    out = {}
-    for f in features:
-        errors = object_errors(f.slot == manipulated, u, rotation, lever_mm)
-        out[f.id] = edge_trim(f, errors) if f.kind == "straight_edge" else own_reach(f, errors)
-    return out
-
-
 def own_reach(f: PlannedFeature, errors: tuple[float, float, float]) -> float:
     """Three deviations of how far a feature's object's ``errors`` may move its farthest
     point, in any direction.
@@ -276,26 +259,6 @@ def own_reach(f: PlannedFeature, errors: tuple[float, float, float]) -> float:
     xy, z, turn = errors
     lever = float(np.hypot(*f.centre[:2])) + f.size / 2
     return 3 * math.sqrt(xy**2 + z**2 + (turn * lever) ** 2)
-
-
-def edge_trim(f: PlannedFeature, errors: tuple[float, float, float]) -> float:
-    """How far a straight edge's ends may move along it: three deviations of its object's
-    ``errors`` (:func:`object_errors`) along the edge's direction (a turn about the
-    vertical moves both ends along it alike).  0 for other kinds.
-
-    Example:
-        >>> f = PlannedFeature("e", "hole", "straight_edge", "straight_edge",
-        ...     np.array([[0.0, 1, 0]]), False, np.array([0.0, -5, 0]), 10.0,
-        ...     np.array([1.0, 0, 0]))
-        >>> round(edge_trim(f, (0.1, 0.0, 0.01)), 6)
-        0.33541
-    """
-    if f.kind != "straight_edge" or f.direction is None:
-        return 0.0
-    xy, z, turn = errors
-    u = f.direction / np.linalg.norm(f.direction)
-    lever = float(-f.centre[1] * u[0] + f.centre[0] * u[1])  # (z × centre) · u
-    return 3 * math.sqrt(xy**2 * (u[0] ** 2 + u[1] ** 2) + z**2 * u[2] ** 2 + (turn * lever) ** 2)
 
 
 def face_patch(size: float, window: float, margin: float = 0.0) -> float:

@@ -1,11 +1,13 @@
-"""The probability that a feature's fit gets its points (planning/coverage.py)."""
+"""The probability that a feature's fit gets its points (primitives: counts and each
+kind's ``enough``)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from apo_kb.planning.coverage import at_least, enough_points
+from apo_kb.primitives import kind_of
+from apo_kb.primitives.counts import at_least
 from apo_kb.sensor_geometry.features import PlannedFeature
 from apo_kb.sensor_geometry.samples import Samples
 
@@ -38,8 +40,8 @@ def test_at_least_against_enumeration() -> None:
 
 def test_an_edge_with_just_enough_crossings_can_lose_one() -> None:
     edge, crossings = _edge(0.76), _crossings([-0.28, 0.0, 0.28])
-    assert enough_points(edge, crossings, 0.0) == 1.0
-    values = [enough_points(edge, crossings, s) for s in (0.02, 0.05, 0.1, 0.2, 0.4)]
+    assert kind_of(edge).enough(edge, crossings, 0.0, 0.0) == 1.0
+    values = [kind_of(edge).enough(edge, crossings, s, 0.0) for s in (0.02, 0.05, 0.1, 0.2, 0.4)]
     assert values == sorted(values, reverse=True)  # more shift, less chance
     assert 0.0 < values[2] < 1.0
     # the Gaussian integral against sampled shifts: a crossing counts while on the edge
@@ -47,8 +49,8 @@ def test_an_edge_with_just_enough_crossings_can_lose_one() -> None:
     on = np.abs(np.array([-0.28, 0.0, 0.28])[None, :] - shifts[:, None]) <= 0.38
     assert values[2] == pytest.approx(float((on.sum(axis=1) >= 3).mean()), abs=0.01)
     # a long edge keeps its crossings whatever the shift
-    assert enough_points(_edge(20.0), crossings, 0.1) == 1.0
-    assert enough_points(edge, _crossings([0.0, 0.1]), 0.0) == 0.0
+    assert kind_of(_edge(20.0)).enough(_edge(20.0), crossings, 0.1, 0.0) == 1.0
+    assert kind_of(edge).enough(edge, _crossings([0.0, 0.1]), 0.0, 0.0) == 0.0
 
 
 def test_a_face_counts_rays_not_samples() -> None:
@@ -61,19 +63,19 @@ def test_a_face_counts_rays_not_samples() -> None:
         np.zeros((5, 3)), np.tile([0.0, 0.0, 1.0], (5, 1)), np.tile([0.0, 0.0, 1.0], (5, 1)),
         np.zeros((5, 3)), np.full(5, 0.24),
     )  # fmt: skip
-    assert enough_points(face, line, 0.0) == 0.0
+    assert kind_of(face).enough(face, line, 0.0, 0.0) == 0.0
     # two lines of 1.5 rays: three points when both get their second ray
     two = Samples(
         np.zeros((10, 3)), np.tile([0.0, 0.0, 1.0], (10, 1)), np.tile([0.0, 0.0, 1.0], (10, 1)),
         np.repeat([[0.0, 0.0, 0.0], [0.0, 0.0, 2.0]], 5, axis=0), np.full(10, 0.3),
     )  # fmt: skip
-    assert enough_points(face, two, 0.0) == pytest.approx(0.75)
+    assert kind_of(face).enough(face, two, 0.0, 0.0) == pytest.approx(0.75)
 
 
 def test_line_counts_against_sampled_phases_and_errors() -> None:
     """A line over a patch ``e`` ray spacings long, rays at a uniform phase, each measured
     position off by a Gaussian error: the count's distribution against sampling."""
-    from apo_kb.planning.coverage import line_counts
+    from apo_kb.primitives.counts import line_counts
 
     rng = np.random.default_rng(2)
     for e, noise in ((3.1, 0.25), (1.4, 0.6), (5.0, 1.0), (0.7, 0.1)):

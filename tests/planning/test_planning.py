@@ -14,9 +14,9 @@ from apo_kb.models.task_instance import Uncertainty
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.evaluation import Context, predict
 from apo_kb.planning.strategy import Strategy, plan
+from apo_kb.primitives import samples
 from apo_kb.sensor_geometry.features import PlannedFeature, measured, smallest_spanning
 from apo_kb.sensor_geometry.pose import pose
-from apo_kb.sensor_geometry.samples import samples
 from apo_kb.tolerance import TOL
 from tests.conftest import CATALOG, run_cli
 

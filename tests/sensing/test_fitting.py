@@ -9,8 +9,9 @@ import pytest
 import trimesh
 
 from apo_kb.kb import read_catalog
-from apo_kb.sensing.association import edge_distance
-from apo_kb.sensing.fitting import FittingError, edge_events, fit_circle, fit_line, fit_plane
+from apo_kb.primitives import kind_of
+from apo_kb.primitives.fits import FittingError, fit_circle, fit_line, fit_plane
+from apo_kb.sensing.events import edge_events
 from apo_kb.sensing.lrf import ScanLine, SimulatedLRF
 from apo_kb.sensor_geometry.features import PlannedFeature
 from apo_kb.sensor_geometry.pose import pose
@@ -32,7 +33,7 @@ def _edges_of(f: PlannedFeature, lines: list[ScanLine]) -> np.ndarray:
     """Per laser line, the edge event nearest to ``f`` within 1.5 mm (a step's or a crease's),
     as the simulator's association picks one per line."""
     events = edge_events(lines, min_step_mm=0.25)
-    distance = edge_distance(f, events.points)
+    distance = kind_of(f).edge_distance(f, events.points)
     chosen = []
     for k in range(len(lines)):
         mine = np.flatnonzero((events.line == k) & (distance <= 1.5))

@@ -103,7 +103,8 @@ def test_fuse_is_the_scalar_kalman_update() -> None:
 def test_an_edge_point_of_the_other_slot_edge_does_not_pull_the_fit() -> None:
     """Eleven points on the edge y = 0 and one of the slot's other edge, 1.2 mm away: the
     second fit leaves it out, so the measured offset is the edge's, not 0.1 mm off."""
-    from apo_kb.sensing.measurement import measure
+    from apo_kb.primitives import kind_of
+    from apo_kb.primitives.base import Seen
     from apo_kb.sensor_geometry.features import PlannedFeature
 
     edge = PlannedFeature(
@@ -123,9 +124,11 @@ def test_an_edge_point_of_the_other_slot_edge_does_not_pull_the_fit() -> None:
     points = np.column_stack([x, rng.normal(0, 0.01, 11), np.zeros(11)])
     points = np.vstack([points, [[5.5, 1.2, 0.0]]])
     q = np.array([[0.0, 1.0, 0.0]])
-    _, values, _ = measure(edge, [], points, (2.0, 0.0), q, False, 0.3, 0.4)
+    none = np.zeros((0, 3))
+    _, values, _ = kind_of(edge).measure(edge, Seen(points, none, 2.0, 0.0, 0.3, 0.4), q, False)
     assert abs(float(values[0])) < 0.02
-    _, pulled, _ = measure(edge, [], points, (2.0, 0.0), q, False, 0.3, 10.0)  # no point left out
+    seen = Seen(points, none, 2.0, 0.0, 0.3, 10.0)  # no point left out
+    _, pulled, _ = kind_of(edge).measure(edge, seen, q, False)
     assert abs(float(pulled[0])) > 0.05
 
 
@@ -168,8 +171,8 @@ def test_a_later_scan_that_cannot_be_fitted_does_not_fail_the_trial(
     """Every scan after the first fails its fit: the loop then inserts where the first
     estimate put the peg, as the single shot does (each with its own draw of the robot's
     error for the move), instead of counting the trial as failed."""
+    from apo_kb.primitives.fits import FittingError
     from apo_kb.sensing import simulate as module
-    from apo_kb.sensing.fitting import FittingError
 
     real, calls = module._attempt, {"n": 0}
 

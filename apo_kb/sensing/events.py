@@ -1,114 +1,23 @@
-"""Feature fitting from measured points, each fit with the covariance of its parameters.
-
-* Straight edges: depth discontinuities along each laser line give edge points (both
-  sides of each height step, :func:`edge_events`); a line fitted to those of one edge
-  across lines gives the edge's position perpendicular to it and its direction.
-* Circular edges: a circle fitted to edge points (algebraic fit; or, when the radius is
-  known from the task, the centre alone, by Gauss-Newton on the geometric residuals,
-  which a short arc still determines).
-* Planes: a plane fitted to range points; the offset along the normal.
-* Vertical cylinders: a circle fitted to the points' horizontal projections.
-
-Covariances use the residuals' own variance (``σ² = Σ r² / (n − p)``), so a fit says how
-well it is known from its data alone.
-
-Example:
-    >>> import numpy as np
-    >>> fit = fit_line(np.array([[0.0, 1.0], [1.0, 1.0], [2.0, 1.0], [3.0, 1.0]]))
-    >>> round(abs(fit.offset), 6), [round(abs(float(x)), 6) for x in fit.direction]
-    (1.0, [1.0, 0.0])
+"""Edge events of a scan: depth discontinuities along each laser line (both sides of each
+height step, :func:`edge_events`) and creases (where the line's slope changes,
+:func:`crease_events`).  The edge points a feature's fit uses are chosen from these
+(``sensing/association.py``); the fits themselves are in :mod:`apo_kb.primitives.fits`.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from apo_kb.exceptions import ApoKbError
 from apo_kb.sensing.lrf import ScanLine
 from apo_kb.tolerance import TOL
 
-__all__ = [
-    "CircleFit",
-    "EdgeEvents",
-    "FittingError",
-    "LineFit",
-    "PlaneFit",
-    "edge_events",
-    "fit_circle",
-    "fit_line",
-    "fit_plane",
-]
+__all__ = ["EdgeEvents", "crease_events", "edge_events"]
 
 FloatArray = NDArray[np.float64]
-
-
-class FittingError(ApoKbError, ValueError):
-    """Too few points, or points that determine no such feature."""
-
-
-@dataclass(frozen=True)
-class LineFit:
-    """A line in the horizontal plane."""
-
-    point: FloatArray
-    """A point on the line (the points' centroid)."""
-
-    direction: FloatArray
-    """Unit direction."""
-
-    normal: FloatArray
-    """Unit normal (the direction rotated by +90°)."""
-
-    offset: float
-    """``normal · point``: the line's position perpendicular to itself."""
-
-    sigma_offset: float
-    """Standard deviation of ``offset``."""
-
-    sigma_angle: float
-    """Standard deviation of the direction's angle (radians)."""
-
-    count: int
-    """Points used."""
-
-
-@dataclass(frozen=True)
-class CircleFit:
-    """A circle in the horizontal plane."""
-
-    centre: FloatArray
-    """Centre (x, y)."""
-
-    radius: float
-    """Radius."""
-
-    covariance: FloatArray
-    """Covariance of (x, y, r)."""
-
-    count: int
-    """Points used."""
-
-
-@dataclass(frozen=True)
-class PlaneFit:
-    """A plane."""
-
-    normal: FloatArray
-    """Unit normal (upwards when nearly horizontal)."""
-
-    offset: float
-    """``normal · x`` for points x of the plane."""
-
-    sigma_offset: float
-    """Standard deviation of ``offset``."""
-
-    count: int
-    """Points used."""
 
 
 @dataclass(frozen=True)
@@ -268,126 +177,3 @@ def _window_lines(
         2 * (sab - size * ma * mb), (saa - size * ma * ma) - (sbb - size * mb * mb)
     )
     return ma, mb, np.cos(angle), np.sin(angle)
-
-
-def fit_line(points: FloatArray) -> LineFit:
-    """Total-least-squares line through 2-D points.
-
-    Raises:
-        FittingError: fewer than 3 points, or all points coincide.
-    """
-    xy = np.asarray(points, dtype=np.float64)[:, :2]
-    n = len(xy)
-    if n < 3:
-        raise FittingError(f"a line fit needs at least 3 points, got {n}")
-    centre = xy.mean(axis=0)
-    _, singular, vt = np.linalg.svd(xy - centre)
-    if singular[0] == 0:
-        raise FittingError("the points coincide")
-    direction = vt[0]
-    normal = np.array([-direction[1], direction[0]])
-    residual = (xy - centre) @ normal
-    along = (xy - centre) @ direction
-    var = float(residual @ residual) / max(n - 2, 1)
-    return LineFit(
-        centre,
-        direction,
-        normal,
-        float(normal @ centre),
-        math.sqrt(var / n),
-        math.sqrt(var / max(float(along @ along), TOL.round_off)),
-        n,
-    )
-
-
-def fit_circle(
-    points: FloatArray, radius: float | None = None, guess: FloatArray | None = None
-) -> CircleFit:
-    """Circle through 2-D points: an algebraic fit, or, with ``radius`` known, the centre
-    that minimises the geometric residuals (Gauss-Newton from ``guess``, default the
-    algebraic centre: a short arc's algebraic centre can lie on the wrong side, so pass
-    the expected centre when there is one); covariance from the geometric residuals (the
-    radius's variance is 0 when it is known).
-
-    Raises:
-        FittingError: too few points (4, or 3 with the radius known), or points that
-            determine no circle.
-    """
-    xy = np.asarray(points, dtype=np.float64)[:, :2]
-    n = len(xy)
-    need = 4 if radius is None else 3
-    if n < need:
-        raise FittingError(f"a circle fit needs at least {need} points, got {n}")
-    if radius is None:
-        centre, fitted = _algebraic_circle(xy)
-        jac_columns = 3
-    else:
-        centre, fitted = _centre_of_known_radius(xy, radius, guess), radius
-        jac_columns = 2
-    diff = xy - centre
-    dist = np.linalg.norm(diff, axis=1)
-    if np.any(dist <= TOL.length):
-        raise FittingError("the points determine no circle")
-    jac = np.column_stack([-diff / dist[:, None], -np.ones(n)])[:, :jac_columns]
-    residual = dist - fitted
-    var = float(residual @ residual) / max(n - jac_columns, 1)
-    covariance = np.zeros((3, 3))
-    covariance[:jac_columns, :jac_columns] = var * np.linalg.pinv(jac.T @ jac)
-    return CircleFit(centre, fitted, covariance, n)
-
-
-def _algebraic_circle(xy: FloatArray) -> tuple[FloatArray, float]:
-    a = np.column_stack([xy, np.ones(len(xy))])
-    b = (xy**2).sum(axis=1)
-    solution, *_ = np.linalg.lstsq(a, b, rcond=None)
-    centre = solution[:2] / 2
-    r2 = solution[2] + centre @ centre
-    if not np.isfinite(r2) or r2 <= 0 or np.linalg.matrix_rank(a) < 3:
-        raise FittingError("the points determine no circle")
-    return np.asarray(centre, dtype=np.float64), math.sqrt(float(r2))
-
-
-GAUSS_NEWTON_STEPS = 10
-"""Iterations of the known-radius circle fit (it converges in a few)."""
-
-
-def _centre_of_known_radius(xy: FloatArray, radius: float, guess: FloatArray | None) -> FloatArray:
-    if guess is not None:
-        centre = np.asarray(guess, dtype=np.float64)[:2]
-    else:
-        try:
-            centre, _ = _algebraic_circle(xy)
-        except FittingError:
-            centre = xy.mean(axis=0)
-    for _ in range(GAUSS_NEWTON_STEPS):
-        diff = xy - centre
-        dist = np.maximum(np.sqrt((diff**2).sum(axis=1)), TOL.length)
-        jac = -diff / dist[:, None]
-        normal = jac.T @ jac
-        if abs(float(np.linalg.det(normal))) <= TOL.round_off:
-            raise FittingError("the points determine no circle")
-        step = np.linalg.solve(normal, jac.T @ (radius - dist))
-        centre = centre + step
-        if float(step @ step) <= TOL.length**2:
-            break
-    return np.asarray(centre, dtype=np.float64)
-
-
-def fit_plane(points: FloatArray) -> PlaneFit:
-    """Least-squares plane through 3-D points.
-
-    Raises:
-        FittingError: fewer than 3 points, or collinear points.
-    """
-    pts = np.asarray(points, dtype=np.float64)
-    n = len(pts)
-    if n < 3:
-        raise FittingError(f"a plane fit needs at least 3 points, got {n}")
-    centre = pts.mean(axis=0)
-    _, singular, vt = np.linalg.svd(pts - centre)
-    if singular[1] <= singular[0] * TOL.zero:
-        raise FittingError("the points are collinear")
-    normal = vt[2] if vt[2][2] >= 0 else -vt[2]
-    residual = (pts - centre) @ normal
-    var = float(residual @ residual) / max(n - 3, 1)
-    return PlaneFit(normal, float(normal @ centre), math.sqrt(var / n), n)

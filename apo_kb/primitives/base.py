@@ -1,0 +1,230 @@
+"""What every kind of feature does, and what each kind may do differently.
+
+A :class:`Primitive` is one kind of feature (the ``feature`` of a sensing primitive in
+the catalogue: ``planar_face``, ``straight_edge``, ...).  The planner asks it where a
+scan's laser planes cross the feature (:meth:`Primitive.samples`), how far its object's
+errors move it (:meth:`Primitive.reach`) and how likely a scan gives its fit the points
+it needs (:meth:`Primitive.enough`); the simulated execution asks it which edge points
+are the feature's (:meth:`Primitive.edge_distance`) and for its fit as a measurement
+(:meth:`Primitive.measure`).  Its fit's measurement rows
+(:meth:`Primitive.rows`) are those the prediction's samples give
+(:func:`~apo_kb.primitives.rows.direction_rows`).
+
+A new kind is one module beside the others with a subclass, registered in
+:data:`apo_kb.primitives.PRIMITIVES`, plus its catalogue entry (``catalog/primitives/``)
+and its name in ``models/features.py``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from apo_kb.contact.subspace import complement_basis
+from apo_kb.contact.vectors import cross, unit_rows
+from apo_kb.primitives.counts import at_least
+from apo_kb.primitives.fits import CircleFit
+from apo_kb.primitives.rows import direction_rows
+from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, own_reach
+from apo_kb.sensor_geometry.pose import Pose
+from apo_kb.sensor_geometry.samples import Samples
+from apo_kb.tolerance import TOL
+
+__all__ = [
+    "Edge",
+    "Errors",
+    "Measured",
+    "Primitive",
+    "ScanFrame",
+    "Seen",
+    "Surface",
+    "centre_measured",
+    "inliers",
+]
+
+FloatArray = NDArray[np.float64]
+
+Errors = tuple[float, float, float]
+"""An object's position errors: per horizontal axis, vertical (mm), about the vertical
+(rad) (:func:`~apo_kb.sensor_geometry.features.object_errors`)."""
+
+Measured = tuple[FloatArray, FloatArray, FloatArray]
+"""Rows, measured values and their noise covariance, of one feature."""
+
+
+@dataclass
+class ScanFrame:
+    """A scan's laser planes seen from one feature: what every kind's samples start from."""
+
+    feature: PlannedFeature
+    """The feature."""
+
+    plane: FloatArray
+    """Unit normal of every laser plane of the scan."""
+
+    offset: FloatArray
+    """Each laser plane's signed distance from the feature's centre."""
+
+    normal: FloatArray
+    """The feature's normal or axis (vertical when it has none)."""
+
+    @classmethod
+    def of(cls, f: PlannedFeature, p: Pose) -> ScanFrame:
+        """The frame of the scan at ``p`` for ``f``."""
+        plane = cross(p.view, p.slit)
+        plane = plane / np.linalg.norm(plane)
+        normal = f.normal if f.normal is not None else VERTICAL
+        return cls(f, plane, (p.scan - f.centre) @ plane, normal)
+
+    @cached_property
+    def across(self) -> FloatArray:
+        """Two unit rows spanning the plane perpendicular to :attr:`normal`."""
+        return complement_basis(2, unit_rows(self.normal[None, :]))
+
+
+@dataclass(frozen=True)
+class Seen:
+    """What one simulated scan gives a feature's fit."""
+
+    edges: FloatArray
+    """The edge points matched to the feature (rows; none for a face)."""
+
+    points: FloatArray
+    """Every valid range point of the scan (rows)."""
+
+    window: float
+    """How far from where it is expected a point is looked for (the search window)."""
+
+    margin: float
+    """How far from a small face's boundary its points are taken
+    (:func:`~apo_kb.sensor_geometry.features.patch_margin`)."""
+
+    outlier_mm: float
+    """A face's point farther than this from the points' median level is left out."""
+
+    edge_outlier_mm: float
+    """An edge point farther than this from a first fit is left out of a second one."""
+
+
+class Primitive:
+    """One kind of feature: the defaults, which each kind overrides where it differs."""
+
+    name: ClassVar[str]
+    """The kind's name in the catalogue (``FeatureKind``)."""
+
+    is_edge: ClassVar[bool] = False
+    """Measured from the steps of the scan's lines (an edge), not from the points on a
+    surface; an edge's points have the ray spacing's lateral error."""
+
+    measures_angle: ClassVar[bool] = False
+    """Its fit also gives its direction's angle about the vertical, which fixes the
+    rotation when the template says so."""
+
+    facing_side_only: ClassVar[bool] = False
+    """Only the side that faces the laser gives points (a cylinder's far side does not)."""
+
+    def samples(
+        self, frame: ScanFrame, p: Pose, window: float, trim: float, margin: float
+    ) -> Samples:
+        """Where the scan at ``p`` crosses the feature (``window``, ``trim`` and ``margin``
+        as :func:`apo_kb.primitives.samples` takes them)."""
+        raise NotImplementedError
+
+    def reach(self, f: PlannedFeature, errors: Errors) -> float:
+        """How far its object's ``errors`` may move the feature where its points are taken:
+        three deviations of its farthest point's displacement."""
+        return own_reach(f, errors)
+
+    def shift_sigma(self, f: PlannedFeature, p: Pose, errors: Errors) -> float:
+        """Standard deviation of where the scan's planes cross the feature, along it, from
+        its object's ``errors`` (0: the count of points does not depend on them)."""
+        return 0.0
+
+    def point_noise(
+        self, f: PlannedFeature, p: Pose, sigma_range_mm: float, sigma_lateral_mm: float
+    ) -> float:
+        """The deviation of a measured point along its laser line, in ray spacings, where
+        it decides whether the point counts (0: it does not decide)."""
+        return 0.0
+
+    def enough(
+        self, f: PlannedFeature, passing: Samples, shift_sigma: float, noise: float
+    ) -> float:
+        """The probability that one scan gives ``f`` at least its ``min_points`` points,
+        from its passing samples (``shift_sigma``, ``noise``: :meth:`shift_sigma`,
+        :meth:`point_noise`)."""
+        return 1.0 if len(passing.points) >= f.min_points else 0.0
+
+    def rows(
+        self, f: PlannedFeature, q: FloatArray, rotation: bool, at: FloatArray | None = None
+    ) -> FloatArray:
+        """How the feature's fitted parameters depend on its object's displacement.
+
+        Unknowns: the displacement in the observed directions ``q`` (rows) and, when
+        ``rotation``, the rotation about the vertical (radians).  One row per direction
+        the feature measures, at the point ``at`` (default its centre: the feature moves
+        by ``t + θ z × at``), then, for a kind that :attr:`measures_angle` on a feature
+        that fixes the rotation, a row for its direction's angle.
+        """
+        point = f.centre if at is None else at
+        rows = direction_rows(f.directions, np.tile(point, (len(f.directions), 1)), q, rotation)
+        if rotation and self.measures_angle and f.fixes_rotation:
+            rows = np.vstack([rows, [0.0] * len(q) + [1.0]])
+        return rows
+
+    def edge_distance(self, f: PlannedFeature, points: FloatArray) -> FloatArray:
+        """Distance of edge points from the feature's nominal edge (inf: not an edge)."""
+        return np.full(len(points), np.inf)
+
+    def measure(self, f: PlannedFeature, seen: Seen, q: FloatArray, rotation: bool) -> Measured:
+        """Rows, measured values and noise of the feature, from its fit to what the scan
+        gave (``q``: the observed directions, rows; ``rotation``: the rotation about the
+        vertical is observed too).
+
+        Raises:
+            FittingError: too few points, or points that determine no such feature.
+        """
+        raise NotImplementedError
+
+
+class Surface(Primitive):
+    """A kind measured from the range points on a surface (a face)."""
+
+    def enough(
+        self, f: PlannedFeature, passing: Samples, shift_sigma: float, noise: float
+    ) -> float:
+        """The rays of each laser line on the surface, counted with their phase and their
+        points' error (:func:`~apo_kb.primitives.counts.at_least`)."""
+        if not len(passing.points):
+            return 0.0
+        lines, index = np.unique(passing.origins, axis=0, return_inverse=True)
+        rays: FloatArray = np.zeros(len(lines))
+        np.add.at(rays, index.ravel(), passing.weight)
+        return at_least(rays, f.min_points, noise)
+
+
+class Edge(Primitive):
+    """A kind measured from the steps of the scan's lines (an edge)."""
+
+    is_edge = True
+
+
+def inliers(points: FloatArray, residual: FloatArray, limit: float) -> FloatArray | None:
+    """The edge points within ``limit`` of a first fit, for a second one (the others are
+    another edge's); None when there is nothing to leave out or too little would stay."""
+    keep = residual <= limit
+    return points[keep] if 3 <= int(keep.sum()) < len(points) else None
+
+
+def centre_measured(
+    kind: Primitive, circle: CircleFit, f: PlannedFeature, q: FloatArray, rotation: bool
+) -> Measured:
+    """A fitted circle's centre displacement along the feature's measured directions."""
+    d = f.directions[:, :2]
+    cov = d @ circle.covariance[:2, :2] @ d.T
+    values = d @ (circle.centre - f.centre[:2])
+    return kind.rows(f, q, rotation, f.centre), values, cov + np.eye(len(d)) * TOL.round_off
