@@ -26,8 +26,8 @@ from apo_kb.api import (
 )
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.exceptions import ApoKbError, InvalidInputError
+from apo_kb.instance import PlanningError
 from apo_kb.kb import KnowledgeBase, default_catalog
-from apo_kb.operation import PlanningError
 
 __version__ = "0.1.0"
 

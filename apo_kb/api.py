@@ -2,7 +2,7 @@
 
 The CLI (:mod:`apo_kb.cli`) is a layer over these functions; each result's ``to_dict()``
 is what the command prints with ``--format json`` (``simulate`` wraps its results in
-``{"seed", "trials", "operations": [...]}``; ``analyse`` adds the ``path`` it was given).
+``{"seed", "trials", "instances": [...]}``; ``analyse`` adds the ``path`` it was given).
 Every error raised on purpose derives from :class:`~apo_kb.exceptions.ApoKbError`.
 
 The geometry stack (trimesh, Embree, fcl) is imported only by the functions that need
@@ -81,13 +81,13 @@ def load_catalog(
 
 def plan(
     kb: KnowledgeBase,
-    operation_id: str,
+    instance_id: str,
     *,
     scratch: bool = False,
     sensor: str | None = None,
     evaluator: str = "success-probability",
 ) -> Strategy:
-    """Plan the sensing strategy of one operation (a task instance of ``kb``): the matching
+    """Plan the sensing strategy of one task instance of ``kb``: the matching
     sensing task models bound to its dimensions, or the features chosen from scratch
     (``scratch=True``, or when no template matches); candidate poses checked against the
     scene and ranked by ``evaluator``.  ``sensor`` plans with that sensor instead of the
@@ -97,12 +97,12 @@ def plan(
     and its candidates say why each was rejected.
 
     Raises:
-        PlanningError: the operation cannot be planned (unknown id, no vision needed, an
+        PlanningError: the task instance cannot be planned (unknown id, no vision needed, an
             empty feasible set, unreadable scene geometry); the message says why.
     """
     from apo_kb.planning.strategy import plan as plan_strategy
 
-    return plan_strategy(kb, operation_id, scratch=scratch, evaluator=evaluator, sensor=sensor)
+    return plan_strategy(kb, instance_id, scratch=scratch, evaluator=evaluator, sensor=sensor)
 
 
 def simulate(
@@ -146,25 +146,25 @@ class SweepRow:
     """The dimension's value."""
 
     theta_range_deg: tuple[float, float] | None
-    """The template's range of azimuth (None when the operation could not be planned)."""
+    """The template's range of azimuth (None when the task instance could not be planned)."""
 
     feasible_deg: list[tuple[float, float]]
     """The collision-free, visible azimuths as closed intervals."""
 
     error: str | None = None
-    """Why the operation could not be planned with this value (None when it could)."""
+    """Why the task instance could not be planned with this value (None when it could)."""
 
 
 def sweep(
-    kb: KnowledgeBase, operation_id: str, dimension: str, values: Sequence[float]
+    kb: KnowledgeBase, instance_id: str, dimension: str, values: Sequence[float]
 ) -> list[SweepRow]:
-    """Plan one operation again for each value of one dimension and say which azimuths stay
+    """Plan one task instance again for each value of one dimension and say which azimuths stay
     feasible (the paper's Fig. 8: the feasible theta against the radius).
 
     Raises:
-        PlanningError: the operation is unknown or has no dimension ``dimension``.
+        PlanningError: the task instance is unknown or has no dimension ``dimension``.
     """
-    from apo_kb.operation import PlanningError
+    from apo_kb.instance import PlanningError
     from apo_kb.planning.candidates import THETA_STEP_DEG
     from apo_kb.planning.strategy import plan as plan_strategy
     from apo_kb.planning.strategy import theta_intervals
@@ -172,7 +172,7 @@ def sweep(
     rows = []
     for value in values:
         try:
-            s = plan_strategy(kb, operation_id, dimensions={dimension: value})
+            s = plan_strategy(kb, instance_id, dimensions={dimension: value})
         except PlanningError as error:
             rows.append(SweepRow(value, None, [], str(error)))
             continue
@@ -245,8 +245,8 @@ def analyse(configuration: str | Path | ContactConfiguration) -> ContactAnalysis
         >>> analyse(default_catalog() / "configurations" / "peg_in_round_hole.yaml").sextuplet
         (1, 0, 2, 1, 0, 0)
     """
-    from apo_kb.configuration import contact_set_of, load_configuration
     from apo_kb.contact import analyse as analyse_contacts
+    from apo_kb.contact_sets import contact_set_of, load_configuration
 
     if isinstance(configuration, str | Path):
         loaded = load_configuration(Path(configuration), str(configuration))

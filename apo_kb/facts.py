@@ -17,8 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from apo_kb.configuration import contact_set_of
 from apo_kb.contact import ContactAnalysis, analyse
+from apo_kb.contact_sets import contact_set_of
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.kb import KnowledgeBase, Located
 from apo_kb.models.paper_reference import PaperGroup, PaperReference

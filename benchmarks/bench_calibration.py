@@ -34,8 +34,8 @@ from typing import Any
 
 import numpy as np
 
+from apo_kb.instance import PlanningError
 from apo_kb.kb import KnowledgeBase, Located, default_catalog, read_catalog
-from apo_kb.operation import PlanningError
 from apo_kb.report.svg import unit_axes
 from apo_kb.rules import check
 from apo_kb.sensing.outcome import wilson_interval

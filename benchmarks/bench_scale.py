@@ -22,7 +22,7 @@ from apo_kb.planning.strategy import plan
 def table(
     factors: list[float], archetypes: list[str] | None = None
 ) -> dict[str, list[float | None]]:
-    """Operation → the chosen pose's P at each factor (None: no feasible pose)."""
+    """Instance → the chosen pose's P at each factor (None: no feasible pose)."""
     kb0 = bench.base()
     rows: dict[str, list[float | None]] = {}
     for archetype in archetypes or list(bench.ARCHETYPES):

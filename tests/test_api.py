@@ -59,14 +59,14 @@ def test_simulate_to_dict_is_the_cli_json() -> None:
         "--format", "json",
     )  # fmt: skip
     assert code == 0
-    expected = {"seed": 2, "trials": 4, "operations": [sim.to_dict()]}
+    expected = {"seed": 2, "trials": 4, "instances": [sim.to_dict()]}
     assert json.loads(out) == json.loads(json.dumps(expected))
 
 
 def test_a_scratch_strategy_can_be_simulated() -> None:
     kb = apo_kb.load_catalog()
     strategy = apo_kb.plan(kb, "peg_in_hole_r5", scratch=True)
-    assert strategy.path == "scratch" and strategy.chosen is not None
+    assert strategy.features_from == "scratch" and strategy.chosen is not None
     sim = apo_kb.simulate(kb, strategy, trials=3)
     assert sim.outcomes[0].trials == 3
     assert sim.outcomes[0].predicted == strategy.chosen.probability

@@ -21,9 +21,9 @@ LAYERS: list[set[str]] = [
     {"models"},
     {"templates"},
     {"kb"},
-    {"configuration", "schemas"},
+    {"contact_sets", "schemas"},
     {"transitions"},
-    {"facts", "operation"},
+    {"facts", "instance"},
     {"sensor_geometry"},
     {"primitives"},
     {"rules"},
@@ -41,8 +41,8 @@ KNOWN_UPWARD: dict[tuple[str, str], str] = {
 """(module, unit it imports) → why it still points up, and the step that removes it."""
 
 NOT_THE_CATALOGUE: dict[str, set[str]] = {
-    "contact": {"kb", "configuration", "models"},
-    "transitions": {"kb", "configuration"},
+    "contact": {"kb", "contact_sets", "models"},
+    "transitions": {"kb", "contact_sets"},
 }
 """Units that compute on values and must not read the catalogue (``facts`` reads it for
 them; for ``transitions``, issue 11, step 2)."""

@@ -232,10 +232,10 @@ def test_a_straight_edges_points_stay_away_from_its_corners() -> None:
     from apo_kb.sensor_geometry.features import object_errors
 
     _, s = _study_operation(1, 55)
-    u = s.operation.instance.uncertainty
-    rotation = s.operation.need.observe_rotation
+    u = s.instance.entry.uncertainty
+    rotation = s.instance.need.observe_rotation
     for f in (f for f in s.features if f.kind == "straight_edge"):
-        errors = object_errors(f.slot == s.operation.manipulated, u, rotation, s.lever_mm)
+        errors = object_errors(f.slot == s.instance.manipulated, u, rotation, s.lever_mm)
         trim = edge_trim(f, errors)
         assert trim > 0
         along = abs((s.chosen.passing[f.id].points - f.centre) @ f.direction)

@@ -47,9 +47,9 @@ def test_plan_adds_the_users_catalogue_to_the_bundled_one(
     mine: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     code, out = run_cli("plan", "my_peg", "--catalog", "mine")
-    assert code == 0 and "operation my_peg" in out
+    assert code == 0 and "instance my_peg" in out
     code, out = run_cli("plan", "--catalog", "mine")  # none named: the instances of mine/
-    assert code == 0 and out.startswith("operation my_peg ") and "peg_in_hole_r5" not in out
+    assert code == 0 and out.startswith("instance my_peg ") and "peg_in_hole_r5" not in out
     code, out = run_cli("plan", "my_peg", "--no-bundled", "--catalog", "mine")
     assert code == 1 and "no task-model has id 'insert_round_peg'" in out
     assert "fix them before running plan" in capsys.readouterr().err
@@ -88,7 +88,7 @@ def test_the_pages_plan_command_runs_as_shown(mine: Path) -> None:
     shown = html.unescape(page.split("Planned with <code>")[1].split("</code>")[0])
     assert shown == "apo-kb plan my_peg --catalog mine"
     code, out = run_cli(*shlex.split(shown)[1:])
-    assert code == 0 and "operation my_peg" in out
+    assert code == 0 and "instance my_peg" in out
 
 
 def _simulate_stderr(*extra: str) -> str:

@@ -7,7 +7,7 @@ import math
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from apo_kb.configuration import load_configuration_text
+from apo_kb.contact_sets import load_configuration_text
 from apo_kb.source import load_text
 
 

@@ -30,8 +30,8 @@ __all__ = [
     "checked_catalog",
     "commit",
     "emit_diagnostics",
+    "load_instances",
     "load_kb",
-    "load_operations",
     "report_error",
     "usage",
     "with_bundled",
@@ -109,7 +109,7 @@ def checked_catalog(args: argparse.Namespace, out: TextIO) -> KnowledgeBase | No
     return kb
 
 
-def load_operations(
+def load_instances(
     args: argparse.Namespace, out: TextIO, command: str
 ) -> tuple[KnowledgeBase, list[str]] | int:
     """Load the catalogue plus any task-instance files named on the command line.

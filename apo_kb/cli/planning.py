@@ -1,4 +1,4 @@
-"""``apo-kb plan``: sensing strategies of operations, and ``--sweep`` over one dimension."""
+"""``apo-kb plan``: sensing strategies of task instances, and ``--sweep`` over one dimension."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from apo_kb.cli.common import (
     EXIT_OK,
     Files,
     commit,
-    load_operations,
+    load_instances,
     usage,
     with_outputs,
 )
@@ -24,7 +24,7 @@ __all__ = ["cmd_plan"]
 
 def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
     """Plan sensing strategies for instantiated task models (default: every bundled one)."""
-    loaded = load_operations(args, out, "plan")
+    loaded = load_instances(args, out, "plan")
     if isinstance(loaded, int):
         return loaded
     kb, ids = loaded
@@ -41,7 +41,7 @@ def _plan_all(
     kb: KnowledgeBase, ids: list[str], args: argparse.Namespace, out: TextIO, files: Files
 ) -> int:
     from apo_kb.api import plan
-    from apo_kb.operation import PlanningError
+    from apo_kb.instance import PlanningError
     from apo_kb.report.svg import strategy_svg
 
     result, svg = files
@@ -54,7 +54,7 @@ def _plan_all(
             )
         except PlanningError as error:
             print(f"{instance_id}: cannot plan: {error}", file=out)
-            records.append({"operation": instance_id, "error": str(error)})
+            records.append({"instance": instance_id, "error": str(error)})
             status = EXIT_FINDINGS
             continue
         strategies.append(s)

@@ -6,7 +6,7 @@ import argparse
 import sys
 from typing import TextIO
 
-from apo_kb.cli.common import EXIT_FINDINGS, EXIT_OK, Files, commit, load_operations, with_outputs
+from apo_kb.cli.common import EXIT_FINDINGS, EXIT_OK, Files, commit, load_instances, with_outputs
 from apo_kb.kb import KnowledgeBase
 from apo_kb.report.structured import simulations_record, structured_text
 from apo_kb.report.text import simulation_table
@@ -31,7 +31,7 @@ def _progress(done: int, total: int) -> None:
 
 def cmd_simulate(args: argparse.Namespace, out: TextIO) -> int:
     """Simulate execution: Monte Carlo trials of the planned strategies (predicted vs observed)."""
-    loaded = load_operations(args, out, "simulate")
+    loaded = load_instances(args, out, "simulate")
     if isinstance(loaded, int):
         return loaded
     kb, ids = loaded
@@ -42,7 +42,7 @@ def _simulate_all(
     kb: KnowledgeBase, ids: list[str], args: argparse.Namespace, out: TextIO, files: Files
 ) -> int:
     from apo_kb.api import plan, simulate
-    from apo_kb.operation import PlanningError
+    from apo_kb.instance import PlanningError
     from apo_kb.report.svg import prediction_plot
 
     result, svg = files

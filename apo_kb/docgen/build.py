@@ -20,8 +20,8 @@ from typing import Any
 from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescape
 
 from apo_kb import __version__
-from apo_kb.configuration import contact_set_of
 from apo_kb.contact import analyse
+from apo_kb.contact_sets import contact_set_of
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.docgen.svg import graph_svg, sphere_svg
 from apo_kb.docgen.views import KIND_TITLES, EntryView, entry_views, page_path
@@ -307,7 +307,7 @@ def _strategy_lines(
     site: _Site, kb: KnowledgeBase, instance_id: str, figures: list[dict[str, str]]
 ) -> list[str]:
     """The planned strategy of an instance, in a few lines, and its candidates' SVG."""
-    from apo_kb.operation import PlanningError
+    from apo_kb.instance import PlanningError
     from apo_kb.planning.strategy import plan
     from apo_kb.report.svg import strategy_svg
     from apo_kb.sensor_geometry.scene import SceneGeometryError
@@ -327,7 +327,7 @@ def _strategy_lines(
         }
     )
     lines = [
-        f"Group {s.operation.group}, through "
+        f"Group {s.instance.group}, through "
         + (f"template {s.template}" if s.template else "no template (from scratch)"),
         "Features: " + ", ".join(f"{f.id} ({f.kind} on {f.slot})" for f in s.features),
     ]

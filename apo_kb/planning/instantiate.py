@@ -15,9 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from apo_kb.instance import Instance, PlanningError, template_mismatch
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.sensing_task import SensingTaskModel
-from apo_kb.operation import Operation, PlanningError, template_mismatch
 from apo_kb.sensor_geometry.features import FeatureGeometryError, PlannedFeature, measured
 from apo_kb.templates import RANGES
 
@@ -64,7 +64,7 @@ class TemplateMatch:
     """Lever of the rotation, when the rotation is observed."""
 
 
-def bind_templates(kb: KnowledgeBase, op: Operation) -> list[TemplateMatch]:
+def bind_templates(kb: KnowledgeBase, op: Instance) -> list[TemplateMatch]:
     """Every template that matches the operation, bound to its dimensions, by id; empty when
     none matches (``op.rejected`` says why).  An instance that names its
     ``sensing_task_model`` gets that one only.
@@ -74,7 +74,7 @@ def bind_templates(kb: KnowledgeBase, op: Operation) -> list[TemplateMatch]:
             when every matching template's expressions have no value for the instance's
             dimensions or give an empty feasible set (the first one's reason).
     """
-    named = op.instance.sensing_task_model
+    named = op.entry.sensing_task_model
     matching = []
     for template_id, located in sorted(kb.sensing_tasks.items()):
         if named is not None and template_id != named:
@@ -90,7 +90,7 @@ def bind_templates(kb: KnowledgeBase, op: Operation) -> list[TemplateMatch]:
     matches, errors = [], []
     for template_id in matching:
         template = kb.sensing_tasks[template_id].value
-        values = {n: op.instance.dimensions[p.dimension] for n, p in template.parameters.items()}
+        values = {n: op.entry.dimensions[p.dimension] for n, p in template.parameters.items()}
         try:
             match = _bind(kb, template_id, template, op, values)
         except PlanningError as error:
@@ -109,7 +109,7 @@ def _bind(
     kb: KnowledgeBase,
     template_id: str,
     template: SensingTaskModel,
-    op: Operation,
+    op: Instance,
     values: dict[str, float],
 ) -> TemplateMatch:
     compiled = kb.templates.get(template_id)

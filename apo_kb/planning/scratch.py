@@ -34,11 +34,11 @@ from dataclasses import replace
 
 import numpy as np
 
-from apo_kb.configuration import expand_contact
+from apo_kb.contact_sets import expand_contact
+from apo_kb.instance import Instance, PlanningError
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.contact_configuration import CylinderContact, FaceContact, PointContact
 from apo_kb.models.features import FeatureKind
-from apo_kb.operation import Operation, PlanningError
 from apo_kb.planning.instantiate import Feasible
 from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, measured, smallest_spanning
 
@@ -102,11 +102,11 @@ def _lifted(features: list[PlannedFeature | None], manip: str, lift: float) -> l
     return out
 
 
-def candidate_features(kb: KnowledgeBase, op: Operation) -> list[PlannedFeature]:
+def candidate_features(kb: KnowledgeBase, op: Instance) -> list[PlannedFeature]:
     """Candidate features of the final contacts, in contact order (the manipulated object's
     lifted just above its final place by the height of the contacts)."""
     final = kb.configurations[op.task.transition.final].value
-    env, manip, sensor = op.environment, op.manipulated, op.instance.sensor
+    env, manip, sensor = op.environment, op.manipulated, op.entry.sensor
     found: list[PlannedFeature | None] = []
     for i, contact in enumerate(final.contacts):
         if isinstance(contact, FaceContact):
@@ -184,16 +184,16 @@ def candidate_features(kb: KnowledgeBase, op: Operation) -> list[PlannedFeature]
     return _lifted(found, manip, max(heights, default=0.0))
 
 
-def observed_slots(op: Operation) -> list[str]:
+def observed_slots(op: Instance) -> list[str]:
     """The slots whose features are measured (see :data:`OBSERVE_RATIO`)."""
-    u = op.instance.uncertainty
+    u = op.entry.uncertainty
     slots = [op.environment]
     if u.robot_position_sigma_mm >= OBSERVE_RATIO * u.object_position_sigma_mm:
         slots.append(op.manipulated)
     return slots
 
 
-def select(kb: KnowledgeBase, op: Operation) -> list[PlannedFeature]:
+def select(kb: KnowledgeBase, op: Instance) -> list[PlannedFeature]:
     """The smallest measuring feature set on each observed object, from the final contacts.
 
     Raises:
@@ -215,9 +215,9 @@ def select(kb: KnowledgeBase, op: Operation) -> list[PlannedFeature]:
     return chosen
 
 
-def scratch_feasible(kb: KnowledgeBase, op: Operation, features: list[PlannedFeature]) -> Feasible:
+def scratch_feasible(kb: KnowledgeBase, op: Instance, features: list[PlannedFeature]) -> Feasible:
     """Feasible positions without a template: every azimuth, the sensor's whole range."""
-    sensor = kb.sensors[op.instance.sensor].value
+    sensor = kb.sensors[op.entry.sensor].value
     extent = max((f.size for f in features), default=10.0)
     low, high = sensor.range.min_distance_mm, sensor.range.max_distance_mm
     return Feasible((-180.0, 175.0), (low, high), (30.0, 60.0), 2.0 * extent)

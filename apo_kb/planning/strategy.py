@@ -16,9 +16,9 @@ from typing import Any, Literal
 import numpy as np
 
 from apo_kb.diagnostics import did_you_mean
+from apo_kb.instance import Instance, PlanningError, resolve_instance
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.sensor import Sensor
-from apo_kb.operation import Operation, PlanningError, operation
 from apo_kb.planning.candidates import Candidate, candidates
 from apo_kb.planning.evaluation import EVALUATORS, Context, observe_basis, predict
 from apo_kb.planning.instantiate import Feasible, bind_templates
@@ -30,18 +30,19 @@ from apo_kb.tolerance import TOL
 
 __all__ = ["Strategy", "plan", "theta_intervals"]
 
-PlanPath = Literal["template", "scratch"]
+FeaturesFrom = Literal["template", "scratch"]
 
 
 @dataclass
 class Strategy:
     """A planned sensing strategy, or the record of a failed attempt."""
 
-    operation: Operation
-    """The operation."""
+    instance: Instance
+    """The task instance planned."""
 
-    path: PlanPath
-    """``template`` or ``scratch``."""
+    features_from: FeaturesFrom
+    """Where the features came from: a ``template`` (a sensing task model) or ``scratch``
+    (the final contacts)."""
 
     template: str | None
     """The matched sensing task model, if any."""
@@ -84,7 +85,7 @@ class Strategy:
 
     def to_dict(self) -> dict[str, Any]:
         """The strategy as JSON/YAML-ready data."""
-        op = self.operation
+        op = self.instance
 
         def cand(c: Candidate) -> dict[str, Any]:
             out: dict[str, Any] = {
@@ -100,10 +101,10 @@ class Strategy:
 
         chosen = self.chosen
         return {
-            "operation": op.instance_id,
+            "instance": op.id,
             "task_model": op.task.id,
             "group": op.group,
-            "path": self.path,
+            "features_from": self.features_from,
             "template": self.template,
             "reasons": self.reasons,
             "templates_rejected": [{"template": t, "reason": r} for t, r in op.rejected],
@@ -173,23 +174,23 @@ def plan(
         PlanningError: the instance cannot be planned (unknown entries, an empty feasible
             set, unreadable scene geometry); the message says why.
     """
-    op = operation(kb, instance_id)
+    op = resolve_instance(kb, instance_id)
     if dimensions:  # a what-if: the same operation with other dimensions
-        merged = {**op.instance.dimensions, **dimensions}
-        op.instance = op.instance.model_copy(update={"dimensions": merged})
+        merged = {**op.entry.dimensions, **dimensions}
+        op.entry = op.entry.model_copy(update={"dimensions": merged})
     if sensor is not None:
         if sensor not in kb.sensors:
             hint = did_you_mean(sensor, list(kb.sensors))
             raise PlanningError(f"{instance_id}: no sensor has id {sensor!r}{hint}")
-        op.instance = op.instance.model_copy(update={"sensor": sensor})
+        op.entry = op.entry.model_copy(update={"sensor": sensor})
     if not op.need.needs_vision:
-        raise PlanningError(f"{instance_id}: the operation needs no vision (compliant motion)")
-    if op.instance.sensor not in kb.sensors or op.instance.scene not in kb.scenes:
+        raise PlanningError(f"{instance_id}: the task instance needs no vision (compliant motion)")
+    if op.entry.sensor not in kb.sensors or op.entry.scene not in kb.scenes:
         raise PlanningError(f"{instance_id}: its sensor or scene is not in the catalogue")
     matches = [] if scratch else bind_templates(kb, op)
-    model = kb.sensors[op.instance.sensor].value
+    model = kb.sensors[op.entry.sensor].value
     try:
-        geometry = geometry or scene_geometry(kb, op.instance.scene)
+        geometry = geometry or scene_geometry(kb, op.entry.scene)
     except SceneGeometryError as error:  # a mesh outside the catalogue
         raise PlanningError(str(error)) from error
     if not matches:
@@ -241,12 +242,12 @@ def _evaluate(strategy: Strategy, sensor: Sensor, geometry: SceneGeometry) -> St
     Raises:
         PlanningError: unreadable scene geometry.
     """
-    op, evaluator = strategy.operation, strategy.evaluator
+    op, evaluator = strategy.instance, strategy.evaluator
     strategy.geometry = geometry
-    u = op.instance.uncertainty
+    u = op.entry.uncertainty
     reach = displacement_reach(strategy.features, u, op.need.observe_rotation)
     try:
-        bodies = {b.slot: {b.object, *b.carries} for b in op.instance.bindings}
+        bodies = {b.slot: {b.object, *b.carries} for b in op.entry.bindings}
         own = feature_reaches(
             strategy.features, op.manipulated, u, op.need.observe_rotation, strategy.lever_mm
         )
@@ -262,8 +263,8 @@ def _evaluate(strategy: Strategy, sensor: Sensor, geometry: SceneGeometry) -> St
         observe_basis(op.need.observe_translation),
         op.need.observe_rotation,
         strategy.lever_mm,
-        op.instance.clearance_mm,
-        op.instance.uncertainty,
+        op.entry.clearance_mm,
+        op.entry.uncertainty,
         op.manipulated,
     )
     score = EVALUATORS[evaluator]

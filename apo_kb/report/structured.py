@@ -43,11 +43,11 @@ def diagnostics_record(diagnostics: Sequence[Diagnostic], **context: Any) -> dic
 
 def plans_record(records: list[dict[str, Any]]) -> dict[str, Any]:
     """What ``plan`` prints: one strategy's record alone, several under ``strategies``.
-    A record is a :meth:`~apo_kb.planning.strategy.Strategy.to_dict` or, for an operation
-    that could not be planned, ``{"operation", "error"}``."""
+    A record is a :meth:`~apo_kb.planning.strategy.Strategy.to_dict` or, for a task
+    instance that could not be planned, ``{"instance", "error"}``."""
     return records[0] if len(records) == 1 else {"strategies": records}
 
 
 def simulations_record(seed: int, trials: int, simulations: Sequence[Simulation]) -> dict[str, Any]:
-    """What ``simulate`` prints: the seed, the trials and each operation's report."""
-    return {"seed": seed, "trials": trials, "operations": [s.to_dict() for s in simulations]}
+    """What ``simulate`` prints: the seed, the trials and each task instance's report."""
+    return {"seed": seed, "trials": trials, "instances": [s.to_dict() for s in simulations]}

@@ -36,7 +36,7 @@ def strategy_svg(strategy: Strategy, size: int = 480) -> str:
     def sy(y: float) -> float:
         return float(size - 20 - (y - low[1]) * scale)
 
-    title = f"{strategy.operation.instance_id}: sensor candidates seen from above"
+    title = f"{strategy.instance.id}: sensor candidates seen from above"
     parts = [
         f'<svg xmlns="http://www.w3.org/2000/svg" width="{size}" height="{size}" '
         f'viewBox="0 0 {size} {size}" role="img" aria-label="{escape(title)}">',
@@ -142,7 +142,7 @@ def prediction_plot(simulations: list[Simulation], size: int = 420) -> str:
             low, high = wilson_interval(o.single_shot, o.trials)
             colour = "#27ae60" if low <= o.predicted <= high else "#c0392b"
             tip = (
-                f"{sim.strategy.operation.instance_id} theta {o.theta_deg:g}: predicted "
+                f"{sim.strategy.instance.id} theta {o.theta_deg:g}: predicted "
                 f"{o.predicted:.3f}, observed {rate:.3f} [{low:.3f}, {high:.3f}]"
             )
             parts.append(

@@ -120,9 +120,9 @@ def transition_table_text(
 
 
 def plan_table(strategies: Sequence[Strategy]) -> str:
-    """The plan command's table of several operations: one row each."""
+    """The plan command's table of several task instances: one row each."""
     header = (
-        f"{'operation':<24} {'group':<6} {'path':<9} {'features':<22} {'theta':>7} "
+        f"{'instance':<24} {'group':<6} {'from':<9} {'features':<22} {'theta':>7} "
         f"{'elev':>5} {'feasible':>9} {'P':>8}"
     )
     return "\n".join([header, *map(plan_row, strategies)])
@@ -139,7 +139,7 @@ def plan_row(s: Strategy) -> str:
     )
     prob = f"{chosen.probability:.4f}" if chosen and chosen.probability is not None else "-"
     return (
-        f"{s.operation.instance_id:<24} {s.operation.group or '-':<6} {s.path:<9} "
+        f"{s.instance.id:<24} {s.instance.group or '-':<6} {s.features_from:<9} "
         f"{feats:<22} {where} {feasible:>4}/{len(s.candidates):<4} {prob:>8}"
     )
 
@@ -147,8 +147,8 @@ def plan_row(s: Strategy) -> str:
 def plan_text(s: Strategy) -> str:
     d = s.to_dict()
     lines = [
-        f"operation {d['operation']} (task model {d['task_model']}, group {d['group']})",
-        f"  path: {s.path}" + (f", template {s.template}" if s.template else ""),
+        f"instance {d['instance']} (task model {d['task_model']}, group {d['group']})",
+        "  features from: " + (f"template {s.template}" if s.template else s.features_from),
         "  why: " + "; ".join(s.reasons),
     ]
     lines += [f"  not matched: {r['template']}: {r['reason']}" for r in d["templates_rejected"]]
@@ -157,8 +157,8 @@ def plan_text(s: Strategy) -> str:
             f"  compared: {t}: predicted {'-' if p is None else f'{p:.4f}'}" for t, p in s.compared
         ]
     lines.append(
-        f"  observe translation: {basis(s.operation.need.observe_translation)}; "
-        f"rotation: {'yes' if s.operation.need.observe_rotation else 'no'}"
+        f"  observe translation: {basis(s.instance.need.observe_translation)}; "
+        f"rotation: {'yes' if s.instance.need.observe_rotation else 'no'}"
     )
     for f in s.features:
         lines.append(
@@ -189,9 +189,10 @@ def plan_text(s: Strategy) -> str:
 
 
 def simulation_table(simulations: Sequence[Simulation]) -> str:
-    """The simulate command's table: one row per simulated candidate of each operation."""
+    """The simulate command's table: one row per simulated candidate of each task
+    instance."""
     lines = [
-        f"{'operation':<24} {'theta':>6} {'elev':>5} {'predicted':>9} "
+        f"{'instance':<24} {'theta':>6} {'elev':>5} {'predicted':>9} "
         f"{'single shot (95% CI)':>24} {'loop':>6} {'obs':>5}  failures"
     ]
     for sim in simulations:
@@ -199,7 +200,7 @@ def simulation_table(simulations: Sequence[Simulation]) -> str:
             low, high = c.single_shot_ci95
             fails = "; ".join(f"{k} x{v}" for k, v in sorted(c.failures.items())) or "-"
             lines.append(
-                f"{sim.strategy.operation.instance_id:<24} {c.theta_deg:6.1f} "
+                f"{sim.strategy.instance.id:<24} {c.theta_deg:6.1f} "
                 f"{c.elevation_deg:5.1f} {c.predicted:9.3f} {c.single_shot_rate:8.3f} "
                 f"[{low:.3f}, {high:.3f}] "
                 f"{c.loop_rate:6.3f} {c.mean_observations:5.2f}  {fails}"

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from apo_kb.configuration import contact_set_of
+from apo_kb.contact_sets import contact_set_of
 from apo_kb.diagnostics import CODES, Diagnostic
 from apo_kb.kb import KnowledgeBase
 from apo_kb.rules.registry import rule

@@ -62,10 +62,10 @@ def _mesh_problem(
 
 def _named_template_problem(kb: KnowledgeBase, located: Located[TaskInstance], named: str) -> str:
     """Why the template an instance names does not match its operation ("" if it does)."""
-    from apo_kb.operation import PlanningError, operation, template_mismatch
+    from apo_kb.instance import PlanningError, resolve_instance, template_mismatch
 
     try:
-        op = operation(kb, located.value.id)
+        op = resolve_instance(kb, located.value.id)
     except PlanningError:
         return ""  # the task model's own problems are reported by its rules
     return template_mismatch(kb.sensing_tasks[named].value, op)

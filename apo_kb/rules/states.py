@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from apo_kb.configuration import contact_set_of
 from apo_kb.contact import TRIPLETS, analyse, region_name
+from apo_kb.contact_sets import contact_set_of
 from apo_kb.diagnostics import Diagnostic
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models import ContactConfiguration

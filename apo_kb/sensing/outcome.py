@@ -102,7 +102,7 @@ class CandidateOutcome:
 
 @dataclass
 class Simulation:
-    """The simulated execution of one operation's strategy."""
+    """The simulated execution of one task instance's strategy."""
 
     strategy: Strategy
     """The planned strategy."""
@@ -116,7 +116,7 @@ class Simulation:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready report."""
         return {
-            "operation": self.strategy.operation.instance_id,
+            "instance": self.strategy.instance.id,
             "seed": self.seed,
             "candidates": [o.to_dict() for o in self.outcomes],
         }

@@ -48,8 +48,8 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
+from apo_kb.instance import PlanningError
 from apo_kb.kb import KnowledgeBase
-from apo_kb.operation import PlanningError
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.evaluation import success_probability
 from apo_kb.planning.strategy import Strategy, plan
@@ -88,8 +88,8 @@ def simulate(
     """
     s = plan(kb, strategy) if isinstance(strategy, str) else strategy
     if s.geometry is None:
-        raise PlanningError(f"{s.operation.instance_id}: the strategy has no scene geometry")
-    sensor = kb.sensors[s.operation.instance.sensor].value
+        raise PlanningError(f"{s.instance.id}: the strategy has no scene geometry")
+    sensor = kb.sensors[s.instance.entry.sensor].value
     lrf = SimulatedLRF(sensor, rigid_bodies(s), engine or s.geometry.engine)
     feasible = [c for c in s.candidates if c.feasible][:candidates]
     outcomes = []
@@ -134,7 +134,7 @@ def _run(
         t.t_manip, t.r_manip, t.beliefs = state
     k = len(t.q)
     lever = t.s.lever_mm
-    clearance = t.s.operation.instance.clearance_mm
+    clearance = t.s.instance.entry.clearance_mm
 
     def success(covariance: FloatArray) -> float:  # of correcting by the estimate, inserting
         return success_probability(covariance + t.robot_prior, k, clearance, lever)

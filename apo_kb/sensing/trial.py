@@ -44,10 +44,10 @@ scene stays."""
 def rigid_bodies(s: Strategy) -> dict[str, trimesh.Trimesh]:
     """The scene's meshes concatenated into the trial's rigid bodies."""
     assert s.geometry is not None
-    op = s.operation
+    op = s.instance
     body = {
         name: MANIPULATED if b.slot == op.manipulated else ENVIRONMENT
-        for b in op.instance.bindings
+        for b in op.entry.bindings
         for name in (b.object, *b.carries)
     }
     parts: dict[str, list[trimesh.Trimesh]] = {}
@@ -67,8 +67,8 @@ class Trial:
     def __init__(
         self, s: Strategy, lrf: SimulatedLRF, rng: np.random.Generator, ray_phase: bool = True
     ) -> None:
-        op = s.operation
-        u = op.instance.uncertainty
+        op = s.instance
+        u = op.entry.uncertainty
         self.s, self.lrf, self.rng = s, lrf, rng
         self.q = observe_basis(op.need.observe_translation)
         self.rotation = op.need.observe_rotation
@@ -121,7 +121,7 @@ class Trial:
         return np.array([*t, self.r_env - self.r_manip]) if self.rotation else t
 
     def within(self, error: FloatArray) -> bool:
-        c = self.s.operation.instance.clearance_mm
+        c = self.s.instance.entry.clearance_mm
         k = len(self.q)
         ok = bool(np.all(np.abs(error[:k]) <= c))
         return ok and (not self.rotation or abs(float(error[k])) <= c / self.lever)

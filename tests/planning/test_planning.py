@@ -32,10 +32,10 @@ def plans(kb: KnowledgeBase) -> dict[str, Strategy]:
 
 
 def test_every_bundled_example_has_a_feasible_strategy(plans: dict[str, Strategy]) -> None:
-    groups = {s.operation.group for s in plans.values()}
+    groups = {s.instance.group for s in plans.values()}
     assert groups == set("abcdef")
     for s in plans.values():
-        assert s.path == "template"
+        assert s.features_from == "template"
         assert s.chosen is not None and 0 < (s.chosen.probability or 0) < 1
 
 
@@ -49,12 +49,12 @@ def test_screwdriver_observes_only_the_bolt_slot_edges(plans: dict[str, Strategy
         ("e1p", "bolt", "straight_edge"),
         ("e2p", "bolt", "straight_edge"),
     ]
-    assert s.operation.need.observe_rotation
+    assert s.instance.need.observe_rotation
 
 
 def test_gear_mating_observes_the_rotation_only(plans: dict[str, Strategy]) -> None:
     s = plans["gear_mating_m1"]
-    assert len(s.operation.need.observe_translation) == 0 and s.operation.need.observe_rotation
+    assert len(s.instance.need.observe_translation) == 0 and s.instance.need.observe_rotation
     assert {f.slot for f in s.features} == {"gear", "fixed_gear"}
     assert all(f.kind == "straight_edge" and f.fixes_rotation for f in s.features)
 
@@ -63,7 +63,7 @@ def test_group_b_one_hole_edge_perpendicular_to_the_movable_direction(
     plans: dict[str, Strategy],
 ) -> None:
     s = plans["block_along_wall_w20"]
-    (movable,) = s.operation.need.observe_translation
+    (movable,) = s.instance.need.observe_translation
     (edge,) = s.features
     assert edge.kind == "straight_edge" and abs(float(edge.direction @ movable)) < TOL.round_off
 
@@ -77,8 +77,8 @@ def test_group_a_a_pair_of_neighbouring_hole_edges(plans: dict[str, Strategy]) -
 def test_template_and_scratch_reach_the_same_dofs_and_features(kb: KnowledgeBase) -> None:
     for instance in sorted(kb.instances):
         template, scratch = plan(kb, instance), plan(kb, instance, scratch=True)
-        observe = template.operation.need.observe_translation
-        assert np.allclose(observe, scratch.operation.need.observe_translation)
+        observe = template.instance.need.observe_translation
+        assert np.allclose(observe, scratch.instance.need.observe_translation)
         assert {f.signature(observe) for f in template.features} == {
             f.signature(observe) for f in scratch.features
         }, instance
@@ -182,7 +182,7 @@ def test_circle_crossings_lie_on_the_circle_and_on_the_laser_planes(kb: Knowledg
 
 def test_plan_table_and_json_are_deterministic(tmp_path: Path) -> None:
     code, table = run_cli("plan")
-    assert code == 0 and table.splitlines()[0].startswith("operation")
+    assert code == 0 and table.splitlines()[0].startswith("instance")
     first = run_cli("plan", "peg_in_hole_r5", "--format", "json")[1]
     assert first == run_cli("plan", "peg_in_hole_r5", "--format", "json")[1]
     record = json.loads(first)
@@ -267,7 +267,7 @@ def test_an_empty_feasible_set_for_the_dimensions_is_an_error(
 ) -> None:
     import shutil
 
-    from apo_kb.operation import PlanningError
+    from apo_kb.instance import PlanningError
 
     catalog = tmp_path / "catalog"
     shutil.copytree(CATALOG, catalog)
@@ -311,7 +311,7 @@ def test_a_mesh_that_is_not_watertight_is_flagged(tmp_path: Path) -> None:
 def test_an_instance_file_of_the_catalogue_plans_each_operation_once() -> None:
     instances = CATALOG / "instances" / "task-instances.yaml"
     _, text = run_cli("plan", str(instances), "peg_in_hole_r5", "--format", "json")
-    names = [s["operation"] for s in json.loads(text)["strategies"]]
+    names = [s["instance"] for s in json.loads(text)["strategies"]]
     assert "duplicate-id" not in text and names[0] == "peg_in_hole_r5"
     assert sorted(names) == sorted(set(names)) == sorted(read_catalog(CATALOG).instances)
 

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from apo_kb.instance import PlanningError
 from apo_kb.kb import read_catalog
-from apo_kb.operation import PlanningError
 from apo_kb.planning.strategy import plan
 from apo_kb.rules import check
 from tests.conftest import CATALOG, run_cli

@@ -58,9 +58,9 @@ def test_cli_report_and_plot(tmp_path: Path) -> None:
         "--svg",
         str(plot),
     )
-    assert code == 0 and out.splitlines()[0].startswith("operation")
+    assert code == 0 and out.splitlines()[0].startswith("instance")
     data = json.loads(report.read_text())
-    assert len(data["operations"][0]["candidates"]) == 2
+    assert len(data["instances"][0]["candidates"]) == 2
     assert plot.read_text().count("<circle") == 2
 
 

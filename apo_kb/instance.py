@@ -1,6 +1,6 @@
-"""The operation: an instantiated task model resolved against the catalogue (its task
-model, the DOFs its transition must observe, its group), and whether a sensing task
-model serves it.
+"""A task instance (an instantiated task model: one assembly operation with its part's
+dimensions, scene and sensor) resolved against the catalogue (its task model, the DOFs
+its transition must observe, its group), and whether a sensing task model serves it.
 
 Both the planner and the rule of ``validate`` that checks an instance's named template
 start here, so neither imports the other.
@@ -19,22 +19,23 @@ from apo_kb.models.task_model import TaskModel
 from apo_kb.transitions.groups import group_key
 from apo_kb.transitions.vision import VisionNeed
 
-__all__ = ["Operation", "PlanningError", "operation", "template_mismatch"]
+__all__ = ["Instance", "PlanningError", "resolve_instance", "template_mismatch"]
 
 
 class PlanningError(ApoKbError, ValueError):
-    """The operation cannot be planned: say why (a missing entry, an empty feasible set, ...)."""
+    """The task instance cannot be planned: say why (a missing entry, an empty feasible
+    set, ...)."""
 
 
 @dataclass
-class Operation:
-    """What is known about the operation before choosing features and poses."""
+class Instance:
+    """What is known about a task instance before choosing features and poses."""
 
-    instance_id: str
-    """The instantiated task model."""
+    id: str
+    """The task instance's id."""
 
-    instance: TaskInstance
-    """Its values."""
+    entry: TaskInstance
+    """Its catalogue entry (dimensions, clearance, uncertainty, scene, sensor)."""
 
     task: TaskModel
     """Its abstract task model."""
@@ -59,8 +60,8 @@ class Operation:
         return next(s.name for s in self.task.slots if s.role == "environment")
 
 
-def operation(kb: KnowledgeBase, instance_id: str) -> Operation:
-    """Resolve an instance, its task model, and the DOFs its transition must observe.
+def resolve_instance(kb: KnowledgeBase, instance_id: str) -> Instance:
+    """Resolve a task instance: its task model, and the DOFs its transition must observe.
 
     Raises:
         PlanningError: an unknown instance, task model or configuration.
@@ -75,20 +76,20 @@ def operation(kb: KnowledgeBase, instance_id: str) -> Operation:
     need = task_need(kb, task.id)
     if need is None:
         raise PlanningError(f"task model {task.id!r}: its configurations cannot be analysed")
-    return Operation(instance_id, instance, task, need, group_names(kb).name(group_key(need)))
+    return Instance(instance_id, instance, task, need, group_names(kb).name(group_key(need)))
 
 
-def template_mismatch(template: SensingTaskModel, op: Operation) -> str:
-    """Why ``template`` does not serve the operation (sensor, task model, group, shape family,
-    dimensions in range), or "" when it does."""
-    inst, task = op.instance, op.task
+def template_mismatch(template: SensingTaskModel, op: Instance) -> str:
+    """Why ``template`` does not serve the task instance (sensor, task model, group, shape
+    family, dimensions in range), or "" when it does."""
+    inst, task = op.entry, op.task
     shape = next(s.shape_family for s in task.slots if s.role == "manipulated")
     if template.sensor != inst.sensor:
         return f"for sensor {template.sensor!r}, not {inst.sensor!r}"
     if task.id not in template.task_models:
         return f"does not serve task model {task.id!r}"
     if template.group != op.group:
-        return f"group {template.group!r}, the operation is in {op.group!r}"
+        return f"group {template.group!r}, the task instance is in {op.group!r}"
     if template.shape_family != shape:
         return f"for shape family {template.shape_family!r}, not {shape!r}"
     for name, p in template.parameters.items():
