@@ -115,11 +115,17 @@ def simulate(
     max_observations: int = 3,
     ray_phase: bool = True,
     progress: Callable[[int, int], None] | None = None,
+    jobs: int = 1,
+    first_trial: int = 0,
 ) -> Simulation:
     """Execute a planned strategy in simulation: ``trials`` Monte Carlo trials of its chosen
     pose and of up to ``candidates - 1`` runners-up, each as a single shot and as the
     observe–adjust–insert loop of up to ``max_observations`` scans.  The same seed gives
-    the same result; ``progress(done, total)`` is called after every trial.
+    the same result; ``progress(done, total)`` is called after every trial.  ``jobs``
+    worker processes share the trials, with the same result as one; the trials are
+    numbered from ``first_trial``, so that runs of ``0..n-1`` and ``n..2n-1`` add up to
+    one run of ``2n`` (trial ``k`` of the ``i``-th candidate draws from a generator seeded
+    by ``(seed, i, k)``).
 
     Raises:
         PlanningError: the strategy was not planned against scene geometry.
@@ -135,6 +141,8 @@ def simulate(
         max_observations=max_observations,
         ray_phase=ray_phase,
         progress=progress,
+        jobs=jobs,
+        first_trial=first_trial,
     )
 
 

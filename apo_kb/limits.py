@@ -82,6 +82,9 @@ class Limits:
     seed: int = 2**32 - 1
     """Largest random seed (seeds are 0 or more)."""
 
+    jobs: int = 256
+    """Most worker processes ``simulate --jobs`` may start."""
+
 
 LIMITS = Limits()
 """The limits in force.  Nothing else in apo_kb spells one."""

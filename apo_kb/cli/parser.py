@@ -44,6 +44,8 @@ LIMITS_CLI: dict[str, tuple[int, int]] = {
     "seed": (0, LIMITS.seed),
     "max_observations": (1, LIMITS.max_observations),
     "candidates": (1, LIMITS.simulated_candidates),
+    "jobs": (1, LIMITS.jobs),
+    "first_trial": (0, LIMITS.trials),
 }
 """Ranges of the numeric options (argparse rejects anything outside with exit 2)."""
 
@@ -173,6 +175,20 @@ def parser() -> argparse.ArgumentParser:
         type=_bounded(*LIMITS_CLI["candidates"]),
         default=3,
         help="the chosen pose and this many minus one runners-up (default 3)",
+    )
+    p.add_argument(
+        "--jobs",
+        type=_bounded(*LIMITS_CLI["jobs"]),
+        default=None,
+        help="worker processes that share the trials (default: one per core); the report "
+        "does not depend on their number",
+    )
+    p.add_argument(
+        "--first-trial",
+        type=_bounded(*LIMITS_CLI["first_trial"]),
+        default=0,
+        help="number the trials from this one (default 0): runs of --trials N with "
+        "--first-trial 0, N, 2N, ... add up to one run of all their trials",
     )
     p.add_argument("--format", choices=("text", "json"), default="text")
     p.add_argument("-o", "--out", metavar="FILE", help="also write the report as JSON")

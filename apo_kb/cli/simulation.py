@@ -44,6 +44,7 @@ def _simulate_all(
     from apo_kb.api import plan, simulate
     from apo_kb.instance import PlanningError
     from apo_kb.report.svg import prediction_plot
+    from apo_kb.sensing.trials import default_jobs
 
     result, svg = files
     progress = args.progress if args.progress is not None else sys.stderr.isatty()
@@ -61,6 +62,8 @@ def _simulate_all(
                 candidates=args.candidates,
                 progress=_progress if progress else None,
                 ray_phase=not args.fixed_ray_phase,
+                jobs=args.jobs or default_jobs(),
+                first_trial=args.first_trial,
             )
         except PlanningError as error:
             print(f"{instance_id}: cannot plan: {error}", file=out)

@@ -10,7 +10,12 @@ from typing import Any
 
 from apo_kb.planning.strategy import Strategy
 
-__all__ = ["CandidateOutcome", "Simulation", "wilson_interval"]
+__all__ = [
+    "CandidateOutcome",
+    "Simulation",
+    "TrialResult",
+    "wilson_interval",
+]
 
 
 def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float, float]:
@@ -27,6 +32,23 @@ def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float
     centre = (p + z * z / (2 * trials)) / denominator
     half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denominator
     return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """What one trial gave."""
+
+    single_shot: bool
+    """The single shot inserted within the clearance."""
+
+    loop: bool
+    """The loop inserted within the clearance."""
+
+    observations: int
+    """Scans the loop made."""
+
+    failure: str | None
+    """Why the loop's trial failed (None when it succeeded)."""
 
 
 @dataclass
@@ -56,6 +78,15 @@ class CandidateOutcome:
 
     failures: Counter[str] = field(default_factory=Counter)
     """Reasons the trials that failed ended with (the loop's)."""
+
+    def add(self, result: TrialResult) -> None:
+        """Count one trial's result."""
+        self.trials += 1
+        self.single_shot += result.single_shot
+        self.loop += result.loop
+        self.observations += result.observations
+        if result.failure is not None:
+            self.failures[result.failure] += 1
 
     @property
     def single_shot_rate(self) -> float:

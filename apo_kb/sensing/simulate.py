@@ -35,8 +35,9 @@ Insertion succeeds when the true relative error is within the clearance in every
 observed DOF (and the rotation, when observed).  A feature that cannot be fitted ends
 the trial with its reason, counted in the report.
 
-This module is the driver; the jobs are in their own modules: the trial's truth, bodies
-and beliefs (:mod:`~apo_kb.sensing.trial`), which edge events are a feature's
+This module is the driver; the jobs are in their own modules: running one trial and
+sharing many among worker processes (:mod:`~apo_kb.sensing.trials`), the trial's truth,
+bodies and beliefs (:mod:`~apo_kb.sensing.trial`), which edge events are a feature's
 (:mod:`~apo_kb.sensing.association`), each feature's fit as a measurement
 (:mod:`~apo_kb.sensing.measurement`), and the report (:mod:`~apo_kb.sensing.outcome`).
 """
@@ -45,23 +46,16 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-import numpy as np
-from numpy.typing import NDArray
-
 from apo_kb.instance import PlanningError
 from apo_kb.kb import KnowledgeBase
-from apo_kb.planning.candidates import Candidate
-from apo_kb.planning.evaluation import success_probability
 from apo_kb.planning.strategy import Strategy, plan
-from apo_kb.primitives.fits import FittingError
-from apo_kb.sensing.association import Expected, expected_events
+from apo_kb.sensing.association import expected_events
 from apo_kb.sensing.lrf import SimulatedLRF
 from apo_kb.sensing.outcome import CandidateOutcome, Simulation
-from apo_kb.sensing.trial import Observation, Trial, rigid_bodies
+from apo_kb.sensing.trial import rigid_bodies
+from apo_kb.sensing.trials import Work, run_trials
 
 __all__ = ["simulate"]
-
-FloatArray = NDArray[np.float64]
 
 
 def simulate(
@@ -75,6 +69,8 @@ def simulate(
     progress: Callable[[int, int], None] | None = None,
     engine: str | None = None,
     ray_phase: bool = True,
+    jobs: int = 1,
+    first_trial: int = 0,
 ) -> Simulation:
     """Run ``trials`` trials on the strategy's chosen candidate and up to ``candidates - 1``
     runners-up (``engine``: ``embree`` or ``trimesh``; default the fastest installed;
@@ -82,8 +78,14 @@ def simulate(
     spacing).  ``strategy`` is a planned strategy (from a template or from scratch), or an
     instance id to plan with its defaults first.
 
+    Trial ``k`` of candidate ``i`` draws from its own generator, seeded by
+    ``(seed, i, k)``, and the trials are numbered from ``first_trial``: the same seed gives
+    the same result, and runs of trials ``0..n-1`` and ``n..2n-1`` together give what one
+    run of ``2n`` does.  ``jobs`` worker processes share the trials
+    (:mod:`~apo_kb.sensing.trials`); the result does not depend on their number.
+
     Raises:
-        PlanningError: the operation cannot be planned, or the strategy was not planned
+        PlanningError: the task instance cannot be planned, or the strategy was not planned
             against scene geometry.
     """
     s = plan(kb, strategy) if isinstance(strategy, str) else strategy
@@ -94,81 +96,15 @@ def simulate(
     feasible = [c for c in s.candidates if c.feasible][:candidates]
     outcomes = []
     total, done = trials * len(feasible), 0
+    numbers = range(first_trial, first_trial + trials)
     for index, c in enumerate(feasible):
         outcome = CandidateOutcome(c.pose.theta_deg, c.pose.elevation_deg, c.probability or 0.0)
         expected = expected_events(lrf, c, s.features)
-        for trial in range(trials):
-            rng = np.random.default_rng([seed, index, trial])
-            _run(Trial(s, lrf, rng, ray_phase), c, expected, outcome, max_observations)
+        work = Work(s, lrf, c, expected, seed, index, max_observations, ray_phase)
+        for result in run_trials(work, numbers, jobs):
+            outcome.add(result)
             done += 1
             if progress:
                 progress(done, total)
         outcomes.append(outcome)
     return Simulation(s, outcomes, seed)
-
-
-def _attempt(t: Trial, c: Candidate, expected: Expected) -> Observation | FittingError:
-    """One observation, or why a feature could not be fitted."""
-    try:
-        return t.observe(c, expected)
-    except FittingError as error:
-        return error
-
-
-def _run(
-    t: Trial,
-    c: Candidate,
-    expected: Expected,
-    outcome: CandidateOutcome,
-    limit: int,
-) -> None:
-    outcome.trials += 1
-    # both procedures start from the same first observation of the same truth
-    seen = _attempt(t, c, expected)
-    single = False
-    if not isinstance(seen, FittingError):  # single shot: correct by it, insert
-        state = (t.t_manip.copy(), t.r_manip, dict(t.beliefs))
-        t.move(seen[0])
-        single = t.within(t.true_error())
-        outcome.single_shot += single
-        t.t_manip, t.r_manip, t.beliefs = state
-    k = len(t.q)
-    lever = t.s.lever_mm
-    clearance = t.s.instance.entry.clearance_mm
-
-    def success(covariance: FloatArray) -> float:  # of correcting by the estimate, inserting
-        return success_probability(covariance + t.robot_prior, k, clearance, lever)
-
-    for count in range(1, limit + 1):
-        if count > 1:
-            seen = _attempt(t, c, expected)
-        if isinstance(seen, FittingError) and count == 1:
-            outcome.observations += count
-            outcome.failures[f"fit failed: {seen}"] += 1
-            return
-        if isinstance(seen, FittingError):
-            # a later scan that cannot be fitted adds nothing: insert where the earlier
-            # estimates have put the object (before, the trial was counted as failed,
-            # so the loop did worse than one look where fits fail at random)
-            outcome.observations += count
-            if t.within(t.true_error()):
-                outcome.loop += 1
-            else:
-                outcome.failures["inserted outside the clearance"] += 1
-            return
-        estimate, covariance, forecast = seen
-        # observe again only when one more scan like this one is predicted to help
-        if count == limit or success(forecast) <= success(covariance):
-            outcome.observations += count
-            if count == 1:  # the single shot's own action: its outcome
-                inserted = single
-            else:  # correct by the best estimate, insert
-                t.move(estimate)
-                inserted = t.within(t.true_error())
-            if inserted:
-                outcome.loop += 1
-            else:
-                outcome.failures["inserted outside the clearance"] += 1
-            return
-        t.move(estimate)
-        t.phase = t.draw_phase()  # the arm scans anew

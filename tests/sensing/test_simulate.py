@@ -172,7 +172,7 @@ def test_a_later_scan_that_cannot_be_fitted_does_not_fail_the_trial(
     estimate put the peg, as the single shot does (each with its own draw of the robot's
     error for the move), instead of counting the trial as failed."""
     from apo_kb.primitives.fits import FittingError
-    from apo_kb.sensing import simulate as module
+    from apo_kb.sensing import trials as module
 
     real, calls = module._attempt, {"n": 0}
 
@@ -190,3 +190,27 @@ def test_a_later_scan_that_cannot_be_fitted_does_not_fail_the_trial(
     assert outcome.loop + outcome.failures["inserted outside the clearance"] == outcome.trials
     low, high = wilson_interval(outcome.loop, outcome.trials)
     assert low <= outcome.single_shot / outcome.trials <= high
+
+
+def test_worker_processes_give_the_same_result_as_one(kb: KnowledgeBase) -> None:
+    """Trials shared among 2 or 3 forked workers give the report of one process, byte for
+    byte (each trial draws from its own generator, seeded by seed, candidate, trial)."""
+    one = simulate(kb, "block_into_hole_w20", trials=12, seed=5, candidates=2)
+    for jobs in (2, 3):
+        many = simulate(kb, "block_into_hole_w20", trials=12, seed=5, candidates=2, jobs=jobs)
+        assert json.dumps(many.to_dict()) == json.dumps(one.to_dict())
+
+
+def test_a_split_run_adds_up_to_one_run(kb: KnowledgeBase) -> None:
+    """Trials 0-7 and 8-15, run apart (as on two machines), count what one run of 16 does."""
+    whole = simulate(kb, "peg_in_hole_r5", trials=16, seed=3, candidates=1).outcomes[0]
+    parts = [
+        simulate(kb, "peg_in_hole_r5", trials=8, seed=3, candidates=1, first_trial=start)
+        for start in (0, 8)
+    ]
+    first, second = (p.outcomes[0] for p in parts)
+    assert first.trials + second.trials == whole.trials
+    assert first.single_shot + second.single_shot == whole.single_shot
+    assert first.loop + second.loop == whole.loop
+    assert first.observations + second.observations == whole.observations
+    assert first.failures + second.failures == whole.failures

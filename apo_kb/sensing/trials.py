@@ -1,0 +1,158 @@
+"""Running trials: one trial's single shot and loop (:func:`run_trial`), and many trials
+in worker processes (:func:`run_trials`) with the same results as in one.
+
+Each trial draws from its own generator, seeded by ``(seed, candidate index, trial
+number)``, so a trial's outcome does not depend on which process runs it or on what
+ran before it.  :func:`run_trials` gives the results in trial order, whatever the number
+of workers.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections.abc import Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from apo_kb.planning.candidates import Candidate
+from apo_kb.planning.evaluation import success_probability
+from apo_kb.planning.strategy import Strategy
+from apo_kb.primitives.fits import FittingError
+from apo_kb.sensing.association import Expected
+from apo_kb.sensing.lrf import SimulatedLRF
+from apo_kb.sensing.outcome import TrialResult
+from apo_kb.sensing.trial import Observation, Trial
+
+__all__ = ["CHUNKS_PER_JOB", "Work", "default_jobs", "run_trial", "run_trials"]
+
+FloatArray = NDArray[np.float64]
+
+CHUNKS_PER_JOB = 4
+"""Pieces each worker's share of the trials is cut into, so that progress is reported
+while the trials run and a slow piece does not hold the others up."""
+
+
+@dataclass(frozen=True)
+class Work:
+    """What every trial of one candidate pose needs."""
+
+    strategy: Strategy
+    """The planned strategy."""
+
+    lrf: SimulatedLRF
+    """The simulated range finder, against the trial's rigid bodies."""
+
+    candidate: Candidate
+    """The pose simulated."""
+
+    expected: Expected
+    """Each feature's edge events in the predicted scan."""
+
+    seed: int
+    """The run's seed."""
+
+    index: int
+    """The candidate's rank among those simulated (part of each trial's seed)."""
+
+    max_observations: int = 3
+    """The loop's most scans."""
+
+    ray_phase: bool = True
+    """Each scan shifts the rays along the slit by a random fraction of their spacing."""
+
+
+def default_jobs() -> int:
+    """The worker processes a run uses by default: one per core this process may use."""
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except AttributeError:  # not on Linux
+        return max(os.cpu_count() or 1, 1)
+
+
+def run_trials(work: Work, numbers: Sequence[int], jobs: int = 1) -> Iterator[TrialResult]:
+    """The results of trials ``numbers``, in that order, run in ``jobs`` worker processes
+    (forked, so that the scene's ray caster is not rebuilt; one process when ``jobs`` is 1,
+    when there are too few trials to share, or where processes cannot be forked)."""
+    chunks = min(jobs * CHUNKS_PER_JOB, len(numbers))
+    forkable = "fork" in multiprocessing.get_all_start_methods()
+    if jobs <= 1 or chunks <= 1 or not forkable:
+        for k in numbers:
+            yield run_trial(work, k)
+        return
+    global _WORK
+    _WORK = work  # inherited by the forked workers; nothing is pickled but trial numbers
+    pieces = [list(p) for p in np.array_split(np.asarray(numbers), chunks) if len(p)]
+    context = multiprocessing.get_context("fork")
+    try:
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+            for results in pool.map(_run_piece, pieces):
+                yield from results
+    finally:
+        _WORK = None
+
+
+_WORK: Work | None = None
+"""The work of the run in progress, for the forked workers."""
+
+
+def _run_piece(numbers: list[int]) -> list[TrialResult]:
+    assert _WORK is not None, "a worker was started without its work"
+    return [run_trial(_WORK, int(k)) for k in numbers]
+
+
+def run_trial(work: Work, number: int) -> TrialResult:
+    """Trial ``number``: the single shot and the observe–adjust–insert loop from the same
+    first observation of the same truth."""
+    rng = np.random.default_rng([work.seed, work.index, number])
+    t = Trial(work.strategy, work.lrf, rng, work.ray_phase)
+    c, expected, limit = work.candidate, work.expected, work.max_observations
+    seen = _attempt(t, c, expected)
+    single = False
+    if not isinstance(seen, FittingError):  # single shot: correct by it, insert
+        state = (t.t_manip.copy(), t.r_manip, dict(t.beliefs))
+        t.move(seen[0])
+        single = t.within(t.true_error())
+        t.t_manip, t.r_manip, t.beliefs = state
+    k = len(t.q)
+    lever = t.s.lever_mm
+    clearance = t.s.instance.entry.clearance_mm
+
+    def success(covariance: FloatArray) -> float:  # of correcting by the estimate, inserting
+        return success_probability(covariance + t.robot_prior, k, clearance, lever)
+
+    def inserted(count: int, ok: bool) -> TrialResult:
+        failure = None if ok else "inserted outside the clearance"
+        return TrialResult(single, ok, count, failure)
+
+    for count in range(1, limit + 1):
+        if count > 1:
+            seen = _attempt(t, c, expected)
+        if isinstance(seen, FittingError) and count == 1:
+            return TrialResult(single, False, count, f"fit failed: {seen}")
+        if isinstance(seen, FittingError):
+            # a later scan that cannot be fitted adds nothing: insert where the earlier
+            # estimates have put the object (before, the trial was counted as failed,
+            # so the loop did worse than one look where fits fail at random)
+            return inserted(count, t.within(t.true_error()))
+        estimate, covariance, forecast = seen
+        # observe again only when one more scan like this one is predicted to help
+        if count == limit or success(forecast) <= success(covariance):
+            if count == 1:  # the single shot's own action: its outcome
+                return inserted(count, single)
+            t.move(estimate)  # correct by the best estimate, insert
+            return inserted(count, t.within(t.true_error()))
+        t.move(estimate)
+        t.phase = t.draw_phase()  # the arm scans anew
+    raise AssertionError("the loop ends by its last observation")  # pragma: no cover
+
+
+def _attempt(t: Trial, c: Candidate, expected: Expected) -> Observation | FittingError:
+    """One observation, or why a feature could not be fitted."""
+    try:
+        return t.observe(c, expected)
+    except FittingError as error:
+        return error
