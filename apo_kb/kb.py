@@ -2,9 +2,10 @@
 
 Every ``*.yaml`` file below the folder is one envelope (``schema_version``,
 ``kind``, then the entries).  Files are loaded with positions, validated with the
-model of their kind, and indexed by id per kind.  Expressions in templates are
-compiled as they are loaded.  Problems become diagnostics; loading never raises
-for bad input and never writes anything.
+model of their kind, and indexed by id per kind.  Expressions are compiled as they
+are loaded, and each template into a typed :class:`~apo_kb.templates.CompiledTemplate`.
+Problems become diagnostics; loading never raises for bad input and never writes
+anything.
 
 Why one module of about 400 lines: the loader, the index by id and the reference
 resolution share the knowledge base's tables and its diagnostics; the bundled
