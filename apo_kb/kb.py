@@ -7,7 +7,7 @@ are loaded, and each template into a typed :class:`~apo_kb.templates.CompiledTem
 Problems become diagnostics; loading never raises for bad input and never writes
 anything.
 
-Why one module of about 400 lines: the loader, the index by id and the reference
+Why one module of about 450 lines: the loader, the index by id and the reference
 resolution share the knowledge base's tables and its diagnostics; the bundled
 catalogue's location (``default_catalog``) is here because every entry point starts
 from it.
@@ -20,9 +20,11 @@ Example:
 
 from __future__ import annotations
 
+import gc
 import os
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -49,7 +51,13 @@ from apo_kb.outputs import Inputs
 from apo_kb.source import Document, SourceMap, load_file
 from apo_kb.templates import CompiledTemplate, compile_template
 
-__all__ = ["FILE_KINDS", "KnowledgeBase", "Located", "default_catalog", "read_catalog"]
+__all__ = [
+    "FILE_KINDS",
+    "KnowledgeBase",
+    "Located",
+    "default_catalog",
+    "read_catalog",
+]
 
 FILE_KINDS: dict[str, type[BaseModel]] = {
     "contact-configuration": ContactConfiguration,
@@ -288,17 +296,36 @@ def read_catalog(root: Path, *more: Path, mesh_roots: Sequence[Path] = ()) -> Kn
             )
         for path in found:
             paths.setdefault(path.resolve(), path)
-    for path in paths.values():
-        start = time.perf_counter()
-        document = load_file(path, _display(path))
-        kb.timings["parse"] += time.perf_counter() - start
-        kb.documents.append(document)
-        kb.diagnostics.extend(document.diagnostics)
-        if not document.diagnostics:
+    with _collector_paused():
+        for path in paths.values():
             start = time.perf_counter()
-            _index(kb, document)
-            kb.timings["models"] += time.perf_counter() - start
+            document = load_file(path, _display(path))
+            kb.timings["parse"] += time.perf_counter() - start
+            kb.documents.append(document)
+            kb.diagnostics.extend(document.diagnostics)
+            if not document.diagnostics:
+                start = time.perf_counter()
+                _index(kb, document)
+                kb.timings["models"] += time.perf_counter() - start
     return kb
+
+
+@contextmanager
+def _collector_paused() -> Iterator[None]:
+    """Python's cyclic garbage collector paused while the catalogue loads.  Loading
+    allocates millions of small objects that all stay alive (the source maps, the
+    models), and the collector's passes over them grew with their number: loading was
+    quadratic (0.52 s, 7.7 s and 46 s for 1k, 10k and 50k entries, issue 15).  What
+    loading leaves unreachable is collected when the collector runs again afterwards,
+    as it did before.  (Pausing it during the rules of ``validate`` too saved 4 %,
+    within the noise: they compute more than they allocate.)"""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 def _yaml_files(folder: Path, kb: KnowledgeBase) -> list[Path]:

@@ -7,7 +7,9 @@ over files of 100 entries: sensors, sensing primitives, task models (on the
 bundled configurations), sensing task models with expressions, scenes and task
 instances, all valid, so every rule does its full work.  The time is split into
 parsing (YAML with positions), model validation (with expression compilation)
-and cross-entry rules.  The baselines, measured in the same run, are plain
+and cross-entry rules.  The load is also timed as it was before 2026-12-17, with the
+garbage collector running (the loader now pauses it).  The baselines, measured in the
+same run, are plain
 ``yaml.safe_load`` of the same files and the same with libyaml's CSafeLoader:
 the least any loader must do, without positions, checks or rules.
 """
@@ -15,14 +17,18 @@ the least any loader must do, without positions, checks or rules.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import gc
 import shutil
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import yaml
 
+from apo_kb import kb as kb_module
 from apo_kb.kb import default_catalog, read_catalog
 from apo_kb.rules import check
 
@@ -113,6 +119,17 @@ def write_catalogue(root: Path, entries: int) -> int:
     return written
 
 
+@contextlib.contextmanager
+def _collector_running() -> Iterator[None]:
+    """The catalogue loader with its pause of the garbage collector taken out."""
+    saved = kb_module._collector_paused
+    kb_module._collector_paused = contextlib.nullcontext  # type: ignore[assignment]
+    try:
+        yield
+    finally:
+        kb_module._collector_paused = saved
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--entries", type=int, default=10_000)
@@ -131,6 +148,12 @@ def main() -> int:
             yaml.load(path.read_text(), Loader=yaml.CSafeLoader)
         baseline_c = time.perf_counter() - start
 
+        # the load as it was before 2026-12-17: the garbage collector left running
+        with _collector_running():
+            start = time.perf_counter()
+            read_catalog(root)
+            loaded_before = time.perf_counter() - start
+        gc.collect()
         start = time.perf_counter()
         kb = read_catalog(root)
         loaded = time.perf_counter() - start
@@ -150,6 +173,10 @@ def main() -> int:
             f"baseline {name + ':':<20}{seconds:7.2f} s  (validate / baseline = "
             f"{total / seconds:.2f}x)"
         )
+    print(
+        f"load (parse + models):       {loaded:7.2f} s; with the collector running, as "
+        f"before 2026-12-17: {loaded_before:.2f} s ({loaded_before / loaded:.2f}x)"
+    )
     print(f"findings:                    {len(findings):7d}")
     return 1 if findings else 0
 
