@@ -32,6 +32,7 @@ from apo_kb.kb import KnowledgeBase, default_catalog, read_catalog
 if TYPE_CHECKING:
     from apo_kb.contact import ContactAnalysis
     from apo_kb.contact.elements import HalfArc
+    from apo_kb.instance import PlanningError
     from apo_kb.models.contact_configuration import ContactConfiguration
     from apo_kb.planning.strategy import Strategy
     from apo_kb.sensing.outcome import Simulation
@@ -47,6 +48,7 @@ __all__ = [
     "classify",
     "load_catalog",
     "plan",
+    "plan_all",
     "simulate",
     "sweep",
     "transition_report",
@@ -103,6 +105,36 @@ def plan(
     from apo_kb.planning.strategy import plan as plan_strategy
 
     return plan_strategy(kb, instance_id, scratch=scratch, evaluator=evaluator, sensor=sensor)
+
+
+def plan_all(
+    kb: KnowledgeBase,
+    instance_ids: Sequence[str],
+    *,
+    jobs: int = 1,
+    scratch: bool = False,
+    sensor: str | None = None,
+    evaluator: str = "success-probability",
+) -> list[Strategy | PlanningError]:
+    """:func:`plan` for each task instance, in order, in ``jobs`` worker processes: each
+    result is the strategy, or the :class:`~apo_kb.instance.PlanningError` that says why
+    the instance cannot be planned.  The strategies are the same for any ``jobs``, but
+    those planned in workers come back without their scene geometry (it does not cross
+    processes): :func:`simulate` and the plan's figure need a strategy planned here.
+    """
+    from apo_kb.instance import PlanningError
+    from apo_kb.parallel import forked_map
+
+    def one(instance_id: str) -> Strategy | PlanningError:
+        try:
+            s = plan(kb, instance_id, scratch=scratch, sensor=sensor, evaluator=evaluator)
+        except PlanningError as error:
+            return error
+        if jobs > 1:
+            s.geometry = None  # its ray caster and collision shapes do not pickle
+        return s
+
+    return list(forked_map(one, instance_ids, jobs))
 
 
 def simulate(

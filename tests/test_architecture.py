@@ -15,7 +15,7 @@ from tests.conftest import ROOT
 PACKAGE = ROOT / "apo_kb"
 
 LAYERS: list[set[str]] = [
-    {"tolerance", "limits", "diagnostics"},
+    {"tolerance", "limits", "diagnostics", "parallel"},
     {"exceptions"},
     {"source", "expressions", "outputs", "contact"},
     {"models"},

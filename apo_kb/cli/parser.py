@@ -152,6 +152,13 @@ def parser() -> argparse.ArgumentParser:
         metavar="DIM=V1,V2,...",
         help="one instance: the feasible theta as dimension DIM takes each value",
     )
+    p.add_argument(
+        "--jobs",
+        type=_bounded(*LIMITS_CLI["jobs"]),
+        default=None,
+        help="worker processes that share the instances (default: one per core); the "
+        "output does not depend on their number",
+    )
     p.set_defaults(func=planning.cmd_plan)
 
     p = sub.add_parser("simulate", parents=[ops, cat, meshes], help=simulation.cmd_simulate.__doc__)

@@ -40,21 +40,22 @@ def cmd_plan(args: argparse.Namespace, out: TextIO) -> int:
 def _plan_all(
     kb: KnowledgeBase, ids: list[str], args: argparse.Namespace, out: TextIO, files: Files
 ) -> int:
-    from apo_kb.api import plan
+    from apo_kb.api import plan_all
     from apo_kb.instance import PlanningError
+    from apo_kb.parallel import default_jobs
     from apo_kb.report.svg import strategy_svg
 
     result, svg = files
 
+    jobs = 1 if svg else (args.jobs or default_jobs())  # a figure needs the geometry
+    results = plan_all(
+        kb, ids, jobs=jobs, scratch=args.scratch, sensor=args.sensor, evaluator=args.evaluate
+    )
     strategies, status, records = [], EXIT_OK, []
-    for instance_id in ids:
-        try:
-            s = plan(
-                kb, instance_id, scratch=args.scratch, sensor=args.sensor, evaluator=args.evaluate
-            )
-        except PlanningError as error:
-            print(f"{instance_id}: cannot plan: {error}", file=out)
-            records.append({"instance": instance_id, "error": str(error)})
+    for instance_id, s in zip(ids, results, strict=True):
+        if isinstance(s, PlanningError):
+            print(f"{instance_id}: cannot plan: {s}", file=out)
+            records.append({"instance": instance_id, "error": str(s)})
             status = EXIT_FINDINGS
             continue
         strategies.append(s)

@@ -43,8 +43,8 @@ def _simulate_all(
 ) -> int:
     from apo_kb.api import plan, simulate
     from apo_kb.instance import PlanningError
+    from apo_kb.parallel import default_jobs
     from apo_kb.report.svg import prediction_plot
-    from apo_kb.sensing.trials import default_jobs
 
     result, svg = files
     progress = args.progress if args.progress is not None else sys.stderr.isatty()

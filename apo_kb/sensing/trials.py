@@ -9,15 +9,14 @@ of workers.
 
 from __future__ import annotations
 
-import multiprocessing
-import os
 from collections.abc import Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 from numpy.typing import NDArray
 
+from apo_kb.parallel import forked_map
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.evaluation import success_probability
 from apo_kb.planning.strategy import Strategy
@@ -27,13 +26,9 @@ from apo_kb.sensing.lrf import SimulatedLRF
 from apo_kb.sensing.outcome import TrialResult
 from apo_kb.sensing.trial import Observation, Trial
 
-__all__ = ["CHUNKS_PER_JOB", "Work", "default_jobs", "run_trial", "run_trials"]
+__all__ = ["Work", "run_trial", "run_trials"]
 
 FloatArray = NDArray[np.float64]
-
-CHUNKS_PER_JOB = 4
-"""Pieces each worker's share of the trials is cut into, so that progress is reported
-while the trials run and a slow piece does not hold the others up."""
 
 
 @dataclass(frozen=True)
@@ -65,43 +60,11 @@ class Work:
     """Each scan shifts the rays along the slit by a random fraction of their spacing."""
 
 
-def default_jobs() -> int:
-    """The worker processes a run uses by default: one per core this process may use."""
-    try:
-        return max(len(os.sched_getaffinity(0)), 1)
-    except AttributeError:  # not on Linux
-        return max(os.cpu_count() or 1, 1)
-
-
 def run_trials(work: Work, numbers: Sequence[int], jobs: int = 1) -> Iterator[TrialResult]:
     """The results of trials ``numbers``, in that order, run in ``jobs`` worker processes
-    (forked, so that the scene's ray caster is not rebuilt; one process when ``jobs`` is 1,
-    when there are too few trials to share, or where processes cannot be forked)."""
-    chunks = min(jobs * CHUNKS_PER_JOB, len(numbers))
-    forkable = "fork" in multiprocessing.get_all_start_methods()
-    if jobs <= 1 or chunks <= 1 or not forkable:
-        for k in numbers:
-            yield run_trial(work, k)
-        return
-    global _WORK
-    _WORK = work  # inherited by the forked workers; nothing is pickled but trial numbers
-    pieces = [list(p) for p in np.array_split(np.asarray(numbers), chunks) if len(p)]
-    context = multiprocessing.get_context("fork")
-    try:
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
-            for results in pool.map(_run_piece, pieces):
-                yield from results
-    finally:
-        _WORK = None
-
-
-_WORK: Work | None = None
-"""The work of the run in progress, for the forked workers."""
-
-
-def _run_piece(numbers: list[int]) -> list[TrialResult]:
-    assert _WORK is not None, "a worker was started without its work"
-    return [run_trial(_WORK, int(k)) for k in numbers]
+    (:func:`~apo_kb.parallel.forked_map`: they inherit the strategy and the scene's ray
+    caster by forking, so only trial numbers and results cross between processes)."""
+    yield from forked_map(partial(run_trial, work), numbers, jobs)
 
 
 def run_trial(work: Work, number: int) -> TrialResult:

@@ -18,7 +18,7 @@ from apo_kb.primitives import samples
 from apo_kb.sensor_geometry.features import PlannedFeature, measured, smallest_spanning
 from apo_kb.sensor_geometry.pose import pose
 from apo_kb.tolerance import TOL
-from tests.conftest import CATALOG, run_cli
+from tests.conftest import CATALOG, ROOT, run_cli
 
 
 @pytest.fixture(scope="module")
@@ -326,3 +326,16 @@ def test_svg_with_several_instances_is_a_usage_error(
     assert not svg.exists()
     code, _ = run_cli("plan", "--svg", str(svg))  # none named: every bundled one
     assert code == 2 and not svg.exists()
+
+
+@pytest.mark.parametrize("extra", [[], ["--scratch"]])
+def test_plan_in_worker_processes_prints_what_one_process_does(
+    extra: list[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Every bundled instance planned by 2 forked workers: the JSON and the table are
+    those of one process, byte for byte."""
+    monkeypatch.chdir(ROOT)
+    for fmt in ("json", "text"):
+        one = run_cli("plan", "--jobs", "1", "--format", fmt, *extra)
+        two = run_cli("plan", "--jobs", "2", "--format", fmt, *extra)
+        assert one == two and one[1]
