@@ -189,21 +189,26 @@ def _study_operation(seed: int, index: int) -> tuple[Any, Any]:
 
 def test_a_shadow_boundary_beside_a_rim_is_not_taken_for_the_rim() -> None:
     """Found by the study (seed 1, operation 66: a 3.2 mm peg over its hole): the nominal
-    scan has steps within 0.3 mm of the rim where the peg's shadow begins, beside no
+    scan has events within 0.3 mm of the rim where the peg's shadow begins, beside no
     sample the plan counts; taken for the rim, they lay 0.25 mm outside it on average and
     pulled the fitted centre 0.065 mm off.  They are no longer expected of the rim."""
     from apo_kb.primitives import kind_of
-    from apo_kb.sensing.association import EDGE_STEP_MM, EXPECTED_MM, expected_events
-    from apo_kb.sensing.events import edge_events
+    from apo_kb.sensing.association import (
+        EXPECTED_MM,
+        expected_events,
+        face_tolerances,
+        feature_events,
+    )
     from apo_kb.sensing.lrf import SimulatedLRF
     from apo_kb.sensing.trial import rigid_bodies
 
     kb, s = _study_operation(1, 66)
     rim = next(f for f in s.features if f.kind == "circular_edge")
     lrf = SimulatedLRF(kb.sensors["lrf"].value, rigid_bodies(s), s.geometry.engine)
-    events = edge_events(lrf.scan(s.chosen.pose), EDGE_STEP_MM)
+    tolerances = face_tolerances(s, lrf.sensor.noise)
+    events = feature_events(lrf.scan(s.chosen.pose), s.features, tolerances)[rim.id]
     near = int((kind_of(rim).edge_distance(rim, events.points) <= EXPECTED_MM).sum())
-    expected = expected_events(lrf, s.chosen, s.features)[rim.id]
+    expected = expected_events(lrf, s.chosen, s.features, tolerances)[rim.id]
     passing = s.chosen.passing[rim.id].points
     assert 0 < len(expected) < near  # some steps near the rim are not the rim's
     for _, _, point in expected:  # each expected one lies beside a counted sample

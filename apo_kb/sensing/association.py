@@ -3,29 +3,32 @@ noise-free scan of the nominal scene, and matching of the observed ones to them.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
 import numpy as np
 from numpy.typing import NDArray
 
+from apo_kb.models.sensor import Noise
 from apo_kb.planning.candidates import Candidate
+from apo_kb.planning.strategy import Strategy
 from apo_kb.primitives import kind_of
-from apo_kb.sensing.events import EdgeEvents, edge_events
-from apo_kb.sensing.lrf import SimulatedLRF
-from apo_kb.sensor_geometry.features import PlannedFeature
+from apo_kb.sensing.events import EdgeEvents, face_events
+from apo_kb.sensing.lrf import ScanLine, SimulatedLRF
+from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, object_errors
 
 __all__ = [
-    "EDGE_STEP_MM",
     "EXPECTED_MM",
+    "ON_FACE_SIGMAS",
     "Expected",
     "expected_events",
+    "face_tolerances",
+    "feature_events",
     "match_events",
     "planned_events",
 ]
 
 FloatArray = NDArray[np.float64]
-
-EDGE_STEP_MM = 0.25
-"""Height step along a laser line that counts as an edge."""
-
 
 EXPECTED_MM = 0.3
 """A nominal edge event belongs to a feature when it lies this close to the feature."""
@@ -35,26 +38,61 @@ Expected = dict[str, list[tuple[int, int, FloatArray]]]
 """Feature id → its edge events in the predicted scan, as (laser line, side, point)."""
 
 
-def expected_events(lrf: SimulatedLRF, c: Candidate, features: list[PlannedFeature]) -> Expected:
+ON_FACE_SIGMAS = 3.0
+"""A point lies on an edge's face when it is within this many deviations of the plane:
+of the sensor's range error and of the face's object's vertical error combined."""
+
+
+def face_tolerances(s: Strategy, noise: Noise) -> dict[str, float]:
+    """Edge feature id → how far from its face's plane a point may lie and still be the
+    face's (``ON_FACE_SIGMAS`` deviations of the range error and of its object's vertical
+    error, :func:`~apo_kb.sensor_geometry.features.object_errors`)."""
+    op, u = s.instance, s.instance.entry.uncertainty
+    rotation = op.need.observe_rotation
+    out = {}
+    for f in s.features:
+        if kind_of(f).is_edge:
+            _, z, _ = object_errors(f.slot == op.manipulated, u, rotation, s.lever_mm)
+            out[f.id] = ON_FACE_SIGMAS * math.hypot(noise.sigma_range_mm, z)
+    return out
+
+
+def feature_events(
+    lines: Sequence[ScanLine], features: Sequence[PlannedFeature], tolerances: dict[str, float]
+) -> dict[str, EdgeEvents]:
+    """Each edge feature's events in a scan: where the lines leave its face
+    (:func:`~apo_kb.sensing.events.face_events`)."""
+    return {
+        f.id: face_events(lines, f.centre, f.normal if f.normal is not None else VERTICAL, tol)
+        for f in features
+        if (tol := tolerances.get(f.id)) is not None
+    }
+
+
+def expected_events(
+    lrf: SimulatedLRF, c: Candidate, features: list[PlannedFeature], tolerances: dict[str, float]
+) -> Expected:
     """Model-based prediction: the edge events of each feature in a noise-free scan of the
     nominal scene from the same pose, where the plan counts the feature's points.
 
-    An event counts for a feature when it lies within ``EXPECTED_MM`` of the feature and
+    A feature's events are where the scan's lines leave its face (:func:`feature_events`).
+    One counts for the feature when it lies within ``EXPECTED_MM`` of the feature and
     within ``EXPECTED_MM`` plus one ray spacing of one of the candidate's passing samples
     on the same laser line.  Without the second condition the boundary of another object's
     shadow that falls near the edge, where the plan sees no edge, was taken for it (on a
     peg over its hole, such events lay 0.25 mm off the rim on average)."""
-    events = edge_events(lrf.scan(c.pose), EDGE_STEP_MM)
+    by_feature = feature_events(lrf.scan(c.pose), features, tolerances)
     out = {}
     for f in features:
-        kind = kind_of(f)
-        if kind.is_edge and len(events.points):
-            near = kind.edge_distance(f, events.points) <= EXPECTED_MM
-            near &= planned_events(events, c, f.id)
-            out[f.id] = [
-                (int(events.line[i]), int(events.side[i]), events.points[i])
-                for i in np.flatnonzero(near)
-            ]
+        events = by_feature.get(f.id)
+        if events is None:
+            continue
+        near = kind_of(f).edge_distance(f, events.points) <= EXPECTED_MM
+        near &= planned_events(events, c, f.id)
+        out[f.id] = [
+            (int(events.line[i]), int(events.side[i]), events.points[i])
+            for i in np.flatnonzero(near)
+        ]
     return out
 
 
@@ -71,18 +109,18 @@ def planned_events(events: EdgeEvents, c: Candidate, feature_id: str) -> NDArray
     return np.asarray((same & (distance <= EXPECTED_MM + p.ray_spacing_mm)).any(axis=1))
 
 
-def match_events(events: EdgeEvents, expected: Expected, reach_mm: float) -> dict[str, FloatArray]:
-    """For each expected event, the observed event of the same line nearest to it (within
-    ``reach_mm``) and of a compatible kind: where the rays fall decides whether an edge shows
-    as a step or a crease, so a crease matches either side of a step, but a step never
-    matches a step the other way (the other edge of a narrow slot)."""
+def match_events(
+    observed: dict[str, EdgeEvents], expected: Expected, reach_mm: float
+) -> dict[str, FloatArray]:
+    """For each expected event, the observed event of the same feature and line nearest to
+    it (within ``reach_mm``) on the same side of its face: an event where the face ends
+    never matches one where it begins (the other edge of a narrow slot)."""
     out = {}
     for fid, wanted in expected.items():
+        events = observed[fid]
         chosen = []
         for line, side, point in wanted:
-            same = np.flatnonzero(
-                (events.line == line) & ((events.side == side) | (events.side * side == 0))
-            )
+            same = np.flatnonzero((events.line == line) & (events.side == side))
             if len(same):
                 distance = np.linalg.norm(events.points[same] - point, axis=1)
                 best = int(np.argmin(distance))

@@ -49,7 +49,7 @@ from collections.abc import Callable
 from apo_kb.instance import PlanningError
 from apo_kb.kb import KnowledgeBase
 from apo_kb.planning.strategy import Strategy, plan
-from apo_kb.sensing.association import expected_events
+from apo_kb.sensing.association import expected_events, face_tolerances
 from apo_kb.sensing.lrf import SimulatedLRF
 from apo_kb.sensing.outcome import CandidateOutcome, Simulation
 from apo_kb.sensing.trial import rigid_bodies
@@ -94,12 +94,13 @@ def simulate(
     sensor = kb.sensors[s.instance.entry.sensor].value
     lrf = SimulatedLRF(sensor, rigid_bodies(s), engine or s.geometry.engine)
     feasible = [c for c in s.candidates if c.feasible][:candidates]
+    tolerances = face_tolerances(s, sensor.noise)
     outcomes = []
     total, done = trials * len(feasible), 0
     numbers = range(first_trial, first_trial + trials)
     for index, c in enumerate(feasible):
         outcome = CandidateOutcome(c.pose.theta_deg, c.pose.elevation_deg, c.probability or 0.0)
-        expected = expected_events(lrf, c, s.features)
+        expected = expected_events(lrf, c, s.features, tolerances)
         work = Work(s, lrf, c, expected, seed, index, max_observations, ray_phase)
         for result in run_trials(work, numbers, jobs):
             outcome.add(result)

@@ -15,8 +15,7 @@ from apo_kb.planning.evaluation import fuse, observe_basis, priors
 from apo_kb.planning.strategy import Strategy
 from apo_kb.primitives import feature_reaches, kind_of
 from apo_kb.primitives.base import Seen
-from apo_kb.sensing.association import EDGE_STEP_MM, Expected, match_events
-from apo_kb.sensing.events import edge_events
+from apo_kb.sensing.association import Expected, face_tolerances, feature_events, match_events
 from apo_kb.sensing.lrf import SimulatedLRF
 from apo_kb.sensing.measurement import OUTLIER_SIGMAS, block_diagonal, point_sigma
 from apo_kb.sensor_geometry.features import (
@@ -99,6 +98,7 @@ class Trial:
         own = feature_reaches(s.features, self.manip_slot, u, self.rotation, s.lever_mm)
         self.margins = {k: patch_margin(v, lrf.sensor.noise) for k, v in own.items()}
         self.outlier_mm = OUTLIER_SIGMAS * point_sigma(lrf.sensor.noise, 0.0)
+        self.face_tolerances = face_tolerances(s, lrf.sensor.noise)
         # where the rays fall along the slit, as a fraction of their spacing: the sensor's
         # arm does not place the rays to a fraction of their spacing, so each scan draws it
         # (the first here; the loop draws it again before each further scan)
@@ -140,7 +140,8 @@ class Trial:
         shift = self.phase * p.ray_spacing_mm * p.slit
         p = replace(p, origin=p.origin + shift, camera=p.camera + shift, scan=p.scan + shift)
         lines = self.lrf.scan(p, self.rng, self._offsets())
-        edges = match_events(edge_events(lines, EDGE_STEP_MM), expected, self.window)
+        events = feature_events(lines, self.s.features, self.face_tolerances)
+        edges = match_events(events, expected, self.window)
         edge_outlier_mm = OUTLIER_SIGMAS * point_sigma(self.lrf.sensor.noise, p.ray_spacing_mm)
         points = np.concatenate([line.points[line.valid] for line in lines]).reshape(-1, 3)
         forecast = np.zeros_like(self.robot_prior)

@@ -11,7 +11,7 @@ import trimesh
 from apo_kb.kb import read_catalog
 from apo_kb.primitives import kind_of
 from apo_kb.primitives.fits import FittingError, fit_circle, fit_line, fit_plane
-from apo_kb.sensing.events import edge_events
+from apo_kb.sensing.events import face_events
 from apo_kb.sensing.lrf import ScanLine, SimulatedLRF
 from apo_kb.sensor_geometry.features import PlannedFeature
 from apo_kb.sensor_geometry.pose import pose
@@ -30,9 +30,11 @@ def _box(size: list[float], centre: list[float]) -> trimesh.Trimesh:
 
 
 def _edges_of(f: PlannedFeature, lines: list[ScanLine]) -> np.ndarray:
-    """Per laser line, the edge event nearest to ``f`` within 1.5 mm (a step's or a crease's),
-    as the simulator's association picks one per line."""
-    events = edge_events(lines, min_step_mm=0.25)
+    """Per laser line, the event nearest to ``f`` within 1.5 mm where the line leaves the
+    edge's face (vertical normal, three range deviations), as the simulator's association
+    picks one per line."""
+    normal = f.normal if f.normal is not None else np.array([0.0, 0.0, 1.0])
+    events = face_events(lines, f.centre, normal, 3 * SENSOR.noise.sigma_range_mm)
     distance = kind_of(f).edge_distance(f, events.points)
     chosen = []
     for k in range(len(lines)):
@@ -194,20 +196,21 @@ def test_a_short_arc_gives_the_centre_when_the_radius_is_known() -> None:
         fit_circle(points[:2], radius=5.0)
 
 
-def test_a_corner_the_laser_sees_both_sides_of_is_a_crease() -> None:
+def test_a_corner_the_laser_sees_both_sides_of_ends_its_face() -> None:
     """A block's top edge seen from its side: top and side face are both lit, so the edge is
-    no step; the crease detector puts it where the two faces meet."""
+    no step; where the lines leave the top face, one event per line lies on the edge,
+    within half a ray spacing along its line."""
     meshes = {"block": _box([40, 40, 20], [0, 0, -10])}
     lrf = SimulatedLRF(SENSOR, meshes)
     # looking towards -x at 45 degrees, obliquely so that the laser lines cross the edge:
     # the laser meets the top (z = 0) and the side x = 20
     p = pose(np.array([20.0, 0.0, 0.0]), 150.0, 45.0, 250.0, SENSOR, 6.0)
     lines = lrf.scan(p)  # without noise
-    events = edge_events(lines, min_step_mm=0.25)
-    creases = events.points[events.side == 0]
-    near = creases[np.hypot(creases[:, 0] - 20.0, creases[:, 2]) < 0.5]
-    assert len(near) == len(lines)  # one crease per laser line
-    assert np.allclose(near[:, 0], 20.0, atol=0.02) and np.allclose(near[:, 2], 0.0, atol=0.02)
+    events = face_events(lines, np.zeros(3), np.array([0.0, 0.0, 1.0]), 0.01)
+    near = events.points[np.hypot(events.points[:, 0] - 20.0, events.points[:, 2]) < 0.5]
+    assert len(near) == len(lines)  # one per laser line
+    assert np.allclose(near[:, 2], 0.0, atol=1e-9)  # on the face's plane
+    assert np.allclose(near[:, 0], 20.0, atol=p.ray_spacing_mm / 2)
 
 
 def test_points_outside_the_working_area_are_not_kept() -> None:
