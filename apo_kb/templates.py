@@ -143,7 +143,7 @@ class CompiledTemplate:
         if problems:
             return problems
         assert scan is not None
-        return BoundTemplate(self, dict(values), features, ranges, scan, lever)
+        return BoundTemplate(features, ranges, scan, lever)
 
 
 @dataclass(frozen=True)
@@ -178,12 +178,6 @@ class BoundFeature:
 @dataclass(frozen=True)
 class BoundTemplate:
     """A template's values at parameter values: every one in its physical range."""
-
-    template: CompiledTemplate
-    """The compiled template."""
-
-    values: dict[str, float]
-    """The parameter values."""
 
     features: list[BoundFeature]
     """Its features."""

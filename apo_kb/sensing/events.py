@@ -37,9 +37,6 @@ class EdgeEvents:
     line: NDArray[np.intp]
     """Index of the laser line of each point."""
 
-    ray: NDArray[np.intp]
-    """Index, along its line, of the last ray on the face."""
-
     side: NDArray[np.intp]
     """+1 when the ray index grows across the event from the face, -1 when it falls."""
 
@@ -61,7 +58,7 @@ def face_events(
     ``side`` is +1 when the ray index
     grows from the face across the event, -1 when it falls."""
     if not lines:
-        return EdgeEvents(np.zeros((0, 3)), *(np.zeros(0, dtype=np.intp) for _ in range(3)))
+        return EdgeEvents(np.zeros((0, 3)), *(np.zeros(0, dtype=np.intp) for _ in range(2)))
     rays = len(lines[0].points)
     flat = np.concatenate([line.points for line in lines])
     idx = np.flatnonzero(~np.isnan(flat[:, 0]))
@@ -86,4 +83,4 @@ def face_events(
     line_of = (own // rays).astype(np.intp)
     origin = origins[line_of]
     meet = origin + ray * (((centre - origin) @ normal) / facing)[:, None]
-    return EdgeEvents(0.5 * (flat[own] + meet), line_of, (own % rays).astype(np.intp), sign)
+    return EdgeEvents(0.5 * (flat[own] + meet), line_of, sign)

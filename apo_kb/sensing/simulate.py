@@ -101,7 +101,7 @@ def simulate(
     for index, c in enumerate(feasible):
         outcome = CandidateOutcome(c.pose.theta_deg, c.pose.elevation_deg, c.probability or 0.0)
         expected = expected_events(lrf, c, s.features, tolerances)
-        work = Work(s, lrf, c, expected, seed, index, max_observations, ray_phase)
+        work = Work(s, lrf, c, expected, seed, index, max_observations, ray_phase, tolerances)
         for result in run_trials(work, numbers, jobs):
             outcome.add(result)
             done += 1

@@ -15,7 +15,7 @@ from apo_kb.planning.evaluation import fuse, observe_basis, priors
 from apo_kb.planning.strategy import Strategy
 from apo_kb.primitives import feature_reaches, kind_of
 from apo_kb.primitives.base import Seen
-from apo_kb.sensing.association import Expected, face_tolerances, feature_events, match_events
+from apo_kb.sensing.association import Expected, feature_events, match_events
 from apo_kb.sensing.lrf import SimulatedLRF
 from apo_kb.sensing.measurement import OUTLIER_SIGMAS, block_diagonal, point_sigma
 from apo_kb.sensor_geometry.features import (
@@ -64,7 +64,12 @@ class Trial:
     """The truth of one trial and the machinery to observe it."""
 
     def __init__(
-        self, s: Strategy, lrf: SimulatedLRF, rng: np.random.Generator, ray_phase: bool = True
+        self,
+        s: Strategy,
+        lrf: SimulatedLRF,
+        rng: np.random.Generator,
+        face_tolerances: dict[str, float],
+        ray_phase: bool = True,
     ) -> None:
         op = s.instance
         u = op.entry.uncertainty
@@ -98,7 +103,7 @@ class Trial:
         own = feature_reaches(s.features, self.manip_slot, u, self.rotation, s.lever_mm)
         self.margins = {k: patch_margin(v, lrf.sensor.noise) for k, v in own.items()}
         self.outlier_mm = OUTLIER_SIGMAS * point_sigma(lrf.sensor.noise, 0.0)
-        self.face_tolerances = face_tolerances(s, lrf.sensor.noise)
+        self.face_tolerances = face_tolerances
         # where the rays fall along the slit, as a fraction of their spacing: the sensor's
         # arm does not place the rays to a fraction of their spacing, so each scan draws it
         # (the first here; the loop draws it again before each further scan)

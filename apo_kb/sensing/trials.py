@@ -10,7 +10,7 @@ of workers.
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import partial
 
 import numpy as np
@@ -59,6 +59,10 @@ class Work:
     ray_phase: bool = True
     """Each scan shifts the rays along the slit by a random fraction of their spacing."""
 
+    face_tolerances: dict[str, float] = field(default_factory=dict)
+    """Edge feature id → how far from its face a point may lie and be the face's
+    (:func:`~apo_kb.sensing.association.face_tolerances`, worked out once per run)."""
+
 
 def run_trials(work: Work, numbers: Sequence[int], jobs: int = 1) -> Iterator[TrialResult]:
     """The results of trials ``numbers``, in that order, run in ``jobs`` worker processes
@@ -71,7 +75,7 @@ def run_trial(work: Work, number: int) -> TrialResult:
     """Trial ``number``: the single shot and the observe–adjust–insert loop from the same
     first observation of the same truth."""
     rng = np.random.default_rng([work.seed, work.index, number])
-    t = Trial(work.strategy, work.lrf, rng, work.ray_phase)
+    t = Trial(work.strategy, work.lrf, rng, work.face_tolerances, work.ray_phase)
     c, expected, limit = work.candidate, work.expected, work.max_observations
     seen = _attempt(t, c, expected)
     single = False
