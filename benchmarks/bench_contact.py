@@ -1,12 +1,16 @@
-"""Benchmark: contact analysis against a straightforward LP formulation, and the enumeration.
+"""Benchmark: contact analysis, batched and one by one, against an LP formulation; the enumeration.
 
 Run:  python benchmarks/bench_contact.py [--count N] [--seed S]
 
-Both the engine and the baseline analyse the same batch in the same run, so the
-ratio is meaningful on a noisy machine.  The batch mixes small-integer normals
-(degenerate, rich in opposite and coplanar normals) and random float normals,
-with up to 8 point contacts each.  Everything runs in this one process on one
-core (BLAS threads are limited to one before numpy is imported).
+The batched engine (``analyse_batch``), the engine one configuration at a time
+(``ContactSet.from_arrays`` + ``analyse``) and the baseline (one HiGHS LP per
+normal) analyse the same batch in the same run, so the ratios are meaningful on
+a noisy machine.  The batch mixes small-integer normals (degenerate, rich in
+opposite and coplanar normals) and random float normals, with up to 8 point
+contacts each.  The batched results are checked against the one-by-one ones
+(sextuplets, implicit equalities, subspaces, rotation signs).  Everything runs in
+this one process on one core (BLAS threads are limited to one before numpy is
+imported).
 """
 
 from __future__ import annotations
@@ -16,13 +20,20 @@ import os
 import statistics
 import sys
 import time
+from typing import cast
 
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import numpy as np  # noqa: E402
 
-from apo_kb.contact import ContactSet, analyse  # noqa: E402
+from apo_kb.contact import (  # noqa: E402
+    AnalysisBatch,
+    ContactAnalysis,
+    ContactSet,
+    analyse,
+    analyse_batch,
+)
 from apo_kb.contact.lp_reference import lp_triplet  # noqa: E402
 from apo_kb.transitions.enumerate import enumerate_transitions  # noqa: E402
 from apo_kb.transitions.graph import transition_table  # noqa: E402
@@ -62,37 +73,61 @@ def main() -> int:
     args = parser.parse_args()
     configs = batch(args.count, args.seed)
 
-    def engine() -> list[tuple[int, ...]]:
-        return [analyse(ContactSet.from_arrays(p, n)).sextuplet for p, n in configs]
+    def batched() -> object:
+        return analyse_batch([p for p, _ in configs], [n for _, n in configs])
+
+    def one_by_one() -> list[ContactAnalysis]:
+        return [analyse(ContactSet.from_arrays(p, n)) for p, n in configs]
 
     def baseline() -> list[tuple[int, int, int]]:
         return [lp_triplet(n) for _, n in configs]
 
-    engine_time, sextuplets = timed(engine, repeat=3)
-    lp_time, lp_triplets = timed(baseline)
-    mismatches = sum(
-        1
-        for s, t in zip(sextuplets, lp_triplets, strict=True)
-        if tuple(s[:3]) != t  # type: ignore[arg-type]
-    )
-    engine_rate, lp_rate = args.count / engine_time, args.count / lp_time
+    batch_time, batched_result = timed(batched, repeat=3)
+    single_time, single_result = timed(one_by_one, repeat=3)
+    lp_time, lp_result = timed(baseline)
+    results = cast(AnalysisBatch, batched_result)
+    singles = cast(list[ContactAnalysis], single_result)
+    lp_triplets = cast(list[tuple[int, int, int]], lp_result)
+    mismatches = sum(s.translation.triplet != t for s, t in zip(singles, lp_triplets, strict=True))
+    differing = sum(not _same(results[i], s) for i, s in enumerate(singles))
+    batch_rate, single_rate = args.count / batch_time, args.count / single_time
+    lp_rate = args.count / lp_time
     print(f"configurations: {args.count} (seed {args.seed}), up to 8 point contacts each")
-    print(f"engine (exact/float cone):   {engine_rate:10.0f} configurations/s  (median of 3)")
+    print(f"batched (analyse_batch):     {batch_rate:10.0f} configurations/s  (median of 3)")
+    print(f"one by one (analyse):        {single_rate:10.0f} configurations/s  (median of 3)")
     print(f"baseline (HiGHS, LP/normal): {lp_rate:10.0f} configurations/s")
-    print(f"ratio engine / baseline:     {engine_rate / lp_rate:10.1f}x")
-    print(f"triplets differing:          {mismatches:10d}")
+    print(f"ratio batched / one by one:  {batch_rate / single_rate:10.1f}x")
+    print(f"ratio one by one / baseline: {single_rate / lp_rate:10.1f}x")
+    print(f"triplets differing from LP:  {mismatches:10d}")
+    print(f"batched differing from one by one: {differing:4d}")
 
-    for name, vocab in (
-        ("polyhedral", polyhedral_vocabulary()),
-        ("extended", extended_vocabulary()),
+    for name, vocab, repeat in (
+        ("polyhedral", polyhedral_vocabulary(), 5),
+        ("extended", extended_vocabulary(), 5),
+        ("extended-rich", extended_vocabulary(rich=True), 3),
     ):
-        seconds, table = timed(lambda v=vocab: transition_table(enumerate_transitions(v)), repeat=5)
+        seconds, table = timed(
+            lambda v=vocab: transition_table(enumerate_transitions(v)), repeat=repeat
+        )
         counts = table.counts()  # type: ignore[attr-defined]
         print(
-            f"enumerate + classify {name:<10}: {seconds * 1000:7.0f} ms  (median of 5; "
+            f"enumerate + classify {name:<13}: {seconds * 1000:7.0f} ms  (median of {repeat}; "
             f"{counts['transitions']} transitions, {counts['vision']} need vision)"
         )
-    return 1 if mismatches else 0
+    return 1 if mismatches or differing else 0
+
+
+def _same(a: ContactAnalysis, b: ContactAnalysis) -> bool:
+    ta, tb = a.translation, b.translation
+    return (
+        a.sextuplet == b.sextuplet
+        and a.exact == b.exact
+        and np.array_equal(ta.implicit, tb.implicit)
+        and np.array_equal(ta.maintaining, tb.maintaining)
+        and np.array_equal(ta.detaching, tb.detaching)
+        and np.array_equal(ta.constraining, tb.constraining)
+        and np.array_equal(a.rotation.signs, b.rotation.signs)
+    )
 
 
 if __name__ == "__main__":

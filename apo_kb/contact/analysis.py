@@ -9,17 +9,24 @@ Example:
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from apo_kb.contact.cone import TranslationAnalysis, analyse_checked_normals
-from apo_kb.contact.rotation import RotationAnalysis, analyse_rotation
-from apo_kb.contact.vectors import DegenerateGeometryError, as_directions, as_points
+from apo_kb.contact.cone import Cones, TranslationAnalysis
+from apo_kb.contact.rotation import RotationAnalysis, Rotations, rotation_rate_batch
+from apo_kb.contact.vectors import (
+    DegenerateGeometryError,
+    as_directions,
+    as_points,
+    exact_integer_batch,
+)
+from apo_kb.tolerance import TOL
 
-__all__ = ["ContactAnalysis", "ContactSet", "analyse"]
+__all__ = ["AnalysisBatch", "ContactAnalysis", "ContactSet", "analyse", "analyse_batch"]
 
 FloatArray = NDArray[np.float64]
 Sextuplet = tuple[int, int, int, int, int, int]
@@ -114,12 +121,170 @@ def _rows(basis: FloatArray) -> list[list[float]]:
 
 def analyse(contacts: ContactSet) -> ContactAnalysis:
     """Compute the sextuplet and the subspaces of a checked contact set."""
-    translation = analyse_checked_normals(contacts.normals)
-    rotation = analyse_rotation(
-        contacts.points,
-        contacts.normals,
+    return _analyse_arrays(
+        contacts.points[None],
+        contacts.normals[None],
         contacts.rotation_axis,
         contacts.reference_point,
-        translation.working_normals if translation.exact else None,
+    ).item(0)
+
+
+@dataclass(frozen=True, eq=False)
+class _Group:
+    """The analyses of the configurations of one batch that have the same contact count."""
+
+    translation: Cones
+    rotation: Rotations
+
+    def item(self, row: int) -> ContactAnalysis:
+        return ContactAnalysis(self.translation.item(row), self.rotation.item(row))
+
+
+def _analyse_arrays(
+    points: FloatArray, normals: FloatArray, axis: FloatArray, reference: FloatArray
+) -> _Group:
+    """Analyse ``(b, k, 3)`` checked points and normals about one axis and reference point."""
+    rows, ok = exact_integer_batch(normals, TOL.exact_max_rotation)
+    cones = Cones.of(normals, rows)
+    rates, eps, exact = rotation_rate_batch(points, normals, axis, reference, rows, ok)
+    return _Group(cones, Rotations.of(rates, eps, exact))
+
+
+@dataclass(frozen=True, eq=False)
+class AnalysisBatch:
+    """The analyses of many configurations, made at once by :func:`analyse_batch`.
+
+    :attr:`sextuplets` and :attr:`exact` hold every configuration's result as
+    arrays; ``batch[i]`` is the :class:`ContactAnalysis` of configuration ``i``,
+    with its subspaces, equal to ``analyse`` of that configuration alone.
+    """
+
+    sextuplets: NDArray[np.int64]
+    """``(n, 6)``: the sextuplet of each configuration, in input order."""
+
+    exact: NDArray[np.bool_]
+    """``(n,)``: whether every decision for the configuration was exact."""
+
+    _groups: tuple[_Group, ...]
+    _group_of: NDArray[np.int64]
+    _row_of: NDArray[np.int64]
+
+    def __len__(self) -> int:
+        return len(self._group_of)
+
+    def __getitem__(self, index: int) -> ContactAnalysis:
+        return self._groups[int(self._group_of[index])].item(int(self._row_of[index]))
+
+    def __iter__(self) -> Iterator[ContactAnalysis]:
+        return (self[i] for i in range(len(self)))
+
+
+def analyse_batch(
+    points: Sequence[ArrayLike],
+    normals: Sequence[ArrayLike],
+    rotation_axis: ArrayLike = (0.0, 0.0, 1.0),
+    reference_point: ArrayLike = (0.0, 0.0, 0.0),
+) -> AnalysisBatch:
+    """Analyse many configurations at once: the same results as :func:`analyse` one by one.
+
+    Configurations with the same number of contacts are analysed together as
+    arrays, which is much faster than one call each when there are many.
+
+    Args:
+        points: Per configuration, its ``(k, 3)`` contact points.
+        normals: Per configuration, its ``(k, 3)`` environment normals.
+        rotation_axis: Axis of the one allowed rotation, shared by all.
+        reference_point: The reference point on the axis, shared by all.
+
+    Raises:
+        DegenerateGeometryError: as :meth:`ContactSet.from_arrays`, with the
+            configuration's position in the message.
+
+    Example:
+        >>> batch = analyse_batch([[[0, 0, 0]], []], [[[0, 0, 1]], []])
+        >>> batch.sextuplets.tolist()
+        [[2, 1, 0, 1, 0, 0], [3, 0, 0, 1, 0, 0]]
+    """
+    if len(points) != len(normals):
+        raise DegenerateGeometryError(
+            f"{len(points)} point lists but {len(normals)} normal lists", code="bad-size"
+        )
+    axis = as_directions(np.asarray(rotation_axis, dtype=np.float64).reshape(1, 3), "axis")[0]
+    ref = as_points(np.asarray(reference_point, dtype=np.float64).reshape(1, 3), "reference")[0]
+    p_list = [_config_rows(p, "point", i) for i, p in enumerate(points)]
+    n_list = [_config_rows(n, "normal", i) for i, n in enumerate(normals)]
+    counts = np.array([len(p) for p in p_list], dtype=np.int64)
+    for i, (p, n) in enumerate(zip(p_list, n_list, strict=True)):
+        if len(p) != len(n):
+            raise DegenerateGeometryError(
+                f"configuration {i}: {len(p)} points but {len(n)} normals", code="bad-size"
+            )
+    flat_p = _checked(p_list, counts, as_points, "point")
+    flat_n = _checked(n_list, counts, as_directions, "normal")
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]]) if len(counts) else counts
+    groups: list[_Group] = []
+    group_of = np.zeros(len(counts), dtype=np.int64)
+    row_of = np.zeros(len(counts), dtype=np.int64)
+    sextuplets = np.zeros((len(counts), 6), dtype=np.int64)
+    exact = np.zeros(len(counts), dtype=bool)
+    for k in np.unique(counts).tolist():
+        members = np.flatnonzero(counts == k)
+        rows = starts[members][:, None] + np.arange(k)
+        group = _analyse_arrays(flat_p[rows], flat_n[rows], axis, ref)
+        sextuplets[members, :3] = group.translation.triplets
+        sextuplets[members, 3:] = group.rotation.triplets
+        exact[members] = group.translation.exact & group.rotation.exact
+        group_of[members] = len(groups)
+        row_of[members] = np.arange(len(members))
+        groups.append(group)
+    return AnalysisBatch(sextuplets, exact, tuple(groups), group_of, row_of)
+
+
+def _config_rows(values: ArrayLike, what: str, index: int) -> FloatArray:
+    """One configuration's points or normals as ``(k, 3)`` floats (checked later, all at once)."""
+    try:
+        array = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise DegenerateGeometryError(
+            f"configuration {index}: {what}s must be numbers: {error}",
+            code="non-finite",
+            field=what,
+        ) from error
+    if array.ndim == 2 and array.shape[1] == 3:
+        return array
+    if array.size == 0:
+        return np.zeros((0, 3))
+    if array.shape == (3,):
+        return array.reshape(1, 3)
+    raise DegenerateGeometryError(
+        f"configuration {index}: {what}s must be 3-vectors, got shape {array.shape}",
+        code="non-finite",
+        field=what,
     )
-    return ContactAnalysis(translation, rotation)
+
+
+def _checked(
+    arrays: list[FloatArray],
+    counts: NDArray[np.int64],
+    check: Callable[[FloatArray, str], FloatArray],
+    what: str,
+) -> FloatArray:
+    """All configurations' rows in one array, checked by ``check`` at once."""
+    flat = np.concatenate(arrays) if arrays else np.zeros((0, 3))
+    try:
+        return check(flat, what)
+    except DegenerateGeometryError as error:
+        if error.index is None:
+            raise
+        config = int(np.searchsorted(np.cumsum(counts), error.index, side="right"))
+        within = error.index - int(counts[:config].sum())
+        bad = arrays[config][within].tolist()
+        raise DegenerateGeometryError(
+            f"configuration {config}: {what} {within} {_PROBLEMS[error.code]}: {bad}",
+            within,
+            code=error.code,
+            field=what,
+        ) from None
+
+
+_PROBLEMS = {"non-finite": "is not finite", "zero-vector": "is a zero vector"}

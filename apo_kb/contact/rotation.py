@@ -26,17 +26,25 @@ from numpy.typing import NDArray
 
 from apo_kb.contact.vectors import (
     cross,
-    decimal_integers,
+    decimal_integer_batch,
+    exact_integer_batch,
     exact_integer_rows,
-    primitive_integer_rows,
+    primitive_integer_batch,
     unit_rows,
 )
 from apo_kb.tolerance import TOL
 
-__all__ = ["RotationAnalysis", "analyse_rotation", "rotation_rates"]
+__all__ = [
+    "RotationAnalysis",
+    "Rotations",
+    "analyse_rotation",
+    "rotation_rate_batch",
+    "rotation_rates",
+]
 
 FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int8]
+IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,7 +54,7 @@ class RotationAnalysis:
     triplet: tuple[int, int, int]
     """``(1,0,0)`` maintaining, ``(0,1,0)`` detaching or ``(0,0,1)`` constraining."""
 
-    signs: IntArray
+    signs: NDArray[np.int8]
     """Per contact, the sign (-1, 0, +1) of ``s_i``: positive rotation detaches it."""
 
     exact: bool
@@ -89,23 +97,53 @@ def rotation_rates(
     largest one, and the threshold is :attr:`Tolerance.zero`.  ``exact_normals``
     may pass integer rows of the normals that the caller already has.
     """
-    if len(points) == 0:
-        return np.zeros(0), 0.0, True
+    if exact_normals is None:
+        rows, ok = exact_integer_batch(normals[None], TOL.exact_max_rotation)
+    else:
+        rows, ok = exact_normals[None], np.ones(1, bool)
+    rates, eps, exact = rotation_rate_batch(points[None], normals[None], axis, reference, rows, ok)
+    return rates[0], float(eps[0]), bool(exact[0])
+
+
+def rotation_rate_batch(
+    points: FloatArray,
+    normals: FloatArray,
+    axis: FloatArray,
+    reference: FloatArray,
+    exact_normals: FloatArray,
+    normals_exact: BoolArray,
+) -> tuple[FloatArray, FloatArray, BoolArray]:
+    """:func:`rotation_rates` of ``b`` configurations of ``k`` contacts at once.
+
+    ``points`` and ``normals`` are ``(b, k, 3)``; ``exact_normals`` their
+    primitive integer rows (entries at most :attr:`Tolerance.exact_max_rotation`)
+    where ``normals_exact``.  Returns ``(b, k)`` rates, ``(b,)`` thresholds and
+    exactness.
+    """
+    b, k = points.shape[:2]
+    if k == 0:
+        return np.zeros((b, 0)), np.zeros(b), np.ones(b, bool)
     limit = TOL.exact_max_rotation
-    n = exact_normals if exact_normals is not None else exact_integer_rows(normals, limit)
-    a = _exact_axis(tuple(axis.tolist())) if n is not None else None
-    scaled = (
-        decimal_integers(np.concatenate([points, reference[None, :]])) if a is not None else None
-    )
-    if n is not None and a is not None and scaled is not None:
-        arms = primitive_integer_rows(scaled[:-1] - scaled[-1], limit)
-        if arms is not None:
-            return np.einsum("ij,ij->i", n, cross(a[0], arms)), 0.0, True
-    arms = points - reference
-    size = float(np.abs(arms).max())
-    arms = arms / size if size > 0 else arms
-    rates = np.einsum("ij,ij->i", unit_rows(normals), cross(unit_rows(axis[None, :])[0], arms))
-    return rates, TOL.zero, False
+    exact = normals_exact.copy()
+    a = _exact_axis(tuple(axis.tolist()))
+    rates = np.zeros((b, k))
+    if a is not None and exact.any():
+        with_reference = np.concatenate([points, np.broadcast_to(reference, (b, 1, 3))], axis=1)
+        scaled, decimal = decimal_integer_batch(with_reference)
+        arms, exact = primitive_integer_batch(
+            scaled[:, :-1] - scaled[:, -1:], exact & decimal, limit
+        )
+        rates = np.einsum("bkj,bkj->bk", exact_normals, cross(a[0], arms))
+    else:
+        exact[:] = False
+    if not exact.all():
+        arms = points - reference
+        size = np.abs(arms).max(axis=(1, 2))
+        arms = arms / np.where(size > 0, size, 1.0)[:, None, None]
+        unit_axis = unit_rows(axis[None, :])[0]
+        float_rates = np.einsum("bkj,bkj->bk", unit_rows(normals), cross(unit_axis, arms))
+        rates = np.where(exact[:, None], rates, float_rates)
+    return rates, np.where(exact, 0.0, TOL.zero), exact
 
 
 def analyse_rotation(
@@ -121,12 +159,33 @@ def analyse_rotation(
     :func:`apo_kb.contact.analysis.analyse` does.
     """
     rates, eps, exact = rotation_rates(points, normals, axis, reference, exact_normals)
-    signs = np.where(rates > eps, 1, np.where(rates < -eps, -1, 0)).astype(np.int8)
-    positive, negative = bool((signs > 0).any()), bool((signs < 0).any())
-    if positive and negative:
-        triplet = (0, 0, 1)
-    elif positive or negative:
-        triplet = (0, 1, 0)
-    else:
-        triplet = (1, 0, 0)
-    return RotationAnalysis(triplet, signs, exact)
+    return Rotations.of(rates[None], np.array([eps]), np.array([exact])).item(0)
+
+
+@dataclass(frozen=True, eq=False)
+class Rotations:
+    """The rotational analyses of ``b`` configurations, as arrays (:meth:`item` gives one)."""
+
+    triplets: IntArray
+    """``(b, 3)``: the rotational triplet of each configuration."""
+
+    signs: NDArray[np.int8]
+    """``(b, k)``: the sign of each ``s_i``."""
+
+    exact: BoolArray
+    """``(b,)``: whether the signs were decided in exact arithmetic."""
+
+    @classmethod
+    def of(cls, rates: FloatArray, eps: FloatArray, exact: BoolArray) -> Rotations:
+        """Classify from ``(b, k)`` rates and their ``(b,)`` thresholds."""
+        e = eps[:, None]
+        signs = np.where(rates > e, 1, np.where(rates < -e, -1, 0)).astype(np.int8)
+        positive, negative = (signs > 0).any(axis=1), (signs < 0).any(axis=1)
+        kind = np.where(positive & negative, 2, np.where(positive | negative, 1, 0))
+        return cls(np.eye(3, dtype=np.int64)[kind], signs, exact)
+
+    def item(self, index: int) -> RotationAnalysis:
+        """The analysis of configuration ``index``."""
+        t = self.triplets[index]
+        triplet = (int(t[0]), int(t[1]), int(t[2]))
+        return RotationAnalysis(triplet, self.signs[index], bool(self.exact[index]))

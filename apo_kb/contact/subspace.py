@@ -14,6 +14,9 @@ Example:
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
+from fractions import Fraction
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -23,6 +26,7 @@ __all__ = [
     "canonical_basis",
     "complement_basis",
     "exact_rank",
+    "exact_row_space",
     "float_rank",
     "projector",
     "span_basis",
@@ -102,6 +106,36 @@ def exact_rank(matrix: FloatArray) -> int:
         previous = top[col]
         rank += 1
     return rank
+
+
+def exact_row_space(rows: Iterable[Sequence[float]]) -> tuple[tuple[Fraction, ...], ...]:
+    """The row space of integer-valued rows, as its reduced row echelon form (exact).
+
+    Two sets of rows span the same subspace exactly when their forms are equal,
+    so the form is a key for the subspace.
+
+    Example:
+        >>> exact_row_space([[2, 0, 0], [0, 0, 3]]) == exact_row_space([[1, 0, 1], [1, 0, 0]])
+        True
+        >>> len(exact_row_space([[1, 2, 3], [2, 4, 6]]))
+        1
+    """
+    matrix = [[Fraction(int(v)) for v in row] for row in rows]
+    ncols = len(matrix[0]) if matrix else 0
+    rank = 0
+    for col in range(ncols):
+        pivot = next((r for r in range(rank, len(matrix)) if matrix[r][col] != 0), None)
+        if pivot is None:
+            continue
+        matrix[rank], matrix[pivot] = matrix[pivot], matrix[rank]
+        lead = matrix[rank][col]
+        matrix[rank] = [v / lead for v in matrix[rank]]
+        for r in range(len(matrix)):
+            if r != rank and matrix[r][col] != 0:
+                factor = matrix[r][col]
+                matrix[r] = [v - factor * p for v, p in zip(matrix[r], matrix[rank], strict=True)]
+        rank += 1
+    return tuple(tuple(row) for row in matrix[:rank])
 
 
 def float_rank(matrix: FloatArray) -> int:

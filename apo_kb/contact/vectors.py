@@ -21,14 +21,18 @@ __all__ = [
     "as_directions",
     "as_points",
     "cross",
+    "decimal_integer_batch",
     "decimal_integers",
+    "exact_integer_batch",
     "exact_integer_rows",
     "pair_indices",
+    "primitive_integer_batch",
     "primitive_integer_rows",
     "unit_rows",
 ]
 
 FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
 
 # Largest magnitude whose product with the decimal scale is still an exact integer in float64.
 _MAX_EXACT_MAGNITUDE = 2.0**52 / TOL.decimal_scale
@@ -152,13 +156,16 @@ _AFTER = np.array([2, 0, 1])
 
 
 def unit_rows(array: FloatArray) -> FloatArray:
-    """Scale each non-zero row to unit length (zero rows stay zero).
+    """Scale each non-zero row (last axis) to unit length (zero rows stay zero).
+
+    The result does not depend on the memory layout of ``array`` (C or Fortran order).
 
     Example:
         >>> unit_rows(np.array([[3.0, 4.0, 0.0]])).tolist()
         [[0.6, 0.8, 0.0]]
     """
-    norms = np.sqrt(np.einsum("ij,ij->i", array, array))[:, None]
+    array = np.ascontiguousarray(array)  # einsum's rounding depends on the memory layout
+    norms = np.sqrt(np.einsum("...j,...j->...", array, array))[..., None]
     unit: FloatArray = np.divide(array, norms, out=np.zeros_like(array), where=norms > 0)
     return unit
 
@@ -170,13 +177,24 @@ def decimal_integers(array: FloatArray) -> FloatArray | None:
         >>> decimal_integers(np.array([0.25, -3.0])).tolist()
         [250000.0, -3000000.0]
     """
-    if array.size == 0:
-        return array.copy()
-    if float(np.abs(array).max()) >= _MAX_EXACT_MAGNITUDE:
-        return None
+    scaled, ok = decimal_integer_batch(array[None])
+    return scaled[0] if ok[0] else None
+
+
+def decimal_integer_batch(array: FloatArray) -> tuple[FloatArray, BoolArray]:
+    """:func:`decimal_integers` of each ``array[b]`` at once: the scaled array, and which are exact.
+
+    Example:
+        >>> scaled, ok = decimal_integer_batch(np.array([[0.25], [1e-7]]))
+        >>> ok.tolist()
+        [True, False]
+    """
+    flat = array.reshape(len(array), -1)
+    small = np.abs(flat).max(axis=1, initial=0.0) < _MAX_EXACT_MAGNITUDE
     scaled = array * TOL.decimal_scale
-    exact: FloatArray = scaled
-    return exact if (scaled == np.rint(scaled)).all() else None
+    flat_scaled = scaled.reshape(len(array), -1)
+    ok: BoolArray = small & (flat_scaled == np.rint(flat_scaled)).all(axis=1)
+    return scaled, ok
 
 
 def exact_integer_rows(array: FloatArray, max_entry: int) -> FloatArray | None:
@@ -192,8 +210,18 @@ def exact_integer_rows(array: FloatArray, max_entry: int) -> FloatArray | None:
         >>> exact_integer_rows(np.array([[0.6, 0.8, 0.0], [0.0, 0.0, -2.5]]), 4096).tolist()
         [[3.0, 4.0, 0.0], [0.0, 0.0, -1.0]]
     """
-    integers = decimal_integers(array)
-    return None if integers is None else primitive_integer_rows(integers, max_entry)
+    rows, ok = exact_integer_batch(array[None], max_entry)
+    return rows[0] if ok[0] else None
+
+
+def exact_integer_batch(array: FloatArray, max_entry: int) -> tuple[FloatArray, BoolArray]:
+    """:func:`exact_integer_rows` of each ``array[b]`` (rows on the last axis) at once.
+
+    Returns the primitive integer rows (zero where ``array[b]`` has no exact
+    form) and, per ``b``, whether it has one.
+    """
+    scaled, ok = decimal_integer_batch(array)
+    return primitive_integer_batch(scaled, ok, max_entry)
 
 
 def primitive_integer_rows(integers: FloatArray, max_entry: int) -> FloatArray | None:
@@ -203,12 +231,22 @@ def primitive_integer_rows(integers: FloatArray, max_entry: int) -> FloatArray |
         >>> primitive_integer_rows(np.array([[4.0, -6.0, 0.0]]), 10).tolist()
         [[2.0, -3.0, 0.0]]
     """
-    if integers.size == 0:
-        return integers.copy()
-    values = integers.astype(np.int64)
-    divisor = np.gcd.reduce(np.abs(values), axis=1)
+    rows, ok = primitive_integer_batch(integers[None], np.ones(1, bool), max_entry)
+    return rows[0] if ok[0] else None
+
+
+def primitive_integer_batch(
+    integers: FloatArray, ok: BoolArray, max_entry: int
+) -> tuple[FloatArray, BoolArray]:
+    """:func:`primitive_integer_rows` of each ``integers[b]`` for which ``ok[b]``, at once.
+
+    Entries ``b`` that are not ``ok`` (not integer-valued) come back as zeros, not ok.
+    """
+    mask = ok.reshape((-1,) + (1,) * (integers.ndim - 1))
+    values = np.where(mask, integers, 0.0).astype(np.int64)
+    divisor = np.gcd.reduce(np.abs(values), axis=-1)
     divisor[divisor == 0] = 1
-    values //= divisor[:, None]
-    if int(np.abs(values).max()) > max_entry:
-        return None
-    return values.astype(np.float64)
+    values //= divisor[..., None]
+    flat = np.abs(values).reshape(len(values), -1)
+    within: BoolArray = ok & (flat.max(axis=1, initial=0) <= max_entry)
+    return values.astype(np.float64), within

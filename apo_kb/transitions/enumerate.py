@@ -46,18 +46,20 @@ Example:
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable, Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from apo_kb.contact import ContactAnalysis, analyse
+from apo_kb.contact import ContactAnalysis, analyse, analyse_batch
 from apo_kb.contact.rotation import rotation_rates
+from apo_kb.contact.subspace import exact_row_space
 from apo_kb.contact.vectors import exact_integer_rows, unit_rows
 from apo_kb.tolerance import TOL
-from apo_kb.transitions.vision import VisionNeed, classify
+from apo_kb.transitions.vision import VisionNeed, classify, observe_basis, rotation_observed
 from apo_kb.transitions.vocabulary import Element, Vocabulary
 
 __all__ = [
@@ -189,9 +191,14 @@ class Enumeration:
     needs: dict[tuple[Config, Config], VisionNeed] = field(default_factory=dict)
     """Vision rule per (initial, final) configuration pair."""
 
+    _states: dict[Config, StateKey] = field(default_factory=dict, repr=False)
+
     def state(self, config: Config) -> StateKey:
         """State key of a configuration: the triplet or the sextuplet."""
-        return state_key(self.analyses[config], self.vocabulary.rotation)
+        key = self._states.get(config)
+        if key is None:
+            key = self._states[config] = state_key(self.analyses[config], self.vocabulary.rotation)
+        return key
 
     @property
     def state_keys(self) -> list[StateKey]:
@@ -215,29 +222,27 @@ def _configurations(vocab: Vocabulary) -> list[Config]:
     return [frozenset(itertools.chain(*combo)) for combo in itertools.product(*choices)]
 
 
-def _direction_keys(normals: FloatArray) -> set[tuple[float, ...]]:
+def _direction_keys(normals: FloatArray) -> frozenset[tuple[float, ...]]:
     exact = exact_integer_rows(normals, TOL.exact_max_translation)
     rows = exact if exact is not None else np.round(unit_rows(normals), 9)
-    return {tuple(row) for row in rows.tolist()}
+    return frozenset(tuple(row) for row in rows.tolist())
 
 
-def _implicit_keys(analysis: ContactAnalysis) -> set[tuple[float, ...]]:
+_DIRECTIONS = np.array(
+    [d for d in itertools.product((-1, 0, 1), repeat=3) if d != (0, 0, 0)], dtype=np.float64
+)
+
+
+def _motions(vocab: Vocabulary, rules: Rules, analysis: ContactAnalysis) -> list[Motion]:
     t = analysis.translation
-    return _direction_keys(t.working_normals[t.implicit]) if len(t.implicit) else set()
-
-
-def _motions(vocab: Vocabulary, rules: Rules, analysis: ContactAnalysis) -> Iterator[Motion]:
-    t = analysis.translation
-    for direction in itertools.product((-1, 0, 1), repeat=3):
-        if direction == (0, 0, 0):
-            continue
-        products = t.working_normals @ np.array(direction, dtype=np.float64)
-        eps = 0.0 if t.exact else TOL.zero
-        if (np.abs(products) <= eps).all():
-            yield Motion("translation", direction)  # type: ignore[arg-type]
+    eps = 0.0 if t.exact else TOL.zero
+    kept = (np.abs(t.working_normals @ _DIRECTIONS.T) <= eps).all(axis=0)
+    motions = [
+        Motion("translation", (int(d[0]), int(d[1]), int(d[2]))) for d in _DIRECTIONS[kept].tolist()
+    ]
     if vocab.rotation and rules.rotational_motions and analysis.rotation.kind == "maintaining":
-        yield Motion("rotation", sense=1)
-        yield Motion("rotation", sense=-1)
+        motions += [Motion("rotation", sense=1), Motion("rotation", sense=-1)]
+    return motions
 
 
 def _new_rows(vocab: Vocabulary, element: Element, config: Config) -> tuple[FloatArray, FloatArray]:
@@ -274,24 +279,152 @@ def _rates(
     return rates * motion.sense, eps
 
 
+class _Reach:
+    """What a motion does to an element: moves it away, stops on it, or slides it in."""
+
+    AWAY, STOP, ENTRY = range(3)
+
+
+@dataclass
+class _Index:
+    """Configurations, elements and contact directions as bit masks, for the rules' set tests."""
+
+    vocab: Vocabulary
+    configs: list[Config]
+    bit: dict[str, int]
+    """Element id → its bit."""
+    number: dict[int, int] = field(default_factory=dict)
+    """Configuration mask → its position in :attr:`configs`."""
+    directions: dict[tuple[float, ...], int] = field(default_factory=dict)
+    """Contact direction (integer row, or rounded unit row) → its bit."""
+    spans: dict[int, int] = field(default_factory=dict)
+    """Mask of integer directions → number of the subspace they span."""
+    subspaces: dict[tuple[tuple[Fraction, ...], ...], int] = field(default_factory=dict)
+    """Subspace (its exact row echelon form) → its number."""
+    elements: dict[str, tuple[bool, int]] = field(default_factory=dict)
+    """Element id → whether its normals are exact, and their direction bits."""
+
+    @classmethod
+    def of(cls, vocab: Vocabulary, configs: list[Config]) -> _Index:
+        index = cls(vocab, configs, {e.id: 1 << i for i, e in enumerate(vocab.elements)})
+        index.number = {index.mask(c): i for i, c in enumerate(configs)}
+        return index
+
+    def element_keys(self, element_id: str) -> tuple[bool, int]:
+        """Whether an element's normals have exact integer rows, and their bits if so."""
+        if element_id not in self.elements:
+            normals = self.vocab.by_id[element_id].normals
+            rows = exact_integer_rows(normals, TOL.exact_max_translation)
+            bits = self.direction_bits(map(tuple, rows.tolist())) if rows is not None else 0
+            self.elements[element_id] = (rows is not None, bits)
+        return self.elements[element_id]
+
+    def mask(self, ids: frozenset[str]) -> int:
+        return sum(self.bit[i] for i in ids)
+
+    def direction_bits(self, keys: Iterable[tuple[float, ...]]) -> int:
+        bits = 0
+        for key in keys:
+            bits |= 1 << self.directions.setdefault(key, len(self.directions))
+        return bits
+
+    def span(self, bits: int) -> int:
+        """A number for the subspace that integer directions span: equal for equal subspaces."""
+        if bits not in self.spans:
+            rows = sorted(d for d, bit in self.directions.items() if bits >> bit & 1)
+            form = exact_row_space(rows)
+            self.spans[bits] = self.subspaces.setdefault(form, len(self.subspaces))
+        return self.spans[bits]
+
+
+def _config_arrays(vocab: Vocabulary, config: Config) -> tuple[FloatArray, FloatArray]:
+    """Points and normals of a configuration, in the order of :meth:`Vocabulary.contact_set`."""
+    chosen = [vocab.by_id[i] for i in sorted(config)]
+    if not chosen:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    return np.concatenate([e.points for e in chosen]), np.concatenate([e.normals for e in chosen])
+
+
 def enumerate_transitions(vocab: Vocabulary, rules: Rules | None = None) -> Enumeration:
-    """Apply the rules to every configuration of ``vocab`` and every allowed motion."""
+    """Apply the rules to every configuration of ``vocab`` and every allowed motion.
+
+    All configurations are analysed at once (:func:`~apo_kb.contact.analyse_batch`);
+    the rules' set tests are bit operations on masks of elements and directions.
+    """
     rules = rules or RULE_SETS["physical"]
     configs = _configurations(vocab)
     result = Enumeration(vocab, rules, configs)
+    arrays = [_config_arrays(vocab, c) for c in configs]
+    batch = analyse_batch(
+        [p for p, _ in arrays], [n for _, n in arrays], vocab.rotation_axis, vocab.reference_point
+    )
+    result.analyses = {config: batch[i] for i, config in enumerate(configs)}
+    index = _Index.of(vocab, configs)
+    state_ids: dict[StateKey, int] = {}
+    states = [
+        state_ids.setdefault(tuple(int(v) for v in row), len(state_ids))
+        for row in (batch.sextuplets if vocab.rotation else batch.sextuplets[:, :3]).tolist()
+    ]
+    kept = [
+        _kept_bits(index, config, normals)
+        for config, (_, normals) in zip(configs, arrays, strict=True)
+    ]
+    held: list[int | None] = [None] * len(configs)
+    reach: dict[tuple[str, frozenset[str], Motion], tuple[int, int]] = {}
+    observe: dict[tuple[int, int], FloatArray] = {}  # L_initial ∩ K_final by subspaces
 
-    def analysis(config: Config) -> ContactAnalysis:
-        if config not in result.analyses:
-            result.analyses[config] = analyse(vocab.contact_set(config))
-        return result.analyses[config]
+    def number(config: Config) -> int:
+        mask = index.mask(config)
+        if mask not in index.number:  # not a configuration of the vocabulary
+            index.number[mask] = len(index.configs)
+            index.configs.append(config)
+            analysis = result.analyses[config] = analyse(vocab.contact_set(config))
+            key = state_key(analysis, vocab.rotation)
+            states.append(state_ids.setdefault(key, len(state_ids)))
+            kept.append(_kept_bits(index, config, _config_arrays(vocab, config)[1]))
+            held.append(None)
+        return index.number[mask]
 
-    for config in configs:
-        initial = analysis(config)
-        kept = _direction_keys(vocab.contact_set(config).normals) if config else set()
-        used = {vocab.by_id[i].exclusive for i in config} - {None}
-        for motion in _motions(vocab, rules, initial):
-            stops: list[Element] = []
-            entries: list[tuple[Element, set[tuple[float, ...]]]] = []
+    def implicit_bits(i: int) -> int:
+        bits = held[i]
+        if bits is None:
+            t = result.analyses[index.configs[i]].translation
+            rows = t.working_normals[t.implicit]
+            keys = map(tuple, rows.tolist()) if t.exact else _direction_keys(rows)
+            bits = held[i] = index.direction_bits(keys)
+        return bits
+
+    def element_reach(element: Element, config: Config, motion: Motion) -> tuple[int, int]:
+        key = (element.id, element.supersedes & config, motion)
+        if key not in reach:
+            points, normals = _new_rows(vocab, element, config)
+            rates, eps = _rates(vocab, points, normals, motion)
+            kind = (
+                _Reach.AWAY
+                if (rates > eps).any()  # rule P
+                else _Reach.STOP
+                if (rates < -eps).any()
+                else _Reach.ENTRY
+            )
+            reach[key] = (kind, index.direction_bits(_direction_keys(normals)))
+        return reach[key]
+
+    def need(i: int, f: int) -> VisionNeed:
+        before, after = result.analyses[index.configs[i]], result.analyses[index.configs[f]]
+        if not (before.translation.exact and after.translation.exact):
+            return classify(before, after, with_rotation=vocab.rotation)
+        key = (index.span(kept[i]), index.span(implicit_bits(f)))  # L_initial⊥, K_final
+        if key not in observe:
+            observe[key] = observe_basis(before, after)
+        rotation = rotation_observed(before, after, vocab.rotation)
+        return VisionNeed(before, after, observe[key], rotation, vocab.rotation)
+
+    for i, config in enumerate(configs):
+        mask = index.mask(config)
+        used = {vocab.by_id[e].exclusive for e in config} - {None}
+        for motion in _motions(vocab, rules, result.analyses[config]):
+            stops: list[_Candidate] = []
+            entries: list[_Candidate] = []
             for element in vocab.elements:
                 if element.id in config:
                     continue
@@ -300,63 +433,106 @@ def enumerate_transitions(vocab: Vocabulary, rules: Rules | None = None) -> Enum
                     continue
                 if motion.kind == "rotation" and element.revolution:
                     continue  # rule R
-                points, normals = _new_rows(vocab, element, config)
-                rates, eps = _rates(vocab, points, normals, motion)
-                if (rates > eps).any():
-                    continue  # rule P
-                if (rates < -eps).any():
-                    stops.append(element)
-                else:
-                    entries.append((element, _direction_keys(normals)))
-            _combine(vocab, rules, result, analysis, config, motion, stops, entries, kept)
-    return result
-
-
-def _combine(
-    vocab: Vocabulary,
-    rules: Rules,
-    result: Enumeration,
-    analysis: Callable[[Config], ContactAnalysis],
-    config: Config,
-    motion: Motion,
-    stops: list[Element],
-    entries: list[tuple[Element, set[tuple[float, ...]]]],
-    kept: set[tuple[float, ...]],
-) -> None:
-    stop_choices: list[Element | None] = [None]
-    if rules.max_stops >= 1:
-        stop_choices += stops
-    for stop in stop_choices:
-        for size in range(len(entries) + 1):
-            if size and stop is not None and not rules.stop_with_entries:
-                break
-            for chosen in itertools.combinations(entries, size):
-                new = ([stop] if stop is not None else []) + [e for e, _ in chosen]
-                if not new or (rules.max_new is not None and len(new) > rules.max_new):
-                    continue
-                tags = [e.exclusive for e in new if e.exclusive]
-                if len(tags) != len(set(tags)):
-                    continue  # rule X
-                replaced = frozenset().union(*(e.supersedes & config for e in new))
-                final = (config - replaced) | {e.id for e in new}
-                after = analysis(final)
-                if state_key(after, vocab.rotation) == result.state(config):
+                kind, keys = element_reach(element, config, motion)
+                if kind != _Reach.AWAY:
+                    bit, replaced_mask = index.bit[element.id], index.mask(replaces)
+                    candidate = _Candidate(element, element.id, bit, replaced_mask, keys)
+                    (stops if kind == _Reach.STOP else entries).append(candidate)
+            for stop, chosen in _choices(rules, stops, entries):
+                new = (stop, *chosen) if stop is not None else chosen
+                added = replaced = keys = 0
+                for c in new:
+                    added |= c.bit
+                    replaced |= c.replaces
+                for c in chosen:
+                    keys |= c.keys
+                final_mask = (mask & ~replaced) | added
+                f = index.number.get(final_mask)
+                if f is None:
+                    f = number(
+                        (config - _ids(vocab, replaced, index)) | {c.element.id for c in new}
+                    )
+                if states[f] == states[i]:
                     continue  # rule N: the state must change
-                if rules.held_entries:
-                    held = _implicit_keys(after) | kept
-                    if any(not keys <= held for _, keys in chosen):
-                        continue  # rule H
+                if rules.held_entries and keys & ~(implicit_bits(f) | kept[i]):
+                    continue  # rule H: each slid-in direction is held or kept
+                final = index.configs[f]
                 pair = (config, final)
                 if pair not in result.needs:
-                    result.needs[pair] = classify(
-                        analysis(config), after, with_rotation=vocab.rotation
-                    )
+                    result.needs[pair] = need(i, f)
                 result.realisations.append(
                     Realisation(
                         config,
                         final,
                         motion,
-                        stop.id if stop else None,
-                        tuple(e.id for e, _ in chosen),
+                        stop.id if stop is not None else None,
+                        tuple([c.id for c in chosen]),
                     )
                 )
+    return result
+
+
+def _kept_bits(index: _Index, config: Config, normals: FloatArray) -> int:
+    """Bits of a configuration's contact directions: the union of its elements' when exact."""
+    parts = [index.element_keys(e) for e in config]
+    if all(exact for exact, _ in parts):
+        bits = 0
+        for _, element_bits in parts:
+            bits |= element_bits
+        return bits
+    return index.direction_bits(_direction_keys(normals))
+
+
+def _ids(vocab: Vocabulary, mask: int, index: _Index) -> frozenset[str]:
+    return frozenset(e.id for e in vocab.elements if index.bit[e.id] & mask)
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    """An element one motion reaches: it stops the motion or slides into contact."""
+
+    element: Element
+    id: str
+    """The element's id."""
+    bit: int
+    """The element's bit."""
+    replaces: int
+    """Mask of the configuration's elements it supersedes."""
+    keys: int
+    """Bits of its contact directions."""
+
+
+def _choices(
+    rules: Rules, stops: list[_Candidate], entries: list[_Candidate]
+) -> Iterator[tuple[_Candidate | None, tuple[_Candidate, ...]]]:
+    """The (stop, slid-in entries) choices rules S and X allow, in a fixed order.
+
+    Without a stop: every non-empty set of entries with at most one per surface
+    (rule X), by size and then in the order of the entries.  Then each stop
+    alone, or with entries when the rule set allows both.
+    """
+    for stop in [None, *stops] if rules.max_stops >= 1 else [None]:
+        if stop is not None and not rules.stop_with_entries:
+            if rules.max_new is None or rules.max_new >= 1:
+                yield stop, ()
+            continue
+        taken = {stop.element.exclusive} - {None} if stop is not None else set()
+        free = [i for i, c in enumerate(entries) if c.element.exclusive not in taken]
+        combos = _one_per_surface(entries, free)
+        combos.sort()
+        combos.sort(key=len)  # stable: by size, then in the order of the entries
+        for chosen in combos:
+            size = len(chosen) + (stop is not None)
+            if size == 0 or (rules.max_new is not None and size > rules.max_new):
+                continue
+            yield stop, tuple([entries[i] for i in chosen])
+
+
+def _one_per_surface(entries: list[_Candidate], indices: list[int]) -> list[tuple[int, ...]]:
+    """Every subset of ``indices`` with at most one entry per exclusive surface (rule X)."""
+    surfaces: dict[object, list[int]] = {}
+    for i in indices:
+        tag = entries[i].element.exclusive
+        surfaces.setdefault(tag if tag is not None else ("free", i), []).append(i)
+    options = [[(), *((i,) for i in members)] for members in surfaces.values()]
+    return [tuple(sorted(itertools.chain(*combo))) for combo in itertools.product(*options)]

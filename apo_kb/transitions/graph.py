@@ -180,7 +180,8 @@ def transition_table(enumeration: Enumeration, names: GroupNames | None = None) 
         buckets[key].append(r)
     cases = []
     for (initial, final, dims, rotation), realisations in sorted(buckets.items(), reverse=True):
-        example = min(realisations, key=_simplicity)
+        simplest = min(_simplicity_rank(r) for r in realisations)
+        example = min((r for r in realisations if _simplicity_rank(r) == simplest), key=_simplicity)
         need = enumeration.needs[(example.initial, example.final)]
         cases.append(
             TransitionCase(
@@ -209,10 +210,15 @@ _AXIS_MOTIONS = [(0, 0, -1), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0
 
 def _simplicity(r: Realisation) -> tuple[int, int, int, str]:
     """Prefer few contacts, then insertion downwards or along an axis, rotations, the rest."""
+    return (*_simplicity_rank(r), str(sorted(r.final)))
+
+
+def _simplicity_rank(r: Realisation) -> tuple[int, int, int]:
+    """:func:`_simplicity` without its last tie-break (the one that is costly to compute)."""
     if r.motion.kind == "rotation":
         motion = len(_AXIS_MOTIONS) + (0 if r.motion.sense > 0 else 1)
     elif r.motion.direction in _AXIS_MOTIONS:
         motion = _AXIS_MOTIONS.index(r.motion.direction)
     else:
         motion = len(_AXIS_MOTIONS) + 2
-    return (len(r.initial), len(r.final), motion, str(sorted(r.final)))
+    return (len(r.initial), len(r.final), motion)

@@ -123,21 +123,32 @@ def classify(
     With ``with_rotation=False`` (the translation-only analysis) the rotation is
     never observed.
     """
+    basis = observe_basis(initial, final)
+    return VisionNeed(
+        initial, final, basis, rotation_observed(initial, final, with_rotation), with_rotation
+    )
+
+
+def observe_basis(initial: ContactAnalysis, final: ContactAnalysis) -> FloatArray:
+    """Canonical orthonormal basis (rows) of ``L_initial ∩ K_final``; empty when none."""
     dim = observe_dimension(initial, final)
     if dim == 0:
-        basis = np.zeros((0, 3))
-    else:
-        k_final = final.translation.constraining
-        normals = initial.translation.unit_normals
-        if len(normals) == 0:
-            basis = k_final
-        else:
-            _, _, vt = np.linalg.svd(normals @ k_final.T)
-            null = vt[len(vt) - dim :]
-            basis = span_basis(null @ k_final, dim)
-    rotation = (
+        return np.zeros((0, 3))
+    k_final = final.translation.constraining
+    normals = initial.translation.unit_normals
+    if len(normals) == 0:
+        return k_final
+    _, _, vt = np.linalg.svd(normals @ k_final.T)
+    null = vt[len(vt) - dim :]
+    return span_basis(null @ k_final, dim)
+
+
+def rotation_observed(
+    initial: ContactAnalysis, final: ContactAnalysis, with_rotation: bool
+) -> bool:
+    """Whether the rotation goes from maintaining to constraining (and is analysed at all)."""
+    return (
         with_rotation
         and initial.rotation.kind == "maintaining"
         and final.rotation.kind == "constraining"
     )
-    return VisionNeed(initial, final, basis, rotation, with_rotation)
