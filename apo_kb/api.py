@@ -36,6 +36,7 @@ if TYPE_CHECKING:
     from apo_kb.models.contact_configuration import ContactConfiguration
     from apo_kb.planning.strategy import Strategy
     from apo_kb.sensing.outcome import Simulation
+    from apo_kb.sensor_geometry.scene import SceneGeometry
     from apo_kb.transitions.graph import TransitionTable
     from apo_kb.transitions.groups import GroupNames
     from apo_kb.transitions.vision import VisionNeed
@@ -124,10 +125,22 @@ def plan_all(
     """
     from apo_kb.instance import PlanningError
     from apo_kb.parallel import forked_map
+    from apo_kb.planning.strategy import plan as plan_strategy
+
+    geometries = _built_geometries(kb, instance_ids) if jobs > 1 else {}
 
     def one(instance_id: str) -> Strategy | PlanningError:
+        entry = kb.instances.get(instance_id)
+        geometry = geometries.get(entry.value.scene) if entry is not None else None
         try:
-            s = plan(kb, instance_id, scratch=scratch, sensor=sensor, evaluator=evaluator)
+            s = plan_strategy(
+                kb,
+                instance_id,
+                scratch=scratch,
+                sensor=sensor,
+                evaluator=evaluator,
+                geometry=geometry,
+            )
         except PlanningError as error:
             return error
         if jobs > 1:
@@ -135,6 +148,25 @@ def plan_all(
         return s
 
     return list(forked_map(one, instance_ids, jobs))
+
+
+def _built_geometries(kb: KnowledgeBase, instance_ids: Sequence[str]) -> dict[str, SceneGeometry]:
+    """The scene geometry of each instance's scene, built in this process before workers
+    fork (a worker that builds a ray caster can hang: :mod:`apo_kb.parallel`).  A scene
+    whose geometry cannot be built is left out: its instances report why when planned."""
+    from apo_kb.sensor_geometry.scene import SceneGeometryError, scene_geometry
+
+    built: dict[str, SceneGeometry] = {}
+    for instance_id in instance_ids:
+        entry = kb.instances.get(instance_id)
+        scene = entry.value.scene if entry is not None else None
+        if scene is None or scene in built or scene not in kb.scenes:
+            continue
+        try:
+            built[scene] = scene_geometry(kb, scene).build()
+        except SceneGeometryError:
+            continue
+    return built
 
 
 def simulate(

@@ -4,6 +4,14 @@ The work function is not sent to the workers: they inherit it by forking, with
 everything it refers to (a scene's ray caster, a knowledge base), so only the items and
 the results cross between processes and must pickle.  Where processes cannot be forked
 (not on Linux or macOS), the work runs in this process.
+
+The work must not build Embree scenes in the workers: Embree builds with TBB's worker
+threads, and a forked worker inherits TBB's locks in whatever state those threads held
+them at the fork, so a build there can wait forever (seen as a hang in the test suite,
+2026-12-17).  Callers build what the work needs before they map
+(:meth:`~apo_kb.sensor_geometry.scene.SceneGeometry.build`,
+:meth:`~apo_kb.sensing.lrf.SimulatedLRF.build`); a ray caster builds its scene when it is
+made (:class:`~apo_kb.sensor_geometry.scene.RayCaster`), and queries use no TBB threads.
 """
 
 from __future__ import annotations

@@ -6,10 +6,12 @@ import doctest
 import importlib
 import inspect
 import json
+import os
 import pkgutil
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -152,3 +154,26 @@ def test_the_cli_choice_lists_match_the_library() -> None:
 
     assert sorted(EVALUATORS) == list(EVALUATOR_NAMES)
     assert sorted(RULE_SETS) == list(RULE_SET_NAMES)
+
+
+def test_worker_processes_build_no_ray_casters(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Embree builds with TBB threads, which a forked worker cannot use safely (it can hang):
+    everything a worker casts rays at is built before the workers fork."""
+    from apo_kb.sensor_geometry.scene import RayCaster
+
+    parent, original = os.getpid(), RayCaster.__init__
+
+    def made_here_only(self: RayCaster, *args: Any, **kwargs: Any) -> None:
+        if os.getpid() != parent:
+            raise RuntimeError("a worker process built a ray caster")
+        original(self, *args, **kwargs)
+
+    monkeypatch.setattr(RayCaster, "__init__", made_here_only)
+    kb = apo_kb.load_catalog()
+    ids = sorted(kb.instances)
+    for scratch in (False, True):
+        results = apo_kb.plan_all(kb, ids, jobs=2, scratch=scratch)
+        assert len(results) == len(ids)
+    strategy = apo_kb.plan(kb, "block_into_hole_w20")
+    simulation = apo_kb.simulate(kb, strategy, trials=6, candidates=2, jobs=2)
+    assert simulation.to_dict()

@@ -72,6 +72,12 @@ class SimulatedLRF:
     def _casters(self) -> dict[str, RayCaster]:
         return {k: RayCaster(m, self.engine) for k, m in self.meshes.items()}
 
+    def build(self) -> None:
+        """Build the ray casters now (otherwise built at the first scan), so that worker
+        processes that inherit this simulator by forking only query them
+        (:mod:`apo_kb.parallel`)."""
+        _ = self._casters
+
     def first_hits(
         self,
         origins: FloatArray,

@@ -68,6 +68,7 @@ def run_trials(work: Work, numbers: Sequence[int], jobs: int = 1) -> Iterator[Tr
     """The results of trials ``numbers``, in that order, run in ``jobs`` worker processes
     (:func:`~apo_kb.parallel.forked_map`: they inherit the strategy and the scene's ray
     caster by forking, so only trial numbers and results cross between processes)."""
+    work.lrf.build()  # in this process: workers must not build Embree scenes
     yield from forked_map(partial(run_trial, work), numbers, jobs)
 
 

@@ -256,12 +256,18 @@ class RayCaster:
             from embreex import rtcore_scene
             from embreex.mesh_construction import TriangleMesh
 
-            self._scene = rtcore_scene.EmbreeScene()
+            scene = rtcore_scene.EmbreeScene()
             TriangleMesh(
-                scene=self._scene,
+                scene=scene,
                 vertices=(mesh.vertices - self.corner).astype(np.float32),
                 indices=np.asarray(mesh.faces, dtype=np.int32),
             )
+            # Embree builds its BVH on the first query, with TBB's worker threads.  Build it
+            # here, in the process that creates the caster: a forked worker process that
+            # builds one can hang in TBB, whose locks the fork copied while another thread
+            # held them (apo_kb.parallel).  Queries use no TBB threads.
+            scene.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32))
+            self._scene = scene
         else:
             self._trimesh = trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
 
@@ -360,6 +366,13 @@ class SceneGeometry:
     @cached_property
     def _caster(self) -> RayCaster:
         return RayCaster(self.combined[0], self.engine)
+
+    def build(self) -> SceneGeometry:
+        """Read the meshes and build the ray caster and the collision manager now (they are
+        otherwise built when first needed), and return this geometry.  Worker processes
+        that inherit it by forking then only query it (:mod:`apo_kb.parallel`)."""
+        _ = self._caster, self.collision
+        return self
 
     @property
     def warnings(self) -> list[str]:
