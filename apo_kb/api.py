@@ -119,7 +119,8 @@ def plan_all(
 ) -> list[Strategy | PlanningError]:
     """:func:`plan` for each task instance, in order, in ``jobs`` worker processes: each
     result is the strategy, or the :class:`~apo_kb.instance.PlanningError` that says why
-    the instance cannot be planned.  The strategies are the same for any ``jobs``, but
+    the instance cannot be planned.  Instances of one scene share its geometry, built
+    once.  The strategies are the same for any ``jobs``, but
     those planned in workers come back without their scene geometry (it does not cross
     processes): :func:`simulate` and the plan's figure need a strategy planned here.
     """
@@ -127,7 +128,7 @@ def plan_all(
     from apo_kb.parallel import forked_map
     from apo_kb.planning.strategy import plan as plan_strategy
 
-    geometries = _built_geometries(kb, instance_ids) if jobs > 1 else {}
+    geometries = _built_geometries(kb, instance_ids)  # once per scene, before any fork
 
     def one(instance_id: str) -> Strategy | PlanningError:
         entry = kb.instances.get(instance_id)

@@ -26,7 +26,14 @@ from apo_kb.contact.vectors import (
 )
 from apo_kb.tolerance import TOL
 
-__all__ = ["AnalysisBatch", "ContactAnalysis", "ContactSet", "analyse", "analyse_batch"]
+__all__ = [
+    "BATCH_ELEMENTS",
+    "AnalysisBatch",
+    "ContactAnalysis",
+    "ContactSet",
+    "analyse",
+    "analyse_batch",
+]
 
 FloatArray = NDArray[np.float64]
 Sextuplet = tuple[int, int, int, int, int, int]
@@ -119,6 +126,13 @@ def _rows(basis: FloatArray) -> list[list[float]]:
     return [[float(round(x, 15)) + 0.0 for x in row] for row in basis]
 
 
+BATCH_ELEMENTS = 1 << 21
+"""About how many numbers one array of a batch may hold: configurations of ``k`` contacts
+are analysed at most ``BATCH_ELEMENTS // k**3`` at a time (the products of ``k`` normals
+with their ``k (k - 1)`` candidate rays are the largest array), so that memory stays near
+16 MB per array however many configurations come in."""
+
+
 def analyse(contacts: ContactSet) -> ContactAnalysis:
     """Compute the sextuplet and the subspaces of a checked contact set."""
     return _analyse_arrays(
@@ -188,7 +202,8 @@ def analyse_batch(
     """Analyse many configurations at once: the same results as :func:`analyse` one by one.
 
     Configurations with the same number of contacts are analysed together as
-    arrays, which is much faster than one call each when there are many.
+    arrays (in chunks of at most :data:`BATCH_ELEMENTS` numbers), which is much faster
+    than one call each when there are many with few contacts each.
 
     Args:
         points: Per configuration, its ``(k, 3)`` contact points.
@@ -228,15 +243,18 @@ def analyse_batch(
     sextuplets = np.zeros((len(counts), 6), dtype=np.int64)
     exact = np.zeros(len(counts), dtype=bool)
     for k in np.unique(counts).tolist():
-        members = np.flatnonzero(counts == k)
-        rows = starts[members][:, None] + np.arange(k)
-        group = _analyse_arrays(flat_p[rows], flat_n[rows], axis, ref)
-        sextuplets[members, :3] = group.translation.triplets
-        sextuplets[members, 3:] = group.rotation.triplets
-        exact[members] = group.translation.exact & group.rotation.exact
-        group_of[members] = len(groups)
-        row_of[members] = np.arange(len(members))
-        groups.append(group)
+        same_count = np.flatnonzero(counts == k)
+        size = max(1, BATCH_ELEMENTS // max(k**3, 1))
+        for start in range(0, len(same_count), size):
+            members = same_count[start : start + size]
+            rows = starts[members][:, None] + np.arange(k)
+            group = _analyse_arrays(flat_p[rows], flat_n[rows], axis, ref)
+            sextuplets[members, :3] = group.translation.triplets
+            sextuplets[members, 3:] = group.rotation.triplets
+            exact[members] = group.translation.exact & group.rotation.exact
+            group_of[members] = len(groups)
+            row_of[members] = np.arange(len(members))
+            groups.append(group)
     return AnalysisBatch(sextuplets, exact, tuple(groups), group_of, row_of)
 
 

@@ -150,3 +150,17 @@ def test_the_contact_analysis_page_runs_as_doctests() -> None:
     page = Path(__file__).resolve().parents[2] / "docs" / "contact-analysis.md"
     result = doctest.testfile(str(page), module_relative=False)
     assert result.attempted >= 3 and result.failed == 0
+
+
+def test_a_batch_larger_than_one_chunk_gives_the_same_results() -> None:
+    """16 contacts each: BATCH_ELEMENTS // 16**3 configurations per chunk, and more here."""
+    from apo_kb.contact.analysis import BATCH_ELEMENTS
+
+    count = BATCH_ELEMENTS // 16**3 + 50
+    rng = np.random.default_rng(3)
+    shift = np.array([0.0, 0.0, 0.5])
+    normals = [rng.integers(-2, 3, size=(16, 3)).astype(float) + shift for _ in range(count)]
+    points = [rng.integers(-5, 6, size=(16, 3)).astype(float) for _ in range(count)]
+    batch = analyse_batch(points, normals)
+    for i in (0, count // 2, count - 1):
+        _same(batch[i], analyse(ContactSet.from_arrays(points[i], normals[i])))
