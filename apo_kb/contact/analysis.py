@@ -145,10 +145,13 @@ def analyse(contacts: ContactSet) -> ContactAnalysis:
 
 @dataclass(frozen=True, eq=False)
 class _Group:
-    """The analyses of the configurations of one batch that have the same contact count."""
+    """The analyses of one chunk of a batch's configurations with the same contact count."""
 
     translation: Cones
+    """Their translational parts."""
+
     rotation: Rotations
+    """Their rotational parts."""
 
     def item(self, row: int) -> ContactAnalysis:
         return ContactAnalysis(self.translation.item(row), self.rotation.item(row))
@@ -180,8 +183,13 @@ class AnalysisBatch:
     """``(n,)``: whether every decision for the configuration was exact."""
 
     _groups: tuple[_Group, ...]
+    """The chunks, each analysed at once."""
+
     _group_of: NDArray[np.int64]
+    """``(n,)``: the chunk of each configuration."""
+
     _row_of: NDArray[np.int64]
+    """``(n,)``: each configuration's row in its chunk."""
 
     def __len__(self) -> int:
         return len(self._group_of)
