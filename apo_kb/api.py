@@ -131,8 +131,7 @@ def plan_all(
     geometries = _built_geometries(kb, instance_ids)  # once per scene, before any fork
 
     def one(instance_id: str) -> Strategy | PlanningError:
-        entry = kb.instances.get(instance_id)
-        geometry = geometries.get(entry.value.scene) if entry is not None else None
+        geometry = geometries.get(instance_id)
         try:
             s = plan_strategy(
                 kb,
@@ -152,21 +151,26 @@ def plan_all(
 
 
 def _built_geometries(kb: KnowledgeBase, instance_ids: Sequence[str]) -> dict[str, SceneGeometry]:
-    """The scene geometry of each instance's scene, built in this process before workers
-    fork (a worker that builds a ray caster can hang: :mod:`apo_kb.parallel`).  A scene
-    whose geometry cannot be built is left out: its instances report why when planned."""
+    """Instance id → the geometry of its scene, built once per scene in this process, before
+    workers fork (a worker that builds a ray caster can hang: :mod:`apo_kb.parallel`).  An
+    instance whose scene's geometry cannot be built is left out: planning it says why."""
     from apo_kb.sensor_geometry.scene import SceneGeometryError, scene_geometry
 
+    scenes: dict[str, SceneGeometry | None] = {}
     built: dict[str, SceneGeometry] = {}
     for instance_id in instance_ids:
         entry = kb.instances.get(instance_id)
         scene = entry.value.scene if entry is not None else None
-        if scene is None or scene in built or scene not in kb.scenes:
+        if scene is None or scene not in kb.scenes:
             continue
-        try:
-            built[scene] = scene_geometry(kb, scene).build()
-        except SceneGeometryError:
-            continue
+        if scene not in scenes:
+            try:
+                scenes[scene] = scene_geometry(kb, scene).build()
+            except SceneGeometryError:
+                scenes[scene] = None
+        geometry = scenes[scene]
+        if geometry is not None:
+            built[instance_id] = geometry
     return built
 
 

@@ -24,6 +24,17 @@ RULE_SET_NAMES = (
 )
 
 
+def _jobs_option(p: argparse.ArgumentParser, shared: str) -> None:
+    """``--jobs N``: worker processes that share the command's ``shared`` (instances, trials)."""
+    p.add_argument(
+        "--jobs",
+        type=_bounded(*LIMITS_CLI["jobs"]),
+        default=None,
+        help=f"worker processes that share the {shared} (default: one per core); the output "
+        "does not depend on their number",
+    )
+
+
 def _bounded(low: int, high: int) -> Callable[[str], int]:
     """An argparse type: a whole number from ``low`` to ``high``."""
 
@@ -152,13 +163,7 @@ def parser() -> argparse.ArgumentParser:
         metavar="DIM=V1,V2,...",
         help="one instance: the feasible theta as dimension DIM takes each value",
     )
-    p.add_argument(
-        "--jobs",
-        type=_bounded(*LIMITS_CLI["jobs"]),
-        default=None,
-        help="worker processes that share the instances (default: one per core); the "
-        "output does not depend on their number",
-    )
+    _jobs_option(p, "instances")
     p.set_defaults(func=planning.cmd_plan)
 
     p = sub.add_parser("simulate", parents=[ops, cat, meshes], help=simulation.cmd_simulate.__doc__)
@@ -183,13 +188,7 @@ def parser() -> argparse.ArgumentParser:
         default=3,
         help="the chosen pose and this many minus one runners-up (default 3)",
     )
-    p.add_argument(
-        "--jobs",
-        type=_bounded(*LIMITS_CLI["jobs"]),
-        default=None,
-        help="worker processes that share the trials (default: one per core); the report "
-        "does not depend on their number",
-    )
+    _jobs_option(p, "trials")
     p.add_argument(
         "--first-trial",
         type=_bounded(*LIMITS_CLI["first_trial"]),

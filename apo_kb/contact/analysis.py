@@ -23,6 +23,7 @@ from apo_kb.contact.vectors import (
     as_directions,
     as_points,
     exact_integer_batch,
+    shaped_rows,
 )
 from apo_kb.tolerance import TOL
 
@@ -269,23 +270,15 @@ def analyse_batch(
 def _config_rows(values: ArrayLike, what: str, index: int) -> FloatArray:
     """One configuration's points or normals as ``(k, 3)`` floats (checked later, all at once)."""
     try:
-        array = np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError) as error:
-        raise DegenerateGeometryError(
-            f"configuration {index}: {what}s must be numbers: {error}",
-            code="non-finite",
-            field=what,
-        ) from error
-    if array.ndim == 2 and array.shape[1] == 3:
-        return array
-    if array.size == 0:
-        return np.zeros((0, 3))
-    if array.shape == (3,):
-        return array.reshape(1, 3)
-    raise DegenerateGeometryError(
-        f"configuration {index}: {what}s must be 3-vectors, got shape {array.shape}",
-        code="non-finite",
-        field=what,
+        return shaped_rows(values, what)
+    except DegenerateGeometryError as error:
+        raise _in_configuration(error, index) from error
+
+
+def _in_configuration(error: DegenerateGeometryError, index: int) -> DegenerateGeometryError:
+    """The same error, its message naming configuration ``index``."""
+    return DegenerateGeometryError(
+        f"configuration {index}: {error}", error.index, code=error.code, field=error.field
     )
 
 
@@ -303,14 +296,8 @@ def _checked(
         if error.index is None:
             raise
         config = int(np.searchsorted(np.cumsum(counts), error.index, side="right"))
-        within = error.index - int(counts[:config].sum())
-        bad = arrays[config][within].tolist()
-        raise DegenerateGeometryError(
-            f"configuration {config}: {what} {within} {_PROBLEMS[error.code]}: {bad}",
-            within,
-            code=error.code,
-            field=what,
-        ) from None
-
-
-_PROBLEMS = {"non-finite": "is not finite", "zero-vector": "is a zero vector"}
+        try:
+            check(arrays[config], what)  # the same problem, numbered within its configuration
+        except DegenerateGeometryError as own:
+            raise _in_configuration(own, config) from None
+        raise

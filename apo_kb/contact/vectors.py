@@ -28,6 +28,7 @@ __all__ = [
     "pair_indices",
     "primitive_integer_batch",
     "primitive_integer_rows",
+    "shaped_rows",
     "unit_rows",
 ]
 
@@ -64,6 +65,20 @@ class DegenerateGeometryError(ApoKbError, ValueError):
 
 
 def _as_rows(values: ArrayLike | Sequence[Sequence[float]], what: str) -> FloatArray:
+    array = shaped_rows(values, what)
+    if not np.isfinite(array).all():  # the common case costs one reduction
+        finite = np.asarray(np.isfinite(array).all(axis=1))
+        _reject_first(array, ~finite, what, "non-finite", "is not finite")
+    return array
+
+
+def shaped_rows(values: ArrayLike | Sequence[Sequence[float]], what: str) -> FloatArray:
+    """``values`` as a ``(k, 3)`` float array (one 3-vector is one row), not yet checked for
+    finiteness.
+
+    Raises:
+        DegenerateGeometryError: when ``values`` are not numbers or not 3-vectors.
+    """
     try:
         array = np.asarray(values, dtype=np.float64)
     except (TypeError, ValueError) as error:
@@ -78,9 +93,6 @@ def _as_rows(values: ArrayLike | Sequence[Sequence[float]], what: str) -> FloatA
         raise DegenerateGeometryError(
             f"{what}s must be 3-vectors, got shape {array.shape}", code="non-finite", field=what
         )
-    if not np.isfinite(array).all():  # the common case costs one reduction
-        finite = np.asarray(np.isfinite(array).all(axis=1))
-        _reject_first(array, ~finite, what, "non-finite", "is not finite")
     return array
 
 

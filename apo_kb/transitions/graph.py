@@ -180,8 +180,9 @@ def transition_table(enumeration: Enumeration, names: GroupNames | None = None) 
         buckets[key].append(r)
     cases = []
     for (initial, final, dims, rotation), realisations in sorted(buckets.items(), reverse=True):
-        simplest = min(_simplicity_rank(r) for r in realisations)
-        example = min((r for r in realisations if _simplicity_rank(r) == simplest), key=_simplicity)
+        ranked = [(_simplicity_rank(r), r) for r in realisations]
+        simplest = min(rank for rank, _ in ranked)
+        example = min((r for rank, r in ranked if rank == simplest), key=_simplicity)
         need = enumeration.needs[(example.initial, example.final)]
         cases.append(
             TransitionCase(
