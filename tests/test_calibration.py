@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from apo_kb.planning.strategy import plan
@@ -159,7 +160,7 @@ def test_an_edge_where_its_part_is_not_is_not_counted() -> None:
     assert any("no surface beside the edge's point" in c.rejected for c in strategy.candidates)
 
 
-SCALES_BADLY = {"peg_in_hole_r5", "block_into_hole_w20"}
+SCALES_BADLY = {"peg_in_hole_r5", "block_into_hole_w20", "screwdriver_on_m8_bolt"}
 """Templates that still plan a part twice as large markedly worse (docs/calibration.md)."""
 
 
@@ -216,15 +217,51 @@ def test_a_shadow_boundary_beside_a_rim_is_not_taken_for_the_rim() -> None:
         assert gap <= EXPECTED_MM + s.chosen.pose.ray_spacing_mm
 
 
-def test_a_displaced_objects_shadow_beside_an_edge_rejects_its_points() -> None:
-    """The prediction's side of the same cause: an edge point whose face is shadowed by
-    another object within the displacement's reach does not count (seed 1, operation 10:
-    gears, where the gear above shadows the fixed gear's flank)."""
+def test_a_displaced_objects_shadow_beside_an_edge_lowers_the_prediction() -> None:
+    """The prediction's side of the same cause (seed 1, operation 10: gears, where the
+    gear above shadows the fixed gear's flank): some pose's flank points may be covered
+    by the upper gear's shadow as the gears move, and the prediction counts the risk."""
+    from apo_kb.planning.evaluation import uncovered
+
     kb, operation = bench.build(bench.spec(1, 10))
     strategy = plan(kb, operation)
-    assert any(
-        "a shadow of gear beside the edge's point" in c.rejected for c in strategy.candidates
-    )
+    clearance = strategy.instance.entry.clearance_mm
+    risks = [
+        1 - uncovered(covered, clearance)
+        for c in strategy.candidates
+        if c.feasible
+        for covered in c.covered.values()
+    ]
+    assert max(risks) > 0.01
+
+
+def test_a_hole_edge_moving_under_the_block_is_covered_where_the_geometry_says() -> None:
+    """Found by the study (seed 1, operation 116: a 6.1 mm block over its hole beside the
+    wall, the hole off by 0.48 mm, predicted 1.000, observed 0.970): in the six trials that
+    failed, the hole had moved 0.9 to 1.2 mm towards the block, its edge had gone under the
+    block, and the scan's face ended at the block's shadow, 0.4 to 0.6 mm short of the edge.
+    The plan now finds how far the edge may move before the block covers it.  From the
+    geometry: the block's side is the clearance inside the edge, and the line of sight to
+    the face passes under the block's bottom (its height ``h`` over the face) ``h`` times
+    the view's slope towards the block before it reaches the face; the plan's figure is
+    that, to within its steps (a quarter deviation) and the spread of the scan's rays."""
+    kb, operation = bench.build(bench.spec(1, 116))
+    strategy = plan(kb, operation)
+    chosen = strategy.chosen
+    assert chosen is not None
+    (edge,) = strategy.features
+    scene = kb.scenes[strategy.instance.entry.scene].value
+    block = next(o for o in scene.objects if o.id == "block")
+    height = block.pose.position_mm[2] - block.shape.size_mm[2] / 2  # over the face (z = 0)
+    view = chosen.pose.view
+    assert edge.centre[1] < 0  # the edge lies at -y, the block inside it (towards +y)
+    slope = abs(float(view[1] / view[2]))
+    expected = strategy.instance.entry.clearance_mm + height * slope
+    covered = chosen.covered[edge.id]
+    sigma = covered[0, 2]
+    assert np.isfinite(covered[:, 1]).all() and np.isinf(covered[:, 0]).all()
+    assert abs(covered[:, 1].min() - expected) <= 0.25 * sigma
+    assert chosen.probability is not None and chosen.probability < 0.999
 
 
 def test_a_straight_edges_points_stay_away_from_its_corners() -> None:

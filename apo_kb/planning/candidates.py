@@ -31,8 +31,15 @@ from apo_kb.contact.vectors import cross
 from apo_kb.models.sensor import Sensor
 from apo_kb.planning.instantiate import Feasible
 from apo_kb.primitives import kind_of, samples
-from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, patch_margin, search_window
-from apo_kb.sensor_geometry.pose import Pose, pose, working_area
+from apo_kb.sensor_geometry.features import (
+    VERTICAL,
+    Errors,
+    PlannedFeature,
+    patch_margin,
+    relative_shift,
+    search_window,
+)
+from apo_kb.sensor_geometry.pose import Pose, pose, ray_step, working_area
 from apo_kb.sensor_geometry.samples import Samples
 from apo_kb.sensor_geometry.scene import SceneGeometry
 from apo_kb.tolerance import TOL
@@ -62,6 +69,20 @@ class Candidate:
 
     passing: dict[str, Samples] = field(default_factory=dict)
     """Feature id → its samples that pass every check (what the evaluation counts)."""
+
+    covered: dict[str, FloatArray] = field(default_factory=dict)
+    """Edge feature id → for each of its passing samples (rows, as in :attr:`passing`):
+    how far the edge may move relative to the other objects, towards its face and towards
+    the other side, before a displaced object's shadow covers the point (``inf``: not
+    within three deviations; :func:`_shadows_beside`), and the deviation of that
+    displacement.  Beyond it the scan shows the shadow's boundary for the edge, which
+    stays where it was while the edge moves on."""
+
+    misread: dict[str, FloatArray] = field(default_factory=dict)
+    """Edge feature id → for each of its passing samples (rows, as in :attr:`passing`):
+    how likely the measurement takes the first ray beyond the edge for the face's, and
+    the signed move of the edge point along the measured direction then
+    (:func:`_misreads`)."""
 
     probability: float | None = None
     """Predicted success probability (set by the evaluation)."""
@@ -102,6 +123,20 @@ class _Check:
     samples: Samples
     ok: NDArray[np.bool_]
     failures: list[str]
+    shadow_mm: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    """Per sample (edges only): how far the edge may move towards its face and towards
+    the other side before another object's shadow covers it (``inf``: not within three
+    deviations of the displacement)."""
+    shift_mm: FloatArray = field(default_factory=lambda: np.zeros(0))
+    """Per sample (edges only): the deviation of that displacement."""
+    misread: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    """Per sample (edges only): how likely the first ray beyond the edge is taken for the
+    face's, and how far along the measured direction that moves the edge point."""
+
+    def __post_init__(self) -> None:
+        n = len(self.ok)
+        self.shadow_mm, self.shift_mm = np.full((n, 2), math.inf), np.zeros(n)
+        self.misread = np.zeros((n, 2))
 
 
 def _local_checks(
@@ -141,20 +176,25 @@ def _local_checks(
 
 
 def _edges_on_surfaces(
-    checks: list[_Check], geometry: SceneGeometry, reach: float, bodies: Mapping[str, Set[str]]
+    checks: list[_Check],
+    geometry: SceneGeometry,
+    errors: tuple[Errors, Errors],
+    bodies: Mapping[str, Set[str]],
+    tolerances: Mapping[str, float],
 ) -> None:
     """An edge's sample counts only where its face is: of two laser rays aimed a small step
     to either side across the edge (``TOL.edge_probe``), one must end on a surface there.
     A ray to the edge itself may graze past its boundary, so it cannot tell.
 
-    And only where no shadow lies beside it on its face: the face is seen by the laser and
-    by the camera out to ``reach`` across the edge (how far the objects may move relative
-    to each other, :func:`~apo_kb.sensor_geometry.features.displacement_reach`).
-    Otherwise a displaced object's shadow can cover the edge, and the step the scan shows
-    beside it is the shadow's boundary, which the measurement takes for the edge (on a peg
-    over its hole, such points lay 0.25 mm off the rim on average).  The shadows of the
-    edge's own object (``bodies``: slot → the objects that move with it) move with the
-    edge, so they do not count."""
+    And how far it may move before another object's shadow covers it
+    (:func:`_shadows_beside`, with ``errors``: the environment object's and the
+    manipulated object's, and ``bodies``: slot → the objects that move with it): a
+    displaced object's shadow can cover the edge, and the step the scan shows there is the
+    shadow's boundary, which the measurement takes for the edge (on a peg over its hole,
+    such points lay 0.25 mm off the rim on average).  And how likely the measurement
+    takes the first ray beyond the edge for the face's (:func:`_misreads`, with
+    ``tolerances``: edge feature id → how far from its face a point counts as the
+    face's)."""
     parts = [
         (check, np.flatnonzero(check.ok))
         for check in checks
@@ -182,50 +222,143 @@ def _edges_on_surfaces(
             check.failures.append("no surface beside the edge's point: the part is not there")
         faces.append(sides)
         start += 2 * n
-    _shadows_beside(parts, faces, geometry, reach, bodies)
+    _shadows_beside(parts, faces, geometry, errors, bodies)
+    _misreads(parts, faces, geometry, tolerances)
+
+
+COVER_STEPS = tuple(0.25 * k for k in range(1, 13))
+"""How far to either side of an edge's point its face is checked for another object's
+shadow, in deviations of the objects' relative displacement there
+(:func:`~apo_kb.sensor_geometry.features.relative_shift`): every quarter deviation out
+to three."""
 
 
 def _shadows_beside(
     parts: list[tuple[_Check, NDArray[np.intp]]],
     faces: list[NDArray[np.bool_]],
     geometry: SceneGeometry,
-    reach: float,
+    errors: tuple[Errors, Errors],
     bodies: Mapping[str, Set[str]],
 ) -> None:
-    """Of the edge samples still counted, reject those whose face (the side of the edge
-    where the probe landed, ``faces``) is blocked from the laser or the camera at
-    ``reach`` across the edge by an object that does not move with the edge."""
+    """How far each counted edge sample may move before the shadow of an object that does
+    not move with the edge covers it (``check.shadow_mm``, one column per side).
+
+    The edge's face is the side of the edge where the probe landed (``faces``).  At each
+    of :data:`COVER_STEPS` deviations of the relative displacement along the sample's
+    measured direction (``errors``: the environment object's and the manipulated
+    object's, :func:`~apo_kb.sensor_geometry.features.relative_shift`) to either side of
+    the edge's point, a ray from the laser and one from the camera are cast to the point
+    of the face's plane that far across: on the face (where a displaced object's shadow
+    on the face beside the edge reaches the edge) and off it (where the edge itself is
+    when its object has moved that far the other way: under a block beside a hole's
+    edge, say).  The first step blocked on a side gives that side's distance, taken
+    midway to the step before it.  Shadows of the edge's own object (``bodies``) move
+    with it and do not count."""
+    steps = np.array(COVER_STEPS)
     origins, targets, owners = [], [], []
     for (check, idx), sides in zip(parts, faces, strict=True):
         p = check.candidate.pose
         for column, sign in enumerate((1.0, -1.0)):
-            keep = np.flatnonzero(sides[:, column] & check.ok[idx])
+            keep = idx[np.flatnonzero(sides[:, column] & check.ok[idx])]
+            moving = relative_shift(
+                check.samples.points[keep], check.samples.measures[keep], errors
+            )
+            keep, sigma = keep[moving > 0], moving[moving > 0]
+            points, measures = check.samples.points[keep], check.samples.measures[keep]
             if not len(keep):
                 continue
-            point = (
-                check.samples.points[idx[keep]] + sign * reach * check.samples.measures[idx[keep]]
-            )
-            for offset in (0.0, p.camera - p.origin):
-                origins.append(check.samples.origins[idx[keep]] + offset)
-                targets.append(point)
-                owners.append((check, idx[keep]))
+            check.shift_mm[keep] = sigma
+            for side, towards in enumerate((sign, -sign)):  # the face, then the edge's way
+                for k in steps:
+                    point = points + (towards * k * sigma)[:, None] * measures
+                    for offset in (0.0, p.camera - p.origin):
+                        origins.append(check.samples.origins[keep] + offset)
+                        targets.append(point)
+                        owners.append((check, keep, side, float(k)))
     if not origins:
         return
     o, t = np.concatenate(origins), np.concatenate(targets)
     length = np.linalg.norm(t - o, axis=1)
     hits, objects = geometry.first_hits(o, (t - o) / length[:, None])
     blocked = hits < length * (1 - TOL.visibility)
-    start = 0
-    for check, idx in owners:
+    start, half = 0, 0.5 * float(steps[0])
+    for check, keep, side, k in owners:
         own = bodies.get(check.feature.slot, frozenset())
-        for j in np.flatnonzero(blocked[start : start + len(idx)]):
-            if check.ok[idx[j]] and objects[start + j] not in own:
-                check.ok[idx[j]] = False
-                check.failures.append(
-                    f"a shadow of {objects[start + j]} beside the edge's point: a displaced "
-                    "object's shadow can cover the edge"
-                )
-        start += len(idx)
+        for j in np.flatnonzero(blocked[start : start + len(keep)]):
+            sample = int(keep[j])
+            distance = (k - half) * check.shift_mm[sample]
+            if objects[start + j] not in own and distance < check.shadow_mm[sample, side]:
+                check.shadow_mm[sample, side] = distance
+        start += len(keep)
+
+
+def _misreads(
+    parts: list[tuple[_Check, NDArray[np.intp]]],
+    faces: list[NDArray[np.bool_]],
+    geometry: SceneGeometry,
+    tolerances: Mapping[str, float],
+) -> None:
+    """How likely the measurement takes the first laser ray beyond each edge sample for a
+    point of the edge's face, and how far that moves the edge point (``check.misread``).
+
+    The measurement finds an edge where a laser line leaves its face: a point counts as the
+    face's within a tolerance of its plane (``tolerances``).  Beyond a hole's rim the next
+    ray meets the hole's far wall a little below the rim, and where that is within the
+    tolerance, the wall's point is taken for the face's: the edge point moves one ray step
+    on, into the hole (on a peg's hole, its far side's points lay 0.03 mm inside the rim
+    on average).  The first ray beyond the edge falls a uniform fraction of a step past it
+    (where the rays fall along the slit is random), so it is taken for the face's with
+    probability ``min(1, t / d)``: ``t`` the tolerance, ``d`` how far from the face's
+    plane a ray one whole step beyond the edge ends (cast here, with the camera's line of
+    sight to where it ends; none when it ends nowhere or unseen)."""
+    origins, targets, cameras, owners = [], [], [], []
+    for (check, idx), sides in zip(parts, faces, strict=True):
+        tolerance = tolerances.get(check.feature.id)
+        one_side = sides[:, 0] != sides[:, 1]
+        keep = idx[one_side & check.ok[idx]]
+        if tolerance is None or not len(keep):
+            continue
+        face_sign = np.where(sides[one_side & check.ok[idx], 0], 1.0, -1.0)
+        s, p = check.samples, check.candidate.pose
+        step = ray_step(s.points[keep], s.origins[keep], s.normals[keep], p)
+        towards = np.einsum("ij,ij->i", step, s.measures[keep])
+        step = step * np.where(towards * face_sign > 0, -1.0, 1.0)[:, None]
+        beyond = s.points[keep] + step
+        origins.append(s.origins[keep])
+        targets.append(beyond)
+        cameras.append(s.origins[keep] + (p.camera - p.origin))
+        owners.append((check, keep, step, tolerance))
+    if not origins:
+        return
+    o, t = np.concatenate(origins), np.concatenate(targets)
+    direction = (t - o) / np.linalg.norm(t - o, axis=1)[:, None]
+    hits, _ = geometry.first_hits(o, direction)
+    found = np.isfinite(hits)
+    ends = o + direction * np.where(found, hits, 0.0)[:, None]
+    camera = np.concatenate(cameras)
+    sight = ends - camera
+    length = np.maximum(np.linalg.norm(sight, axis=1), TOL.length)
+    seen, _ = geometry.first_hits(camera, sight / length[:, None])
+    found &= seen >= length * (1 - TOL.visibility)
+    start = 0
+    for check, keep, step, tolerance in owners:
+        n = len(keep)
+        f = check.feature
+        normal = check.samples.normals[keep]
+        depth = np.abs(np.einsum("ij,ij->i", ends[start : start + n] - f.centre, normal))
+        chance = np.where(
+            found[start : start + n], np.minimum(1.0, tolerance / np.maximum(depth, TOL.length)), 0
+        )
+        shift = np.einsum("ij,ij->i", step, check.samples.measures[keep])
+        check.misread[keep] = np.column_stack([chance, shift])
+        start += n
+
+
+def _covered(check: _Check) -> FloatArray:
+    """For each passing sample (rows): how far it may move towards its face and towards the
+    other side before a shadow covers it (``inf``: not within three deviations), and the
+    deviation of that displacement."""
+    return np.column_stack([check.shadow_mm[check.ok], check.shift_mm[check.ok]])
 
 
 def _lines_of_sight(checks: list[_Check], geometry: SceneGeometry, who: str) -> None:
@@ -294,16 +427,20 @@ def candidates(
     reach: float = 0.0,
     bodies: Mapping[str, Set[str]] | None = None,
     own: Mapping[str, float] | None = None,
+    errors: tuple[Errors, Errors] = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
+    tolerances: Mapping[str, float] | None = None,
 ) -> list[Candidate]:
     """Every candidate pose of the feasible set, checked (the functions named are in
     :mod:`apo_kb.sensor_geometry.features`).  ``reach`` is how far the objects may move
-    relative to each other (``displacement_reach``): how far beside an edge its face must
-    be free of the shadows of objects that do not move with it (``bodies``: slot → the
-    objects bound to it and those they carry), and, with the search margin, the
+    relative to each other (``displacement_reach``): with the search margin, the
     measurement's search window (``search_window``), which shrinks the part of a planar
     face whose points count (``face_patch``).  ``own``: feature id → how far its object's
     errors may move it (``feature_reaches``), which trims a straight edge's ends and a
-    small face's boundary."""
+    small face's boundary.  ``errors``: the environment object's and the manipulated
+    object's (``object_errors``), by which an edge moves relative to the shadows of the
+    objects that do not move with it (``bodies``: slot → the objects bound to it and those
+    they carry).  ``tolerances``: edge feature id → how far from its face a point counts
+    as the face's (``primitives.face_tolerances``), for the edge's misreads."""
     window = search_window(reach)
     target = np.mean([f.centre for f in features], axis=0)
     thetas = azimuths(*feasible.theta_deg, THETA_STEP_DEG)
@@ -326,10 +463,13 @@ def candidates(
                 _local_checks(f, c, sensor, window, (own or {}).get(f.id, 0.0)) for f in features
             ]
     _lines_of_sight(checks, geometry, "laser")
-    _edges_on_surfaces(checks, geometry, reach, bodies or {})
+    _edges_on_surfaces(checks, geometry, errors, bodies or {}, tolerances or {})
     _lines_of_sight(checks, geometry, "camera")
     for check in checks:
         c, f = check.candidate, check.feature
+        if kind_of(f).is_edge:
+            c.covered[f.id] = _covered(check)
+            c.misread[f.id] = check.misread[check.ok]
         count = int(check.ok.sum())
         c.passing[f.id] = check.samples.subset(check.ok)
         if count < f.min_points and not c.rejected:

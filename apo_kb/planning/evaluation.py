@@ -5,12 +5,21 @@ The model (docs/planning.md):
 * **What a scan measures.**  An edge gives one edge point where each laser plane of the
   scan crosses it; a face, the rays of each plane's crossing with it
   (:func:`apo_kb.planning.candidates.samples`).  Only samples that pass the candidate's
-  checks count.  A sample measures one direction ``m`` (across a
-  straight edge, radial on a circle or cylinder, the normal of a plane) with variance
-  ``σ² = (σ_range (v·m))² + (s·m)² (σ_lateral² + h² / 12)`` — ``v`` the laser
-  ray, ``s`` the slit, and, for edge points only, ``h`` the spacing of
-  the laser's rays where it meets the surface (an edge lies somewhere between two rays:
-  a uniform error over ``h``).
+  checks count.  A sample measures one direction ``m`` (across a straight edge, radial
+  on a circle or cylinder, the normal of a plane).  A face's sample
+  is a measured point: its error has the variance ``σ² = (σ_range (v·m))² +
+  (σ_lateral (s·m))²`` — ``v`` the laser ray, ``s`` the slit.  An edge's sample is the
+  midpoint of the face's last point and where the next ray meets the face's plane
+  (:func:`~apo_kb.sensing.events.face_events`): half the point's error, an error uniform
+  over the rays' step on the face (``h_m``, :func:`~apo_kb.sensor_geometry.pose.
+  ray_step` along ``m``), and a misread: with the chance ``q`` that the next ray's point
+  counts as the face's, the point moves one step on (``s_m``,
+  :attr:`~apo_kb.planning.candidates.Candidate.misread`).  So its error has the mean
+  ``q s_m`` and the variance ``σ² / 4 + h_m² / 12 + q (1 − q) s_m²``.
+* **The fits.**  Each feature is fitted as the measurement fits it (:func:`fitted`):
+  every measured point weighs the same, and the fit reports what its kind reports (a
+  line's offset and, where it fixes the rotation, its angle; a plane's offset; a
+  circle's centre), with the covariance its residuals claim.
 * **The unknowns** of each observed object are its displacement in the DOFs to observe
   and, when observed, its rotation ``θ`` about the vertical.  A sample at ``p`` measuring
   ``m`` gives the row ``[Q m, m · (z × p)]`` (a point off the axis sees the rotation as a
@@ -20,14 +29,23 @@ The model (docs/planning.md):
   localisation error (``object_position_sigma_mm`` per horizontal axis,
   ``object_rotation_sigma_deg``), the manipulated object within the robot's error
   (``robot_position_sigma_mm`` per axis, ``σ_robot / lever`` in rotation).  Each object's
-  measurements update its prior (:func:`fuse`, the linear-Gaussian update), so what the
-  features do not fix keeps its prior.  The simulated execution estimates with the same
-  priors and the same update.
-* The relative covariance adds both objects' posteriors and the robot's error for the
-  correcting motion.  With clearance ``c`` per side, ``P = ∏_j erf(c / (√2 σ_j))`` over
-  the observed directions, times ``erf((c / lever) / (√2 σ_θ))`` when the rotation is
-  observed (the independent form; ``joint-probability`` integrates the correlated
-  translational Gaussian by a seeded Monte Carlo).
+  fits update its prior (:func:`fuse`, the linear-Gaussian update, weighing each fit by
+  the covariance it claims), so what the features do not fix keeps its prior.  The
+  simulated execution estimates with the same priors and the same update.  The
+  estimate's error has the covariance ``(I − K R) P₀ (I − K R)ᵀ + K C Kᵀ`` (``K`` the
+  gain, ``R`` the fits' rows, ``P₀`` the prior, ``C`` the fits' errors' covariance) and
+  the mean ``K β`` (``β`` the fits' errors' mean).
+* The relative covariance adds both objects' errors and the robot's error for the
+  correcting motion; the relative mean ``μ`` is the environment's less the manipulated
+  object's.  With clearance ``c`` per side, ``P = ∏_j P(|μ_j + e_j| ≤ c)`` over the
+  observed directions (``erf(c / (√2 σ_j))`` when ``μ_j = 0``), times the rotation's
+  ``P(|μ_θ + e_θ| ≤ c / lever)`` when the rotation is observed (the independent form;
+  ``joint-probability`` integrates the correlated translational Gaussian by a seeded
+  Monte Carlo).
+* That is multiplied by the probability that every fit gets its points
+  (:mod:`apo_kb.planning.coverage`) and that no other object's shadow moves an edge's
+  estimate beyond the clearance (:func:`uncovered`; which exposed edge points to use is
+  chosen by :func:`predict`).
 
 Evaluators are pluggable (:data:`EVALUATORS`): ``success-probability``
 (default), ``joint-probability``, and ``accuracy`` (the smallest predicted
@@ -43,6 +61,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg import block_diag
+from scipy.special import ndtr
 
 from apo_kb.contact.subspace import float_rank, span_basis
 from apo_kb.models.sensor import Sensor
@@ -52,17 +72,21 @@ from apo_kb.planning.coverage import enough_points
 from apo_kb.primitives import kind_of
 from apo_kb.primitives.rows import direction_rows
 from apo_kb.sensor_geometry.features import PlannedFeature, object_errors
+from apo_kb.sensor_geometry.pose import ray_step
 from apo_kb.tolerance import TOL
 
 __all__ = [
     "EVALUATORS",
     "Context",
+    "Fitted",
     "Prediction",
+    "fitted",
     "fuse",
     "predict",
     "priors",
     "sample_rows",
     "success_probability",
+    "uncovered",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -116,32 +140,141 @@ class Prediction:
 
     probability: float
     """Predicted success probability (independent form): the insertion's, times
-    :attr:`enough_points`."""
+    :attr:`enough_points` and :attr:`uncovered`."""
 
     enough_points: float = 1.0
     """Probability that every feature's fit gets the points it needs
     (:mod:`apo_kb.planning.coverage`)."""
 
+    uncovered: float = 1.0
+    """Probability that no displaced object's shadow moves the estimate beyond the
+    clearance (:func:`uncovered`)."""
 
-def sample_rows(f: PlannedFeature, c: Candidate, ctx: Context) -> tuple[FloatArray, FloatArray]:
-    """Rows (one per passing sample) and their variances: what the scan at ``c`` tells
-    about ``f``'s object."""
+    bias: FloatArray | None = None
+    """Mean of the relative error's estimate in the observed DOFs, then the rotation
+    (edge points' misreads, :attr:`~apo_kb.planning.candidates.Candidate.misread`)."""
+
+
+def sample_rows(
+    f: PlannedFeature, c: Candidate, ctx: Context
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """What the scan at ``c`` tells about ``f``'s object: rows (one per passing sample),
+    their errors' variances and means, and the measured points each stands for."""
     s = c.passing.get(f.id)
     dim = len(ctx.observe) + (1 if ctx.rotation else 0)
     if s is None or not len(s.points):
-        return np.zeros((0, dim)), np.zeros(0)
+        return np.zeros((0, dim)), np.zeros(0), np.zeros(0), np.zeros(0)
     p, noise = c.pose, ctx.sensor.noise
     rays = s.points - s.origins
-    depth = rays @ p.view
     unit = rays / np.linalg.norm(rays, axis=1)[:, None]
     along = s.measures @ p.slit
-    lateral = noise.sigma_lateral_mm**2 * np.ones(len(s.points))
-    if kind_of(f).is_edge:  # where the edge falls between two rays
-        lateral = lateral + (p.ray_spacing_mm * depth / p.standoff_mm) ** 2 / 12
     var = (noise.sigma_range_mm * np.einsum("ij,ij->i", unit, s.measures)) ** 2
-    var = var + along**2 * lateral
+    var = var + (along * noise.sigma_lateral_mm) ** 2
+    mean = np.zeros(len(s.points))
+    if kind_of(f).is_edge:
+        # the midpoint of the face's last point and where the next ray meets the face's
+        # plane: half the point's error, uniform over the rays' step on the face, and one
+        # step on where the next ray's point is taken for the face's (a misread)
+        step = np.einsum("ij,ij->i", ray_step(s.points, s.origins, s.normals, p), s.measures)
+        chance, shift = c.misread[f.id].T if f.id in c.misread else (mean, mean)
+        var = var / 4 + step**2 / 12 + chance * (1 - chance) * shift**2
+        mean = chance * shift
     rows = direction_rows(s.measures, s.points, ctx.observe, ctx.rotation)
-    return rows, np.maximum(var, TOL.round_off) / s.weight
+    return rows, np.maximum(var, TOL.round_off) / s.weight, mean, s.weight
+
+
+@dataclass(frozen=True)
+class Fitted:
+    """What one feature's fit gives its object's estimate, as the measurement fits it."""
+
+    rows: FloatArray
+    """What the fit's parameters are, in the object's unknowns (rows)."""
+
+    claimed: FloatArray
+    """The covariance the fit claims for them (from its residuals), by which the estimate
+    weighs them."""
+
+    covariance: FloatArray
+    """The covariance of their errors."""
+
+    bias: FloatArray
+    """The mean of their errors."""
+
+
+def fitted(
+    rows: FloatArray,
+    variances: FloatArray,
+    means: FloatArray,
+    weights: FloatArray,
+    reported: FloatArray | None = None,
+) -> Fitted:
+    """One feature's least-squares fit to its points, as the simulated measurement makes
+    it (:mod:`apo_kb.primitives.fits`): every measured point weighs the same, whatever
+    its error (a sample weighs the points it stands for, ``weights``), and the fit claims
+    the covariance its residuals give, ``σ² (JᵀJ)⁻¹`` with ``σ² = RSS / (n − p)``.
+
+    The fit reports the parameters ``reported`` (rows in the object's unknowns; default
+    every direction the samples' ``rows`` span), as the feature's kind does
+    (:meth:`~apo_kb.primitives.base.Primitive.rows`: a plane's offset at its points'
+    centroid, not its tilt).  What else the samples' rows vary by, the fit takes up in
+    parameters it does not report (a plane's tilt, a line's direction), and they weigh
+    nothing.  With the samples' errors' ``variances`` and ``means``, the reported
+    parameters' errors have the covariance ``G Σ Gᵀ`` and the mean ``G μ`` (``G`` their
+    rows of the least-squares solution), and the claim is taken at the expected
+    residuals.  Until 2026-12-17 the prediction weighed each sample by its own variance
+    (the best linear estimate) and credited a face with the rotation its points' spread
+    shows, neither of which the measurement does (cause 15 in docs/calibration.md).
+
+    Example:
+        >>> f = fitted(np.array([[1.0], [1.0]]), np.array([0.01, 0.04]), np.zeros(2),
+        ...            np.ones(2))
+        >>> round(float(f.covariance[0, 0]), 6), round(float(f.claimed[0, 0]), 6)
+        (0.0125, 0.0125)
+    """
+    scale = float(np.abs(rows).max(initial=0.0))
+    if reported is None:
+        reported = _span(rows, scale)
+    design = rows @ np.linalg.pinv(reported)  # the reported parameters' columns
+    rest = _span((rows - design @ reported).T, scale)  # what else the rows vary by
+    design = np.column_stack([design, rest.T]) if len(rest) else design
+    w = np.sqrt(weights)
+    solve = np.linalg.pinv(design * w[:, None]) * w  # every parameter from the values
+    keep = solve[: len(reported)]
+    covariance = keep @ (variances[:, None] * keep.T)
+    bias = keep @ means
+    inverse = np.linalg.pinv((design * w[:, None]).T @ (design * w[:, None]))
+    hat = np.einsum("ij,ji->i", design * w[:, None], solve / w)  # leverage of each sample
+    ray = weights * variances  # one measured point's variance
+    residual = float(((weights - hat) * ray).sum())
+    projected = means * w - (design * w[:, None]) @ (solve @ means)
+    residual += float(projected @ projected)
+    dof = max(float(weights.sum()) - np.linalg.matrix_rank(design), 1.0)
+    claimed = residual / dof * inverse[: len(reported), : len(reported)]
+    # as the fits do, no claim is below round-off (a fit through just enough points has no
+    # residuals)
+    claimed = claimed + np.eye(len(reported)) * TOL.round_off
+    return Fitted(reported, claimed, covariance, bias)
+
+
+def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
+    """:func:`fitted` for feature ``f`` at ``c``, reporting what its kind's fit reports."""
+    rows, variances, means, weights = sample_rows(f, c, ctx)
+    kind = kind_of(f)
+    s = c.passing.get(f.id)
+    if s is None or not len(s.points):
+        return fitted(rows, variances, means, weights)
+    at = f.centre if kind.fit_at_centre else weights @ s.points / weights.sum()
+    return fitted(rows, variances, means, weights, kind.rows(f, ctx.observe, ctx.rotation, at))
+
+
+def _span(rows: FloatArray, scale: float) -> FloatArray:
+    """An orthonormal basis (rows) of the directions ``rows`` span, beyond round-off of
+    ``scale``."""
+    if not rows.size:
+        return np.zeros((0, rows.shape[1]))
+    _, singular, vt = np.linalg.svd(rows, full_matrices=False)
+    rank = int((singular > TOL.zero * max(scale, 1.0)).sum())
+    return np.asarray(vt[:rank], dtype=np.float64)
 
 
 def fuse(prior: FloatArray, rows: FloatArray, noise: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -186,32 +319,76 @@ def _with_rotation(translation: FloatArray, variance: float) -> FloatArray:
     return out
 
 
-def _inside(half_width: float, sigma: float) -> float:
-    """Probability that a zero-mean Gaussian error of ``sigma`` is within ``±half_width``."""
-    return math.erf(half_width / (math.sqrt(2) * sigma)) if sigma > 0 else 1.0
-
-
-def _rotation_inside(ctx: Context, sigma_rad: float) -> float:
-    """Probability that the rotation error is within the clearance over the lever."""
-    return _inside(ctx.clearance_mm / (ctx.lever_mm or 1.0), sigma_rad)
+def _inside(half_width: float, sigma: float, mean: float = 0.0) -> float:
+    """Probability that a Gaussian error of ``sigma`` about ``mean`` is within
+    ``±half_width``."""
+    if sigma <= 0:
+        return 1.0 if abs(mean) <= half_width else 0.0
+    scale = math.sqrt(2) * sigma
+    return 0.5 * (math.erf((half_width - mean) / scale) + math.erf((half_width + mean) / scale))
 
 
 def predict(c: Candidate, ctx: Context) -> Prediction:
-    """Predicted errors and success probability of one feasible candidate."""
+    """Predicted errors and success probability of one feasible candidate, with the edge
+    points a shadow may cover chosen: narrows ``c.passing`` (and ``c.covered`` and
+    ``c.misread``) to them.
+
+    An edge point that a displaced object's shadow may cover adds to the estimate and
+    adds the risk of the shadow's boundary taken for the edge (:func:`uncovered`).  So for
+    each edge feature with such points, the most exposed are left out, one more at a
+    time while the feature keeps its ``min_points``, and the subset predicted best is
+    kept; the measurement then expects the edge only at the points kept."""
+    best = _predict(c, ctx)
+    for f in ctx.features:
+        covered = c.covered.get(f.id)
+        if covered is None or not np.isfinite(covered[:, :2]).any():
+            continue
+        passing, misread = c.passing[f.id], c.misread[f.id]
+        choice = (passing, covered, misread)
+        order = np.argsort(-_tails(covered, ctx.clearance_mm), kind="stable")
+        exposed = int(np.isfinite(covered[:, :2]).any(axis=1).sum())
+        for dropped in range(1, min(exposed, len(order) - f.min_points) + 1):
+            keep = np.ones(len(order), dtype=bool)
+            keep[order[:dropped]] = False
+            subset = (passing.subset(keep), covered[keep], misread[keep])
+            c.passing[f.id], c.covered[f.id], c.misread[f.id] = subset
+            trial = _predict(c, ctx)
+            if trial.probability > best.probability:
+                best, choice = trial, subset
+        c.passing[f.id], c.covered[f.id], c.misread[f.id] = choice
+    return best
+
+
+def _predict(c: Candidate, ctx: Context) -> Prediction:
+    """Predicted errors and success probability of one feasible candidate, as it is."""
     k = len(ctx.observe)
     env, robot = priors(ctx.uncertainty, ctx.observe, ctx.rotation, ctx.lever_mm)
     total = robot.copy()  # the correcting motion
+    bias = np.zeros(len(robot))  # the estimate's mean error (environment minus manipulated)
     slots = {f.slot for f in ctx.features}
     for slot in sorted(slots):
-        parts = [sample_rows(f, c, ctx) for f in ctx.features if f.slot == slot]
-        rows = np.concatenate([r for r, _ in parts])
-        variances = np.concatenate([v for _, v in parts])
-        total += fuse(robot if slot == ctx.manipulated else env, rows, np.diag(variances))[1]
+        fits = [_fitted(f, c, ctx) for f in ctx.features if f.slot == slot]
+        rows = np.concatenate([f.rows for f in fits])
+        claimed = block_diag(*[f.claimed for f in fits])
+        covariance = block_diag(*[f.covariance for f in fits])
+        prior = robot if slot == ctx.manipulated else env
+        # the estimate weighs the fits by what they claim; its error is what they give
+        gain, _ = fuse(prior, rows, claimed)
+        keep = np.eye(len(prior)) - gain @ rows
+        total += keep @ prior @ keep.T + gain @ covariance @ gain.T
+        bias += (-1.0 if slot == ctx.manipulated else 1.0) * (
+            gain @ np.concatenate([f.bias for f in fits])
+        )
     if ctx.manipulated not in slots:
         total += robot  # the manipulated object is where the robot thinks it is
     sigma = [math.sqrt(max(float(total[j, j]), 0.0)) for j in range(k)]
     enough = math.prod(_enough(f, c, ctx) for f in ctx.features)
-    probability = success_probability(total, k, ctx.clearance_mm, ctx.lever_mm) * enough
+    uncovered_ = math.prod(
+        uncovered(c.covered.get(f.id, np.zeros((0, 3))), ctx.clearance_mm) for f in ctx.features
+    )
+    probability = (
+        success_probability(total, k, ctx.clearance_mm, ctx.lever_mm, bias) * enough * uncovered_
+    )
     sigma_rot = math.sqrt(max(float(total[k, k]), 0.0)) if ctx.rotation else None
     return Prediction(
         sigma,
@@ -219,7 +396,38 @@ def predict(c: Candidate, ctx: Context) -> Prediction:
         total[:k, :k],
         probability,
         enough,
+        uncovered_,
+        bias,
     )
+
+
+def uncovered(covered: FloatArray, clearance_mm: float) -> float:
+    """Probability that a shadow does not move an edge's estimate beyond the clearance.
+
+    ``covered`` holds the edge's points that a displaced object's shadow may cover
+    (:attr:`~apo_kb.planning.candidates.Candidate.covered`): how far the edge may move
+    towards its face (``d₁``) or the other way (``d₂``) relative to the other objects
+    before the shadow covers the point, and the deviation ``σ`` of that displacement.
+    Beyond it, the scan shows the shadow's boundary, which stays where it was while the
+    edge moves on, so the estimate lags the edge by what the displacement goes beyond it,
+    and the insertion fails where the lag passes the clearance ``c``: with probability
+    ``(1 - Φ((d₁ + c) / σ)) + (1 - Φ((d₂ + c) / σ))``.  The edge's points move together
+    (the same displacement covers them in turn), so the point most exposed counts.
+
+    Example:
+        >>> round(uncovered(np.array([[math.inf, 0.6, 0.5]]), 0.4), 4)
+        0.9772
+    """
+    if not len(covered):
+        return 1.0
+    return max(0.0, 1.0 - float(_tails(covered, clearance_mm).max()))
+
+
+def _tails(covered: FloatArray, clearance_mm: float) -> FloatArray:
+    """Per point of :func:`uncovered`: the chance that a shadow moves the estimate beyond
+    the clearance."""
+    sigma = np.maximum(covered[:, 2:3], TOL.length)
+    return np.asarray(ndtr(-(covered[:, :2] + clearance_mm) / sigma).sum(axis=1))
 
 
 def _enough(f: PlannedFeature, c: Candidate, ctx: Context) -> float:
@@ -230,17 +438,24 @@ def _enough(f: PlannedFeature, c: Candidate, ctx: Context) -> float:
 
 
 def success_probability(
-    covariance: FloatArray, translations: int, clearance_mm: float, lever_mm: float | None
+    covariance: FloatArray,
+    translations: int,
+    clearance_mm: float,
+    lever_mm: float | None,
+    mean: FloatArray | None = None,
 ) -> float:
-    """``∏ erf(c / (√2 σ_j))`` over the first ``translations`` DOFs of a zero-mean relative
-    error, times the rotation's factor when the covariance has a rotation row after them."""
+    """``∏ P(|e_j| ≤ c)`` over the first ``translations`` DOFs of a Gaussian relative
+    error of ``covariance`` about ``mean`` (zero when not given; ``erf(c / (√2 σ_j))``
+    then), times the rotation's factor when the covariance has a rotation row after
+    them."""
+    mu = np.zeros(len(covariance)) if mean is None else mean
     p = math.prod(
-        _inside(clearance_mm, math.sqrt(max(float(covariance[j, j]), 0.0)))
+        _inside(clearance_mm, math.sqrt(max(float(covariance[j, j]), 0.0)), float(mu[j]))
         for j in range(translations)
     )
     if len(covariance) > translations:
         sigma = math.sqrt(max(float(covariance[translations, translations]), 0.0))
-        p *= _inside(clearance_mm / (lever_mm or 1.0), sigma)
+        p *= _inside(clearance_mm / (lever_mm or 1.0), sigma, float(mu[translations]))
     return p
 
 
@@ -251,16 +466,22 @@ def _success(c: Candidate, ctx: Context, p: Prediction) -> float:
 def _joint(c: Candidate, ctx: Context, p: Prediction) -> float:
     if not p.sigma_mm:
         return p.probability
+    k = len(p.sigma_mm)
+    mean = np.zeros(k + 1) if p.bias is None else p.bias
     rotation = (
         1.0
         if p.sigma_rotation_deg is None
-        else _rotation_inside(ctx, math.radians(p.sigma_rotation_deg))
+        else _inside(
+            ctx.clearance_mm / (ctx.lever_mm or 1.0),
+            math.radians(p.sigma_rotation_deg),
+            float(mean[k]),
+        )
     )
     samples = np.random.default_rng(0).multivariate_normal(
-        np.zeros(len(p.sigma_mm)), p.covariance, MONTE_CARLO_SAMPLES
+        mean[:k], p.covariance, MONTE_CARLO_SAMPLES
     )
     inside = float((np.abs(samples) <= ctx.clearance_mm).all(axis=1).mean())
-    return inside * rotation * p.enough_points
+    return inside * rotation * p.enough_points * p.uncovered
 
 
 def _accuracy(c: Candidate, ctx: Context, p: Prediction) -> float:

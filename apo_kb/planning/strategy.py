@@ -23,8 +23,8 @@ from apo_kb.planning.candidates import Candidate, candidates
 from apo_kb.planning.evaluation import EVALUATORS, Context, observe_basis, predict
 from apo_kb.planning.instantiate import Feasible, bind_templates
 from apo_kb.planning.scratch import scratch_feasible, select
-from apo_kb.primitives import feature_reaches
-from apo_kb.sensor_geometry.features import PlannedFeature, displacement_reach
+from apo_kb.primitives import face_tolerances, feature_reaches
+from apo_kb.sensor_geometry.features import PlannedFeature, displacement_reach, object_errors
 from apo_kb.sensor_geometry.scene import SceneGeometry, SceneGeometryError, scene_geometry
 from apo_kb.tolerance import TOL
 
@@ -251,8 +251,27 @@ def _evaluate(strategy: Strategy, sensor: Sensor, geometry: SceneGeometry) -> St
         own = feature_reaches(
             strategy.features, op.manipulated, u, op.need.observe_rotation, strategy.lever_mm
         )
+        env_errors, robot_errors = (
+            object_errors(manipulated, u, op.need.observe_rotation, strategy.lever_mm)
+            for manipulated in (False, True)
+        )
         found = candidates(
-            strategy.features, strategy.feasible, sensor, geometry, reach, bodies, own
+            strategy.features,
+            strategy.feasible,
+            sensor,
+            geometry,
+            reach,
+            bodies,
+            own,
+            (env_errors, robot_errors),
+            face_tolerances(
+                strategy.features,
+                op.manipulated,
+                u,
+                op.need.observe_rotation,
+                strategy.lever_mm,
+                sensor.noise,
+            ),
         )
         strategy.warnings = geometry.warnings
     except SceneGeometryError as error:

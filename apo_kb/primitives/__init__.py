@@ -16,17 +16,25 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from apo_kb.models.sensor import Noise
 from apo_kb.models.task_instance import Uncertainty
 from apo_kb.primitives.base import Primitive, ScanFrame
 from apo_kb.primitives.circular_edge import CircularEdge
 from apo_kb.primitives.cylindrical_face import CylindricalFace
 from apo_kb.primitives.planar_face import PlanarFace
 from apo_kb.primitives.straight_edge import StraightEdge
-from apo_kb.sensor_geometry.features import PlannedFeature, object_errors
+from apo_kb.sensor_geometry.features import PlannedFeature, object_errors, on_face_tolerance
 from apo_kb.sensor_geometry.pose import Pose
 from apo_kb.sensor_geometry.samples import Samples
 
-__all__ = ["PRIMITIVES", "Primitive", "feature_reaches", "kind_of", "samples"]
+__all__ = [
+    "PRIMITIVES",
+    "Primitive",
+    "face_tolerances",
+    "feature_reaches",
+    "kind_of",
+    "samples",
+]
 
 PRIMITIVES: dict[str, Primitive] = {
     kind.name: kind for kind in (PlanarFace(), StraightEdge(), CircularEdge(), CylindricalFace())
@@ -56,6 +64,25 @@ def samples(
     straight edge only on its :func:`~apo_kb.sensor_geometry.features.edge_span` for
     ``trim``."""
     return kind_of(f).samples(ScanFrame.of(f, p), p, window, trim, margin)
+
+
+def face_tolerances(
+    features: Sequence[PlannedFeature],
+    manipulated: str,
+    u: Uncertainty,
+    rotation: bool,
+    lever_mm: float | None,
+    noise: Noise,
+) -> dict[str, float]:
+    """Edge feature id → how far from its face's plane a point may lie and still be the
+    face's (:func:`~apo_kb.sensor_geometry.features.on_face_tolerance`, with its object's
+    vertical error, :func:`~apo_kb.sensor_geometry.features.object_errors`)."""
+    out = {}
+    for f in features:
+        if kind_of(f).is_edge:
+            _, z, _ = object_errors(f.slot == manipulated, u, rotation, lever_mm)
+            out[f.id] = on_face_tolerance(noise, z)
+    return out
 
 
 def feature_reaches(

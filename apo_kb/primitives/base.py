@@ -29,7 +29,7 @@ from apo_kb.contact.vectors import cross, unit_rows
 from apo_kb.primitives.counts import at_least
 from apo_kb.primitives.fits import CircleFit
 from apo_kb.primitives.rows import direction_rows
-from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, own_reach
+from apo_kb.sensor_geometry.features import VERTICAL, Errors, PlannedFeature, own_reach
 from apo_kb.sensor_geometry.pose import Pose
 from apo_kb.sensor_geometry.samples import Samples
 from apo_kb.tolerance import TOL
@@ -47,10 +47,6 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-
-Errors = tuple[float, float, float]
-"""An object's position errors: per horizontal axis, vertical (mm), about the vertical
-(rad) (:func:`~apo_kb.sensor_geometry.features.object_errors`)."""
 
 Measured = tuple[FloatArray, FloatArray, FloatArray]
 """Rows, measured values and their noise covariance, of one feature."""
@@ -123,6 +119,10 @@ class Primitive:
     measures_angle: ClassVar[bool] = False
     """Its fit also gives its direction's angle about the vertical, which fixes the
     rotation when the template says so."""
+
+    fit_at_centre: ClassVar[bool] = False
+    """Its fit reports the feature's displacement at its nominal centre (a circle's
+    centre), not at its points' centroid (a line's offset, a plane's)."""
 
     facing_side_only: ClassVar[bool] = False
     """Only the side that faces the laser gives points (a cylinder's far side does not)."""

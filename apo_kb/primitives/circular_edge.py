@@ -29,6 +29,7 @@ class CircularEdge(Edge):
     """A circular edge (``circular_edge``) of radius ``size`` about its normal."""
 
     name = "circular_edge"
+    fit_at_centre = True
 
     def samples(
         self, frame: ScanFrame, p: Pose, window: float, trim: float, margin: float

@@ -34,6 +34,7 @@ class CylindricalFace(Surface):
     """A cylindrical face (``cylindrical_face``) of radius ``size`` about its axis."""
 
     name = "cylindrical_face"
+    fit_at_centre = True
     facing_side_only = True
 
     def samples(

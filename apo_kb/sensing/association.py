@@ -3,7 +3,6 @@ noise-free scan of the nominal scene, and matching of the observed ones to them.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -12,10 +11,15 @@ from numpy.typing import NDArray
 from apo_kb.models.sensor import Noise
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.strategy import Strategy
+from apo_kb.primitives import face_tolerances as edge_face_tolerances
 from apo_kb.primitives import kind_of
 from apo_kb.sensing.events import EdgeEvents, face_events
 from apo_kb.sensing.lrf import ScanLine, SimulatedLRF
-from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, object_errors
+from apo_kb.sensor_geometry.features import (
+    ON_FACE_SIGMAS,
+    VERTICAL,
+    PlannedFeature,
+)
 
 __all__ = [
     "EXPECTED_MM",
@@ -38,23 +42,18 @@ Expected = dict[str, list[tuple[int, int, FloatArray]]]
 """Feature id → its edge events in the predicted scan, as (laser line, side, point)."""
 
 
-ON_FACE_SIGMAS = 3.0
-"""A point lies on an edge's face when it is within this many deviations of the plane:
-of the sensor's range error and of the face's object's vertical error combined."""
-
-
 def face_tolerances(s: Strategy, noise: Noise) -> dict[str, float]:
     """Edge feature id → how far from its face's plane a point may lie and still be the
-    face's (``ON_FACE_SIGMAS`` deviations of the range error and of its object's vertical
-    error, :func:`~apo_kb.sensor_geometry.features.object_errors`)."""
-    op, u = s.instance, s.instance.entry.uncertainty
-    rotation = op.need.observe_rotation
-    out = {}
-    for f in s.features:
-        if kind_of(f).is_edge:
-            _, z, _ = object_errors(f.slot == op.manipulated, u, rotation, s.lever_mm)
-            out[f.id] = ON_FACE_SIGMAS * math.hypot(noise.sigma_range_mm, z)
-    return out
+    face's (:func:`apo_kb.primitives.face_tolerances`, for the strategy's operation)."""
+    op = s.instance
+    return edge_face_tolerances(
+        s.features,
+        op.manipulated,
+        op.entry.uncertainty,
+        op.need.observe_rotation,
+        s.lever_mm,
+        noise,
+    )
 
 
 def feature_events(

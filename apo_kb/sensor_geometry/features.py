@@ -33,7 +33,9 @@ from apo_kb.models.task_instance import Uncertainty
 from apo_kb.tolerance import TOL
 
 __all__ = [
+    "ON_FACE_SIGMAS",
     "VERTICAL",
+    "Errors",
     "FeatureGeometryError",
     "PlannedFeature",
     "displacement_reach",
@@ -43,13 +45,20 @@ __all__ = [
     "measures_all",
     "missing_directions",
     "object_errors",
+    "on_face_tolerance",
     "own_reach",
     "patch_margin",
+    "relative_shift",
     "search_window",
     "smallest_spanning",
 ]
 
 FloatArray = NDArray[np.float64]
+
+Errors = tuple[float, float, float]
+"""An object's position errors: per horizontal axis, vertical (mm), about the vertical
+(rad) (:func:`object_errors`)."""
+
 VERTICAL = np.array([0.0, 0.0, 1.0])
 """The task frame's vertical: the insertion direction and the axis of the observed rotation."""
 
@@ -234,7 +243,7 @@ def edge_span(size: float, trim: float) -> float:
 
 def object_errors(
     manipulated: bool, u: Uncertainty, rotation: bool, lever_mm: float | None
-) -> tuple[float, float, float]:
+) -> Errors:
     """The position errors of an object before sensing: per horizontal axis, vertical (mm),
     and about the vertical (rad, 0 when the rotation is not observed).  The manipulated
     object has the robot's (which is also the error of each correcting motion), the
@@ -244,6 +253,50 @@ def object_errors(
         return u.robot_position_sigma_mm, u.robot_position_sigma_mm, turn
     turn = math.radians(u.object_rotation_sigma_deg) if rotation else 0.0
     return u.object_position_sigma_mm, 0.0, turn
+
+
+def relative_shift(
+    points: FloatArray, measures: FloatArray, errors: tuple[Errors, Errors]
+) -> FloatArray:
+    """Per point (rows): the deviation of the two objects' relative displacement along the
+    point's measured direction, from each object's ``errors`` (:func:`object_errors`:
+    per horizontal axis, vertical, and about the vertical at the point's distance from
+    the axis).  This is how far an edge of one object moves relative to the other's
+    shadow.
+
+    Example:
+        >>> p, m = np.array([[10.0, 0, 0]]), np.array([[0.0, 1, 0]])
+        >>> relative_shift(p, m, ((0.03, 0.0, 0.004), (0.0, 0.0, 0.0))).round(6).tolist()
+        [0.05]
+    """
+    turning = measures[:, 1] * points[:, 0] - measures[:, 0] * points[:, 1]  # m · (z × p)
+    variance = np.zeros(len(points))
+    for xy, z, turn in errors:
+        variance = variance + (
+            xy**2 * (measures[:, 0] ** 2 + measures[:, 1] ** 2)
+            + (z * measures[:, 2]) ** 2
+            + (turn * turning) ** 2
+        )
+    return np.asarray(np.sqrt(variance), dtype=np.float64)
+
+
+ON_FACE_SIGMAS = 3.0
+"""A point lies on an edge's face when it is within this many deviations of the plane:
+of the sensor's range error and of the face's object's vertical error combined."""
+
+
+def on_face_tolerance(noise: Noise, vertical_sigma_mm: float) -> float:
+    """How far from an edge's face's plane a point may lie and still be the face's
+    (``ON_FACE_SIGMAS`` deviations of the range error and of the face's object's vertical
+    error): what the measurement's edge events use (``sensing/events.face_events``), and
+    so what the prediction of their misreads does.
+
+    Example:
+        >>> from apo_kb.models.sensor import Noise
+        >>> round(on_face_tolerance(Noise(sigma_range_mm=0.03, sigma_lateral_mm=0.1), 0.04), 6)
+        0.15
+    """
+    return ON_FACE_SIGMAS * math.hypot(noise.sigma_range_mm, vertical_sigma_mm)
 
 
 def own_reach(f: PlannedFeature, errors: tuple[float, float, float]) -> float:

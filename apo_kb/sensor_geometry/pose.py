@@ -26,6 +26,7 @@ __all__ = [
     "SCAN_POSITIONS",
     "Pose",
     "pose",
+    "ray_step",
     "scan_lines",
     "working_area",
 ]
@@ -133,3 +134,25 @@ def working_area(sensor: Sensor, pose: Pose) -> tuple[float, float]:
         return float(along), float(across)
     width = pose.ray_spacing_mm * (RAYS_PER_LINE - 1)
     return width, 2 * float(sensor.range.max_distance_mm)
+
+
+def ray_step(points: FloatArray, origins: FloatArray, normals: FloatArray, p: Pose) -> FloatArray:
+    """Per point (rows): the step from one laser ray's end on a plane (through the point,
+    with ``normals``) to the next ray's, along the slit: the rays' spacing where they meet
+    it, carried along the plane.
+
+    Example:
+        >>> from types import SimpleNamespace as S
+        >>> p = S(ray_spacing_mm=0.3, standoff_mm=100.0, view=np.array([0.0, 0, -1]),
+        ...       slit=np.array([1.0, 0, 0]))
+        >>> ray_step(np.array([[0.0, 0, 0]]), np.array([[0.0, 0, 100]]),
+        ...          np.array([[0.0, 0, 1]]), p).round(6).tolist()
+        [[0.3, 0.0, 0.0]]
+    """
+    rays = points - origins
+    unit = rays / np.linalg.norm(rays, axis=1)[:, None]
+    spacing = p.ray_spacing_mm * (rays @ p.view) / p.standoff_mm
+    facing = np.einsum("ij,ij->i", unit, normals)
+    slit_n = normals @ p.slit
+    along = p.slit[None, :] - unit * (slit_n / np.where(np.abs(facing) > 0, facing, 1.0))[:, None]
+    return np.asarray(spacing[:, None] * along, dtype=np.float64)
