@@ -264,32 +264,36 @@ def _shadows_beside(
                 check.samples.points[keep], check.samples.measures[keep], errors
             )
             keep, sigma = keep[moving > 0], moving[moving > 0]
-            points, measures = check.samples.points[keep], check.samples.measures[keep]
             if not len(keep):
                 continue
             check.shift_mm[keep] = sigma
-            for side, towards in enumerate((sign, -sign)):  # the face, then the edge's way
-                for k in steps:
-                    point = points + (towards * k * sigma)[:, None] * measures
-                    for offset in (0.0, p.camera - p.origin):
-                        origins.append(check.samples.origins[keep] + offset)
-                        targets.append(point)
-                        owners.append((check, keep, side, float(k)))
+            # rays (side: the face, then the edge's way; step; laser, camera; sample)
+            towards = np.array([sign, -sign])[:, None, None, None]
+            across = towards * steps[None, :, None, None] * sigma
+            point = check.samples.points[keep] + across[..., None] * check.samples.measures[keep]
+            start = check.samples.origins[keep] + np.array([0.0, 1.0])[:, None, None] * (
+                p.camera - p.origin
+            )
+            grid = (2, len(steps), 2, len(keep))
+            origins.append(np.broadcast_to(start[None, None], (*grid, 3)).reshape(-1, 3))
+            targets.append(np.broadcast_to(point, (*grid, 3)).reshape(-1, 3))
+            owners.append((check, keep, grid))
     if not origins:
         return
     o, t = np.concatenate(origins), np.concatenate(targets)
     length = np.linalg.norm(t - o, axis=1)
     hits, objects = geometry.first_hits(o, (t - o) / length[:, None])
     blocked = hits < length * (1 - TOL.visibility)
-    start, half = 0, 0.5 * float(steps[0])
-    for check, keep, side, k in owners:
+    first = 0
+    for check, keep, grid in owners:
+        count = int(np.prod(grid))
         own = bodies.get(check.feature.slot, frozenset())
-        for j in np.flatnonzero(blocked[start : start + len(keep)]):
-            sample = int(keep[j])
-            distance = (k - half) * check.shift_mm[sample]
-            if objects[start + j] not in own and distance < check.shadow_mm[sample, side]:
-                check.shadow_mm[sample, side] = distance
-        start += len(keep)
+        other = [name is not None and name not in own for name in objects[first : first + count]]
+        covered = (blocked[first : first + count] & np.array(other)).reshape(grid).any(axis=2)
+        first += count
+        # the first blocked step on each side, midway to the step before it
+        k = np.where(covered, steps[None, :, None], np.inf).min(axis=1) - 0.5 * steps[0]
+        check.shadow_mm[keep] = np.minimum(check.shadow_mm[keep], (k * check.shift_mm[keep]).T)
 
 
 def _misreads(

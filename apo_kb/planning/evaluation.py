@@ -238,17 +238,20 @@ def fitted(
     rest = _span((rows - design @ reported).T, scale)  # what else the rows vary by
     design = np.column_stack([design, rest.T]) if len(rest) else design
     w = np.sqrt(weights)
-    solve = np.linalg.pinv(design * w[:, None]) * w  # every parameter from the values
+    u, singular, vt = np.linalg.svd(design * w[:, None], full_matrices=False)
+    rank = int((singular > TOL.zero * max(float(singular.max(initial=0.0)), 1.0)).sum())
+    u, singular, vt = u[:, :rank], singular[:rank], vt[:rank]
+    solve = (vt.T / singular) @ (u.T * w)  # every parameter from the samples' values
     keep = solve[: len(reported)]
     covariance = keep @ (variances[:, None] * keep.T)
     bias = keep @ means
-    inverse = np.linalg.pinv((design * w[:, None]).T @ (design * w[:, None]))
-    hat = np.einsum("ij,ji->i", design * w[:, None], solve / w)  # leverage of each sample
+    hat = (u**2).sum(axis=1)  # leverage of each (weighted) sample
     ray = weights * variances  # one measured point's variance
     residual = float(((weights - hat) * ray).sum())
-    projected = means * w - (design * w[:, None]) @ (solve @ means)
+    projected = means * w - u @ (u.T @ (means * w))
     residual += float(projected @ projected)
-    dof = max(float(weights.sum()) - np.linalg.matrix_rank(design), 1.0)
+    dof = max(float(weights.sum()) - rank, 1.0)
+    inverse = (vt.T / singular**2) @ vt
     claimed = residual / dof * inverse[: len(reported), : len(reported)]
     # as the fits do, no claim is below round-off (a fit through just enough points has no
     # residuals)
