@@ -123,13 +123,13 @@ class _Check:
     samples: Samples
     ok: NDArray[np.bool_]
     failures: list[str]
-    shadow_mm: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    shadow_mm: FloatArray = field(init=False)
     """Per sample (edges only): how far the edge may move towards its face and towards
     the other side before another object's shadow covers it (``inf``: not within three
     deviations of the displacement)."""
-    shift_mm: FloatArray = field(default_factory=lambda: np.zeros(0))
+    shift_mm: FloatArray = field(init=False)
     """Per sample (edges only): the deviation of that displacement."""
-    misread: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    misread: FloatArray = field(init=False)
     """Per sample (edges only): how likely the first ray beyond the edge is taken for the
     face's, and how far along the measured direction that moves the edge point."""
 
@@ -318,11 +318,11 @@ def _misreads(
     origins, targets, cameras, owners = [], [], [], []
     for (check, idx), sides in zip(parts, faces, strict=True):
         tolerance = tolerances.get(check.feature.id)
-        one_side = sides[:, 0] != sides[:, 1]
-        keep = idx[one_side & check.ok[idx]]
+        chosen = (sides[:, 0] != sides[:, 1]) & check.ok[idx]  # the face on one side only
+        keep = idx[chosen]
         if tolerance is None or not len(keep):
             continue
-        face_sign = np.where(sides[one_side & check.ok[idx], 0], 1.0, -1.0)
+        face_sign = np.where(sides[chosen, 0], 1.0, -1.0)
         s, p = check.samples, check.candidate.pose
         step = ray_step(s.points[keep], s.origins[keep], s.normals[keep], p)
         towards = np.einsum("ij,ij->i", step, s.measures[keep])
