@@ -207,11 +207,17 @@ def fitted(
     means: FloatArray,
     weights: FloatArray,
     reported: FloatArray | None = None,
+    parameters: int = 0,
 ) -> Fitted:
     """One feature's least-squares fit to its points, as the simulated measurement makes
     it (:mod:`apo_kb.primitives.fits`): every measured point weighs the same, whatever
     its error (a sample weighs the points it stands for, ``weights``), and the fit claims
-    the covariance its residuals give, ``σ² (JᵀJ)⁻¹`` with ``σ² = RSS / (n − p)``.
+    the covariance its residuals give, ``σ² (JᵀJ)⁻¹`` with ``σ² = RSS / (n − p)`` (``p``
+    the fit's ``parameters``, or the directions the rows span if more; the parameters
+    beyond those directions, such as a plane's tilts, take their share of the expected
+    residuals, exactly so where the points' errors are alike: a plane through three
+    points claims nothing, and the estimate then trusts it wholly, as the measurement
+    does).
 
     The fit reports the parameters ``reported`` (rows in the object's unknowns; default
     every direction the samples' ``rows`` span), as the feature's kind does
@@ -250,7 +256,10 @@ def fitted(
     residual = float(((weights - hat) * ray).sum())
     projected = means * w - u @ (u.T @ (means * w))
     residual += float(projected @ projected)
-    dof = max(float(weights.sum()) - rank, 1.0)
+    # the fit's parameters beyond the rows' directions take up their share of the residuals
+    n, p = float(weights.sum()), max(rank, parameters)
+    residual *= max(n - p, 0.0) / max(n - rank, 1.0)
+    dof = max(n - p, 1.0)
     inverse = (vt.T / singular**2) @ vt
     claimed = residual / dof * inverse[: len(reported), : len(reported)]
     # as the fits do, no claim is below round-off (a fit through just enough points has no
@@ -267,7 +276,8 @@ def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
     if s is None or not len(s.points):
         return fitted(rows, variances, means, weights)
     at = f.centre if kind.fit_at_centre else weights @ s.points / weights.sum()
-    return fitted(rows, variances, means, weights, kind.rows(f, ctx.observe, ctx.rotation, at))
+    reported = kind.rows(f, ctx.observe, ctx.rotation, at)
+    return fitted(rows, variances, means, weights, reported, kind.fit_parameters)
 
 
 def _span(rows: FloatArray, scale: float) -> FloatArray:

@@ -120,6 +120,11 @@ class Primitive:
     """Its fit also gives its direction's angle about the vertical, which fixes the
     rotation when the template says so."""
 
+    fit_parameters: ClassVar[int] = 2
+    """Parameters its fit estimates from the points, reported or not (a line's offset and
+    direction, a known circle's centre; a plane's offset and two tilts): its residuals'
+    degrees of freedom are the points less these."""
+
     fit_at_centre: ClassVar[bool] = False
     """Its fit reports the feature's displacement at its nominal centre (a circle's
     centre), not at its points' centroid (a line's offset, a plane's)."""

@@ -36,6 +36,7 @@ class PlanarFace(Surface):
     """A planar face (``planar_face``) of side ``size`` with its normal."""
 
     name = "planar_face"
+    fit_parameters = 3
 
     def samples(
         self, frame: ScanFrame, p: Pose, window: float, trim: float, margin: float

@@ -50,6 +50,25 @@ def test_fitted_is_what_an_unweighted_least_squares_fit_gives(seed: int) -> None
     assert one.claimed == pytest.approx(fit.claimed[:1, :1])
 
 
+@pytest.mark.parametrize("n", [3, 4, 6])
+def test_a_planes_claim_counts_its_tilts(n: int) -> None:
+    """A plane's fit estimates its offset and two tilts from its points, and reports the
+    offset at their centroid: its claim has ``n - 3`` degrees of freedom (none for three
+    points, so it claims nothing beyond round-off), which :func:`fitted` says when told
+    the fit's parameters."""
+    rng = np.random.default_rng(n)
+    xy = rng.normal(size=(n, 2))
+    xy -= xy.mean(axis=0)
+    variances = np.full(n, 0.01)
+    fit = fitted(np.ones((n, 1)), variances, np.zeros(n), np.ones(n), np.ones((1, 1)), 3)
+    design = np.column_stack([np.ones(n), xy])
+    errors = rng.normal(size=(40_000, n)) * 0.1
+    solution, *_ = np.linalg.lstsq(design, errors.T, rcond=None)
+    residual = ((errors - (design @ solution).T) ** 2).sum(axis=1)
+    claimed = residual.mean() / max(n - 3, 1) * np.linalg.inv(design.T @ design)[0, 0]
+    assert float(fit.claimed[0, 0]) == pytest.approx(claimed, rel=0.03, abs=1e-9)
+
+
 def test_a_biased_error_is_less_likely_inside_the_clearance() -> None:
     covariance = np.array([[0.01**2]])
     centred = success_probability(covariance, 1, 0.02, None)
