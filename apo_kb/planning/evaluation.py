@@ -350,37 +350,72 @@ def predict(c: Candidate, ctx: Context) -> Prediction:
     adds the risk of the shadow's boundary taken for the edge (:func:`uncovered`).  So for
     each edge feature with such points, the most exposed are left out, one more at a
     time while the feature keeps its ``min_points``, and the subset predicted best is
-    kept; the measurement then expects the edge only at the points kept."""
-    best = _predict(c, ctx)
+    kept; the measurement then expects the edge only at the points kept.  Only the
+    feature whose points change is worked out again for each subset."""
+    parts = {f.id: _part(f, c, ctx) for f in ctx.features}
+    best = _predict(parts, ctx)
     for f in ctx.features:
         covered = c.covered.get(f.id)
         if covered is None or not np.isfinite(covered[:, :2]).any():
             continue
         passing, misread = c.passing[f.id], c.misread[f.id]
-        choice = (passing, covered, misread)
+        choice = (passing, covered, misread, parts[f.id])
         order = np.argsort(-_tails(covered, ctx.clearance_mm), kind="stable")
         exposed = int(np.isfinite(covered[:, :2]).any(axis=1).sum())
         for dropped in range(1, min(exposed, len(order) - f.min_points) + 1):
             keep = np.ones(len(order), dtype=bool)
             keep[order[:dropped]] = False
-            subset = (passing.subset(keep), covered[keep], misread[keep])
-            c.passing[f.id], c.covered[f.id], c.misread[f.id] = subset
-            trial = _predict(c, ctx)
+            c.passing[f.id], c.covered[f.id], c.misread[f.id] = (
+                passing.subset(keep),
+                covered[keep],
+                misread[keep],
+            )
+            parts[f.id] = _part(f, c, ctx)
+            trial = _predict(parts, ctx)
             if trial.probability > best.probability:
-                best, choice = trial, subset
-        c.passing[f.id], c.covered[f.id], c.misread[f.id] = choice
+                best = trial
+                choice = (c.passing[f.id], c.covered[f.id], c.misread[f.id], parts[f.id])
+        c.passing[f.id], c.covered[f.id], c.misread[f.id], parts[f.id] = choice
     return best
 
 
-def _predict(c: Candidate, ctx: Context) -> Prediction:
-    """Predicted errors and success probability of one feasible candidate, as it is."""
+@dataclass(frozen=True)
+class _Part:
+    """What one feature adds to a candidate's prediction."""
+
+    slot: str
+    """The feature's slot (whose object its fit estimates)."""
+
+    fit: Fitted
+    """Its fit, as the measurement makes it (:func:`fitted`)."""
+
+    enough: float
+    """The probability that its fit gets its points (:func:`_enough`)."""
+
+    uncovered: float
+    """The probability that no shadow moves its estimate beyond the clearance
+    (:func:`uncovered`)."""
+
+
+def _part(f: PlannedFeature, c: Candidate, ctx: Context) -> _Part:
+    """Feature ``f``'s part at ``c``, with its passing samples as they are."""
+    return _Part(
+        f.slot,
+        _fitted(f, c, ctx),
+        _enough(f, c, ctx),
+        uncovered(c.covered.get(f.id, np.zeros((0, 3))), ctx.clearance_mm),
+    )
+
+
+def _predict(parts: dict[str, _Part], ctx: Context) -> Prediction:
+    """Predicted errors and success probability from each feature's part."""
     k = len(ctx.observe)
     env, robot = priors(ctx.uncertainty, ctx.observe, ctx.rotation, ctx.lever_mm)
     total = robot.copy()  # the correcting motion
     bias = np.zeros(len(robot))  # the estimate's mean error (environment minus manipulated)
-    slots = {f.slot for f in ctx.features}
+    slots = {part.slot for part in parts.values()}
     for slot in sorted(slots):
-        fits = [_fitted(f, c, ctx) for f in ctx.features if f.slot == slot]
+        fits = [parts[f.id].fit for f in ctx.features if f.slot == slot]
         rows = np.concatenate([f.rows for f in fits])
         claimed = block_diag(*[f.claimed for f in fits])
         covariance = block_diag(*[f.covariance for f in fits])
@@ -395,10 +430,8 @@ def _predict(c: Candidate, ctx: Context) -> Prediction:
     if ctx.manipulated not in slots:
         total += robot  # the manipulated object is where the robot thinks it is
     sigma = [math.sqrt(max(float(total[j, j]), 0.0)) for j in range(k)]
-    enough = math.prod(_enough(f, c, ctx) for f in ctx.features)
-    uncovered_ = math.prod(
-        uncovered(c.covered.get(f.id, np.zeros((0, 3))), ctx.clearance_mm) for f in ctx.features
-    )
+    enough = math.prod(parts[f.id].enough for f in ctx.features)
+    uncovered_ = math.prod(parts[f.id].uncovered for f in ctx.features)
     probability = (
         success_probability(total, k, ctx.clearance_mm, ctx.lever_mm, bias) * enough * uncovered_
     )

@@ -15,15 +15,10 @@ from apo_kb.primitives import face_tolerances as edge_face_tolerances
 from apo_kb.primitives import kind_of
 from apo_kb.sensing.events import EdgeEvents, face_events
 from apo_kb.sensing.lrf import ScanLine, SimulatedLRF
-from apo_kb.sensor_geometry.features import (
-    ON_FACE_SIGMAS,
-    VERTICAL,
-    PlannedFeature,
-)
+from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature
 
 __all__ = [
     "EXPECTED_MM",
-    "ON_FACE_SIGMAS",
     "Expected",
     "expected_events",
     "face_tolerances",

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 
 from apo_kb.models.sensor import Noise
 
-__all__ = ["OUTLIER_SIGMAS", "block_diagonal", "point_sigma"]
+__all__ = ["OUTLIER_SIGMAS", "point_sigma"]
 
 FloatArray = NDArray[np.float64]
 
@@ -23,13 +23,3 @@ def point_sigma(noise: Noise, spacing_mm: float) -> float:
     """A measured point's deviation in any direction, at most: the noise, and for an edge
     point where the edge falls between two rays ``spacing_mm`` apart (0 for a face)."""
     return math.sqrt(noise.sigma_range_mm**2 + noise.sigma_lateral_mm**2 + spacing_mm**2 / 12)
-
-
-def block_diagonal(blocks: list[FloatArray]) -> FloatArray:
-    size = sum(len(b) for b in blocks)
-    out = np.zeros((size, size))
-    start = 0
-    for block in blocks:
-        out[start : start + len(block), start : start + len(block)] = block
-        start += len(block)
-    return out

@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 import trimesh
 from numpy.typing import NDArray
+from scipy.linalg import block_diag
 
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.evaluation import fuse, observe_basis, priors
@@ -17,7 +18,7 @@ from apo_kb.primitives import feature_reaches, kind_of
 from apo_kb.primitives.base import Seen
 from apo_kb.sensing.association import Expected, feature_events, match_events
 from apo_kb.sensing.lrf import SimulatedLRF
-from apo_kb.sensing.measurement import OUTLIER_SIGMAS, block_diagonal, point_sigma
+from apo_kb.sensing.measurement import OUTLIER_SIGMAS, point_sigma
 from apo_kb.sensor_geometry.features import (
     displacement_reach,
     patch_margin,
@@ -170,7 +171,7 @@ class Trial:
             ]
             rows = np.concatenate([r for r, _, _ in parts])
             values = np.concatenate([v for _, v, _ in parts])
-            noise = block_diagonal([n for _, _, n in parts])
+            noise = block_diag(*[n for _, _, n in parts])
             # what the features do not fix stays at the belief's mean (at first the prior's:
             # no displacement), as in the prediction, which uses the same priors and update
             mean, belief = self.beliefs[slot]
