@@ -16,7 +16,10 @@ simulated execution draws them (``sensing/simulate.py``):
 
 A circle's crossings stay on it, and a face's points are taken from a patch inside the
 face whatever its displacement (:func:`~apo_kb.sensor_geometry.features.face_patch`), so
-neither depends on the displacement.  Each kind of feature counts its own points
+neither count depends on the displacement; what does is whether a plane near a circle's
+tangent crosses it at all, which the prediction works out both ways
+(:meth:`~apo_kb.primitives.circular_edge.CircularEdge.presence`).  Each kind of feature
+counts its own points
 (:meth:`~apo_kb.primitives.base.Primitive.enough`); this module puts the three
 together.
 

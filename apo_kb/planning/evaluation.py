@@ -14,8 +14,10 @@ The model (docs/planning.md):
   over the rays' step on the face (``h_m``, :func:`~apo_kb.sensor_geometry.pose.
   ray_step` along ``m``), and a misread: with the chance ``q`` that the next ray's point
   counts as the face's, the point moves one step on (``s_m``,
-  :attr:`~apo_kb.planning.candidates.Candidate.misread`).  So its error has the mean
-  ``q s_m`` and the variance ``σ² / 4 + h_m² / 12 + q (1 − q) s_m²``.
+  :attr:`~apo_kb.planning.candidates.Candidate.misread`), which leaves the step's error
+  uniform and moves its mean by ``q s_m``.  The steps' errors of one edge's points
+  share the rays' grid (:func:`ray_grid_covariance`).  So the points' errors have the
+  mean ``q s_m`` and the covariance ``diag(σ² / 4)`` plus the grid's.
 * **The fits.**  Each feature is fitted as the measurement fits it (:func:`fitted`):
   every measured point weighs the same, and the fit reports what its kind reports (a
   line's offset and, where it fixes the rotation, its angle; a plane's offset; a
@@ -34,7 +36,9 @@ The model (docs/planning.md):
   simulated execution estimates with the same priors and the same update.  The
   estimate's error has the covariance ``(I − K R) P₀ (I − K R)ᵀ + K C Kᵀ`` (``K`` the
   gain, ``R`` the fits' rows, ``P₀`` the prior, ``C`` the fits' errors' covariance) and
-  the mean ``K β`` (``β`` the fits' errors' mean).
+  the mean ``K β`` (``β`` the fits' errors' mean), for each of :data:`CLAIM_DRAWS`
+  draws of the claims' scales, which scatter with their residuals
+  (:func:`estimate_errors`, :func:`claim_scales`).
 * The relative covariance adds both objects' errors and the robot's error for the
   correcting motion; the relative mean ``μ`` is the environment's less the manipulated
   object's.  With clearance ``c`` per side, ``P = ∏_j P(|μ_j + e_j| ≤ c)`` over the
@@ -45,7 +49,9 @@ The model (docs/planning.md):
 * That is multiplied by the probability that every fit gets its points
   (:mod:`apo_kb.planning.coverage`) and that no other object's shadow moves an edge's
   estimate beyond the clearance (:func:`uncovered`; which exposed edge points to use is
-  chosen by :func:`predict`).
+  chosen by :func:`predict`).  Where the object's displacement may take a laser line off
+  a feature (a plane near a circle's tangent), the prediction is the mean over the ways
+  those lines meet it or not, each worked out on the points of the lines that do.
 
 Evaluators are pluggable (:data:`EVALUATORS`): ``success-probability``
 (default), ``joint-probability``, and ``accuracy`` (the smallest predicted
@@ -55,6 +61,8 @@ version).
 
 from __future__ import annotations
 
+import functools
+import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -62,7 +70,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import block_diag
-from scipy.special import ndtr
+from scipy.special import erf, gammaincinv, ndtr
 
 from apo_kb.contact.subspace import float_rank, span_basis
 from apo_kb.models.sensor import Sensor
@@ -80,10 +88,13 @@ __all__ = [
     "Context",
     "Fitted",
     "Prediction",
+    "claim_scales",
+    "estimate_errors",
     "fitted",
     "fuse",
     "predict",
     "priors",
+    "ray_grid_covariance",
     "sample_rows",
     "success_probability",
     "uncovered",
@@ -94,6 +105,23 @@ FloatArray = NDArray[np.float64]
 
 MONTE_CARLO_SAMPLES = 20_000
 """Samples of the joint evaluator (seeded, so results repeat)."""
+
+GRID_HARMONICS = 32
+"""Harmonics of the rays' grid covariance worked out one by one (:func:`ray_grid_covariance`)."""
+
+PRESENT = 0.999
+"""A laser line that meets a feature with at least this probability is taken to meet it
+(:meth:`~apo_kb.primitives.base.Primitive.presence`)."""
+
+FRAGILE_LINES = 3
+"""The most laser lines of one feature whose meeting it or not a prediction works out
+(``2 ** FRAGILE_LINES`` alternatives); the rest are taken to meet it."""
+
+CLAIM_DRAWS = 256
+"""Draws of the fits' claimed scales in a prediction (:func:`claim_scales`)."""
+
+_STRATA_ORDER = np.array([np.random.default_rng(j).permutation(CLAIM_DRAWS) for j in range(16)])
+"""The order in which the ``j``-th fit's column of :func:`claim_scales` takes its strata."""
 
 
 @dataclass(frozen=True)
@@ -159,7 +187,9 @@ def sample_rows(
     f: PlannedFeature, c: Candidate, ctx: Context
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """What the scan at ``c`` tells about ``f``'s object: rows (one per passing sample),
-    their errors' variances and means, and the measured points each stands for."""
+    their errors' variances (a vector) or, for an edge, covariance (a matrix: its points
+    share the rays' grid, :func:`ray_grid_covariance`), their errors' means, and the
+    measured points each stands for."""
     s = c.passing.get(f.id)
     dim = len(ctx.observe) + (1 if ctx.rotation else 0)
     if s is None or not len(s.points):
@@ -169,18 +199,87 @@ def sample_rows(
     unit = rays / np.linalg.norm(rays, axis=1)[:, None]
     along = s.measures @ p.slit
     var = (noise.sigma_range_mm * np.einsum("ij,ij->i", unit, s.measures)) ** 2
-    var = var + (along * noise.sigma_lateral_mm) ** 2
-    mean = np.zeros(len(s.points))
-    if kind_of(f).is_edge:
-        # the midpoint of the face's last point and where the next ray meets the face's
-        # plane: half the point's error, uniform over the rays' step on the face, and one
-        # step on where the next ray's point is taken for the face's (a misread)
-        step = np.einsum("ij,ij->i", ray_step(s.points, s.origins, s.normals, p), s.measures)
-        chance, shift = c.misread[f.id].T if f.id in c.misread else (mean, mean)
-        var = var / 4 + step**2 / 12 + chance * (1 - chance) * shift**2
-        mean = chance * shift
+    var = np.maximum(var + (along * noise.sigma_lateral_mm) ** 2, TOL.round_off) / s.weight
     rows = direction_rows(s.measures, s.points, ctx.observe, ctx.rotation)
-    return rows, np.maximum(var, TOL.round_off) / s.weight, mean, s.weight
+    if not kind_of(f).is_edge:
+        return rows, var, np.zeros(len(s.points)), s.weight
+    # the midpoint of the face's last point and where the next ray meets the face's
+    # plane: half the point's error, where the edge falls between the rays (on a grid the
+    # scan's points share), and one step on where the next ray's point is taken for the
+    # face's (a misread)
+    step = np.einsum("ij,ij->i", ray_step(s.points, s.origins, s.normals, p), s.measures)
+    nothing = np.zeros(len(s.points))
+    chance, shift = c.misread[f.id].T if f.id in c.misread else (nothing, nothing)
+    lead = chance * np.sign(shift * step)  # a misread moves the point's phase on the grid
+    # the object's displacement moves each point along its measured direction, by a step's
+    # fraction that differs from point to point where the directions or levers differ
+    xy, z, turn = object_errors(
+        f.slot == ctx.manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm
+    )
+    moves = direction_rows(s.measures, s.points, np.eye(3), True)
+    moves = moves / np.where(np.abs(step) > TOL.length, step, TOL.length)[:, None]
+    phases = moves @ np.diag([xy**2, xy**2, z**2, turn**2]) @ moves.T
+    spacing = p.ray_spacing_mm / p.standoff_mm
+    grid = ray_grid_covariance(rays, step, p.slit, p.view, spacing, lead, phases)
+    return rows, np.diag(var / 4) + grid, chance * shift, s.weight
+
+
+def ray_grid_covariance(
+    rays: FloatArray,
+    steps: FloatArray,
+    slit: FloatArray,
+    view: FloatArray,
+    spacing: float,
+    lead: FloatArray | None = None,
+    phases: FloatArray | None = None,
+) -> FloatArray:
+    """Covariance of edge points' errors from where the edges fall between the rays.
+
+    Each laser line's rays fan out at the same angular spacing (``spacing``, the tangent
+    between neighbours) and the scan places the grid at a phase ``φ`` it does not control,
+    the same for every line.  An edge crossed by line ``i`` at ``a_i`` rays along the fan
+    (``rays``: from each line's origin to its crossing) gets its point half a step beyond
+    the face's last ray, an error of ``h_i (½ − frac(a_i + φ))`` (``steps``: the step
+    along the measured direction).  With ``φ`` uniform, two points' errors have the
+    covariance ``h_i h_j c(d)``, ``c(d) = 1/12 − d (1 − d) / 2``, ``d = frac(a_i − a_j)``:
+    an edge across the slit that every line meets at the same place in its fan has one
+    error for all its points, which a fit cannot average and its residuals do not show.
+
+    A misread (the first ray beyond the edge taken for the face's when it falls within the
+    fraction ``q`` of a step past it) moves the point one step on exactly when the error
+    would be among the fraction ``q`` farthest the other way: the error stays uniform over
+    one step, its mean moves by ``q`` steps and its phase by ``q`` (``lead``: ``q`` with
+    the sign of the misread's step along the fan), so it adds no variance.
+
+    The object's displacement moves each point along its measured direction, and so its
+    phase (``phases``: the phases' covariance from it, in steps²); where it moves points
+    unlike (a circle's, whose directions differ; a long edge's, which the object's
+    rotation turns), ``d`` varies by a Gaussian of variance ``σ² = P_ii + P_jj − 2 P_ij``
+    and ``c`` is averaged over it: each of its harmonics ``cos(2πkd) / (2π²k²)`` by
+    ``exp(−2π²k²σ²)``.  Over an edge long against the step, a rotation of a degree leaves
+    its points' errors all but independent.
+
+    Example:
+        >>> r = np.array([[0.0, 0, -100], [0.0, 0.15, -100]])
+        >>> c = ray_grid_covariance(r, np.array([0.3, 0.3]), np.array([0.0, 1, 0]),
+        ...                         np.array([0.0, 0, -1]), 0.003)
+        >>> (c * 12 / 0.09).round(3).tolist()  # half a step apart: correlation -1/2
+        [[1.0, -0.5], [-0.5, 1.0]]
+    """
+    phase = (rays @ slit) / (rays @ view) / spacing
+    if lead is not None:
+        phase = phase + lead
+    d = np.mod(phase[:, None] - phase[None, :], 1.0)
+    c = 1 / 12 - d * (1 - d) / 2
+    if phases is not None:
+        own = np.diagonal(phases)
+        variance = np.maximum(own[:, None] + own[None, :] - 2 * phases, 0.0)
+        k = np.arange(1, GRID_HARMONICS + 1)[:, None, None]
+        harmonics = np.cos(2 * np.pi * k * d) / (2 * np.pi**2 * k**2)
+        smooth = np.exp(-2 * np.pi**2 * k**2 * variance)
+        # the harmonics beyond the last are smoothed at least as much as it
+        c = (harmonics * smooth).sum(axis=0) + (c - harmonics.sum(axis=0)) * smooth[-1]
+    return np.asarray(np.outer(steps, steps) * c, dtype=np.float64)
 
 
 @dataclass(frozen=True)
@@ -199,6 +298,11 @@ class Fitted:
 
     bias: FloatArray
     """The mean of their errors."""
+
+    dof: float = 0.0
+    """The residuals' degrees of freedom (``n − p``) behind the claim: the claim's scale is
+    the residuals' mean square, so it scatters as ``χ²_ν / ν`` about :attr:`claimed`
+    (zero: the fit has no residuals and claims nothing)."""
 
 
 def fitted(
@@ -224,7 +328,8 @@ def fitted(
     (:meth:`~apo_kb.primitives.base.Primitive.rows`: a plane's offset at its points'
     centroid, not its tilt).  What else the samples' rows vary by, the fit takes up in
     parameters it does not report (a plane's tilt, a line's direction), and they weigh
-    nothing.  With the samples' errors' ``variances`` and ``means``, the reported
+    nothing.  With the samples' errors' ``variances`` (or their covariance, a matrix)
+    and ``means``, the reported
     parameters' errors have the covariance ``G Σ Gᵀ`` and the mean ``G μ`` (``G`` their
     rows of the least-squares solution), and the claim is taken at the expected
     residuals.  Until 2026-12-17 the prediction weighed each sample by its own variance
@@ -249,11 +354,18 @@ def fitted(
     u, singular, vt = u[:, :rank], singular[:rank], vt[:rank]
     solve = (vt.T / singular) @ (u.T * w)  # every parameter from the samples' values
     keep = solve[: len(reported)]
-    covariance = keep @ (variances[:, None] * keep.T)
+    # the expected residuals: each point's beyond its sample's mean, then the samples'
+    if variances.ndim == 2:
+        covariance = keep @ variances @ keep.T
+        scaled = variances * np.outer(w, w)
+        within = np.diagonal(scaled)
+        between = float(np.trace(scaled) - np.trace(u.T @ scaled @ u))
+    else:
+        covariance = keep @ (variances[:, None] * keep.T)
+        within = weights * variances  # one measured point's variance
+        between = float(((1 - (u**2).sum(axis=1)) * within).sum())
     bias = keep @ means
-    hat = (u**2).sum(axis=1)  # leverage of each (weighted) sample
-    ray = weights * variances  # one measured point's variance
-    residual = float(((weights - hat) * ray).sum())
+    residual = float(((weights - 1) * within).sum()) + between
     projected = means * w - u @ (u.T @ (means * w))
     residual += float(projected @ projected)
     # the fit's parameters beyond the rows' directions take up their share of the residuals
@@ -265,7 +377,7 @@ def fitted(
     # as the fits do, no claim is below round-off (a fit through just enough points has no
     # residuals)
     claimed = claimed + np.eye(len(reported)) * TOL.round_off
-    return Fitted(reported, claimed, covariance, bias)
+    return Fitted(reported, claimed, covariance, bias, max(n - p, 0.0))
 
 
 def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
@@ -276,8 +388,21 @@ def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
     if s is None or not len(s.points):
         return fitted(rows, variances, means, weights)
     at = f.centre if kind.fit_at_centre else weights @ s.points / weights.sum()
+    # the fit's parameters are the feature's, whatever the unknowns (a line's offset and
+    # angle, which the rotation alone does not tell apart): worked out in every
+    # displacement and the rotation, then reported in the unknowns
+    every = np.eye(3)
+    fit = fitted(
+        direction_rows(s.measures, s.points, every, True),
+        variances,
+        means,
+        weights,
+        kind.rows(f, every, True, at),
+        kind.fit_parameters,
+    )
     reported = kind.rows(f, ctx.observe, ctx.rotation, at)
-    return fitted(rows, variances, means, weights, reported, kind.fit_parameters)
+    k = len(reported)
+    return Fitted(reported, fit.claimed[:k, :k], fit.covariance[:k, :k], fit.bias[:k], fit.dof)
 
 
 def _span(rows: FloatArray, scale: float) -> FloatArray:
@@ -330,15 +455,6 @@ def _with_rotation(translation: FloatArray, variance: float) -> FloatArray:
     out[:k, :k] = translation
     out[k, k] = variance
     return out
-
-
-def _inside(half_width: float, sigma: float, mean: float = 0.0) -> float:
-    """Probability that a Gaussian error of ``sigma`` about ``mean`` is within
-    ``±half_width``."""
-    if sigma <= 0:
-        return 1.0 if abs(mean) <= half_width else 0.0
-    scale = math.sqrt(2) * sigma
-    return 0.5 * (math.erf((half_width - mean) / scale) + math.erf((half_width + mean) / scale))
 
 
 def predict(c: Candidate, ctx: Context) -> Prediction:
@@ -397,8 +513,54 @@ class _Part:
     (:func:`uncovered`)."""
 
 
-def _part(f: PlannedFeature, c: Candidate, ctx: Context) -> _Part:
-    """Feature ``f``'s part at ``c``, with its passing samples as they are."""
+Alternatives = list[tuple[float, _Part]]
+"""A feature's part as alternatives with their probabilities (one, with probability one,
+unless its object's displacement may take some laser lines off it)."""
+
+
+def _part(f: PlannedFeature, c: Candidate, ctx: Context) -> Alternatives:
+    """Feature ``f``'s part at ``c``, with its passing samples as they are: one part per
+    way the laser lines that may miss it (:meth:`~apo_kb.primitives.base.Primitive.
+    presence`, at most :data:`FRAGILE_LINES` of them, the most likely to) meet it or not,
+    with its probability, worked out on the samples of the lines that meet it."""
+    passing = c.passing.get(f.id)
+    if passing is None or not len(passing.points):
+        return [(1.0, _one_part(f, c, ctx))]
+    manipulated = f.slot == ctx.manipulated
+    errors = object_errors(manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)
+    presence = kind_of(f).presence(f, passing, errors)
+    _, line = np.unique(passing.origins, axis=0, return_inverse=True)
+    line = line.ravel()
+    chance = np.ones(int(line.max(initial=-1)) + 1)
+    np.minimum.at(chance, line, presence)
+    fragile = [int(k) for k in np.argsort(chance, kind="stable") if chance[k] < PRESENT]
+    fragile = fragile[:FRAGILE_LINES]
+    if not fragile:
+        return [(1.0, _one_part(f, c, ctx))]
+    covered, misread = c.covered.get(f.id), c.misread.get(f.id)
+    out: Alternatives = []
+    for met in itertools.product((True, False), repeat=len(fragile)):
+        weight = math.prod(
+            float(chance[k]) if m else 1.0 - float(chance[k])
+            for k, m in zip(fragile, met, strict=True)
+        )
+        keep = ~np.isin(line, [k for k, m in zip(fragile, met, strict=True) if not m])
+        c.passing[f.id] = passing.subset(keep)
+        if covered is not None:
+            c.covered[f.id] = covered[keep]
+        if misread is not None:
+            c.misread[f.id] = misread[keep]
+        out.append((weight, _one_part(f, c, ctx)))
+    c.passing[f.id] = passing
+    if covered is not None:
+        c.covered[f.id] = covered
+    if misread is not None:
+        c.misread[f.id] = misread
+    return out
+
+
+def _one_part(f: PlannedFeature, c: Candidate, ctx: Context) -> _Part:
+    """Feature ``f``'s part at ``c``, every passing sample measured."""
     return _Part(
         f.slot,
         _fitted(f, c, ctx),
@@ -407,44 +569,167 @@ def _part(f: PlannedFeature, c: Candidate, ctx: Context) -> _Part:
     )
 
 
-def _predict(parts: dict[str, _Part], ctx: Context) -> Prediction:
-    """Predicted errors and success probability from each feature's part."""
+def _predict(parts: dict[str, Alternatives], ctx: Context) -> Prediction:
+    """Predicted errors and success probability from each feature's part: over every
+    combination of the features' alternatives, their mixture."""
+    combos = list(itertools.product(*[parts[f.id] for f in ctx.features]))
+    found = [
+        (
+            math.prod(w for w, _ in combo),
+            _predict_one(
+                {f.id: part for f, (_, part) in zip(ctx.features, combo, strict=True)}, ctx
+            ),
+        )
+        for combo in combos
+    ]
+    if len(found) == 1:
+        return found[0][1]
+    return _mixture(found, len(ctx.observe))
+
+
+def _mixture(found: list[tuple[float, Prediction]], k: int) -> Prediction:
+    """The prediction of alternatives with their probabilities: the mean probability, and
+    the covariance and mean of the mixture of their errors."""
+    weights = np.array([w for w, _ in found])
+    weights = weights / weights.sum()
+    means = np.array([p.bias if p.bias is not None else np.zeros(k + 1) for _, p in found])
+    mean = weights @ means
+    covariance = sum(
+        w * (p.covariance + np.outer(m[:k], m[:k]))
+        for w, (_, p), m in zip(weights, found, means, strict=True)
+    ) - np.outer(mean[:k], mean[:k])
+    rotation = None
+    if found[0][1].sigma_rotation_deg is not None:
+        variance = (
+            sum(
+                w * (math.radians(p.sigma_rotation_deg or 0.0) ** 2 + m[k] ** 2)
+                for w, (_, p), m in zip(weights, found, means, strict=True)
+            )
+            - mean[k] ** 2
+        )
+        rotation = math.degrees(math.sqrt(max(float(variance), 0.0)))
+    return Prediction(
+        [math.sqrt(max(float(covariance[j, j]), 0.0)) for j in range(k)],
+        rotation,
+        np.asarray(covariance, dtype=np.float64),
+        float(weights @ [p.probability for _, p in found]),
+        float(weights @ [p.enough_points for _, p in found]),
+        float(weights @ [p.uncovered for _, p in found]),
+        mean,
+    )
+
+
+def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
+    """Predicted errors and success probability from one part of each feature.
+
+    The estimate weighs each fit by the covariance it claims, whose scale is its residuals'
+    mean square; with few residuals that scatters (:attr:`Fitted.dof`), and a fit whose
+    residuals happen to be small outweighs the rest and the prior beyond what its errors
+    deserve.  So the errors are worked out for :data:`CLAIM_DRAWS` draws of every fit's
+    scale (:func:`claim_scales`), each a Gaussian; the probability is their mean and the
+    reported covariance their mixture's."""
     k = len(ctx.observe)
     env, robot = priors(ctx.uncertainty, ctx.observe, ctx.rotation, ctx.lever_mm)
-    total = robot.copy()  # the correcting motion
-    bias = np.zeros(len(robot))  # the estimate's mean error (environment minus manipulated)
-    slots = {part.slot for part in parts.values()}
-    for slot in sorted(slots):
-        fits = [parts[f.id].fit for f in ctx.features if f.slot == slot]
-        rows = np.concatenate([f.rows for f in fits])
-        claimed = block_diag(*[f.claimed for f in fits])
-        covariance = block_diag(*[f.covariance for f in fits])
+    slots = sorted({part.slot for part in parts.values()})
+    groups = [[parts[f.id].fit for f in ctx.features if f.slot == slot] for slot in slots]
+    scales = claim_scales([fit.dof for fits in groups for fit in fits])
+    total = np.broadcast_to(robot, (len(scales), *robot.shape)).copy()  # the correcting motion
+    bias = np.zeros((len(scales), len(robot)))  # the estimate's mean error (env - manipulated)
+    first = 0
+    for slot, fits in zip(slots, groups, strict=True):
         prior = robot if slot == ctx.manipulated else env
-        # the estimate weighs the fits by what they claim; its error is what they give
-        gain, _ = fuse(prior, rows, claimed)
-        keep = np.eye(len(prior)) - gain @ rows
-        total += keep @ prior @ keep.T + gain @ covariance @ gain.T
-        bias += (-1.0 if slot == ctx.manipulated else 1.0) * (
-            gain @ np.concatenate([f.bias for f in fits])
-        )
+        errors, means = estimate_errors(prior, fits, scales[:, first : first + len(fits)])
+        first += len(fits)
+        total += errors
+        bias += (-1.0 if slot == ctx.manipulated else 1.0) * means
     if ctx.manipulated not in slots:
         total += robot  # the manipulated object is where the robot thinks it is
-    sigma = [math.sqrt(max(float(total[j, j]), 0.0)) for j in range(k)]
+    mixture = total.mean(axis=0) + np.cov(bias.T, bias=True).reshape(total.shape[1:])
+    sigma = [math.sqrt(max(float(mixture[j, j]), 0.0)) for j in range(k)]
     enough = math.prod(parts[f.id].enough for f in ctx.features)
     uncovered_ = math.prod(parts[f.id].uncovered for f in ctx.features)
-    probability = (
-        success_probability(total, k, ctx.clearance_mm, ctx.lever_mm, bias) * enough * uncovered_
-    )
-    sigma_rot = math.sqrt(max(float(total[k, k]), 0.0)) if ctx.rotation else None
+    inside = _success_probabilities(total, k, ctx.clearance_mm, ctx.lever_mm, bias)
+    probability = float(inside.mean()) * enough * uncovered_
+    sigma_rot = math.sqrt(max(float(mixture[k, k]), 0.0)) if ctx.rotation else None
     return Prediction(
         sigma,
         None if sigma_rot is None else math.degrees(sigma_rot),
-        total[:k, :k],
+        mixture[:k, :k],
         probability,
         enough,
         uncovered_,
-        bias,
+        bias.mean(axis=0),
     )
+
+
+def estimate_errors(
+    prior: FloatArray, fits: list[Fitted], scales: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """The error of one object's estimate, from its ``prior`` and its ``fits`` weighed by
+    what they claim, each claim scaled by a draw of ``scales`` (rows: draws; columns: the
+    fits, :func:`claim_scales`): per draw, its covariance ``(I − K R) P₀ (I − K R)ᵀ +
+    K C Kᵀ`` and its mean ``K β`` (stacked on a leading axis)."""
+    rows = np.concatenate([f.rows for f in fits])
+    covariance = block_diag(*[f.covariance for f in fits])
+    blocks = np.stack(
+        [block_diag(*[f.claimed if g is f else 0 * g.claimed for g in fits]) for f in fits]
+    )
+    claimed = np.einsum("sf,fmn->smn", scales, blocks)
+    innovation = rows @ prior @ rows.T + claimed
+    towards = np.broadcast_to(rows @ prior, (len(claimed), len(rows), len(prior)))
+    gain = np.linalg.solve(innovation, towards).transpose(0, 2, 1)
+    keep = np.eye(len(prior)) - gain @ rows
+    errors = keep @ prior @ keep.transpose(0, 2, 1) + gain @ covariance @ gain.transpose(0, 2, 1)
+    return errors, gain @ np.concatenate([f.bias for f in fits])
+
+
+def claim_scales(dofs: list[float]) -> FloatArray:
+    """Draws of each fit's claimed scale ``s² / E[s²] ~ χ²_ν / ν`` (rows: draws; columns:
+    the fits, of ``ν = dofs``), stratified: each column takes every one of
+    :data:`CLAIM_DRAWS` equal-probability strata once, at its median, in an order fixed by
+    the column's index, so a prediction repeats exactly.  A fit without residuals
+    (``ν = 0``) claims nothing whatever its scale: its column is ones; so is every column
+    when no fit has residuals to scatter (one draw then).
+
+    Example:
+        >>> u = claim_scales([2.0, 0.0])
+        >>> u.shape, round(float(u[:, 0].mean()), 2), float(u[:, 1].max())
+        ((256, 2), 1.0, 1.0)
+    """
+    nu = np.asarray(dofs, dtype=np.float64)
+    if not (nu > 0).any():
+        return np.ones((1, len(nu)))
+    out = np.ones((CLAIM_DRAWS, len(nu)))
+    for j in np.flatnonzero(nu > 0):
+        out[:, j] = _claim_column(float(nu[j]), int(j) % len(_STRATA_ORDER))
+    return out
+
+
+@functools.lru_cache(maxsize=4096)
+def _claim_column(nu: float, order: int) -> FloatArray:
+    """One column of :func:`claim_scales` (read-only: it is shared)."""
+    strata = (_STRATA_ORDER[order] + 0.5) / CLAIM_DRAWS
+    column: FloatArray = gammaincinv(nu / 2, strata) * 2 / nu
+    column.flags.writeable = False
+    return column
+
+
+def _success_probabilities(
+    covariance: FloatArray,
+    translations: int,
+    clearance_mm: float,
+    lever_mm: float | None,
+    mean: FloatArray,
+) -> FloatArray:
+    """:func:`success_probability` for a stack of covariances and means (leading axis)."""
+    variances = np.maximum(np.diagonal(covariance, axis1=-2, axis2=-1), 0.0)
+    half = np.full(variances.shape[-1], clearance_mm)
+    half[translations:] = clearance_mm / (lever_mm or 1.0)
+    sigma = np.sqrt(variances)
+    scale = np.sqrt(2) * np.maximum(sigma, TOL.round_off)
+    inside = 0.5 * (erf((half - mean) / scale) + erf((half + mean) / scale))
+    exact = (np.abs(mean) <= half).astype(np.float64)
+    return np.asarray(np.where(sigma > 0, inside, exact).prod(axis=-1), dtype=np.float64)
 
 
 def uncovered(covered: FloatArray, clearance_mm: float) -> float:
@@ -495,14 +780,7 @@ def success_probability(
     then), times the rotation's factor when the covariance has a rotation row after
     them."""
     mu = np.zeros(len(covariance)) if mean is None else mean
-    p = math.prod(
-        _inside(clearance_mm, math.sqrt(max(float(covariance[j, j]), 0.0)), float(mu[j]))
-        for j in range(translations)
-    )
-    if len(covariance) > translations:
-        sigma = math.sqrt(max(float(covariance[translations, translations]), 0.0))
-        p *= _inside(clearance_mm / (lever_mm or 1.0), sigma, float(mu[translations]))
-    return p
+    return float(_success_probabilities(covariance, translations, clearance_mm, lever_mm, mu))
 
 
 def _success(c: Candidate, ctx: Context, p: Prediction) -> float:
@@ -517,10 +795,12 @@ def _joint(c: Candidate, ctx: Context, p: Prediction) -> float:
     rotation = (
         1.0
         if p.sigma_rotation_deg is None
-        else _inside(
-            ctx.clearance_mm / (ctx.lever_mm or 1.0),
-            math.radians(p.sigma_rotation_deg),
-            float(mean[k]),
+        else success_probability(
+            np.array([[math.radians(p.sigma_rotation_deg) ** 2]]),
+            0,
+            ctx.clearance_mm,
+            ctx.lever_mm,
+            mean[k:],
         )
     )
     samples = np.random.default_rng(0).multivariate_normal(

@@ -156,6 +156,12 @@ class Primitive:
         it decides whether the point counts (0: it does not decide)."""
         return 0.0
 
+    def presence(self, f: PlannedFeature, passing: Samples, errors: Errors) -> FloatArray:
+        """Per passing sample: the probability that its laser line still meets the
+        feature when its object is off by ``errors`` (one: the displacement does not
+        take the feature off a line that crosses it)."""
+        return np.ones(len(passing.points))
+
     def enough(
         self, f: PlannedFeature, passing: Samples, shift_sigma: float, noise: float
     ) -> float:

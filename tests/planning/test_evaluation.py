@@ -5,12 +5,25 @@ edge (``planning/evaluation.py``, ``planning/candidates.py``)."""
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from scipy.linalg import block_diag
 
 import apo_kb
-from apo_kb.planning.evaluation import fitted, success_probability, uncovered
+from apo_kb.planning.evaluation import (
+    EVALUATORS,
+    Prediction,
+    claim_scales,
+    estimate_errors,
+    fitted,
+    fuse,
+    ray_grid_covariance,
+    success_probability,
+    uncovered,
+)
+from apo_kb.primitives import kind_of
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -106,3 +119,140 @@ def test_a_holes_far_rim_is_misread_and_its_near_rim_is_not() -> None:
     assert far.any() and (~far).any()
     assert (chance[far] > 0.05).all() and (shift[far] < 0).all()  # inwards
     assert (chance[~far] < 0.05).all()
+
+
+def test_the_ray_grids_covariance_is_the_edge_points_as_the_measurement_takes_them() -> None:
+    """Against sampling the measurement's rule: the edge of each line falls at ``a_i + φ``
+    rays along its fan (``φ`` uniform, shared by the lines; ``a_i`` moved by the object's
+    displacement, correlated between the points), the point is half a step beyond the
+    face's last ray, and one step further when the first ray beyond falls within the
+    fraction ``q_i`` of a step past the edge (a misread).  The errors' covariance and mean
+    are what :func:`ray_grid_covariance` and ``q h`` say: here an edge whose first two
+    points fall at the same place in their fans (one error for both), one half a step
+    off, one moved by the displacement, one misread."""
+    rng = np.random.default_rng(4)
+    a = np.array([0.0, 1.0, 2.5, 3.2, 4.1])  # rays along each line's fan
+    h = np.array([0.3, 0.3, 0.32, 0.28, 0.3])  # the step along the measured direction
+    q = np.array([0.0, 0.0, 0.0, 0.0, 0.4])
+    jitter = np.zeros((5, 1))
+    jitter[3, 0] = 0.25  # steps per deviation of the object's displacement
+    spacing, standoff = 0.003, 100.0
+    rays = np.column_stack([np.zeros(5), a * spacing * standoff, np.full(5, -standoff)])
+    predicted = ray_grid_covariance(
+        rays, h, np.array([0.0, 1, 0]), np.array([0.0, 0, -1]), spacing, q, jitter @ jitter.T
+    )
+    draws = 200_000
+    phase = rng.uniform(0, 1, (draws, 1))
+    position = a + phase + rng.normal(size=(draws, 1)) @ jitter.T
+    g = np.mod(position, 1.0)  # the face's last ray is floor(position), the next one on
+    misread = 1 - g < q  # the next ray falls within q of a step past the edge
+    errors = h * (0.5 - g + misread)
+    assert errors.mean(axis=0) == pytest.approx(q * h, abs=0.002)
+    assert np.cov(errors.T) == pytest.approx(predicted, abs=0.0004)
+    assert predicted[0, 1] == pytest.approx(0.09 / 12)  # one error for both
+    assert predicted[0, 2] < 0  # half a step off: opposite errors
+
+
+@pytest.mark.parametrize("dof", [1.0, 2.5, 8.0])
+def test_claim_scales_scatter_as_the_residuals_mean_square(dof: float) -> None:
+    """A fit's claimed scale ``RSS / (n − p)`` over its expectation scatters as ``χ²_ν / ν``:
+    mean one, variance ``2 / ν``; a fit without residuals keeps its claim."""
+    scales = claim_scales([dof, 0.0, dof])
+    assert scales[:, 0].mean() == pytest.approx(1.0, abs=0.01)
+    assert scales[:, 0].var() == pytest.approx(2 / dof, rel=0.05)
+    assert (scales[:, 1] == 1.0).all()
+    assert not np.array_equal(scales[:, 0], scales[:, 2])  # the fits' draws are independent
+    assert np.array_equal(claim_scales([dof, 0.0, dof]), scales)  # and repeat
+
+
+def test_weighing_by_claims_from_few_residuals_is_what_estimate_errors_says() -> None:
+    """Against sampling the estimate as the simulated execution makes it: two fits of one
+    object's two unknowns, each claiming its covariance scaled by ``χ²_ν / ν`` (2 and 3
+    residual degrees of freedom), fused with the prior by those claims.  The error's
+    covariance is the mean over :func:`claim_scales` of :func:`estimate_errors`, larger
+    than if every fit claimed its expectation, and the chance that it stays within a
+    clearance is the mean of the draws' chances."""
+    rng = np.random.default_rng(9)
+    prior = np.diag([0.1**2, 0.08**2])
+    first = fitted(
+        np.array([[1.0, 0.0], [1.0, 0.3], [1.0, -0.4], [1.0, 0.2]]),
+        np.full(4, 0.003),
+        np.zeros(4),
+        np.ones(4),
+    )
+    second = fitted(
+        np.array([[0.0, 1.0], [0.5, 1.0], [-0.2, 1.0], [0.3, 1.0], [0.1, 1.0]]),
+        np.full(5, 0.002),
+        np.full(5, 0.01),
+        np.ones(5),
+    )
+    fits = [first, second]
+    scales = claim_scales([f.dof for f in fits])
+    errors, means = estimate_errors(prior, fits, scales)
+    expected, _ = estimate_errors(prior, fits, np.ones((1, 2)))
+    draws = 20_000
+    truth = rng.multivariate_normal(np.zeros(2), prior, draws)
+    noisy = [truth @ f.rows.T + rng.multivariate_normal(f.bias, f.covariance, draws) for f in fits]
+    scale = [rng.chisquare(f.dof, draws) / f.dof for f in fits]
+    rows = np.concatenate([f.rows for f in fits])
+    estimates = np.zeros((draws, 2))
+    for i in range(draws):  # the simulated execution's update, one trial at a time
+        claims = block_diag(*[f.claimed * u[i] for f, u in zip(fits, scale, strict=True)])
+        gain, _ = fuse(prior, rows, claims)
+        estimates[i] = gain @ np.concatenate([v[i] for v in noisy])
+    error = estimates - truth
+    mixture = errors.mean(axis=0) + np.cov(means.T, bias=True)
+    assert np.cov(error.T) == pytest.approx(mixture, rel=0.06)
+    assert error.mean(axis=0) == pytest.approx(means.mean(axis=0), abs=0.001)
+    assert np.trace(mixture) > 1.1 * np.trace(expected[0])
+    clearance = 0.05
+    observed = float((np.abs(error) <= clearance).all(axis=1).mean())
+    chances = [
+        success_probability(e, 2, clearance, None, m) for e, m in zip(errors, means, strict=True)
+    ]
+    assert observed == pytest.approx(float(np.mean(chances)), abs=0.01)
+
+
+def test_a_plane_near_the_rims_tangent_meets_it_as_the_displaced_geometry_says() -> None:
+    """The bundled peg's hole: each laser plane's chance of still crossing the rim when
+    the hole is displaced (:meth:`CircularEdge.presence`) against sampling the hole's
+    displacement and intersecting the plane with the displaced circle directly (it meets
+    the circle where its distance from the centre, in the circle's plane, is at most the
+    radius).  One plane, 0.05 mm inside the tangent, is lost about one time in four (the
+    simulated execution lost its two points in 30 % of 300 trials); the rest never."""
+    kb = apo_kb.load_catalog()
+    strategy = apo_kb.plan(kb, "peg_in_hole_r5")
+    chosen = strategy.chosen
+    assert chosen is not None
+    (rim,) = [f for f in strategy.features if f.kind == "circular_edge"]
+    samples = chosen.passing[rim.id]
+    sigma = kb.instances["peg_in_hole_r5"].value.uncertainty.object_position_sigma_mm
+    presence = kind_of(rim).presence(rim, samples, (sigma, 0.0, 0.0))
+    rng = np.random.default_rng(2)
+    shift = np.column_stack([rng.normal(0, sigma, (20_000, 2)), np.zeros(20_000)])
+    lines, first = np.unique(samples.origins, axis=0, return_index=True)
+    for origin, i in zip(lines, first, strict=True):
+        pair = np.flatnonzero((samples.origins == origin).all(axis=1))
+        if len(pair) != 2:
+            continue
+        normal = np.cross(samples.points[pair[0]] - origin, samples.points[pair[1]] - origin)
+        normal /= np.linalg.norm(normal)
+        in_plane = math.hypot(normal[0], normal[1])  # the rim is horizontal
+        distance = np.abs((rim.centre + shift - origin) @ normal) / in_plane
+        assert presence[i] == pytest.approx(float((distance <= rim.size).mean()), abs=0.01)
+    assert presence.min() == pytest.approx(0.73, abs=0.03)
+    assert (presence[presence < 0.99] == presence.min()).sum() == 2  # one plane's two points
+
+
+def test_the_joint_evaluator_is_the_independent_form_for_uncorrelated_errors() -> None:
+    """``joint-probability`` integrates the translational Gaussian by sampling and takes
+    the rotation's factor as the independent form does: with uncorrelated errors the two
+    agree within the sampling's error."""
+    covariance = np.diag([0.03**2, 0.05**2])
+    bias = np.array([0.01, -0.02, 0.001])
+    p = Prediction([0.03, 0.05], math.degrees(0.004), covariance, 0.0, 0.9, 0.95, bias)
+    ctx = SimpleNamespace(clearance_mm=0.06, lever_mm=10.0)
+    full = np.diag([0.03**2, 0.05**2, 0.004**2])
+    independent = success_probability(full, 2, 0.06, 10.0, bias) * 0.9 * 0.95
+    joint = EVALUATORS["joint-probability"](None, ctx, p)  # type: ignore[arg-type]
+    assert joint == pytest.approx(independent, abs=0.01)
