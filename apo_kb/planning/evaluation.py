@@ -120,8 +120,9 @@ FRAGILE_LINES = 3
 CLAIM_DRAWS = 256
 """Draws of the fits' claimed scales in a prediction (:func:`claim_scales`)."""
 
-_STRATA_ORDER = np.array([np.random.default_rng(j).permutation(CLAIM_DRAWS) for j in range(16)])
-"""The order in which the ``j``-th fit's column of :func:`claim_scales` takes its strata."""
+_STRATA_ORDER = np.array([np.random.default_rng(j).permutation(CLAIM_DRAWS) for j in range(64)])
+"""The order in which the ``j``-th fit's column of :func:`claim_scales` takes its strata
+(a candidate's 65th fit would repeat the first's: the bundled ones have at most four)."""
 
 
 @dataclass(frozen=True)
@@ -186,21 +187,22 @@ class Prediction:
 def sample_rows(
     f: PlannedFeature, c: Candidate, ctx: Context
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """What the scan at ``c`` tells about ``f``'s object: rows (one per passing sample),
-    their errors' variances (a vector) or, for an edge, covariance (a matrix: its points
-    share the rays' grid, :func:`ray_grid_covariance`), their errors' means, and the
-    measured points each stands for."""
+    """What the scan at ``c`` tells about ``f``'s object: rows (one per passing sample, in
+    every displacement and the rotation about the vertical, where a fit's parameters
+    are told apart: :func:`~apo_kb.primitives.rows.direction_rows` with ``q = I``), their
+    errors' variances (a vector) or, for an edge, covariance (a matrix: its points share
+    the rays' grid, :func:`ray_grid_covariance`), their errors' means, and the measured
+    points each stands for."""
     s = c.passing.get(f.id)
-    dim = len(ctx.observe) + (1 if ctx.rotation else 0)
     if s is None or not len(s.points):
-        return np.zeros((0, dim)), np.zeros(0), np.zeros(0), np.zeros(0)
+        return np.zeros((0, 4)), np.zeros(0), np.zeros(0), np.zeros(0)
     p, noise = c.pose, ctx.sensor.noise
     rays = s.points - s.origins
     unit = rays / np.linalg.norm(rays, axis=1)[:, None]
     along = s.measures @ p.slit
     var = (noise.sigma_range_mm * np.einsum("ij,ij->i", unit, s.measures)) ** 2
     var = np.maximum(var + (along * noise.sigma_lateral_mm) ** 2, TOL.round_off) / s.weight
-    rows = direction_rows(s.measures, s.points, ctx.observe, ctx.rotation)
+    rows = direction_rows(s.measures, s.points, np.eye(3), True)
     if not kind_of(f).is_edge:
         return rows, var, np.zeros(len(s.points)), s.weight
     # the midpoint of the face's last point and where the next ray meets the face's
@@ -216,8 +218,7 @@ def sample_rows(
     xy, z, turn = object_errors(
         f.slot == ctx.manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm
     )
-    moves = direction_rows(s.measures, s.points, np.eye(3), True)
-    moves = moves / np.where(np.abs(step) > TOL.length, step, TOL.length)[:, None]
+    moves = rows / np.where(np.abs(step) > TOL.length, step, TOL.length)[:, None]
     phases = moves @ np.diag([xy**2, xy**2, z**2, turn**2]) @ moves.T
     spacing = p.ray_spacing_mm / p.standoff_mm
     grid = ray_grid_covariance(rays, step, p.slit, p.view, spacing, lead, phases)
@@ -381,24 +382,21 @@ def fitted(
 
 
 def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
-    """:func:`fitted` for feature ``f`` at ``c``, reporting what its kind's fit reports."""
+    """:func:`fitted` for feature ``f`` at ``c``, reporting what its kind's fit reports.
+
+    The fit's parameters are the feature's, whatever the unknowns (a line's offset and
+    angle, which the rotation alone does not tell apart), so it is worked out in every
+    displacement and the rotation, then reported in the unknowns."""
     rows, variances, means, weights = sample_rows(f, c, ctx)
     kind = kind_of(f)
     s = c.passing.get(f.id)
     if s is None or not len(s.points):
-        return fitted(rows, variances, means, weights)
+        dim = len(ctx.observe) + (1 if ctx.rotation else 0)
+        return fitted(np.zeros((0, dim)), variances, means, weights)
     at = f.centre if kind.fit_at_centre else weights @ s.points / weights.sum()
-    # the fit's parameters are the feature's, whatever the unknowns (a line's offset and
-    # angle, which the rotation alone does not tell apart): worked out in every
-    # displacement and the rotation, then reported in the unknowns
     every = np.eye(3)
     fit = fitted(
-        direction_rows(s.measures, s.points, every, True),
-        variances,
-        means,
-        weights,
-        kind.rows(f, every, True, at),
-        kind.fit_parameters,
+        rows, variances, means, weights, kind.rows(f, every, True, at), kind.fit_parameters
     )
     reported = kind.rows(f, ctx.observe, ctx.rotation, at)
     k = len(reported)
