@@ -81,6 +81,7 @@ from apo_kb.primitives import kind_of
 from apo_kb.primitives.rows import direction_rows
 from apo_kb.sensor_geometry.features import PlannedFeature, object_errors
 from apo_kb.sensor_geometry.pose import ray_step
+from apo_kb.sensor_geometry.samples import Samples
 from apo_kb.tolerance import TOL
 
 __all__ = [
@@ -472,25 +473,50 @@ def predict(c: Candidate, ctx: Context) -> Prediction:
         covered = c.covered.get(f.id)
         if covered is None or not np.isfinite(covered[:, :2]).any():
             continue
-        passing, misread = c.passing[f.id], c.misread[f.id]
-        choice = (passing, covered, misread, parts[f.id])
+        measured = _measured(c, f.id)
+        choice = (measured, parts[f.id])
         order = np.argsort(-_tails(covered, ctx.clearance_mm), kind="stable")
         exposed = int(np.isfinite(covered[:, :2]).any(axis=1).sum())
         for dropped in range(1, min(exposed, len(order) - f.min_points) + 1):
             keep = np.ones(len(order), dtype=bool)
             keep[order[:dropped]] = False
-            c.passing[f.id], c.covered[f.id], c.misread[f.id] = (
-                passing.subset(keep),
-                covered[keep],
-                misread[keep],
-            )
+            _measure(c, f.id, _narrowed(measured, keep))
             parts[f.id] = _part(f, c, ctx)
             trial = _predict(parts, ctx)
             if trial.probability > best.probability:
                 best = trial
-                choice = (c.passing[f.id], c.covered[f.id], c.misread[f.id], parts[f.id])
-        c.passing[f.id], c.covered[f.id], c.misread[f.id], parts[f.id] = choice
+                choice = (_measured(c, f.id), parts[f.id])
+        _measure(c, f.id, choice[0])
+        parts[f.id] = choice[1]
     return best
+
+
+Measured = tuple[Samples, FloatArray | None, FloatArray | None]
+"""What a candidate holds of one feature's samples: the passing ones, and per sample how
+far a shadow may cover it and its misread (None where the candidate has none)."""
+
+
+def _measured(c: Candidate, fid: str) -> Measured:
+    return c.passing[fid], c.covered.get(fid), c.misread.get(fid)
+
+
+def _narrowed(m: Measured, keep: NDArray[np.bool_]) -> Measured:
+    """The samples where ``keep`` holds."""
+    passing, covered, misread = m
+    return (
+        passing.subset(keep),
+        None if covered is None else covered[keep],
+        None if misread is None else misread[keep],
+    )
+
+
+def _measure(c: Candidate, fid: str, m: Measured) -> None:
+    """Let ``c`` measure feature ``fid`` at the samples ``m``."""
+    c.passing[fid] = m[0]
+    if m[1] is not None:
+        c.covered[fid] = m[1]
+    if m[2] is not None:
+        c.misread[fid] = m[2]
 
 
 @dataclass(frozen=True)
@@ -527,6 +553,8 @@ def _part(f: PlannedFeature, c: Candidate, ctx: Context) -> Alternatives:
     manipulated = f.slot == ctx.manipulated
     errors = object_errors(manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)
     presence = kind_of(f).presence(f, passing, errors)
+    if presence.min() >= PRESENT:
+        return [(1.0, _one_part(f, c, ctx))]
     _, line = np.unique(passing.origins, axis=0, return_inverse=True)
     line = line.ravel()
     chance = np.ones(int(line.max(initial=-1)) + 1)
@@ -535,7 +563,7 @@ def _part(f: PlannedFeature, c: Candidate, ctx: Context) -> Alternatives:
     fragile = fragile[:FRAGILE_LINES]
     if not fragile:
         return [(1.0, _one_part(f, c, ctx))]
-    covered, misread = c.covered.get(f.id), c.misread.get(f.id)
+    measured = _measured(c, f.id)
     out: Alternatives = []
     for met in itertools.product((True, False), repeat=len(fragile)):
         weight = math.prod(
@@ -543,17 +571,9 @@ def _part(f: PlannedFeature, c: Candidate, ctx: Context) -> Alternatives:
             for k, m in zip(fragile, met, strict=True)
         )
         keep = ~np.isin(line, [k for k, m in zip(fragile, met, strict=True) if not m])
-        c.passing[f.id] = passing.subset(keep)
-        if covered is not None:
-            c.covered[f.id] = covered[keep]
-        if misread is not None:
-            c.misread[f.id] = misread[keep]
+        _measure(c, f.id, _narrowed(measured, keep))
         out.append((weight, _one_part(f, c, ctx)))
-    c.passing[f.id] = passing
-    if covered is not None:
-        c.covered[f.id] = covered
-    if misread is not None:
-        c.misread[f.id] = misread
+    _measure(c, f.id, measured)
     return out
 
 
