@@ -32,8 +32,11 @@ from apo_kb.kb import KnowledgeBase, default_catalog, read_catalog
 if TYPE_CHECKING:
     from apo_kb.contact import ContactAnalysis
     from apo_kb.contact.elements import HalfArc
+    from apo_kb.derivation.contacts import DerivedContacts
+    from apo_kb.derivation.task import DerivedTask
     from apo_kb.instance import PlanningError
     from apo_kb.models.contact_configuration import ContactConfiguration
+    from apo_kb.models.scene import Scene
     from apo_kb.planning.strategy import Strategy
     from apo_kb.sensing.outcome import Simulation
     from apo_kb.sensor_geometry.scene import SceneGeometry
@@ -47,6 +50,8 @@ __all__ = [
     "TransitionReport",
     "analyse",
     "classify",
+    "derive_contacts",
+    "derive_task",
     "load_catalog",
     "plan",
     "plan_all",
@@ -386,3 +391,111 @@ def classify(
 @lru_cache(maxsize=1)
 def _bundled() -> KnowledgeBase:
     return read_catalog(default_catalog())
+
+
+def _scene_source(
+    scene: str | Path, entry: str | None, kb: KnowledgeBase | None, mesh_roots: Sequence[Path]
+) -> tuple[Scene, Path | None]:
+    """The scene a file (with ``entry`` when it holds several) or a catalogue id names,
+    and the folder its mesh paths are relative to."""
+    from apo_kb.sensor_geometry.scene import SceneGeometryError, scene_geometry
+
+    path = Path(scene)
+    if path.is_file() or str(scene).endswith((".yaml", ".yml")):
+        source = read_catalog(path, mesh_roots=list(mesh_roots))
+        problems = [d for d in source.diagnostics if d.severity == "error"]
+        if problems:
+            raise InvalidInputError(f"the scene file {path}", problems)
+        found = source
+    else:
+        found = kb if kb is not None else _bundled()
+        entry = entry or str(scene)
+    ids = sorted(found.scenes)
+    if entry is None:
+        if len(ids) != 1:
+            raise ApoKbError(
+                f"{path} holds {len(ids)} scenes ({', '.join(ids) or 'none'}): name one"
+            )
+        entry = ids[0]
+    if entry not in found.scenes:
+        from apo_kb.diagnostics import did_you_mean
+
+        raise ApoKbError(
+            f"no scene {entry!r} (there are {', '.join(ids) or 'none'}){did_you_mean(entry, ids)}"
+        )
+    try:
+        geometry = scene_geometry(found, entry)
+    except SceneGeometryError as error:
+        raise ApoKbError(str(error)) from error
+    return geometry.scene, geometry.folder
+
+
+def derive_contacts(
+    scene: str | Path,
+    object_id: str,
+    *,
+    entry: str | None = None,
+    carries: Sequence[str] = (),
+    tolerance_mm: float | None = None,
+    reference_point: Sequence[float] | None = None,
+    rotation_axis: Sequence[float] = (0.0, 0.0, 1.0),
+    kb: KnowledgeBase | None = None,
+    mesh_roots: Sequence[str | Path] = (),
+) -> DerivedContacts:
+    """The contact configuration of ``object_id`` (and the objects it ``carries``) against
+    every other object of a scene but its robots, derived from the shapes and meshes
+    (:mod:`apo_kb.derivation.contacts`).  ``scene`` is a scene file (``entry`` picks one
+    of its scenes) or the id of a scene of ``kb`` (default: the bundled catalogue).
+
+    Raises:
+        InvalidInputError: the scene file has problems.
+        ApoKbError: no such scene or object; a mesh that is unreadable, open, inverted or
+            repeats triangles; parts that overlap as posed.
+
+    Example:
+        >>> found = derive_contacts("wall_cell", "block")
+        >>> [c.label for c in found.configuration.contacts], analyse(found.configuration).sextuplet
+        (['block-wall face'], (2, 1, 0, 0, 0, 1))
+    """
+    from apo_kb.derivation.contacts import derive_contacts as derive
+
+    model, folder = _scene_source(scene, entry, kb, [Path(p) for p in mesh_roots])
+    return derive(
+        model,
+        object_id,
+        carries=carries,
+        folder=folder,
+        tolerance_mm=tolerance_mm,
+        reference_point=reference_point,
+        rotation_axis=rotation_axis,
+    )
+
+
+def derive_task(
+    scene: str | Path,
+    object_id: str,
+    *,
+    approach: Sequence[float],
+    entry: str | None = None,
+    kb: KnowledgeBase | None = None,
+    mesh_roots: Sequence[str | Path] = (),
+    **options: Any,
+) -> DerivedTask:
+    """From a scene as assembled and the approach direction: the contact states on the way
+    in, their transitions under the vision rule, and a draft task model (unless one of
+    ``kb``'s matches) and task instance with dimensions and clearance measured from the
+    geometry (:mod:`apo_kb.derivation.task`; ``options`` are that ``derive_task``'s:
+    ``carries``, ``tolerance_mm``, ``task_id``, ``family``, ``sensor``,
+    ``back_off_mm``, ``clearance_mm``, ``uncertainty``).  ``scene`` is as for
+    :func:`derive_contacts`; ``kb`` also holds the task models that may match (default:
+    the bundled catalogue).
+
+    Raises:
+        InvalidInputError: the scene file has problems.
+        ApoKbError: as :func:`derive_contacts`, and an approach that changes no contact.
+    """
+    from apo_kb.derivation.task import derive_task as derive
+
+    catalogue = kb if kb is not None else _bundled()
+    model, folder = _scene_source(scene, entry, catalogue, [Path(p) for p in mesh_roots])
+    return derive(model, object_id, approach=approach, kb=catalogue, folder=folder, **options)

@@ -47,7 +47,9 @@ __all__ = [
     "OutputError",
     "OutputSet",
     "SiteOutput",
+    "folder_refusal",
     "is_site",
+    "write_new_folder",
 ]
 
 SITE_MARKER = ".apo-kb-site"
@@ -92,6 +94,10 @@ class Inputs:
         folders = {_real(p) for p in paths if p.is_dir()}
         read = {_real(p) for p in paths if not p.is_dir()} | {_real(f) for f in files}
         return cls(frozenset(folders), frozenset(read))
+
+    def __or__(self, other: Inputs) -> Inputs:
+        """What two sources of inputs read together."""
+        return Inputs(self.folders | other.folders, self.files | other.files)
 
     def refusal(self, target: Path) -> str | None:
         """Why ``target`` must not be written (None: it may be)."""
@@ -201,6 +207,57 @@ class FileOutput:
         """Remove the temporary file; the target stays as it was."""
         with contextlib.suppress(FileNotFoundError):
             self.temporary.unlink()
+
+
+def folder_refusal(target: Path, inputs: Inputs) -> str | None:
+    """Why :func:`write_new_folder` refuses ``target`` (None: it may write there)."""
+    reason = inputs.refusal(target)
+    if reason is None and any(_real(target).is_relative_to(f) for f in inputs.folders):
+        reason = "it is inside a catalogue folder, so the next run would read its files"
+    if reason is None and target.exists() and (not target.is_dir() or any(target.iterdir())):
+        reason = "it exists and is not an empty folder; name a new folder"
+    if reason is None and not target.parent.is_dir():
+        reason = f"the folder {target.parent} does not exist"
+    return reason
+
+
+def write_new_folder(target: Path, files: dict[str, str], inputs: Inputs) -> None:
+    """Write ``files`` (relative path → text) as a new folder ``target``, staged beside it
+    and renamed into place whole.
+
+    Refused, with nothing written: a target that exists and is not an empty folder (a
+    folder of drafts the user may have edited is never replaced), one that holds an
+    input or lies inside a catalogue folder of the run, and one whose parent folder does
+    not exist.
+
+    Raises:
+        OutputError: saying why the target is refused or cannot be written.
+    """
+    reason = folder_refusal(target, inputs)
+    if reason is not None:
+        raise _refuse(target, reason)
+    try:
+        stage = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp"))
+    except OSError as error:
+        raise OutputError.cannot_write(target, error) from error
+    try:
+        for relative, text in files.items():
+            path = stage / relative
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(text, encoding="utf-8", newline="\n")
+        stage.chmod(0o777 & ~_umask())
+        if target.exists():
+            target.rmdir()  # empty, checked above
+        os.rename(stage, target)
+    except OSError as error:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise OutputError.cannot_write(target, error) from error
+
+
+def _umask() -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return umask
 
 
 def is_site(folder: Path) -> bool:

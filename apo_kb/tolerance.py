@@ -98,6 +98,30 @@ class Tolerance:
     """Relative length below which two points coincide or a length is zero
     (relative to the size of the geometry involved)."""
 
+    contact_gap_mm: float = 0.2
+    """Contacts derived from a scene's geometry (:mod:`apo_kb.derivation`): two surfaces
+    facing each other no farther apart than this touch, by default.  Above the clearance
+    of a sliding fit (0.01–0.1 mm per side), below the gaps that are not contacts; a user
+    sets it per run (``--tolerance-mm``)."""
+
+    facing_deg: float = 0.5
+    """Two faces face each other when their outward normals are opposite within this
+    angle, and a cylinder's axis is parallel to another's, or to a face, within it."""
+
+    coplanar_deg: float = 1e-3
+    """Neighbouring triangles of a mesh whose normals differ by at most this angle lie in
+    one plane (the facets of a face)."""
+
+    smooth_deg: float = 30.0
+    """Neighbouring triangles whose normals differ by more than :attr:`coplanar_deg` and at
+    most this may be facets of one curved surface (a cylinder tessellated with at least 12
+    sides); beyond it the edge is a crease (a box's 90°)."""
+
+    cylinder_fit: float = 1e-3
+    """A curved patch is a cylinder when its normals are perpendicular to one axis within
+    this (as a sine) and its vertices lie on one circle about it within this fraction of
+    the radius (float32 STL coordinates are good to about 1e-7)."""
+
 
 TOL = Tolerance()
 """The tolerances in force.  Nothing else in apo_kb spells a threshold."""

@@ -25,6 +25,7 @@ LAYERS: list[set[str]] = [
     {"transitions"},
     {"facts", "instance"},
     {"sensor_geometry"},
+    {"derivation"},
     {"primitives"},
     {"rules"},
     {"planning"},

@@ -6,7 +6,7 @@ import argparse
 from collections.abc import Callable
 
 from apo_kb import __version__
-from apo_kb.cli import catalog, contacts, planning, simulation
+from apo_kb.cli import catalog, contacts, derivation, planning, simulation
 from apo_kb.limits import LIMITS
 from apo_kb.reporters import REPORTERS
 
@@ -48,6 +48,61 @@ def _bounded(low: int, high: int) -> Callable[[str], int]:
         return value
 
     return parse
+
+
+def _length(text: str) -> float:
+    """An argparse type: a length in millimetres, positive and finite, within the limit."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0 < value <= LIMITS.length_mm[1]:
+        raise argparse.ArgumentTypeError(f"{text} is not a length in (0, {LIMITS.length_mm[1]:g}]")
+    return value
+
+
+def _sigma(text: str) -> float:
+    """An argparse type: a standard deviation, finite and not negative."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0 <= value <= LIMITS.length_mm[1]:
+        raise argparse.ArgumentTypeError(
+            f"{text} is not a deviation in [0, {LIMITS.length_mm[1]:g}]"
+        )
+    return value
+
+
+def _derivation_options(p: argparse.ArgumentParser) -> None:
+    """What ``contacts`` and ``task derive`` share: the scene, the object, the tolerance."""
+    p.add_argument(
+        "scene_source",
+        metavar="SCENE",
+        help="a scene file (YAML), or the id of a scene of the catalogue",
+    )
+    p.add_argument("--object", required=True, metavar="ID", help="the manipulated object")
+    p.add_argument(
+        "--scene", metavar="ENTRY", help="which scene of the file (when it holds several)"
+    )
+    p.add_argument(
+        "--carries",
+        action="append",
+        default=[],
+        metavar="ID",
+        help="an object fixed to the manipulated one, which moves with it (repeatable)",
+    )
+    p.add_argument(
+        "--tolerance-mm",
+        type=_length,
+        default=None,
+        metavar="T",
+        help="surfaces facing each other at most T apart touch (default 0.2; set it above "
+        "the fit's clearance and below the gaps that are not contacts)",
+    )
+    p.add_argument(
+        "--id", metavar="ID", help="id of the configuration (contacts) or of the task (derive)"
+    )
 
 
 LIMITS_CLI: dict[str, tuple[int, int]] = {
@@ -218,6 +273,90 @@ def parser() -> argparse.ArgumentParser:
     b = docs_sub.add_parser("build", parents=[cat, meshes], help="generate the site")
     b.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
     b.set_defaults(func=catalog.cmd_docs)
+
+    p = sub.add_parser("contacts", parents=[fmt, cat, meshes], help=derivation.cmd_contacts.__doc__)
+    _derivation_options(p)
+    p.add_argument(
+        "--reference-point",
+        type=derivation.vector,
+        default=None,
+        metavar="X,Y,Z",
+        help="the object's reference point (default: its origin, where its pose puts it)",
+    )
+    p.add_argument(
+        "--rotation-axis",
+        type=derivation.vector,
+        default=[0.0, 0.0, 1.0],
+        metavar="X,Y,Z",
+        help="axis of the one allowed rotation (default: vertical)",
+    )
+    p.add_argument("-o", "--out", metavar="FILE", help="write the contact-configuration file here")
+    p.set_defaults(func=derivation.cmd_contacts)
+
+    p = sub.add_parser("task", help="task models from geometry")
+    task_sub = p.add_subparsers(dest="action", required=True)
+    d = task_sub.add_parser(
+        "derive", parents=[fmt, cat, meshes], help=derivation.cmd_task_derive.__doc__
+    )
+    _derivation_options(d)
+    d.add_argument(
+        "--approach",
+        type=derivation.vector,
+        required=True,
+        metavar="DX,DY,DZ",
+        help="direction the object moves in to be assembled (e.g. 0,0,-1: down)",
+    )
+    d.add_argument(
+        "--shape-family",
+        choices=("rectangular_block", "cylinder", "blade", "gear", "pinned_shaft"),
+        default=None,
+        help="the object's typical shape (default: from its shape or mesh)",
+    )
+    d.add_argument("--sensor", default="lrf", metavar="ID", help="sensor of the instance")
+    d.add_argument(
+        "--back-off-mm",
+        type=_length,
+        default=None,
+        metavar="D",
+        help="how far back along the approach the object starts in the instance's scene "
+        "(default: the longest final contact's stretch along the approach and 5 mm more)",
+    )
+    d.add_argument(
+        "--clearance-mm",
+        type=_length,
+        default=None,
+        metavar="C",
+        help="the clearance per side (default: from the task model and the dimensions, "
+        "else the final contacts' smallest gap)",
+    )
+    d.add_argument(
+        "--object-sigma-mm",
+        type=_sigma,
+        default=None,
+        metavar="S",
+        help="the environment object's position error (default 0.1)",
+    )
+    d.add_argument(
+        "--robot-sigma-mm",
+        type=_sigma,
+        default=None,
+        metavar="S",
+        help="the robot's position error (default 0.03)",
+    )
+    d.add_argument(
+        "--rotation-sigma-deg",
+        type=_sigma,
+        default=None,
+        metavar="S",
+        help="the object's rotation error about the vertical (default 0)",
+    )
+    d.add_argument(
+        "-o",
+        "--out",
+        metavar="FOLDER",
+        help="write the drafts into this new (or empty) folder, as a catalogue folder",
+    )
+    d.set_defaults(func=derivation.cmd_task_derive)
 
     p = sub.add_parser("validate", parents=[cat, meshes], help=catalog.cmd_validate.__doc__)
     p.add_argument(

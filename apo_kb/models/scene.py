@@ -126,6 +126,19 @@ class GearShape(Model):
     """Angle of the first tooth's leading flank from the local x axis; each tooth spans
     half a pitch counterclockwise from its leading flank."""
 
+    bore_radius_mm: Positive | None = None
+    """Radius of a round bore along the axis (the gear slides on a shaft through it); none
+    when omitted."""
+
+    @model_validator(mode="after")
+    def _bore_inside(self) -> GearShape:
+        root = self.module_mm * (self.teeth / 2 - 1.25)
+        if self.bore_radius_mm is not None and self.bore_radius_mm >= root:
+            raise ValueError(
+                f"bore_radius_mm must be less than the root radius m (z / 2 - 1.25) = {root:g}"
+            )
+        return self
+
 
 class MeshShape(Model):
     """A triangle mesh read from a file (STL, OBJ or GLB)."""

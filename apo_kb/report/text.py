@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from apo_kb.api import SweepRow
     from apo_kb.contact import ContactAnalysis
+    from apo_kb.derivation.task import DerivedTask
     from apo_kb.planning.strategy import Strategy
     from apo_kb.sensing.outcome import Simulation
     from apo_kb.transitions.graph import TransitionTable
@@ -22,6 +23,7 @@ __all__ = [
     "analysis_text",
     "basis",
     "classification_text",
+    "derived_task_text",
     "plan_row",
     "plan_table",
     "plan_text",
@@ -74,6 +76,40 @@ def classification_text(need: VisionNeed, group: str | None) -> str:
         f"  needs vision:        {'yes' if need.needs_vision else 'no'}",
         f"  group:               {group or '-'}",
     ]
+    return "\n".join(lines)
+
+
+def derived_task_text(task: DerivedTask, folder: str | None, files: Sequence[str]) -> str:
+    """The ``task derive`` command's text: the states on the way in, each transition under
+    the vision rule, the task model and instance, what to review, the files written."""
+    lines = ["contact states, from the start to the assembled one:"]
+    for state in task.states:
+        where = f"{state.back_mm:g} mm back" if state.back_mm else "assembled"
+        count = len(state.contacts.configuration.contacts)
+        lines.append(f"  {sextuplet(state.analysis.sextuplet)}  {count} contacts  ({where})")
+    for t in task.transitions:
+        lines.append("transition:")
+        lines += ["  " + line for line in classification_text(t.need, t.group).splitlines()]
+    if task.task_model is None:
+        lines.append(
+            f"task model: {task.task_model_id} (the catalogue's: same transition and shape family)"
+        )
+    else:
+        lines.append(
+            f"task model: {task.task_model_id} (a draft: no catalogue task model has "
+            "this transition and shape family)"
+        )
+    i = task.instance
+    dims = ", ".join(f"{k} = {v:g}" for k, v in i.dimensions.items()) or "none"
+    lines += [
+        f"task instance: {i.id} (scene {i.scene}); dimensions {dims}; "
+        f"clearance {i.clearance_mm:g} mm",
+    ]
+    lines += [f"review: {note}" for note in task.notes]
+    if folder:
+        lines.append(f"wrote {folder}/: " + ", ".join(files))
+    else:
+        lines.append("(nothing written: add -o FOLDER to write the drafts)")
     return "\n".join(lines)
 
 

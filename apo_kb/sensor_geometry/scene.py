@@ -73,7 +73,9 @@ def _object_mesh(obj: SceneObject, folder: Path | None) -> trimesh.Trimesh:
     elif shape.type == "frame":
         mesh = _frame(shape.size_mm, shape.opening_mm)
     elif shape.type == "gear":
-        mesh = _gear(shape.teeth, shape.module_mm, shape.height_mm, shape.phase_deg)
+        mesh = _gear(
+            shape.teeth, shape.module_mm, shape.height_mm, shape.phase_deg, shape.bore_radius_mm
+        )
     else:
         try:
             mesh = read_mesh((folder or Path.cwd()) / shape.path, shape.scale)
@@ -141,42 +143,56 @@ def checked_mesh(kb: KnowledgeBase, path: Path, scale: float) -> trimesh.Trimesh
 
 
 def _frame(size: list[float], opening: list[float]) -> trimesh.Trimesh:
-    """A box with a rectangular opening, as up to four boxes around it."""
+    """A box with a rectangular opening through it along z, as one closed solid: the ring
+    between the outline and the opening, four quads on each end face.  An opening as long
+    as the box along x or y leaves two separate blocks."""
     (sx, sy, sz), (ox, oy) = size, opening
-    parts = []
-    side_x, side_y = (sx - ox) / 2, (sy - oy) / 2
-    if side_y > 0:  # the two sides along x, full length
+    if ox >= sx or oy >= sy:  # the opening runs right through: two blocks beside it
+        along_y = oy < sy  # the blocks lie on either side of the opening in y
+        gap, side = (oy, sy) if along_y else (ox, sx)
+        width = (side - gap) / 2
+        parts = []
         for sign in (-1, 1):
+            offset = sign * (gap + width) / 2
             parts.append(
                 trimesh.creation.box(
-                    extents=[sx, side_y, sz],
+                    extents=[sx, width, sz] if along_y else [width, sy, sz],
                     transform=trimesh.transformations.translation_matrix(
-                        [0, sign * (oy + side_y) / 2, 0]
+                        [0, offset, 0] if along_y else [offset, 0, 0]
                     ),
                 )
             )
-    if side_x > 0:  # the two ends along y, between the sides
-        for sign in (-1, 1):
-            parts.append(
-                trimesh.creation.box(
-                    extents=[side_x, oy, sz],
-                    transform=trimesh.transformations.translation_matrix(
-                        [sign * (ox + side_x) / 2, 0, 0]
-                    ),
-                )
-            )
-    mesh = trimesh.util.concatenate(parts)
-    assert isinstance(mesh, trimesh.Trimesh)
-    return mesh
+        mesh = trimesh.util.concatenate(parts)
+        assert isinstance(mesh, trimesh.Trimesh)
+        return mesh
+    outer = np.array([[-sx, -sy], [sx, -sy], [sx, sy], [-sx, sy]]) / 2
+    inner = np.array([[-ox, -oy], [ox, -oy], [ox, oy], [-ox, oy]]) / 2
+    flat = np.vstack([outer, inner])  # outline 0..3, opening 4..7, counterclockwise
+    low, high = -sz / 2, sz / 2
+    vertices = np.vstack(
+        [np.column_stack([flat, np.full(8, low)]), np.column_stack([flat, np.full(8, high)])]
+    )
+    faces = []
+    for k in range(4):
+        j = (k + 1) % 4
+        ring = [[k, j, 4 + j], [k, 4 + j, 4 + k]]  # counterclockwise seen from above
+        faces += [f[::-1] for f in ring] + [[8 + v for v in f] for f in ring]
+        faces += [[k, j, 8 + j], [k, 8 + j, 8 + k]]  # the outline's side, facing out
+        faces += [[4 + k, 12 + j, 4 + j], [4 + k, 12 + k, 12 + j]]  # the opening's, facing in
+    return trimesh.Trimesh(vertices, np.array(faces), process=True)
 
 
-def _gear(teeth: int, module: float, height: float, phase_deg: float) -> trimesh.Trimesh:
+def _gear(
+    teeth: int, module: float, height: float, phase_deg: float, bore: float | None = None
+) -> trimesh.Trimesh:
     """A spur-gear prism with straight radial flanks: per tooth, root and tip at its leading
     flank, then tip and root half a pitch later.  The outline is star-shaped about the
-    axis, so each face is a fan of triangles from the centre."""
+    axis, so each end face is triangulated sector by sector between the flanks' angles,
+    from the centre (or the bore's circle, sampled at those angles) out to the outline,
+    with no triangle of zero area."""
     tip, root = module * (teeth / 2 + 1), module * (teeth / 2 - 1.25)
     pitch = 2 * np.pi / teeth
-    outline = []
+    outline, angles = [], []
     for i in range(teeth):
         lead = np.radians(phase_deg) + i * pitch
         for radius, angle in (
@@ -186,20 +202,52 @@ def _gear(teeth: int, module: float, height: float, phase_deg: float) -> trimesh
             (root, lead + pitch / 2),
         ):
             outline.append((radius * np.cos(angle), radius * np.sin(angle)))
+            angles.append(angle)
     n = len(outline)
     ring = np.array(outline)
+    low, high = -height / 2, height / 2
+    # the bore's circle at the outline's distinct angles (two per tooth, its flanks), or
+    # without a bore the centre alone
+    distinct = np.array(angles[::2])
+    hole = (
+        np.zeros((1, 2))
+        if bore is None
+        else bore * np.column_stack([np.cos(distinct), np.sin(distinct)])
+    )
+    m = len(hole)
+    flat = np.vstack([ring, hole])  # outline 0 .. n-1, then the bore or the centre
+    cap = []
+    for i in range(teeth):
+        r_lead, t_lead, t_half, r_half = 4 * i, 4 * i + 1, 4 * i + 2, 4 * i + 3
+        r_next = (4 * i + 4) % n
+        b_lead, b_half, b_next = (n + (2 * i + k) % m for k in range(3))
+        cap += [
+            [b_lead, b_half, r_half],  # the tooth's sector, bore to tip
+            [b_lead, r_half, r_lead],
+            [r_lead, r_half, t_half],
+            [r_lead, t_half, t_lead],
+            [b_half, b_next, r_next],  # the tooth space's sector, bore to root
+            [b_half, r_next, r_half],
+        ]
+    cap_faces = np.array([f for f in cap if len(set(f)) == 3])  # no triangle at the centre
+    a, b, c = (flat[cap_faces[:, k]] for k in range(3))
+    turn = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    cap_faces[turn < 0] = cap_faces[turn < 0][:, ::-1]  # counterclockwise seen from above
+    total = n + m
     vertices = np.vstack(
         [
-            np.column_stack([ring, np.full(n, -height / 2)]),
-            np.column_stack([ring, np.full(n, height / 2)]),
-            [[0.0, 0.0, -height / 2], [0.0, 0.0, height / 2]],
+            np.column_stack([flat, np.full(total, low)]),
+            np.column_stack([flat, np.full(total, high)]),
         ]
     )
-    bottom, top = 2 * n, 2 * n + 1
-    faces = []
-    for k in range(n):
+    faces = [*(cap_faces[:, ::-1]).tolist(), *(cap_faces + total).tolist()]
+    for k in range(n):  # the outline's side, facing out
         j = (k + 1) % n
-        faces += [[bottom, j, k], [top, n + k, n + j], [k, j, n + j], [k, n + j, n + k]]
+        faces += [[k, j, total + j], [k, total + j, total + k]]
+    if bore is not None:
+        for q in range(m):  # the bore's wall, facing the axis
+            a0, a1 = n + q, n + (q + 1) % m
+            faces += [[a0, total + a1, a1], [a0, total + a0, total + a1]]
     return trimesh.Trimesh(vertices, np.array(faces), process=True)
 
 

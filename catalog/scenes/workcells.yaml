@@ -38,7 +38,8 @@ entries:
       - {id: fixed_gear, role: part,
          shape: {type: gear, teeth: 40, module_mm: 1, height_mm: 10},
          pose: {position_mm: [40, 0, -25]}}
-      - {id: gear, role: part, shape: {type: gear, teeth: 40, module_mm: 1, height_mm: 10},
+      - {id: gear, role: part,
+         shape: {type: gear, teeth: 40, module_mm: 1, height_mm: 10, bore_radius_mm: 4},
          pose: {position_mm: [0, 0, -13]}}
       - {id: shaft, role: fixture, shape: {type: cylinder, radius_mm: 4, height_mm: 60},
          pose: {position_mm: [0, 0, 0]}}
