@@ -152,6 +152,12 @@ class MeshShape(Model):
     scale: Positive = 1.0
     """Factor from the file's units to millimetres."""
 
+    node: Annotated[str, Field(min_length=1, max_length=200)] | None = None
+    """For a file that holds an assembly (a GLB scene of several parts, an OBJ of several
+    objects): the name of the node (or of the mesh) to take, placed by its transform in
+    the file; the object's pose then places the assembly's frame.  Without it, every
+    mesh of the file is taken together as one."""
+
 
 ShapeQuantity = Literal[
     "radius_mm",

@@ -152,7 +152,7 @@ def _mesh_units(
     path = kb.mesh_file(scene, obj.shape.path)
     if not path.exists() or not kb.mesh_allowed(path):
         return []  # reported by scenes-consistent
-    mesh = checked_mesh(kb, path, obj.shape.scale)
+    mesh = checked_mesh(kb, path, obj.shape.scale, obj.shape.node)
     if isinstance(mesh, str):
         return []  # reported by scenes-consistent
     extents = np.asarray(mesh.extents, dtype=float)

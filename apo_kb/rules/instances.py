@@ -34,7 +34,9 @@ def scenes_consistent(kb: KnowledgeBase) -> list[Diagnostic]:
                 )
             seen.add(obj.id)
             if obj.shape.type == "mesh" and located.source.file is not None:
-                problem = _mesh_problem(kb, located, obj.shape.path, obj.shape.scale)
+                problem = _mesh_problem(
+                    kb, located, obj.shape.path, obj.shape.scale, obj.shape.node
+                )
                 if problem is not None:
                     code, message = problem
                     found.append(located.diagnostic(code, message, f"/objects/{index}/shape/path"))
@@ -42,7 +44,7 @@ def scenes_consistent(kb: KnowledgeBase) -> list[Diagnostic]:
 
 
 def _mesh_problem(
-    kb: KnowledgeBase, located: Located[Scene], relative: str, scale: float
+    kb: KnowledgeBase, located: Located[Scene], relative: str, scale: float, node: str | None
 ) -> tuple[str, str] | None:
     """What is wrong with a scene's mesh file, as (code, message), or None."""
     path = kb.mesh_file(located, relative)
@@ -56,7 +58,7 @@ def _mesh_problem(
         )
     from apo_kb.sensor_geometry.scene import checked_mesh
 
-    mesh = checked_mesh(kb, path, scale)
+    mesh = checked_mesh(kb, path, scale, node)
     return ("scene/mesh-invalid", mesh) if isinstance(mesh, str) else None
 
 

@@ -78,15 +78,16 @@ def _object_mesh(obj: SceneObject, folder: Path | None) -> trimesh.Trimesh:
         )
     else:
         try:
-            mesh = read_mesh((folder or Path.cwd()) / shape.path, shape.scale)
+            mesh = read_mesh((folder or Path.cwd()) / shape.path, shape.scale, shape.node)
         except SceneGeometryError as error:
             raise SceneGeometryError(f"object {obj.id!r}: {error}") from error
     mesh.apply_transform(pose_matrix(obj.pose.position_mm, obj.pose.rotation_deg))
     return mesh
 
 
-def read_mesh(path: Path, scale: float = 1.0) -> trimesh.Trimesh:
-    """A mesh file (STL, OBJ, GLB) as one mesh in millimetres, checked.
+def read_mesh(path: Path, scale: float = 1.0, node: str | None = None) -> trimesh.Trimesh:
+    """A mesh file (STL, OBJ, GLB) as one mesh in millimetres, checked; with ``node``,
+    only that node of the file's scene (or that mesh), placed by its transform there.
 
     Only a regular file of at most ``LIMITS.mesh_bytes`` is read.  The mesh must have
     triangles, finite vertices within ``LIMITS.length_mm`` once scaled, and faces that
@@ -103,10 +104,14 @@ def read_mesh(path: Path, scale: float = 1.0) -> trimesh.Trimesh:
         raise SceneGeometryError(f"{path}: {error}") from error
     try:
         loaded = trimesh.load(
-            trimesh.util.wrap_as_stream(raw), file_type=path.suffix[1:].lower(), force="mesh"
+            trimesh.util.wrap_as_stream(raw),
+            file_type=path.suffix[1:].lower(),
+            force="mesh" if node is None else "scene",
         )
     except Exception as error:  # trimesh raises many kinds for bad files
         raise SceneGeometryError(f"{path} is not a readable mesh: {error}") from error
+    if node is not None:
+        loaded = _node(loaded, path, node)
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise SceneGeometryError(f"{path} holds no triangles")
     vertices = np.asarray(loaded.vertices, dtype=np.float64)
@@ -127,16 +132,41 @@ def read_mesh(path: Path, scale: float = 1.0) -> trimesh.Trimesh:
     return mesh
 
 
-def checked_mesh(kb: KnowledgeBase, path: Path, scale: float) -> trimesh.Trimesh | str:
+def _node(loaded: object, path: Path, node: str) -> trimesh.Trimesh:
+    """One node (or mesh) of a file's scene, placed by its transform in the file."""
+    if not isinstance(loaded, trimesh.Scene):
+        raise SceneGeometryError(f"{path} holds no scene of named parts to take {node!r} from")
+    nodes = sorted(loaded.graph.nodes_geometry)
+    if node in nodes:
+        transform, name = loaded.graph[node]
+        mesh = loaded.geometry[name].copy()
+        mesh.apply_transform(transform)
+    elif node in loaded.geometry:
+        mesh = loaded.geometry[node].copy()
+    else:
+        from apo_kb.diagnostics import did_you_mean
+
+        shown = ", ".join(nodes[:20]) + (" ..." if len(nodes) > 20 else "")
+        raise SceneGeometryError(
+            f"{path} has no node {node!r} (it has {shown or 'none'}){did_you_mean(node, nodes)}"
+        )
+    if not isinstance(mesh, trimesh.Trimesh):
+        raise SceneGeometryError(f"node {node!r} of {path} is not a triangle mesh")
+    return mesh
+
+
+def checked_mesh(
+    kb: KnowledgeBase, path: Path, scale: float, node: str | None = None
+) -> trimesh.Trimesh | str:
     """:func:`read_mesh` once per knowledge base (the catalogue rules share it through
     ``kb.cache``), or the reason the file is not a usable mesh."""
-    cache: dict[tuple[str, float], trimesh.Trimesh | str] = kb.cache.setdefault(
+    cache: dict[tuple[str, float, str | None], trimesh.Trimesh | str] = kb.cache.setdefault(
         "checked_meshes", {}
     )
-    key = (str(path.resolve()), scale)
+    key = (str(path.resolve()), scale, node)
     if key not in cache:
         try:
-            cache[key] = read_mesh(path, scale)
+            cache[key] = read_mesh(path, scale, node)
         except SceneGeometryError as error:
             cache[key] = str(error)
     return cache[key]

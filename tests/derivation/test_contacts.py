@@ -383,3 +383,52 @@ def test_an_unknown_object_names_the_scene_objects() -> None:
 def test_a_robot_is_not_the_manipulated_object() -> None:
     with pytest.raises(apo_kb.ApoKbError, match="is a robot"):
         apo_kb.derive_contacts("peg_cell", "gripper")
+
+
+def _glb_assembly(scene: Scene, path: Path) -> Scene:
+    """The scene's parts as the nodes of one GLB file, each placed by its node's transform
+    there, and a scene that takes each object from its node (poses at the origin)."""
+    meshes = SceneGeometry(scene).meshes
+    assembly = trimesh.Scene()
+    for obj in scene.objects:
+        mesh = meshes[obj.id].copy()
+        place = trimesh.transformations.translation_matrix(obj.pose.position_mm)
+        mesh.apply_transform(np.linalg.inv(place))
+        assembly.add_geometry(mesh, node_name=obj.id, geom_name=f"{obj.id}_mesh", transform=place)
+    path.write_bytes(assembly.export(file_type="glb"))
+    objects = [
+        {
+            "id": obj.id,
+            "role": obj.role,
+            "shape": {"type": "mesh", "path": path.name, "node": obj.id},
+            "pose": {"position_mm": [0, 0, 0]},
+        }
+        for obj in scene.objects
+    ]
+    return Scene.model_validate({"id": scene.id, "objects": objects})
+
+
+@pytest.mark.parametrize(("entry", "obj", "carries"), [c[:3] for c in ASSEMBLED_CELLS])
+def test_a_glb_assembly_gives_the_configuration_of_its_parts(
+    entry: str, obj: str, carries: tuple[str, ...], tmp_path: Path
+) -> None:
+    """One GLB file holding the assembled cell, a node per part with its pose in the
+    node's transform: each scene object names its node."""
+    scene = _scene(entry)
+    glb = _glb_assembly(scene, tmp_path / "cell.glb")
+    parametric = derive_contacts(scene, obj, carries=carries)
+    from_glb = derive_contacts(glb, obj, carries=carries, folder=tmp_path)
+    assert same_state(analysed(from_glb.configuration), analysed(parametric.configuration))
+    assert from_glb.gaps_mm == pytest.approx(parametric.gaps_mm, abs=1e-6)
+
+
+def test_an_unknown_node_of_an_assembly_is_named(tmp_path: Path) -> None:
+    glb = _glb_assembly(_scene("peg_assembled"), tmp_path / "cell.glb")
+    objects = [
+        o.model_copy(update={"shape": o.shape.model_copy(update={"node": "pge"})})
+        if o.id == "peg"
+        else o
+        for o in glb.objects
+    ]
+    with pytest.raises(ContactDerivationError, match=r"has no node 'pge'.*did you mean 'peg'"):
+        derive_contacts(glb.model_copy(update={"objects": objects}), "peg", folder=tmp_path)
