@@ -29,6 +29,7 @@ from apo_kb.facts import group_names, paper_reference
 from apo_kb.kb import FILE_KINDS, KnowledgeBase, read_catalog
 from apo_kb.models.contact_configuration import ContactConfiguration
 from apo_kb.outputs import SiteOutput
+from apo_kb.report.geometry_svg import contacts_svg
 from apo_kb.report.text import sextuplet
 from apo_kb.schemas import schema_text
 from apo_kb.transitions.enumerate import RULE_SETS, enumerate_transitions
@@ -288,6 +289,12 @@ def _entry_page(site: _Site, kb: KnowledgeBase, e: EntryView, kind_title: str) -
             )
             site.write(src, sphere_svg(result.translation, alt))
             figures.append({"src": f"../../{src}", "alt": alt})
+        src = f"figures/contacts-{e.id}.svg"
+        alt = f"the contacts of {e.id} (oblique view; red arrows: the environment's normals)"
+        site.write(src, contacts_svg(located.value, alt))
+        figures.append({"src": f"../../{src}", "alt": alt})
+    if e.kind == "scene" and not e.diagnostics:
+        _scene_figure(site, kb, e.id, figures)
     strategy: list[str] = []
     if e.kind == "task-instance" and not e.diagnostics:
         strategy = _strategy_lines(site, kb, e.id, figures)
@@ -301,6 +308,25 @@ def _entry_page(site: _Site, kb: KnowledgeBase, e: EntryView, kind_title: str) -
         file_kind=_FILE_KIND_OF.get(e.kind, e.kind),
         strategy=strategy,
     )
+
+
+def _scene_figure(
+    site: _Site, kb: KnowledgeBase, scene_id: str, figures: list[dict[str, str]]
+) -> None:
+    """The scene's meshes from above and from the front."""
+    from apo_kb.report.geometry_svg import scene_svg
+    from apo_kb.sensor_geometry.scene import SceneGeometryError, scene_geometry
+
+    try:
+        geometry = scene_geometry(kb, scene_id)
+        meshes = geometry.meshes
+    except SceneGeometryError:
+        return  # the validation report says why
+    roles = {o.id: o.role for o in geometry.scene.objects}
+    src = f"figures/scene-{scene_id}.svg"
+    alt = f"{scene_id}: its objects' meshes from above and from the front"
+    site.write(src, scene_svg(meshes, roles, alt))
+    figures.append({"src": f"../../{src}", "alt": alt})
 
 
 def _strategy_lines(

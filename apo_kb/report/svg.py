@@ -11,13 +11,15 @@ from xml.sax.saxutils import escape
 import numpy as np
 
 from apo_kb.planning.strategy import Strategy
+from apo_kb.report.geometry_svg import silhouette, silhouette_path
 from apo_kb.sensing.outcome import Simulation, wilson_interval
 
 __all__ = ["prediction_plot", "strategy_svg", "unit_axes"]
 
 
 def strategy_svg(strategy: Strategy, size: int = 480) -> str:
-    """The scene from above, candidates coloured by outcome, the chosen one marked."""
+    """The scene from above (each object's silhouette), candidates coloured by outcome,
+    the chosen one marked."""
     assert strategy.geometry is not None, "a planned strategy has its geometry"
     meshes = strategy.geometry.meshes
     bounds = np.array([m.bounds for m in meshes.values()])
@@ -44,11 +46,10 @@ def strategy_svg(strategy: Strategy, size: int = 480) -> str:
         f'<rect width="{size}" height="{size}" fill="#ffffff"/>',
     ]
     for name, mesh in sorted(meshes.items(), key=lambda kv: kv[1].bounds[1][2]):
-        (x0, y0, _), (x1, y1, _) = mesh.bounds
+        outline = silhouette_path(silhouette(mesh, (0, 1)), sx, sy)
         parts.append(
-            f'<rect x="{sx(x0):.1f}" y="{sy(y1):.1f}" width="{(x1 - x0) * scale:.1f}" '
-            f'height="{(y1 - y0) * scale:.1f}" fill="#dfe6ec" stroke="#7f8c8d" '
-            f'fill-opacity="0.6"><title>{escape(name)}</title></rect>'
+            f'<path d="{outline}" fill="#dfe6ec" stroke="#7f8c8d" fill-opacity="0.6" '
+            f'fill-rule="evenodd"><title>{escape(name)}</title></path>'
         )
     for f in strategy.features:
         parts.append(

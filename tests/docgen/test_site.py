@@ -61,6 +61,34 @@ def test_pages_for_every_entry_kind(site: Path) -> None:
         assert (site / path).is_file(), path
 
 
+def test_scene_pages_draw_every_object_and_configuration_pages_their_contacts(
+    site: Path,
+) -> None:
+    """A scene's figure has one silhouette per object in each of its two views; a
+    configuration's contact figure one polygon per face contact, two circles per
+    cylinder contact and one arrow per face or point contact."""
+    from apo_kb.kb import read_catalog
+    from apo_kb.models.contact_configuration import CylinderContact, FaceContact
+
+    kb = read_catalog(CATALOG)
+    for scene_id, located in kb.scenes.items():
+        page = (site / f"entries/scene/{scene_id}.html").read_text()
+        assert f"figures/scene-{scene_id}.svg" in page
+        svg = (site / f"figures/scene-{scene_id}.svg").read_text()
+        for obj in located.value.objects:
+            assert svg.count(f"<title>{obj.id}</title></path>") == 2, (scene_id, obj.id)
+    for config_id, located in kb.configurations.items():
+        page = (site / f"entries/contact-configuration/{config_id}.html").read_text()
+        assert f"figures/contacts-{config_id}.svg" in page
+        svg = (site / f"figures/contacts-{config_id}.svg").read_text()
+        contacts = located.value.contacts
+        faces = sum(isinstance(c, FaceContact) for c in contacts)
+        cylinders = sum(isinstance(c, CylinderContact) for c in contacts)
+        assert svg.count('fill="#5d8aa8"') == faces, config_id
+        assert svg.count('<polygon points="') == faces + 2 * cylinders, config_id
+        assert svg.count('marker-end="url(#arrow)"') == len(contacts) - cylinders, config_id
+
+
 def test_entry_page_has_field_docs_source_and_links(site: Path) -> None:
     page = (site / "entries/sensing-task-model/lrf_round_peg_into_hole.html").read_text()
     assert "The sensor the template is for." in page  # the model's attribute docstring
