@@ -143,7 +143,7 @@ def cmd_task_derive(args: argparse.Namespace, out: TextIO) -> int:
     except ApoKbError as error:
         report_error(f"task derive: {error}")
         return EXIT_FINDINGS
-    files = derived_task_files(task)
+    files = derived_task_files(task, Path(args.out or "."))
     if args.out:
         write_new_folder(Path(args.out), files, inputs)
     if args.format == "json":

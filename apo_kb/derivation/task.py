@@ -120,6 +120,9 @@ class DerivedTask:
     notes: list[str]
     """What could not be measured or was chosen by default."""
 
+    mesh_folder: Path | None = None
+    """The folder the scene's mesh paths are relative to (the scene file's)."""
+
     def to_dict(self) -> dict[str, Any]:
         """What ``apo-kb task derive --format json`` prints."""
         return {
@@ -261,7 +264,7 @@ def derive_task(
     if uncertainty is None:
         notes.append("uncertainty is a default (object 0.1 mm, robot 0.03 mm): give the cell's own")
     return DerivedTask(
-        states, transitions, task.id, drafted, configurations, before, instance, notes
+        states, transitions, task.id, drafted, configurations, before, instance, notes, folder
     )
 
 

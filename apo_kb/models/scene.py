@@ -141,16 +141,21 @@ class GearShape(Model):
 
 
 class MeshShape(Model):
-    """A triangle mesh read from a file (STL, OBJ or GLB)."""
+    """A triangle mesh read from a file (STL, OBJ or GLB), or a STEP file's solids
+    tessellated (with the ``step`` extra: ``pip install "apo-kb[step]"``)."""
 
     type: Literal["mesh"]
     """Always ``mesh``."""
 
-    path: Annotated[str, Field(pattern=r"\.([sS][tT][lL]|[oO][bB][jJ]|[gG][lL][bB])$")]
+    path: Annotated[
+        str,
+        Field(pattern=r"\.([sS][tT][lL]|[oO][bB][jJ]|[gG][lL][bB]|[sS][tT][eE]?[pP])$"),
+    ]
     """File path, relative to the scene file."""
 
     scale: Positive = 1.0
-    """Factor from the file's units to millimetres."""
+    """Factor from the file's units to millimetres (a STEP file declares its unit, which
+    is honoured: keep 1 for it)."""
 
     node: Annotated[str, Field(min_length=1, max_length=200)] | None = None
     """For a file that holds an assembly (a GLB scene of several parts, an OBJ of several

@@ -14,7 +14,9 @@ Example:
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import yaml
@@ -22,6 +24,7 @@ from pydantic import BaseModel
 
 if TYPE_CHECKING:
     from apo_kb.derivation.task import DerivedTask
+    from apo_kb.models.scene import Scene
 
 __all__ = ["catalog_file", "derived_task_files", "entries_file"]
 
@@ -85,16 +88,18 @@ def entries_file(kind: str, entries: Sequence[BaseModel], comment: str = "") -> 
     return _header(kind, comment) + _dump(record)
 
 
-def derived_task_files(task: DerivedTask) -> dict[str, str]:
+def derived_task_files(task: DerivedTask, folder: Path) -> dict[str, str]:
     """The files of ``apo-kb task derive -o FOLDER``: the scene before the motion, the task
     instance and, when no catalogue task model matched, the draft task model and its two
-    configurations, by path in the folder."""
+    configurations, by path in ``folder``.  The scene's mesh paths are rewritten to lead
+    from ``folder/scenes/`` to the same files."""
     why = (
         "Derived by apo-kb task derive from the geometry: a draft to review before it joins\n"
         "a catalogue."
     )
+    scene = _relocated(task.scene, task.mesh_folder or Path.cwd(), folder / "scenes")
     files = {
-        f"scenes/{task.scene.id}.yaml": entries_file("scene", [task.scene], why),
+        f"scenes/{scene.id}.yaml": entries_file("scene", [scene], why),
         f"instances/{task.instance.id}.yaml": entries_file("task-instance", [task.instance], why),
     }
     if task.task_model is not None:
@@ -104,3 +109,15 @@ def derived_task_files(task: DerivedTask) -> dict[str, str]:
         for config_id, configuration in task.configurations.items():
             files[f"configurations/{config_id}.yaml"] = catalog_file(configuration, why)
     return files
+
+
+def _relocated(scene: Scene, source: Path, target: Path) -> Scene:
+    """The scene with its mesh paths, relative to ``source``, made relative to ``target``."""
+    objects = []
+    for obj in scene.objects:
+        if obj.shape.type == "mesh":
+            where = (source / obj.shape.path).resolve()
+            relative = Path(os.path.relpath(where, target.resolve())).as_posix()
+            obj = obj.model_copy(update={"shape": obj.shape.model_copy(update={"path": relative})})
+        objects.append(obj)
+    return scene.model_copy(update={"objects": objects})

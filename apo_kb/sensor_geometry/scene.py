@@ -86,8 +86,9 @@ def _object_mesh(obj: SceneObject, folder: Path | None) -> trimesh.Trimesh:
 
 
 def read_mesh(path: Path, scale: float = 1.0, node: str | None = None) -> trimesh.Trimesh:
-    """A mesh file (STL, OBJ, GLB) as one mesh in millimetres, checked; with ``node``,
-    only that node of the file's scene (or that mesh), placed by its transform there.
+    """A mesh file (STL, OBJ, GLB; STEP through cascadio, tessellated) as one mesh in
+    millimetres, checked; with ``node``, only that node of the file's scene (or that
+    mesh), placed by its transform there.
 
     Only a regular file of at most ``LIMITS.mesh_bytes`` is read.  The mesh must have
     triangles, finite vertices within ``LIMITS.length_mm`` once scaled, and faces that
@@ -102,16 +103,30 @@ def read_mesh(path: Path, scale: float = 1.0, node: str | None = None) -> trimes
         raise SceneGeometryError(f"cannot read {path}: {error.strerror or error}") from error
     except InputRefusedError as error:  # not a regular file, or too large
         raise SceneGeometryError(f"{path}: {error}") from error
+    kind = path.suffix[1:].lower()
+    step = kind in ("step", "stp")
+    if step:
+        try:
+            import cascadio  # noqa: F401  (trimesh reads STEP through it)
+        except ImportError as error:
+            raise SceneGeometryError(
+                f'{path}: reading STEP needs cascadio: pip install "apo-kb[step]"'
+            ) from error
     try:
         loaded = trimesh.load(
             trimesh.util.wrap_as_stream(raw),
-            file_type=path.suffix[1:].lower(),
+            file_type="step" if step else kind,
             force="mesh" if node is None else "scene",
         )
     except Exception as error:  # trimesh raises many kinds for bad files
         raise SceneGeometryError(f"{path} is not a readable mesh: {error}") from error
     if node is not None:
         loaded = _node(loaded, path, node)
+    if step and isinstance(loaded, trimesh.Trimesh):
+        # cascadio tessellates each face apart, in metres (glTF's unit): join the faces'
+        # vertices into one solid, and come back to millimetres
+        loaded.merge_vertices()
+        loaded.apply_scale(1000.0)
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise SceneGeometryError(f"{path} holds no triangles")
     vertices = np.asarray(loaded.vertices, dtype=np.float64)

@@ -432,3 +432,19 @@ def test_an_unknown_node_of_an_assembly_is_named(tmp_path: Path) -> None:
     ]
     with pytest.raises(ContactDerivationError, match=r"has no node 'pge'.*did you mean 'peg'"):
         derive_contacts(glb.model_copy(update={"objects": objects}), "peg", folder=tmp_path)
+
+
+def test_a_step_assembly_gives_the_hand_written_configuration() -> None:
+    """Two STEP files (millimetres, written by OpenCASCADE through gmsh) of the peg 15 mm
+    into a 5.05 mm hole through a block, read through cascadio: the same state as the
+    hand-written peg_in_round_hole, and the 0.05 mm gap."""
+    pytest.importorskip("cascadio")
+    scene = Path(__file__).with_name("step") / "cell.yaml"
+    found = apo_kb.derive_contacts(scene, "peg")
+    (contact,) = found.configuration.contacts
+    assert isinstance(contact, CylinderContact)
+    assert contact.cylinder.radius == pytest.approx(5.0, abs=1e-6)
+    assert contact.cylinder.length == pytest.approx(15.0, abs=1e-6)
+    assert found.gaps_mm == [pytest.approx(0.05, abs=1e-6)]
+    assert same_state(analysed(found.configuration), _hand_written("peg_in_round_hole"))
+    assert apo_kb.load_catalog(scene).validate() == []

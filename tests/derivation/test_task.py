@@ -88,7 +88,7 @@ def test_the_drafts_validate_and_plan_without_editing(
     entry: str, obj: str, family: str | None, tmp_path: Path
 ) -> None:
     task = apo_kb.derive_task(ASSEMBLED, obj, entry=entry, approach=(0, 0, -1), family=family)
-    for relative, text in derived_task_files(task).items():
+    for relative, text in derived_task_files(task, tmp_path).items():
         path = tmp_path / relative
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(text)
@@ -109,7 +109,7 @@ def test_without_a_matching_task_model_a_draft_is_written_that_validates(tmp_pat
     )
     assert task.task_model is not None
     assert task.task_model.transition.sextuplet_change == [[3, 0, 0, 1, 0, 0], [2, 0, 1, 0, 0, 1]]
-    files = derived_task_files(task)
+    files = derived_task_files(task, tmp_path)
     assert sorted(files) == [
         "configurations/blade_screwdriver_assembled_final.yaml",
         "configurations/blade_screwdriver_assembled_initial.yaml",
