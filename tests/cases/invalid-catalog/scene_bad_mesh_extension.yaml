@@ -3,4 +3,4 @@ kind: scene
 entries:
   - id: with_step
     objects:
-      - {id: robot, role: robot, shape: {type: mesh, path: robot.step}, pose: {position_mm: [0, 0, 0]}}
+      - {id: robot, role: robot, shape: {type: mesh, path: robot.dxf}, pose: {position_mm: [0, 0, 0]}}
