@@ -6,8 +6,9 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import TextIO
+from typing import TextIO, TypeVar
 
 from apo_kb.cli.common import EXIT_FINDINGS, EXIT_OK, emit_diagnostics, load_kb, report_error
 from apo_kb.diagnostics import has_errors
@@ -17,6 +18,8 @@ from apo_kb.outputs import Inputs, OutputError, OutputSet, folder_refusal, write
 from apo_kb.report.structured import structured_text
 
 __all__ = ["cmd_contacts", "cmd_task_derive", "vector"]
+
+T = TypeVar("T")
 
 
 def vector(text: str) -> list[float]:
@@ -28,6 +31,18 @@ def vector(text: str) -> list[float]:
     if len(values) != 3 or not all(math.isfinite(v) for v in values):
         raise argparse.ArgumentTypeError(f"expected three numbers X,Y,Z, got {text!r}")
     return values
+
+
+def _derived(command: str, run: Callable[[], T], out: TextIO) -> T | None:
+    """``run()``, or None after reporting why it could not derive: a scene file's
+    diagnostics on ``out``, any other input problem as one line on stderr."""
+    try:
+        return run()
+    except InvalidInputError as error:
+        emit_diagnostics(error.diagnostics, out)
+    except ApoKbError as error:
+        report_error(f"{command}: {error}")
+    return None
 
 
 def _inputs(kb: KnowledgeBase, args: argparse.Namespace) -> Inputs:
@@ -48,8 +63,9 @@ def cmd_contacts(args: argparse.Namespace, out: TextIO) -> int:
         return EXIT_FINDINGS
     with OutputSet(_inputs(kb, args)) as outputs:
         target = outputs.open(args.out)
-        try:
-            found = derive_contacts(
+        found = _derived(
+            "contacts",
+            lambda: derive_contacts(
                 args.scene_source,
                 args.object,
                 entry=args.scene,
@@ -59,12 +75,10 @@ def cmd_contacts(args: argparse.Namespace, out: TextIO) -> int:
                 rotation_axis=args.rotation_axis,
                 kb=kb,
                 mesh_roots=args.mesh_root,
-            )
-        except InvalidInputError as error:
-            emit_diagnostics(error.diagnostics, out)
-            return EXIT_FINDINGS
-        except ApoKbError as error:
-            report_error(f"contacts: {error}")
+            ),
+            out,
+        )
+        if found is None:
             return EXIT_FINDINGS
         analysis = analyse(found.configuration)
         for note in found.notes:
@@ -98,6 +112,7 @@ def cmd_task_derive(args: argparse.Namespace, out: TextIO) -> int:
     """Derive the contact states, transitions and a draft task model and instance from a
     scene as assembled and the approach direction."""
     from apo_kb.api import derive_task
+    from apo_kb.derivation.task import DEFAULT_UNCERTAINTY
     from apo_kb.models.task_instance import Uncertainty
     from apo_kb.report.catalog_yaml import derived_task_files
     from apo_kb.report.text import derived_task_text
@@ -110,18 +125,18 @@ def cmd_task_derive(args: argparse.Namespace, out: TextIO) -> int:
     refusal = folder_refusal(Path(args.out), inputs) if args.out else None
     if refusal is not None:  # refused before the work, as every output is
         raise OutputError(f"{args.out}: refused: {refusal}; nothing was written")
-    sigmas = (args.object_sigma_mm, args.robot_sigma_mm, args.rotation_sigma_deg)
+    given = {
+        "object_position_sigma_mm": args.object_sigma_mm,
+        "robot_position_sigma_mm": args.robot_sigma_mm,
+        "object_rotation_sigma_deg": args.rotation_sigma_deg,
+    }
+    given = {k: v for k, v in given.items() if v is not None}
     uncertainty = (
-        None
-        if all(s is None for s in sigmas)
-        else Uncertainty(
-            object_position_sigma_mm=0.1 if sigmas[0] is None else sigmas[0],
-            robot_position_sigma_mm=0.03 if sigmas[1] is None else sigmas[1],
-            object_rotation_sigma_deg=sigmas[2] or 0.0,
-        )
+        Uncertainty.model_validate({**DEFAULT_UNCERTAINTY.model_dump(), **given}) if given else None
     )
-    try:
-        task = derive_task(
+    task = _derived(
+        "task derive",
+        lambda: derive_task(
             args.scene_source,
             args.object,
             approach=args.approach,
@@ -136,12 +151,10 @@ def cmd_task_derive(args: argparse.Namespace, out: TextIO) -> int:
             back_off_mm=args.back_off_mm,
             clearance_mm=args.clearance_mm,
             uncertainty=uncertainty,
-        )
-    except InvalidInputError as error:
-        emit_diagnostics(error.diagnostics, out)
-        return EXIT_FINDINGS
-    except ApoKbError as error:
-        report_error(f"task derive: {error}")
+        ),
+        out,
+    )
+    if task is None:
         return EXIT_FINDINGS
     files = derived_task_files(task, Path(args.out or "."))
     if args.out:

@@ -149,7 +149,7 @@ def _slot_measure(obj: SceneObject, quantity: str, moving: bool, g: Geometry) ->
         return float(mesh.extents[_AXES[quantity[5]]])
     if quantity == "top_z_mm":
         return float(mesh.bounds[1][2])
-    if quantity in ("radius_mm", "inner_radius_mm"):
+    if quantity in ("radius_mm", "inner_radius_mm", "bore_radius_mm"):
         surfaces = g.parts.moving_surfaces if moving else g.parts.environment_surfaces
         convex = quantity == "radius_mm"
         radii = [c.radius for c in surfaces.cylinders if c.owner == obj.id and c.convex == convex]

@@ -8,18 +8,13 @@ Consecutive positions with the same DOF sextuplet, translational subspaces and k
 rotation are one contact state.  A contact state shorter than one step and not ending
 where a final contact does may be missed.
 
-Example:
-    >>> from apo_kb.models.scene import Scene
+Example (the bundled block held against its wall, lifted back off it):
+    >>> import apo_kb
     >>> from apo_kb.derivation.contacts import scene_parts
-    >>> scene = Scene.model_validate({"id": "cell", "objects": [
-    ...     {"id": "hole", "role": "part", "pose": {"position_mm": [0, 0, -10]},
-    ...      "shape": {"type": "annulus", "inner_radius_mm": 5.05, "outer_radius_mm": 20,
-    ...                "height_mm": 20}},
-    ...     {"id": "peg", "role": "part", "pose": {"position_mm": [0, 0, 5]},
-    ...      "shape": {"type": "cylinder", "radius_mm": 5, "height_mm": 20}}]})
-    >>> found = approach_states(scene_parts(scene, "peg"), np.array([0.0, 0.0, -1.0]), 0.2)
+    >>> scene = apo_kb.load_catalog().scenes["wall_cell"].value
+    >>> found = approach_states(scene_parts(scene, "block"), np.array([0.0, 0.0, -1.0]), 0.2)
     >>> [(round(s.back_mm, 6), s.analysis.sextuplet) for s in found]
-    [(5.0625, (3, 0, 0, 1, 0, 0)), (0.0, (1, 0, 2, 1, 0, 0))]
+    [(78.4, (3, 0, 0, 1, 0, 0)), (0.0, (2, 1, 0, 0, 0, 1))]
 """
 
 from __future__ import annotations

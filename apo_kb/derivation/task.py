@@ -17,20 +17,17 @@ back-off (by default the longest final contact's stretch along the approach and
 :data:`STANDOFF_MM` more), written as a scene entry of its own, since sensing happens
 before the motion.
 
-Example:
+Example (the bundled gear, slid back up off its shaft: the catalogue has no task model of
+that transition for a gear, so a draft is made; the bore fits the shaft with no gap, so
+the clearance is given):
     >>> import apo_kb
-    >>> from apo_kb.models.scene import Scene
-    >>> scene = Scene.model_validate({"id": "cell", "objects": [
-    ...     {"id": "hole", "role": "part", "pose": {"position_mm": [0, 0, -10]},
-    ...      "shape": {"type": "annulus", "inner_radius_mm": 5.05, "outer_radius_mm": 20,
-    ...                "height_mm": 20}},
-    ...     {"id": "peg", "role": "part", "pose": {"position_mm": [0, 0, 5]},
-    ...      "shape": {"type": "cylinder", "radius_mm": 5, "height_mm": 20}}]})
-    >>> task = derive_task(scene, "peg", approach=(0, 0, -1), kb=apo_kb.load_catalog())
-    >>> [s.analysis.sextuplet for s in task.states], task.task_model_id
-    ([(3, 0, 0, 1, 0, 0), (1, 0, 2, 1, 0, 0)], 'insert_round_peg')
-    >>> task.instance.dimensions, task.instance.clearance_mm
-    ({'radius_mm': 5.0, 'hole_radius_mm': 5.05}, 0.05)
+    >>> kb = apo_kb.load_catalog()
+    >>> task = derive_task(kb.scenes["gear_cell"].value, "gear", approach=(0, 0, -1), kb=kb,
+    ...                    clearance_mm=0.01)
+    >>> [s.analysis.sextuplet for s in task.states], [t.group for t in task.transitions]
+    ([(3, 0, 0, 1, 0, 0), (1, 0, 2, 1, 0, 0)], ['d'])
+    >>> task.task_model is not None, task.instance.dimensions
+    (True, {'object_bore_radius_mm': 4.0, 'environment_radius_mm': 4.0})
 """
 
 from __future__ import annotations
@@ -54,7 +51,11 @@ from apo_kb.derivation.contacts import (
 from apo_kb.derivation.dimensions import Geometry, measured_dimensions
 from apo_kb.derivation.dimensions import clearance as measured_clearance
 from apo_kb.derivation.states import DerivedState, approach_states, stretches
-from apo_kb.models.contact_configuration import ContactConfiguration, CylinderContact
+from apo_kb.models.contact_configuration import (
+    ContactConfiguration,
+    CylinderContact,
+    CylinderSpec,
+)
 from apo_kb.models.scene import Pose, Scene, ShapeQuantity
 from apo_kb.models.task_instance import Binding, TaskInstance, Uncertainty
 from apo_kb.models.task_model import (
@@ -72,12 +73,23 @@ if TYPE_CHECKING:
     from apo_kb.kb import KnowledgeBase
     from apo_kb.transitions.vision import VisionNeed
 
-__all__ = ["STANDOFF_MM", "DerivedTask", "DerivedTransition", "derive_task", "shape_family"]
+__all__ = [
+    "DEFAULT_UNCERTAINTY",
+    "STANDOFF_MM",
+    "DerivedTask",
+    "DerivedTransition",
+    "derive_task",
+    "shape_family",
+]
 
 FloatArray = NDArray[np.float64]
 
 STANDOFF_MM = 5.0
 """How far beyond the end of its last contact stretch the object starts, by default."""
+
+DEFAULT_UNCERTAINTY = Uncertainty(object_position_sigma_mm=0.1, robot_position_sigma_mm=0.03)
+"""The errors before sensing of a derived instance when none are given (and the review
+notes say so): the cell's own belong there."""
 
 
 @dataclass(frozen=True)
@@ -257,12 +269,15 @@ def derive_task(
             "grasp": _rounded(origin - back * direction),
             "depart": _rounded(origin),
         },
-        uncertainty=uncertainty
-        or Uncertainty(object_position_sigma_mm=0.1, robot_position_sigma_mm=0.03),
+        uncertainty=uncertainty or DEFAULT_UNCERTAINTY,
         source="planner",
     )
     if uncertainty is None:
-        notes.append("uncertainty is a default (object 0.1 mm, robot 0.03 mm): give the cell's own")
+        d = DEFAULT_UNCERTAINTY
+        notes.append(
+            f"uncertainty is a default (object {d.object_position_sigma_mm:g} mm, robot "
+            f"{d.robot_position_sigma_mm:g} mm): give the cell's own"
+        )
     return DerivedTask(
         states, transitions, task.id, drafted, configurations, before, instance, notes, folder
     )
@@ -324,9 +339,12 @@ def _draft_task(
     partner: str,
     scene: Scene,
 ) -> TaskModel:
-    coaxial = any(isinstance(c, CylinderContact) for c in final.contacts.configuration.contacts)
+    cylinders = [
+        c.cylinder for c in final.contacts.configuration.contacts if isinstance(c, CylinderContact)
+    ]
+    coaxial = bool(cylinders)
     env_family = shape_family(scene, partner, ()) if _parametric(scene, partner) else family
-    measures = _measured_quantities(family, coaxial)
+    measures = _measured_quantities(cylinders)
     return TaskModel(
         id=name,
         title=f"Move {object_id} into its place against {partner} (draft, derived)",
@@ -366,10 +384,14 @@ def _parametric(scene: Scene, object_id: str) -> bool:
 
 
 def _measured_quantities(
-    family: str, coaxial: bool
+    cylinders: list[CylinderSpec],
 ) -> tuple[list[ShapeQuantity], list[ShapeQuantity]]:
-    """What a draft task model's slots measure: the object's and the environment's."""
-    if coaxial:
+    """What a draft task model's slots measure, the object's and the environment's: the
+    radii of a coaxial fit (a shaft in a hole, or a bore on a shaft), else the sizes of a
+    block and the opening it sits in."""
+    if any(c.surface == "shaft" for c in cylinders):
+        return ["bore_radius_mm"], ["radius_mm"]
+    if cylinders:
         return ["radius_mm"], ["inner_radius_mm"]
     return ["size_x_mm", "size_y_mm"], ["opening_x_mm", "opening_y_mm"]
 

@@ -177,6 +177,7 @@ ShapeQuantity = Literal[
     "module_mm",
     "pitch_radius_mm",
     "teeth",
+    "bore_radius_mm",
     "top_z_mm",
 ]
 """A size that a parametric shape measures, or (``top_z_mm``) where its object's top lies
@@ -188,7 +189,8 @@ def measure(shape: object, quantity: str) -> float | None:
 
     ``radius_mm`` is a cylinder's radius; ``inner_radius_mm``/``outer_radius_mm`` an
     annulus's; ``size_*_mm`` the outer size of a box, frame or (for z) any prism;
-    ``opening_*_mm`` a frame's opening; ``pitch_radius_mm`` a gear's ``m z / 2``.
+    ``opening_*_mm`` a frame's opening; ``pitch_radius_mm`` a gear's ``m z / 2``;
+    ``bore_radius_mm`` a gear's bore.
 
     Example:
         >>> bolt = FrameShape(type="frame", size_mm=[12, 12, 4], opening_mm=[12, 1.2])
@@ -211,6 +213,7 @@ def measure(shape: object, quantity: str) -> float | None:
             "module_mm": shape.module_mm,
             "teeth": float(shape.teeth),
             "pitch_radius_mm": shape.module_mm * shape.teeth / 2,
+            "bore_radius_mm": shape.bore_radius_mm,
         }
         return values.get(quantity)
     return None

@@ -93,10 +93,9 @@ def test_the_rectangular_hole_gives_the_hand_written_polygons() -> None:
     assert found.partners == ["hole_block"] * 4
 
 
-def test_a_face_touched_on_part_of_its_width_gives_that_part() -> None:
-    """A block pushed half its width past the end of a wall touches the wall's face on
-    the half that is still beside it."""
-    scene = Scene.model_validate(
+def _beside_a_wall(shape: dict[str, Any], position: list[float]) -> Scene:
+    """A block of ``shape`` at ``position`` beside a 10 mm wall whose face is at x = 10."""
+    return Scene.model_validate(
         {
             "id": "cell",
             "objects": [
@@ -106,15 +105,16 @@ def test_a_face_touched_on_part_of_its_width_gives_that_part() -> None:
                     "shape": {"type": "box", "size_mm": [10, 20, 20]},
                     "pose": {"position_mm": [15, 0, 0]},
                 },
-                {
-                    "id": "block",
-                    "role": "part",
-                    "shape": {"type": "box", "size_mm": [20, 20, 20]},
-                    "pose": {"position_mm": [0, 10, 0]},
-                },
+                {"id": "block", "role": "part", "shape": shape, "pose": {"position_mm": position}},
             ],
         }
     )
+
+
+def test_a_face_touched_on_part_of_its_width_gives_that_part() -> None:
+    """A block pushed half its width past the end of a wall touches the wall's face on
+    the half that is still beside it."""
+    scene = _beside_a_wall({"type": "box", "size_mm": [20, 20, 20]}, [0, 10, 0])
     found = derive_contacts(scene, "block")
     (contact,) = found.configuration.contacts
     assert isinstance(contact, FaceContact)
@@ -352,25 +352,7 @@ def test_a_defective_mesh_is_refused_with_what_is_wrong(
         )
     block.export(tmp_path / "block.stl" if spoil != "duplicated" else tmp_path / "block.obj")
     name = "block.stl" if spoil != "duplicated" else "block.obj"
-    scene = Scene.model_validate(
-        {
-            "id": "cell",
-            "objects": [
-                {
-                    "id": "wall",
-                    "role": "fixture",
-                    "shape": {"type": "box", "size_mm": [10, 20, 20]},
-                    "pose": {"position_mm": [15, 0, 0]},
-                },
-                {
-                    "id": "block",
-                    "role": "part",
-                    "shape": {"type": "mesh", "path": name},
-                    "pose": {"position_mm": [0, 0, 0]},
-                },
-            ],
-        }
-    )
+    scene = _beside_a_wall({"type": "mesh", "path": name}, [0, 0, 0])
     with pytest.raises(ContactDerivationError, match=message):
         derive_contacts(scene, "block", folder=tmp_path)
 
