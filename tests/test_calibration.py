@@ -306,3 +306,65 @@ def test_a_face_too_small_for_its_margin_gives_no_points() -> None:
     margin = patch_margin(0.0, kb.sensors["lrf"].value.noise)  # the sensor's error alone
     assert face_patch(pin.size, 10.0, margin) <= 0
     assert not len(samples(pin, rejected[0].pose, 10.0, 0.0, margin).points)
+
+
+PIN_IN_BUSHING = """\
+schema_version: 1
+kind: scene
+entries:
+  - id: bushing_cell
+    objects:
+      - {id: bushing, role: part,
+         shape: {type: annulus, inner_radius_mm: 4.03, outer_radius_mm: 15, height_mm: 20},
+         pose: {position_mm: [0, 0, -10]}}
+      - {id: pin, role: part, shape: {type: cylinder, radius_mm: 4, height_mm: 30},
+         pose: {position_mm: [0, 0, 20]}}
+      - {id: gripper, role: robot, shape: {type: box, size_mm: [12, 20, 30]},
+         pose: {position_mm: [0, 0, 49]}}
+---
+schema_version: 1
+kind: task-instance
+entries:
+  - id: pin_in_bushing
+    task_model: insert_round_peg
+    scene: bushing_cell
+    sensor: lrf
+    bindings: [{slot: peg, object: pin}, {slot: hole, object: bushing}]
+    dimensions: {radius_mm: 4, hole_radius_mm: 4.03, gripper_width_mm: 12}
+    clearance_mm: 0.03
+    uncertainty: {object_position_sigma_mm: 0.1, robot_position_sigma_mm: 0.03}
+"""
+"""Written by ``apo-kb task derive`` from an assembled cell (issue 13), with no tuning:
+an 8 mm pin 5 mm above a bushing whose bore is 0.06 mm wider."""
+
+
+def test_a_rim_beside_a_pegs_silhouette_is_misread_where_its_wall_is_met(
+    tmp_path: Path,
+) -> None:
+    """Cause 18 (docs/calibration.md): seen from the chosen pose, the pin's silhouette
+    grazes the bushing's far rim.  A ray a whole step beyond the rim meets the pin 5 mm
+    above it, but the rays a fraction of a step beyond meet the bore's wall just below the
+    rim, within the plate's tolerance, and the simulated rim points there lay 0.04 to
+    0.07 mm inside the rim on average.  The prediction took the misread chance from the
+    whole step's ray (0.03 where the fractions give 0.375), predicted 0.222 and observed
+    0.140 (0.109-0.177, 400 trials).  It now probes the step at several fractions."""
+    from apo_kb.api import load_catalog, simulate
+
+    scene, instance = PIN_IN_BUSHING.split("---\n")
+    (tmp_path / "scene.yaml").write_text(scene)
+    (tmp_path / "instance.yaml").write_text(instance)
+    kb = load_catalog(tmp_path)
+    assert kb.validate() == []
+    strategy = plan(kb, "pin_in_bushing")
+    chosen = strategy.chosen
+    assert chosen is not None
+    rim = next(f for f in strategy.features if f.kind == "circular_edge")
+    view = chosen.pose.view[:2] / np.linalg.norm(chosen.pose.view[:2])
+    points = chosen.passing[rim.id].points[:, :2] - rim.centre[:2]
+    chance = chosen.misread[rim.id][:, 0]
+    seen_at = np.degrees(np.arccos(points @ view / np.linalg.norm(points, axis=1)))
+    grazing = (seen_at > 30) & (seen_at < 65)  # the far rim beside the silhouette
+    assert grazing.any() and (chance[grazing] > 0.25).all()
+    outcome = simulate(kb, strategy, trials=200, seed=0).outcomes[0]
+    low, high = outcome.single_shot_ci95
+    assert low <= chosen.probability <= high, (chosen.probability, low, high)

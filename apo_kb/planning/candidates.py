@@ -45,6 +45,7 @@ from apo_kb.sensor_geometry.scene import SceneGeometry
 from apo_kb.tolerance import TOL
 
 __all__ = [
+    "MISREAD_PROBES",
     "THETA_STEP_DEG",
     "Candidate",
     "azimuths",
@@ -52,6 +53,10 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+
+MISREAD_PROBES = 8
+"""Rays cast per edge sample across the ray step beyond it, for the chance that the
+measurement takes the first ray beyond the edge for the face's (:func:`_misreads`)."""
 
 THETA_STEP_DEG = 5.0
 """Spacing of the candidate azimuths."""
@@ -311,11 +316,15 @@ def _misreads(
     tolerance, the wall's point is taken for the face's: the edge point moves one ray step
     on, into the hole (on a peg's hole, its far side's points lay 0.03 mm inside the rim
     on average).  The first ray beyond the edge falls a uniform fraction of a step past it
-    (where the rays fall along the slit is random), so it is taken for the face's with
-    probability ``min(1, t / d)``: ``t`` the tolerance, ``d`` how far from the face's
-    plane a ray one whole step beyond the edge ends (cast here, with the camera's line of
-    sight to where it ends; none when it ends nowhere or unseen)."""
+    (where the rays fall along the slit is random), so the chance is the share of that step
+    over which a ray ends within the tolerance of the face's plane and is seen by the
+    camera: rays are cast at :data:`MISREAD_PROBES` even fractions of the step.  (Until
+    2026-12-17 one ray was cast a whole step beyond and the chance taken as ``t / d`` for
+    its depth ``d``: where that ray met another object, such as a peg above its hole whose
+    silhouette grazes the far rim, ``d`` was the peg's height above the rim and the
+    chance 0.03 where the rays short of it met the wall within the tolerance.)"""
     origins, targets, cameras, owners = [], [], [], []
+    fractions = (np.arange(MISREAD_PROBES) + 0.5) / MISREAD_PROBES
     for (check, idx), sides in zip(parts, faces, strict=True):
         tolerance = tolerances.get(check.feature.id)
         chosen = (sides[:, 0] != sides[:, 1]) & check.ok[idx]  # the face on one side only
@@ -327,10 +336,10 @@ def _misreads(
         step = ray_step(s.points[keep], s.origins[keep], s.normals[keep], p)
         towards = np.einsum("ij,ij->i", step, s.measures[keep])
         step = step * np.where(towards * face_sign > 0, -1.0, 1.0)[:, None]
-        beyond = s.points[keep] + step
-        origins.append(s.origins[keep])
-        targets.append(beyond)
-        cameras.append(s.origins[keep] + (p.camera - p.origin))
+        for fraction in fractions:  # probe by probe, each over every sample
+            origins.append(s.origins[keep])
+            targets.append(s.points[keep] + fraction * step)
+            cameras.append(s.origins[keep] + (p.camera - p.origin))
         owners.append((check, keep, step, tolerance))
     if not origins:
         return
@@ -348,14 +357,13 @@ def _misreads(
     for check, keep, step, tolerance in owners:
         n = len(keep)
         f = check.feature
-        normal = check.samples.normals[keep]
-        depth = np.abs(np.einsum("ij,ij->i", ends[start : start + n] - f.centre, normal))
-        chance = np.where(
-            found[start : start + n], np.minimum(1.0, tolerance / np.maximum(depth, TOL.length)), 0
-        )
+        normal = np.tile(check.samples.normals[keep], (MISREAD_PROBES, 1))
+        span = slice(start, start + n * MISREAD_PROBES)
+        depth = np.abs(np.einsum("ij,ij->i", ends[span] - f.centre, normal))
+        within = (found[span] & (depth <= tolerance)).reshape(MISREAD_PROBES, n)
         shift = np.einsum("ij,ij->i", step, check.samples.measures[keep])
-        check.misread[keep] = np.column_stack([chance, shift])
-        start += n
+        check.misread[keep] = np.column_stack([within.mean(axis=0), shift])
+        start += n * MISREAD_PROBES
 
 
 def _covered(check: _Check) -> FloatArray:
