@@ -76,6 +76,15 @@ def test_the_peg_starts_where_its_contact_ends() -> None:
     assert task.instance.dimensions["gripper_width_mm"] == 20.0  # the gripper box's width
 
 
+def _loaded(files: dict[str, str], folder: Path) -> apo_kb.KnowledgeBase:
+    """The bundled catalogue with the drafts written into ``folder``."""
+    for relative, text in files.items():
+        path = folder / relative
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    return apo_kb.load_catalog(folder)
+
+
 @pytest.mark.parametrize(
     ("entry", "obj", "family"),
     [
@@ -88,11 +97,7 @@ def test_the_drafts_validate_and_plan_without_editing(
     entry: str, obj: str, family: str | None, tmp_path: Path
 ) -> None:
     task = apo_kb.derive_task(ASSEMBLED, obj, entry=entry, approach=(0, 0, -1), family=family)
-    for relative, text in derived_task_files(task, tmp_path).items():
-        path = tmp_path / relative
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text)
-    kb = apo_kb.load_catalog(tmp_path)
+    kb = _loaded(derived_task_files(task, tmp_path), tmp_path)
     assert kb.validate() == []
     strategy = apo_kb.plan(kb, task.instance.id)
     assert strategy.template is not None
@@ -117,11 +122,7 @@ def test_without_a_matching_task_model_a_draft_is_written_that_validates(tmp_pat
         "scenes/screwdriver_assembled_before.yaml",
         "tasks/blade_screwdriver_assembled.yaml",
     ]
-    for relative, text in files.items():
-        path = tmp_path / relative
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text)
-    kb = apo_kb.load_catalog(tmp_path)
+    kb = _loaded(files, tmp_path)
     assert kb.validate() == []
     strategy = apo_kb.plan(kb, task.instance.id)
     assert strategy.template is None  # from scratch
