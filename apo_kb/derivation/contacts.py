@@ -244,9 +244,8 @@ def derive_contacts(
     _refuse_overlap(parts, tolerance_mm)
     found: list[tuple[Contact, float, str]] = []
     ours, theirs = parts.moving_surfaces, parts.environment_surfaces
-    for face in ours.planes:
-        for other in theirs.planes:
-            found += _planar(face, other, tolerance_mm)
+    for face, other in _facing_planes(ours.planes, theirs.planes, tolerance_mm):
+        found += _planar(face, other, tolerance_mm)
     for cylinder in ours.cylinders:
         for other_cylinder in theirs.cylinders:
             found += _coaxial(cylinder, other_cylinder, tolerance_mm)
@@ -303,15 +302,38 @@ def _boxes_meet(a: FloatArray, b: FloatArray, margin: float) -> bool:
     return bool(np.all(low_a <= high_b + margin) and np.all(low_b <= high_a + margin))
 
 
+def _facing_planes(
+    ours: Sequence[PlanarFace], theirs: Sequence[PlanarFace], tolerance: float
+) -> list[tuple[PlanarFace, PlanarFace]]:
+    """The pairs of an object's and an environment's planar faces that face each other
+    (opposite normals, planes at most ``tolerance`` apart, bounding boxes that meet),
+    found with one array operation per object face."""
+    if not ours or not theirs:
+        return []
+    normals = np.array([p.normal for p in theirs])
+    offsets = np.array([p.offset for p in theirs])
+    low = np.array([p.triangles.reshape(-1, 3).min(axis=0) for p in theirs])
+    high = np.array([p.triangles.reshape(-1, 3).max(axis=0) for p in theirs])
+    facing = -math.cos(math.radians(TOL.facing_deg))
+    pairs = []
+    for face in ours:
+        corners = face.triangles.reshape(-1, 3)
+        near = (
+            (normals @ face.normal <= facing)
+            & (np.abs(face.offset + offsets) <= tolerance)  # the gap between the planes
+            & np.all(low <= corners.max(axis=0) + tolerance, axis=1)
+            & np.all(corners.min(axis=0) <= high + tolerance, axis=1)
+        )
+        pairs += [(face, theirs[int(i)]) for i in np.flatnonzero(near)]
+    return pairs
+
+
 def _planar(
     face: PlanarFace, other: PlanarFace, tolerance: float
 ) -> list[tuple[Contact, float, str]]:
-    """Face contacts between an object's planar face and an environment's."""
-    if face.normal @ other.normal > -math.cos(math.radians(TOL.facing_deg)):
-        return []
+    """Face contacts between an object's planar face and an environment's facing it
+    (:func:`_facing_planes`)."""
     gap = -(face.offset + other.offset)  # the environment's plane beyond the object's face
-    if abs(gap) > tolerance or not _boxes_meet(face.triangles, other.triangles, tolerance):
-        return []
     u, v = _basis(face.normal)
     overlap = shapely.intersection(
         _region(face.triangles, u, v), _region(other.triangles, u, v), grid_size=None
