@@ -89,6 +89,11 @@ class Candidate:
     the signed move of the edge point along the measured direction then
     (:func:`_misreads`)."""
 
+    detected: dict[str, FloatArray] = field(default_factory=dict)
+    """Edge feature id → for each of its passing samples (as in :attr:`passing`): how
+    likely the scan has a point of the edge's face on the sample's laser line next to the
+    edge, without which it shows no edge there (:func:`_face_runs`)."""
+
     probability: float | None = None
     """Predicted success probability (set by the evaluation)."""
 
@@ -137,11 +142,15 @@ class _Check:
     misread: FloatArray = field(init=False)
     """Per sample (edges only): how likely the first ray beyond the edge is taken for the
     face's, and how far along the measured direction that moves the edge point."""
+    detected: FloatArray = field(init=False)
+    """Per sample (edges only): how likely the nearest ray on the face's side lands on the
+    face (:func:`_face_runs`)."""
 
     def __post_init__(self) -> None:
         n = len(self.ok)
         self.shadow_mm, self.shift_mm = np.full((n, 2), math.inf), np.zeros(n)
         self.misread = np.zeros((n, 2))
+        self.detected = np.ones(n)
 
 
 def _local_checks(
@@ -229,6 +238,7 @@ def _edges_on_surfaces(
         start += 2 * n
     _shadows_beside(parts, faces, geometry, errors, bodies)
     _misreads(parts, faces, geometry, tolerances)
+    _face_runs(parts, faces, geometry, tolerances)
 
 
 COVER_STEPS = tuple(0.25 * k for k in range(1, 13))
@@ -366,6 +376,66 @@ def _misreads(
         start += n * MISREAD_PROBES
 
 
+def _face_runs(
+    parts: list[tuple[_Check, NDArray[np.intp]]],
+    faces: list[NDArray[np.bool_]],
+    geometry: SceneGeometry,
+    tolerances: Mapping[str, float],
+) -> None:
+    """How likely the scan has a point of each edge sample's face on its laser line next
+    to the edge (``check.detected``).
+
+    The measurement finds an edge where a laser line leaves its face, after a point of
+    the face.  Where the face runs along the line for less than a ray step from the edge
+    (the top of a gear's tooth near its tip, seen across its flank), the nearest ray on
+    the face's side may fall beyond the face: then the line shows no edge there, and the
+    point is lost.  The rays fall a uniform fraction of a step from the edge, so the
+    chance is the share of the step, from the edge, over which a ray ends on the face
+    (within its tolerance of the face's plane, and seen by the camera): probed at
+    :data:`MISREAD_PROBES` even fractions, the run ending at the first probe off it."""
+    origins, targets, cameras, owners = [], [], [], []
+    fractions = (np.arange(MISREAD_PROBES) + 0.5) / MISREAD_PROBES
+    for (check, idx), sides in zip(parts, faces, strict=True):
+        tolerance = tolerances.get(check.feature.id)
+        chosen = (sides[:, 0] != sides[:, 1]) & check.ok[idx]  # the face on one side only
+        keep = idx[chosen]
+        if tolerance is None or not len(keep):
+            continue
+        face_sign = np.where(sides[chosen, 0], 1.0, -1.0)
+        s, p = check.samples, check.candidate.pose
+        step = ray_step(s.points[keep], s.origins[keep], s.normals[keep], p)
+        towards = np.einsum("ij,ij->i", step, s.measures[keep])
+        step = step * np.where(towards * face_sign > 0, 1.0, -1.0)[:, None]  # into the face
+        for fraction in fractions:
+            origins.append(s.origins[keep])
+            targets.append(s.points[keep] + fraction * step)
+            cameras.append(s.origins[keep] + (p.camera - p.origin))
+        owners.append((check, keep, tolerance))
+    if not origins:
+        return
+    o, t = np.concatenate(origins), np.concatenate(targets)
+    direction = (t - o) / np.linalg.norm(t - o, axis=1)[:, None]
+    hits, _ = geometry.first_hits(o, direction)
+    found = np.isfinite(hits)
+    ends = o + direction * np.where(found, hits, 0.0)[:, None]
+    camera = np.concatenate(cameras)
+    sight = ends - camera
+    length = np.maximum(np.linalg.norm(sight, axis=1), TOL.length)
+    seen, _ = geometry.first_hits(camera, sight / length[:, None])
+    found &= seen >= length * (1 - TOL.visibility)
+    start = 0
+    for check, keep, tolerance in owners:
+        n = len(keep)
+        f = check.feature
+        normal = np.tile(check.samples.normals[keep], (MISREAD_PROBES, 1))
+        span = slice(start, start + n * MISREAD_PROBES)
+        depth = np.abs(np.einsum("ij,ij->i", ends[span] - f.centre, normal))
+        on = (found[span] & (depth <= tolerance)).reshape(MISREAD_PROBES, n)
+        run = np.where(~on, np.arange(MISREAD_PROBES)[:, None], MISREAD_PROBES).min(axis=0)
+        check.detected[keep] = run / MISREAD_PROBES
+        start += n * MISREAD_PROBES
+
+
 def _covered(check: _Check) -> FloatArray:
     """For each passing sample (rows): how far it may move towards its face and towards the
     other side before a shadow covers it (``inf``: not within three deviations), and the
@@ -482,6 +552,7 @@ def candidates(
         if kind_of(f).is_edge:
             c.covered[f.id] = _covered(check)
             c.misread[f.id] = check.misread[check.ok]
+            c.detected[f.id] = check.detected[check.ok]
         count = int(check.ok.sum())
         c.passing[f.id] = check.samples.subset(check.ok)
         if count < f.min_points and not c.rejected:

@@ -491,22 +491,24 @@ def predict(c: Candidate, ctx: Context) -> Prediction:
     return best
 
 
-Measured = tuple[Samples, FloatArray | None, FloatArray | None]
+Measured = tuple[Samples, FloatArray | None, FloatArray | None, FloatArray | None]
 """What a candidate holds of one feature's samples: the passing ones, and per sample how
-far a shadow may cover it and its misread (None where the candidate has none)."""
+far a shadow may cover it, its misread and its detection (None where the candidate has
+none)."""
 
 
 def _measured(c: Candidate, fid: str) -> Measured:
-    return c.passing[fid], c.covered.get(fid), c.misread.get(fid)
+    return c.passing[fid], c.covered.get(fid), c.misread.get(fid), c.detected.get(fid)
 
 
 def _narrowed(m: Measured, keep: NDArray[np.bool_]) -> Measured:
     """The samples where ``keep`` holds."""
-    passing, covered, misread = m
+    passing, covered, misread, detected = m
     return (
         passing.subset(keep),
         None if covered is None else covered[keep],
         None if misread is None else misread[keep],
+        None if detected is None else detected[keep],
     )
 
 
@@ -517,6 +519,8 @@ def _measure(c: Candidate, fid: str, m: Measured) -> None:
         c.covered[fid] = m[1]
     if m[2] is not None:
         c.misread[fid] = m[2]
+    if m[3] is not None:
+        c.detected[fid] = m[3]
 
 
 @dataclass(frozen=True)
@@ -553,6 +557,8 @@ def _part(f: PlannedFeature, c: Candidate, ctx: Context) -> Alternatives:
     manipulated = f.slot == ctx.manipulated
     errors = object_errors(manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)
     presence = kind_of(f).presence(f, passing, errors)
+    if f.id in c.detected:  # and whether the face beside the edge gives the line a point
+        presence = presence * c.detected[f.id]
     if presence.min() >= PRESENT:
         return [(1.0, _one_part(f, c, ctx))]
     _, line = np.unique(passing.origins, axis=0, return_inverse=True)
