@@ -368,3 +368,20 @@ def test_a_rim_beside_a_pegs_silhouette_is_misread_where_its_wall_is_met(
     outcome = simulate(kb, strategy, trials=200, seed=0).outcomes[0]
     low, high = outcome.single_shot_ci95
     assert low <= chosen.probability <= high, (chosen.probability, low, high)
+
+
+def test_a_face_running_less_than_a_ray_step_beside_its_edge_may_give_no_point() -> None:
+    """Cause 19 (docs/calibration.md): seen from 150°, the top of the fixed gear's tooth
+    runs along the laser line for less than a ray step beside one flank sample before
+    the tip, so the nearest ray on the face's side may fall beyond the face and the line
+    shows no edge there.  The plan probes the step and gives that line a chance below one;
+    the other samples' faces run on."""
+    from apo_kb.api import load_catalog
+
+    strategy = plan(load_catalog(), "gear_mating_m1")
+    at_150 = next(c for c in strategy.candidates if c.feasible and c.pose.theta_deg == 150.0)
+    detected = at_150.detected["e1p"]
+    assert detected.min() < 1.0 and (detected >= 1.0).sum() == len(detected) - 1
+    chosen = strategy.chosen
+    assert chosen is not None
+    assert (chosen.detected["e1p"] == 1.0).all()
