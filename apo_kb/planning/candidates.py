@@ -311,6 +311,65 @@ def _shadows_beside(
         check.shadow_mm[keep] = np.minimum(check.shadow_mm[keep], (k * check.shift_mm[keep]).T)
 
 
+_Probed = tuple[_Check, NDArray[np.intp], FloatArray, NDArray[np.bool_]]
+"""One feature's probes (:func:`_step_probes`): the check, the samples probed, each one's
+ray step (pointing the way probed), and whether each probe (rows) ended on the face."""
+
+
+def _step_probes(
+    parts: list[tuple[_Check, NDArray[np.intp]]],
+    faces: list[NDArray[np.bool_]],
+    geometry: SceneGeometry,
+    tolerances: Mapping[str, float],
+    into_face: bool,
+) -> list[_Probed]:
+    """Rays cast at :data:`MISREAD_PROBES` even fractions of one ray step from each edge
+    sample whose face lies on one side only, beyond the edge or (``into_face``) into its
+    face, each with the camera's line of sight to where it ends: whether each ends
+    within the feature's tolerance of the face's plane (``tolerances``) and is seen."""
+    origins, targets, cameras, owners = [], [], [], []
+    fractions = (np.arange(MISREAD_PROBES) + 0.5) / MISREAD_PROBES
+    for (check, idx), sides in zip(parts, faces, strict=True):
+        tolerance = tolerances.get(check.feature.id)
+        chosen = (sides[:, 0] != sides[:, 1]) & check.ok[idx]  # the face on one side only
+        keep = idx[chosen]
+        if tolerance is None or not len(keep):
+            continue
+        face_sign = np.where(sides[chosen, 0], 1.0, -1.0)
+        s, p = check.samples, check.candidate.pose
+        step = ray_step(s.points[keep], s.origins[keep], s.normals[keep], p)
+        towards = np.einsum("ij,ij->i", step, s.measures[keep])
+        into = np.where(towards * face_sign > 0, 1.0, -1.0)
+        step = step * (into if into_face else -into)[:, None]
+        for fraction in fractions:  # probe by probe, each over every sample
+            origins.append(s.origins[keep])
+            targets.append(s.points[keep] + fraction * step)
+            cameras.append(s.origins[keep] + (p.camera - p.origin))
+        owners.append((check, keep, step, tolerance))
+    if not origins:
+        return []
+    o, t = np.concatenate(origins), np.concatenate(targets)
+    direction = (t - o) / np.linalg.norm(t - o, axis=1)[:, None]
+    hits, _ = geometry.first_hits(o, direction)
+    found = np.isfinite(hits)
+    ends = o + direction * np.where(found, hits, 0.0)[:, None]
+    camera = np.concatenate(cameras)
+    sight = ends - camera
+    length = np.maximum(np.linalg.norm(sight, axis=1), TOL.length)
+    seen, _ = geometry.first_hits(camera, sight / length[:, None])
+    found &= seen >= length * (1 - TOL.visibility)
+    out, start = [], 0
+    for check, keep, step, tolerance in owners:
+        n = len(keep)
+        normal = np.tile(check.samples.normals[keep], (MISREAD_PROBES, 1))
+        span = slice(start, start + n * MISREAD_PROBES)
+        depth = np.abs(np.einsum("ij,ij->i", ends[span] - check.feature.centre, normal))
+        on = (found[span] & (depth <= tolerance)).reshape(MISREAD_PROBES, n)
+        out.append((check, keep, step, on))
+        start += n * MISREAD_PROBES
+    return out
+
+
 def _misreads(
     parts: list[tuple[_Check, NDArray[np.intp]]],
     faces: list[NDArray[np.bool_]],
@@ -328,52 +387,14 @@ def _misreads(
     on average).  The first ray beyond the edge falls a uniform fraction of a step past it
     (where the rays fall along the slit is random), so the chance is the share of that step
     over which a ray ends within the tolerance of the face's plane and is seen by the
-    camera: rays are cast at :data:`MISREAD_PROBES` even fractions of the step.  (Until
-    2026-12-17 one ray was cast a whole step beyond and the chance taken as ``t / d`` for
-    its depth ``d``: where that ray met another object, such as a peg above its hole whose
-    silhouette grazes the far rim, ``d`` was the peg's height above the rim and the
-    chance 0.03 where the rays short of it met the wall within the tolerance.)"""
-    origins, targets, cameras, owners = [], [], [], []
-    fractions = (np.arange(MISREAD_PROBES) + 0.5) / MISREAD_PROBES
-    for (check, idx), sides in zip(parts, faces, strict=True):
-        tolerance = tolerances.get(check.feature.id)
-        chosen = (sides[:, 0] != sides[:, 1]) & check.ok[idx]  # the face on one side only
-        keep = idx[chosen]
-        if tolerance is None or not len(keep):
-            continue
-        face_sign = np.where(sides[chosen, 0], 1.0, -1.0)
-        s, p = check.samples, check.candidate.pose
-        step = ray_step(s.points[keep], s.origins[keep], s.normals[keep], p)
-        towards = np.einsum("ij,ij->i", step, s.measures[keep])
-        step = step * np.where(towards * face_sign > 0, -1.0, 1.0)[:, None]
-        for fraction in fractions:  # probe by probe, each over every sample
-            origins.append(s.origins[keep])
-            targets.append(s.points[keep] + fraction * step)
-            cameras.append(s.origins[keep] + (p.camera - p.origin))
-        owners.append((check, keep, step, tolerance))
-    if not origins:
-        return
-    o, t = np.concatenate(origins), np.concatenate(targets)
-    direction = (t - o) / np.linalg.norm(t - o, axis=1)[:, None]
-    hits, _ = geometry.first_hits(o, direction)
-    found = np.isfinite(hits)
-    ends = o + direction * np.where(found, hits, 0.0)[:, None]
-    camera = np.concatenate(cameras)
-    sight = ends - camera
-    length = np.maximum(np.linalg.norm(sight, axis=1), TOL.length)
-    seen, _ = geometry.first_hits(camera, sight / length[:, None])
-    found &= seen >= length * (1 - TOL.visibility)
-    start = 0
-    for check, keep, step, tolerance in owners:
-        n = len(keep)
-        f = check.feature
-        normal = np.tile(check.samples.normals[keep], (MISREAD_PROBES, 1))
-        span = slice(start, start + n * MISREAD_PROBES)
-        depth = np.abs(np.einsum("ij,ij->i", ends[span] - f.centre, normal))
-        within = (found[span] & (depth <= tolerance)).reshape(MISREAD_PROBES, n)
+    camera (:func:`_step_probes`).  (Until 2026-12-17 one ray was cast a whole step beyond
+    and the chance taken as ``t / d`` for its depth ``d``: where that ray met another
+    object, such as a peg above its hole whose silhouette grazes the far rim, ``d`` was
+    the peg's height above the rim and the chance 0.03 where the rays short of it met the
+    wall within the tolerance.)"""
+    for check, keep, step, on in _step_probes(parts, faces, geometry, tolerances, False):
         shift = np.einsum("ij,ij->i", step, check.samples.measures[keep])
-        check.misread[keep] = np.column_stack([within.mean(axis=0), shift])
-        start += n * MISREAD_PROBES
+        check.misread[keep] = np.column_stack([on.mean(axis=0), shift])
 
 
 def _face_runs(
@@ -391,49 +412,10 @@ def _face_runs(
     the face's side may fall beyond the face: then the line shows no edge there, and the
     point is lost.  The rays fall a uniform fraction of a step from the edge, so the
     chance is the share of the step, from the edge, over which a ray ends on the face
-    (within its tolerance of the face's plane, and seen by the camera): probed at
-    :data:`MISREAD_PROBES` even fractions, the run ending at the first probe off it."""
-    origins, targets, cameras, owners = [], [], [], []
-    fractions = (np.arange(MISREAD_PROBES) + 0.5) / MISREAD_PROBES
-    for (check, idx), sides in zip(parts, faces, strict=True):
-        tolerance = tolerances.get(check.feature.id)
-        chosen = (sides[:, 0] != sides[:, 1]) & check.ok[idx]  # the face on one side only
-        keep = idx[chosen]
-        if tolerance is None or not len(keep):
-            continue
-        face_sign = np.where(sides[chosen, 0], 1.0, -1.0)
-        s, p = check.samples, check.candidate.pose
-        step = ray_step(s.points[keep], s.origins[keep], s.normals[keep], p)
-        towards = np.einsum("ij,ij->i", step, s.measures[keep])
-        step = step * np.where(towards * face_sign > 0, 1.0, -1.0)[:, None]  # into the face
-        for fraction in fractions:
-            origins.append(s.origins[keep])
-            targets.append(s.points[keep] + fraction * step)
-            cameras.append(s.origins[keep] + (p.camera - p.origin))
-        owners.append((check, keep, tolerance))
-    if not origins:
-        return
-    o, t = np.concatenate(origins), np.concatenate(targets)
-    direction = (t - o) / np.linalg.norm(t - o, axis=1)[:, None]
-    hits, _ = geometry.first_hits(o, direction)
-    found = np.isfinite(hits)
-    ends = o + direction * np.where(found, hits, 0.0)[:, None]
-    camera = np.concatenate(cameras)
-    sight = ends - camera
-    length = np.maximum(np.linalg.norm(sight, axis=1), TOL.length)
-    seen, _ = geometry.first_hits(camera, sight / length[:, None])
-    found &= seen >= length * (1 - TOL.visibility)
-    start = 0
-    for check, keep, tolerance in owners:
-        n = len(keep)
-        f = check.feature
-        normal = np.tile(check.samples.normals[keep], (MISREAD_PROBES, 1))
-        span = slice(start, start + n * MISREAD_PROBES)
-        depth = np.abs(np.einsum("ij,ij->i", ends[span] - f.centre, normal))
-        on = (found[span] & (depth <= tolerance)).reshape(MISREAD_PROBES, n)
+    (:func:`_step_probes` into the face), the run ending at the first probe off it."""
+    for check, keep, _, on in _step_probes(parts, faces, geometry, tolerances, True):
         run = np.where(~on, np.arange(MISREAD_PROBES)[:, None], MISREAD_PROBES).min(axis=0)
         check.detected[keep] = run / MISREAD_PROBES
-        start += n * MISREAD_PROBES
 
 
 def _covered(check: _Check) -> FloatArray:
