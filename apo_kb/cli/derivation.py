@@ -54,7 +54,8 @@ def _inputs(kb: KnowledgeBase, args: argparse.Namespace) -> Inputs:
 
 def cmd_contacts(args: argparse.Namespace, out: TextIO) -> int:
     """Derive the contact configuration of a scene's object from its shapes and meshes."""
-    from apo_kb.api import analyse, derive_contacts
+    from apo_kb.api import derive_contacts
+    from apo_kb.derivation.states import analysed
     from apo_kb.report.catalog_yaml import catalog_file
 
     kb = load_kb(args)
@@ -80,7 +81,9 @@ def cmd_contacts(args: argparse.Namespace, out: TextIO) -> int:
         )
         if found is None:
             return EXIT_FINDINGS
-        analysis = analyse(found.configuration)
+        analysis = _derived("contacts", lambda: analysed(found.configuration), out)
+        if analysis is None:
+            return EXIT_FINDINGS
         for note in found.notes:
             print(f"apo-kb: contacts: {note}", file=sys.stderr)
         configuration = found.configuration

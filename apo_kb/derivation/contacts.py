@@ -238,6 +238,15 @@ def derive_contacts(
         tolerance_mm = TOL.contact_gap_mm
     if not (math.isfinite(tolerance_mm) and tolerance_mm > 0):
         raise ContactDerivationError(f"the tolerance must be a positive length, not {tolerance_mm}")
+    axis = np.asarray(rotation_axis, dtype=np.float64)
+    if axis.shape != (3,) or not np.isfinite(axis).all() or np.linalg.norm(axis) <= TOL.length:
+        raise ContactDerivationError(
+            f"the rotation axis must be a nonzero direction of three numbers, not {axis.tolist()}"
+        )
+    if reference_point is not None and not np.isfinite(np.asarray(reference_point)).all():
+        raise ContactDerivationError(
+            f"the reference point must be three finite numbers, not {list(reference_point)}"
+        )
     parts = (
         scene if isinstance(scene, SceneParts) else scene_parts(scene, object_id, carries, folder)
     )
@@ -266,7 +275,7 @@ def derive_contacts(
         kind="contact-configuration",
         title=title,
         reference_point=_rounded(reference),
-        rotation_axis=[float(v) for v in rotation_axis],
+        rotation_axis=[float(v) for v in axis],
         contacts=[c for c, _, _ in found],
     )
     return DerivedContacts(

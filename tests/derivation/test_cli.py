@@ -61,6 +61,7 @@ def test_contacts_writes_its_file_and_refuses_to_write_over_the_scene(tmp_path: 
         (["contacts", "no_such_cell", "--object", "peg"], 1),
         (["contacts", "peg_cell", "--object", "peg", "--tolerance-mm", "-1"], 2),
         (["contacts", "peg_cell", "--object", "peg", "--reference-point", "1,2"], 2),
+        (["contacts", "wall_cell", "--object", "block", "--rotation-axis", "0,0,0"], 1),
         (["task", "derive", "peg_cell", "--object", "peg", "--approach", "0,0,nan"], 2),
         (["task", "derive", "bayonet_cell", "--object", "shaft", "--approach", "0,0,-1"], 1),
     ],
