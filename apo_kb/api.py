@@ -30,6 +30,7 @@ from apo_kb.exceptions import ApoKbError, InvalidInputError
 from apo_kb.kb import KnowledgeBase, default_catalog, read_catalog
 
 if TYPE_CHECKING:
+    from apo_kb.cluster import Dask
     from apo_kb.contact import ContactAnalysis
     from apo_kb.contact.elements import HalfArc
     from apo_kb.derivation.contacts import DerivedContacts
@@ -123,16 +124,23 @@ def plan_all(
     scratch: bool = False,
     sensor: str | None = None,
     evaluator: str = "success-probability",
+    dask: Dask | None = None,
 ) -> list[Strategy | PlanningError]:
-    """:func:`plan` for each task instance, in order, in ``jobs`` worker processes: each
+    """:func:`plan` for each task instance, in order, in ``jobs`` worker processes, or on
+    the workers of the Dask cluster ``dask`` (an address, ``"local"`` for a local cluster
+    of ``jobs`` workers, or a ``distributed.Client``: :mod:`apo_kb.cluster`): each
     result is the strategy, or the :class:`~apo_kb.instance.PlanningError` that says why
     the instance cannot be planned.  Instances of one scene share its geometry, built
-    once.  The strategies are the same for any ``jobs``, but
+    once.  The strategies are the same wherever they are planned, but
     those planned in workers come back without their scene geometry (it does not cross
     processes): :func:`simulate` and the plan's figure need a strategy planned here.
+
+    Raises:
+        ClusterError: ``dask`` is given but dask.distributed is not installed, or its
+            scheduler does not answer.
     """
     from apo_kb.instance import PlanningError
-    from apo_kb.parallel import forked_map
+    from apo_kb.parallel import shared_map
     from apo_kb.planning.strategy import plan as plan_strategy
 
     geometries = _built_geometries(kb, instance_ids)  # once per scene, before any fork
@@ -150,11 +158,12 @@ def plan_all(
             )
         except PlanningError as error:
             return error
-        if jobs > 1:
-            s.geometry = None  # its ray caster and collision shapes do not pickle
+        if elsewhere:
+            s.geometry = None  # meshes and all: too much to send back for every plan
         return s
 
-    return list(forked_map(one, instance_ids, jobs))
+    elsewhere = jobs > 1 or dask is not None
+    return list(shared_map(one, instance_ids, jobs, dask))
 
 
 def _built_geometries(kb: KnowledgeBase, instance_ids: Sequence[str]) -> dict[str, SceneGeometry]:
@@ -193,6 +202,7 @@ def simulate(
     progress: Callable[[int, int], None] | None = None,
     jobs: int = 1,
     first_trial: int = 0,
+    dask: Dask | None = None,
 ) -> Simulation:
     """Execute a planned strategy in simulation: ``trials`` Monte Carlo trials of its chosen
     pose and of up to ``candidates - 1`` runners-up, each as a single shot and as the
@@ -201,10 +211,14 @@ def simulate(
     worker processes share the trials, with the same result as one; the trials are
     numbered from ``first_trial``, so that runs of ``0..n-1`` and ``n..2n-1`` add up to
     one run of ``2n`` (trial ``k`` of the ``i``-th candidate draws from a generator seeded
-    by ``(seed, i, k)``).
+    by ``(seed, i, k)``).  ``dask`` runs the trials on the workers of a Dask cluster
+    instead (an address, ``"local"``, or a ``distributed.Client``: :mod:`apo_kb.cluster`),
+    with the same result.
 
     Raises:
         PlanningError: the strategy was not planned against scene geometry.
+        ClusterError: ``dask`` is given but dask.distributed is not installed, or its
+            scheduler does not answer.
     """
     from apo_kb.sensing.simulate import simulate as run
 
@@ -219,6 +233,7 @@ def simulate(
         progress=progress,
         jobs=jobs,
         first_trial=first_trial,
+        dask=dask,
     )
 
 

@@ -21,9 +21,12 @@ import multiprocessing
 import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
-__all__ = ["PIECES_PER_JOB", "default_jobs", "forked_map"]
+if TYPE_CHECKING:
+    from apo_kb.cluster import Dask
+
+__all__ = ["PIECES_PER_JOB", "default_jobs", "forked_map", "pieces", "shared_map"]
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -44,21 +47,44 @@ def default_jobs() -> int:
         return max(os.cpu_count() or 1, 1)
 
 
+def shared_map(
+    work: Callable[[T], R], items: Sequence[T], jobs: int = 1, dask: Dask | None = None
+) -> Iterator[R]:
+    """``work(item)`` for every item, in the items' order: on the workers of the Dask
+    cluster ``dask`` (:func:`apo_kb.cluster.dask_map`; ``jobs`` workers for a local one)
+    when it is given, otherwise in ``jobs`` forked processes (:func:`forked_map`)."""
+    if dask is None:
+        return forked_map(work, items, jobs)
+    from apo_kb.cluster import dask_map
+
+    return dask_map(work, items, dask, jobs)
+
+
+def pieces(items: Sequence[T], count: int) -> list[list[T]]:
+    """``items`` cut into ``count`` consecutive pieces whose sizes differ by at most one.
+
+    Example:
+        >>> pieces([1, 2, 3, 4, 5], 2)
+        [[1, 2, 3], [4, 5]]
+    """
+    size, extra = divmod(len(items), count)
+    bounds = [k * size + min(k, extra) for k in range(count + 1)]
+    return [list(items[a:b]) for a, b in itertools.pairwise(bounds)]
+
+
 def forked_map(work: Callable[[T], R], items: Sequence[T], jobs: int = 1) -> Iterator[R]:
     """``work(item)`` for every item, in the items' order, in ``jobs`` forked worker
     processes (in this process when ``jobs`` is 1, when there is one item, or where
     processes cannot be forked)."""
-    pieces = min(jobs * PIECES_PER_JOB, len(items))
-    if jobs <= 1 or pieces <= 1 or "fork" not in multiprocessing.get_all_start_methods():
+    count = min(jobs * PIECES_PER_JOB, len(items))
+    if jobs <= 1 or count <= 1 or "fork" not in multiprocessing.get_all_start_methods():
         yield from map(work, items)
         return
     global _WORK
     if _WORK is not None:  # a map inside a worker's work: run it here
         yield from map(work, items)
         return
-    size, extra = divmod(len(items), pieces)
-    bounds = [k * size + min(k, extra) for k in range(pieces + 1)]
-    chunks = [list(items[a:b]) for a, b in itertools.pairwise(bounds)]
+    chunks = pieces(items, count)
     _WORK = work
     try:
         context = multiprocessing.get_context("fork")

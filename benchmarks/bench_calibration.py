@@ -27,13 +27,15 @@ import math
 import statistics
 import sys
 import time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from multiprocessing import Pool
 from typing import Any
 
 import numpy as np
 
+from apo_kb.cluster import dask_client, dask_map
 from apo_kb.instance import PlanningError
 from apo_kb.kb import KnowledgeBase, Located, default_catalog, read_catalog
 from apo_kb.models.sensor import DepthCamera, Sensor
@@ -431,12 +433,30 @@ def oracle(
     }
 
 
+@contextmanager
+def _operations_map(args: argparse.Namespace) -> Iterator[Callable[..., Iterator[Any]]]:
+    """A map over the operations: on a Dask cluster with ``--dask``, otherwise in a pool of
+    ``--jobs`` processes; results in the operations' order either way."""
+    if args.dask:
+        with dask_client(args.dask, args.jobs) as client:
+            yield lambda work, items: dask_map(work, items, client)
+        return
+    with Pool(args.jobs) as pool:
+        yield pool.imap
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--operations", type=int, default=200)
     parser.add_argument("--trials", type=int, default=200)
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="share the operations among the workers of this Dask scheduler ('local': a "
+        "local cluster of --jobs workers) instead of --jobs processes; the same records",
+    )
     parser.add_argument("-o", "--out", help="write the records and the summary as JSON")
     parser.add_argument("--svg", help="write the reliability diagram")
     parser.add_argument(
@@ -462,9 +482,9 @@ def main(argv: list[str] | None = None) -> int:
         (spec(args.seed, i), args.trials, args.seed, args.sensor) for i in range(args.operations)
     ]
     start = time.perf_counter()
-    with Pool(args.jobs) as pool:
+    with _operations_map(args) as mapped:
         records = []
-        for done, record in enumerate(pool.imap(run_one, jobs), 1):
+        for done, record in enumerate(mapped(run_one, jobs), 1):
             records.append(record)
             if done % 10 == 0:
                 print(

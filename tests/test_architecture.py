@@ -15,8 +15,8 @@ from tests.conftest import ROOT
 PACKAGE = ROOT / "apo_kb"
 
 LAYERS: list[set[str]] = [
-    {"tolerance", "limits", "diagnostics", "parallel"},
-    {"exceptions"},
+    {"tolerance", "limits", "diagnostics"},
+    {"exceptions", "parallel", "cluster"},
     {"source", "expressions", "outputs", "contact", "variants"},
     {"models"},
     {"templates"},

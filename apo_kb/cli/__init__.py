@@ -28,6 +28,7 @@ from apo_kb.cli.common import (
 )
 from apo_kb.cli.parser import EVALUATOR_NAMES, RULE_SET_NAMES
 from apo_kb.cli.parser import parser as _parser
+from apo_kb.cluster import ClusterError
 from apo_kb.outputs import OutputError
 
 __all__ = ["EVALUATOR_NAMES", "RULE_SET_NAMES", "main"]
@@ -48,7 +49,7 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
     except KeyboardInterrupt:
         print("apo-kb: interrupted; no output was changed", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except (OutputError, UsageError) as error:
+    except (OutputError, UsageError, ClusterError) as error:
         report_error(str(error))
         return EXIT_USAGE
     except Exception:

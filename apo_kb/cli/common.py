@@ -7,9 +7,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
-from typing import TextIO
+from typing import Any, TextIO
 
 from apo_kb.api import load_catalog
 from apo_kb.diagnostics import Diagnostic, did_you_mean, has_errors, printable
@@ -36,6 +37,7 @@ __all__ = [
     "usage",
     "with_bundled",
     "with_outputs",
+    "workers",
 ]
 
 EXIT_OK, EXIT_FINDINGS, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
@@ -50,6 +52,22 @@ def emit_diagnostics(diagnostics: list[Diagnostic], out: TextIO) -> None:
     """The diagnostics as text, one per line."""
     for d in diagnostics:
         print(d, file=out)  # str(d) escapes control characters
+
+
+@contextmanager
+def workers(args: argparse.Namespace) -> Iterator[tuple[int, Any]]:
+    """The worker processes of ``--jobs`` (default one per core) and the Dask client of
+    ``--dask`` (None without it), the cluster started once for the whole command."""
+    from apo_kb.parallel import default_jobs
+
+    jobs = args.jobs or default_jobs()
+    if not args.dask:
+        yield jobs, None
+        return
+    from apo_kb.cluster import dask_client
+
+    with dask_client(args.dask, jobs) as client:
+        yield jobs, client
 
 
 def report_error(message: str) -> None:

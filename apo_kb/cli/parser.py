@@ -25,13 +25,21 @@ RULE_SET_NAMES = (
 
 
 def _jobs_option(p: argparse.ArgumentParser, shared: str) -> None:
-    """``--jobs N``: worker processes that share the command's ``shared`` (instances, trials)."""
+    """``--jobs N`` and ``--dask ADDRESS``: worker processes, or a Dask cluster's workers,
+    that share the command's ``shared`` (instances, trials)."""
     p.add_argument(
         "--jobs",
         type=_bounded(*LIMITS_CLI["jobs"]),
         default=None,
         help=f"worker processes that share the {shared} (default: one per core); the output "
         "does not depend on their number",
+    )
+    p.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help=f"share the {shared} among the workers of the Dask scheduler at ADDRESS "
+        "(tcp://host:8786), or of a local cluster of --jobs workers with 'local'; needs "
+        "pip install 'apo-kb[dask]'; the output is the same",
     )
 
 

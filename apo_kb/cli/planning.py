@@ -13,6 +13,7 @@ from apo_kb.cli.common import (
     load_instances,
     usage,
     with_outputs,
+    workers,
 )
 from apo_kb.diagnostics import did_you_mean
 from apo_kb.kb import KnowledgeBase
@@ -42,15 +43,22 @@ def _plan_all(
 ) -> int:
     from apo_kb.api import plan_all
     from apo_kb.instance import PlanningError
-    from apo_kb.parallel import default_jobs
     from apo_kb.report.svg import strategy_svg
 
     result, svg = files
 
-    jobs = 1 if svg else (args.jobs or default_jobs())  # a figure needs the geometry
-    results = plan_all(
-        kb, ids, jobs=jobs, scratch=args.scratch, sensor=args.sensor, evaluator=args.evaluate
-    )
+    if svg:  # a figure needs the geometry, which stays where it was planned
+        args.jobs, args.dask = 1, None
+    with workers(args) as (jobs, dask):
+        results = plan_all(
+            kb,
+            ids,
+            jobs=jobs,
+            dask=dask,
+            scratch=args.scratch,
+            sensor=args.sensor,
+            evaluator=args.evaluate,
+        )
     strategies, status, records = [], EXIT_OK, []
     for instance_id, s in zip(ids, results, strict=True):
         if isinstance(s, PlanningError):

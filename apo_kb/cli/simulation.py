@@ -6,7 +6,15 @@ import argparse
 import sys
 from typing import TextIO
 
-from apo_kb.cli.common import EXIT_FINDINGS, EXIT_OK, Files, commit, load_instances, with_outputs
+from apo_kb.cli.common import (
+    EXIT_FINDINGS,
+    EXIT_OK,
+    Files,
+    commit,
+    load_instances,
+    with_outputs,
+    workers,
+)
 from apo_kb.kb import KnowledgeBase
 from apo_kb.report.structured import simulations_record, structured_text
 from apo_kb.report.text import simulation_table
@@ -43,33 +51,34 @@ def _simulate_all(
 ) -> int:
     from apo_kb.api import plan, simulate
     from apo_kb.instance import PlanningError
-    from apo_kb.parallel import default_jobs
     from apo_kb.report.svg import prediction_plot
 
     result, svg = files
     progress = args.progress if args.progress is not None else sys.stderr.isatty()
 
     sims, status = [], EXIT_OK
-    for instance_id in ids:
-        print(f"simulating {instance_id} ...", file=sys.stderr)
-        try:
-            sim = simulate(
-                kb,
-                plan(kb, instance_id, scratch=args.scratch, sensor=args.sensor),
-                trials=args.trials,
-                seed=args.seed,
-                max_observations=args.max_observations,
-                candidates=args.candidates,
-                progress=_progress if progress else None,
-                ray_phase=not args.fixed_ray_phase,
-                jobs=args.jobs or default_jobs(),
-                first_trial=args.first_trial,
-            )
-        except PlanningError as error:
-            print(f"{instance_id}: cannot plan: {error}", file=out)
-            status = EXIT_FINDINGS
-            continue
-        sims.append(sim)
+    with workers(args) as (jobs, dask):
+        for instance_id in ids:
+            print(f"simulating {instance_id} ...", file=sys.stderr)
+            try:
+                sim = simulate(
+                    kb,
+                    plan(kb, instance_id, scratch=args.scratch, sensor=args.sensor),
+                    trials=args.trials,
+                    seed=args.seed,
+                    max_observations=args.max_observations,
+                    candidates=args.candidates,
+                    progress=_progress if progress else None,
+                    ray_phase=not args.fixed_ray_phase,
+                    jobs=jobs,
+                    first_trial=args.first_trial,
+                    dask=dask,
+                )
+            except PlanningError as error:
+                print(f"{instance_id}: cannot plan: {error}", file=out)
+                status = EXIT_FINDINGS
+                continue
+            sims.append(sim)
     text = structured_text(simulations_record(args.seed, args.trials, sims), "json", indent=1)
     print(text if args.format == "json" else simulation_table(sims), file=out)
     if result:

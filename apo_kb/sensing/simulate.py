@@ -45,6 +45,7 @@ bodies and beliefs (:mod:`~apo_kb.sensing.trial`), which edge events are a featu
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from typing import TYPE_CHECKING
 
 import trimesh
 
@@ -60,6 +61,9 @@ from apo_kb.sensing.outcome import CandidateOutcome, Simulation
 from apo_kb.sensing.trial import rigid_bodies
 from apo_kb.sensing.trials import Work, run_trials
 from apo_kb.sensor_geometry.scene import RayEngine, default_ray_engine
+
+if TYPE_CHECKING:
+    from apo_kb.cluster import Dask
 
 __all__ = ["simulate", "simulated_sensor"]
 
@@ -87,6 +91,7 @@ def simulate(
     ray_phase: bool = True,
     jobs: int = 1,
     first_trial: int = 0,
+    dask: Dask | None = None,
 ) -> Simulation:
     """Run ``trials`` trials on the strategy's chosen candidate and up to ``candidates - 1``
     runners-up (``engine``: ``embree`` or ``trimesh``; default the fastest installed;
@@ -97,8 +102,9 @@ def simulate(
     Trial ``k`` of candidate ``i`` draws from its own generator, seeded by
     ``(seed, i, k)``, and the trials are numbered from ``first_trial``: the same seed gives
     the same result, and runs of trials ``0..n-1`` and ``n..2n-1`` together give what one
-    run of ``2n`` does.  ``jobs`` worker processes share the trials
-    (:mod:`~apo_kb.sensing.trials`); the result does not depend on their number.
+    run of ``2n`` does.  ``jobs`` worker processes share the trials, or the workers of
+    the Dask cluster ``dask`` (:mod:`~apo_kb.sensing.trials`); the result does not depend
+    on where they run.
 
     Raises:
         PlanningError: the task instance cannot be planned, or the strategy was not planned
@@ -118,7 +124,7 @@ def simulate(
         outcome = CandidateOutcome(c.pose.theta_deg, c.pose.elevation_deg, c.probability or 0.0)
         expected = expected_events(simulated, c, s.features, tolerances)
         work = Work(s, simulated, c, expected, seed, index, max_observations, ray_phase, tolerances)
-        for result in run_trials(work, numbers, jobs):
+        for result in run_trials(work, numbers, jobs, dask):
             outcome.add(result)
             done += 1
             if progress:

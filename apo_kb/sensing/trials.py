@@ -12,11 +12,15 @@ from __future__ import annotations
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import partial
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-from apo_kb.parallel import forked_map
+if TYPE_CHECKING:
+    from apo_kb.cluster import Dask
+
+from apo_kb.parallel import shared_map
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.evaluation import success_probability
 from apo_kb.planning.strategy import Strategy
@@ -64,12 +68,16 @@ class Work:
     (:func:`~apo_kb.sensing.association.face_tolerances`, worked out once per run)."""
 
 
-def run_trials(work: Work, numbers: Sequence[int], jobs: int = 1) -> Iterator[TrialResult]:
+def run_trials(
+    work: Work, numbers: Sequence[int], jobs: int = 1, dask: Dask | None = None
+) -> Iterator[TrialResult]:
     """The results of trials ``numbers``, in that order, run in ``jobs`` worker processes
     (:func:`~apo_kb.parallel.forked_map`: they inherit the strategy and the scene's ray
-    caster by forking, so only trial numbers and results cross between processes)."""
-    work.sensor.build()  # in this process: workers must not build Embree scenes
-    yield from forked_map(partial(run_trial, work), numbers, jobs)
+    caster by forking, so only trial numbers and results cross between processes), or on
+    the workers of the Dask cluster ``dask`` (:func:`~apo_kb.cluster.dask_map`: the work
+    is sent to each worker once)."""
+    work.sensor.build()  # in this process: forked workers must not build Embree scenes
+    yield from shared_map(partial(run_trial, work), numbers, jobs, dask)
 
 
 def run_trial(work: Work, number: int) -> TrialResult:

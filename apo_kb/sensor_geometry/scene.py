@@ -15,6 +15,7 @@ import warnings
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import trimesh
@@ -364,6 +365,11 @@ class RayCaster:
         else:
             self._trimesh = trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
 
+    def __reduce__(self) -> tuple[type[RayCaster], tuple[trimesh.Trimesh, RayEngine]]:
+        """Pickled as its mesh and engine: Embree's scene does not pickle, and is built
+        again where the caster is unpickled (a Dask worker, :mod:`apo_kb.cluster`)."""
+        return RayCaster, (self.mesh, self.engine)
+
     def face_normals(self, faces: NDArray[np.intp]) -> FloatArray:
         """The unit normals of the mesh's ``faces`` (rows), in the mesh's frame."""
         return np.asarray(self._normals[faces], dtype=np.float64)
@@ -475,6 +481,12 @@ class SceneGeometry:
     @cached_property
     def _caster(self) -> RayCaster:
         return RayCaster(self.combined[0], self.engine)
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickled with its meshes but without the collision manager and the ray caster
+        (neither pickles): they are built again when first needed where it is unpickled
+        (a Dask worker, :mod:`apo_kb.cluster`)."""
+        return {k: v for k, v in self.__dict__.items() if k not in ("collision", "_caster")}
 
     def build(self) -> SceneGeometry:
         """Read the meshes and build the ray caster and the collision manager now (they are
