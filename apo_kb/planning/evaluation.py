@@ -154,6 +154,17 @@ class Context:
     manipulated: str
     """The manipulated slot."""
 
+    @functools.cached_property
+    def state(self) -> FloatArray:
+        """The directions of translation each object's estimate solves for (rows): the
+        observed ones first, then the rest (:func:`state_basis`)."""
+        return state_basis(self.observe)
+
+    @property
+    def observed(self) -> list[int]:
+        """Where the observed DOFs sit in the estimate (:func:`observed_indices`)."""
+        return observed_indices(len(self.observe), self.rotation)
+
 
 @dataclass(frozen=True)
 class Prediction:
@@ -393,14 +404,14 @@ def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
     kind = kind_of(f)
     s = c.passing.get(f.id)
     if s is None or not len(s.points):
-        dim = len(ctx.observe) + (1 if ctx.rotation else 0)
+        dim = len(ctx.state) + (1 if ctx.rotation else 0)
         return fitted(np.zeros((0, dim)), variances, means, weights)
     at = f.centre if kind.fit_at_centre else weights @ s.points / weights.sum()
     every = np.eye(3)
     fit = fitted(
         rows, variances, means, weights, kind.rows(f, every, True, at), kind.fit_parameters
     )
-    reported = kind.rows(f, ctx.observe, ctx.rotation, at)
+    reported = kind.rows(f, ctx.state, ctx.rotation, at)
     k = len(reported)
     return Fitted(reported, fit.claimed[:k, :k], fit.covariance[:k, :k], fit.bias[:k], fit.dof)
 
@@ -431,9 +442,10 @@ def fuse(prior: FloatArray, rows: FloatArray, noise: FloatArray) -> tuple[FloatA
 def priors(
     u: Uncertainty, q: FloatArray, rotation: bool, lever_mm: float | None
 ) -> tuple[FloatArray, FloatArray]:
-    """Covariances before sensing, in the observed DOFs (then the rotation): the
-    environment object's (horizontal localisation error) and the manipulated object's (the
-    robot's error, which is also the error of each correcting motion)."""
+    """Covariances before sensing, along the directions ``q`` (rows: the observed ones, or
+    an estimate's :func:`state_basis`), then the rotation: the environment object's
+    (horizontal localisation error) and the manipulated object's (the robot's error, which
+    is also the error of each correcting motion)."""
     env, robot = (
         _prior(object_errors(manipulated, u, rotation, lever_mm), q, rotation)
         for manipulated in (False, True)
@@ -654,7 +666,7 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
     scale (:func:`claim_scales`), each a Gaussian; the probability is their mean and the
     reported covariance their mixture's."""
     k = len(ctx.observe)
-    env, robot = priors(ctx.uncertainty, ctx.observe, ctx.rotation, ctx.lever_mm)
+    env, robot = priors(ctx.uncertainty, ctx.state, ctx.rotation, ctx.lever_mm)
     slots = sorted({part.slot for part in parts.values()})
     groups = [[parts[f.id].fit for f in ctx.features if f.slot == slot] for slot in slots]
     scales = claim_scales([fit.dof for fits in groups for fit in fits])
@@ -669,6 +681,8 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
         bias += (-1.0 if slot == ctx.manipulated else 1.0) * means
     if ctx.manipulated not in slots:
         total += robot  # the manipulated object is where the robot thinks it is
+    seen = ctx.observed  # the insertion needs the observed DOFs only
+    total, bias = total[:, seen][:, :, seen], bias[:, seen]
     mixture = total.mean(axis=0) + np.cov(bias.T, bias=True).reshape(total.shape[1:])
     sigma = [math.sqrt(max(float(mixture[j, j]), 0.0)) for j in range(k)]
     enough = math.prod(parts[f.id].enough for f in ctx.features)
@@ -854,3 +868,39 @@ EVALUATORS: dict[str, Callable[[Candidate, Context, Prediction], float]] = {
 def observe_basis(observe: FloatArray) -> FloatArray:
     """Orthonormal basis of the directions to observe."""
     return span_basis(observe, float_rank(observe)) if len(observe) else np.zeros((0, 3))
+
+
+def state_basis(q: FloatArray) -> FloatArray:
+    """The directions of translation an object's estimate solves for (rows, orthonormal):
+    the observed directions ``q`` first, then the rest of space.
+
+    Only the observed DOFs decide the insertion, but an object displaced in the others
+    moves its features as much: a fixed gear displaced sideways moves its tooth's flank,
+    which an estimate of its rotation alone takes for a turn.  So each object's estimate
+    solves for every direction (the unobserved ones with their prior errors, as nuisance
+    unknowns) and reports the observed ones (:func:`observed_indices`); before, the
+    unobserved displacement was left out of the estimate and of the prediction, and a
+    gear's predicted success was optimistic by up to 0.3 (docs/calibration.md, cause 20).
+
+    Example:
+        >>> state_basis(np.array([[0.0, 1.0, 0.0]])).round(6).tolist()[0]
+        [0.0, 1.0, 0.0]
+        >>> b = state_basis(np.zeros((0, 3)))
+        >>> bool(np.allclose(b @ b.T, np.eye(3)))
+        True
+    """
+    if len(q) == 0:
+        return np.eye(3)
+    _, _, vt = np.linalg.svd(q, full_matrices=True)
+    return np.asarray(np.vstack([q, vt[len(q) :]]), dtype=np.float64)
+
+
+def observed_indices(k: int, rotation: bool) -> list[int]:
+    """Where the observed DOFs sit in an estimate over :func:`state_basis` (three
+    translations, the ``k`` observed first, then the rotation when it is an unknown).
+
+    Example:
+        >>> observed_indices(1, True), observed_indices(2, False)
+        ([0, 3], [0, 1])
+    """
+    return [*range(k), *([3] if rotation else [])]

@@ -12,7 +12,13 @@ from numpy.typing import NDArray
 from scipy.linalg import block_diag
 
 from apo_kb.planning.candidates import Candidate
-from apo_kb.planning.evaluation import fuse, observe_basis, priors
+from apo_kb.planning.evaluation import (
+    fuse,
+    observe_basis,
+    observed_indices,
+    priors,
+    state_basis,
+)
 from apo_kb.planning.strategy import Strategy
 from apo_kb.primitives import feature_reaches, kind_of
 from apo_kb.primitives.base import Seen
@@ -78,6 +84,10 @@ class Trial:
         noise = sensor.sensor.noise_at(0.5 * sum(s.feasible.standoff_mm))
         self.q = observe_basis(op.need.observe_translation)
         self.rotation = op.need.observe_rotation
+        # each object's estimate solves for every direction, the unobserved ones too, and
+        # reports the observed ones (as the prediction: evaluation.state_basis)
+        self.state = state_basis(self.q)
+        self.seen = observed_indices(len(self.q), self.rotation)
         self.lever = s.lever_mm or 1.0
         self.env_slot, self.manip_slot = op.environment, op.manipulated
         self.sigma_robot = u.robot_position_sigma_mm
@@ -87,7 +97,7 @@ class Trial:
         )
         self.t_manip = rng.normal(0, self.sigma_robot, 3)
         self.r_manip = rng.normal(0, self.sigma_robot / self.lever) if self.rotation else 0.0
-        self.env_prior, self.robot_prior = priors(u, self.q, self.rotation, s.lever_mm)
+        self.env_prior, self.robot_prior = priors(u, self.state, self.rotation, s.lever_mm)
         # what is believed about each object's displacement in the observed DOFs (mean,
         # covariance): the priors at first; each scan updates them with its own measurements
         # only (the prior enters once), and each move shifts the manipulated object's by the
@@ -171,7 +181,7 @@ class Trial:
                         self.outlier_mm,
                         edge_outlier_mm,
                     ),
-                    self.q,
+                    self.state,
                     self.rotation,
                 )
                 for f in self.s.features
@@ -196,13 +206,24 @@ class Trial:
             self.beliefs[self.env_slot],
             self.beliefs[self.manip_slot],
         )
-        return np.asarray(env - manip), env_cov + manip_cov, forecast
+        seen = self.seen
+        return (
+            np.asarray(env - manip)[seen],
+            self.observed(env_cov + manip_cov),
+            self.observed(forecast),
+        )
+
+    def observed(self, covariance: FloatArray) -> FloatArray:
+        """The block of an estimate's ``covariance`` in the observed DOFs."""
+        return np.asarray(covariance[np.ix_(self.seen, self.seen)])
 
     def move(self, correction: FloatArray) -> None:
         """The robot moves the peg by ``correction`` (in the observed DOFs), with its error."""
         k = len(self.q)
         mean, belief = self.beliefs[self.manip_slot]
-        self.beliefs[self.manip_slot] = (mean + correction, belief + self.robot_prior)
+        commanded = np.zeros(len(mean))
+        commanded[self.seen] = correction
+        self.beliefs[self.manip_slot] = (mean + commanded, belief + self.robot_prior)
         self.t_manip = (
             self.t_manip + self.q.T @ correction[:k] + self.rng.normal(0, self.sigma_robot, 3)
         )

@@ -98,7 +98,7 @@ def run_trial(work: Work, number: int) -> TrialResult:
     clearance = t.s.instance.entry.clearance_mm
 
     def success(covariance: FloatArray) -> float:  # of correcting by the estimate, inserting
-        return success_probability(covariance + t.robot_prior, k, clearance, lever)
+        return success_probability(covariance + t.observed(t.robot_prior), k, clearance, lever)
 
     def inserted(count: int, ok: bool) -> TrialResult:
         failure = None if ok else "inserted outside the clearance"
