@@ -415,3 +415,44 @@ def test_a_face_running_less_than_a_ray_step_beside_its_edge_may_give_no_point()
     chosen = strategy.chosen
     assert chosen is not None
     assert (chosen.detected["e1p"] == 1.0).all()
+
+
+def test_a_fixed_gear_displaced_sideways_is_estimated_with_its_displacement() -> None:
+    """Cause 20 (docs/calibration.md): seed 1's operation 58, a 21 mm gear whose fixed gear
+    is placed to 0.153 mm, seen by the depth camera.  Only the rotation decides the mesh,
+    but the sideways displacement moves the tooth's flank as much; estimated and
+    predicted in the rotation alone it was taken for a turn (predicted 0.919, 0.60
+    observed in 100 trials).  Both now solve for every displacement."""
+    from apo_kb.sensing.outcome import wilson_interval
+    from apo_kb.sensing.simulate import simulate
+
+    kb, operation = bench.build(bench.spec(1, 58), "depth_camera")
+    strategy = plan(kb, operation)
+    assert strategy.chosen is not None and strategy.chosen.probability is not None
+    outcome = simulate(kb, strategy, trials=100, seed=1, candidates=1).outcomes[0]
+    low, high = wilson_interval(outcome.single_shot, outcome.trials)
+    assert low <= strategy.chosen.probability <= high
+    assert strategy.chosen.probability < 0.8
+
+
+def test_a_fit_through_few_points_claims_about_the_sensors_noise() -> None:
+    """Cause 21: a line through three points whose residuals happen to vanish claimed its
+    angle to round-off, and the estimate trusted it over everything else.  Its claim is
+    now pooled with the sensor's noise; the prediction pools its drawn claims alike."""
+    from apo_kb.planning.evaluation import fitted
+    from apo_kb.primitives.fits import NOISE_PRIOR_DOF, fit_line
+
+    points = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0]])
+    assert fit_line(points).sigma_offset == 0.0
+    floor = 0.01
+    line = fit_line(points, floor)
+    pooled = NOISE_PRIOR_DOF * floor / (1 + NOISE_PRIOR_DOF)
+    assert line.sigma_offset == pytest.approx(np.sqrt(pooled / 3))
+    many = np.column_stack([np.linspace(0, 10, 200), 0.1 * np.sin(np.arange(200))])
+    alone, with_floor = fit_line(many), fit_line(many, floor)
+    assert with_floor.sigma_offset == pytest.approx(alone.sigma_offset, rel=0.02)
+    rows = np.ones((3, 1))
+    f = fitted(rows, np.zeros(3), np.zeros(3), np.ones(3), None, 1, floor)
+    drawn = f.claims(np.array([0.0, 1.0]))  # the residuals vanish: the floor alone
+    assert drawn[0, 0, 0] == pytest.approx(NOISE_PRIOR_DOF * floor / (2 + NOISE_PRIOR_DOF) / 3)
+    assert drawn[1, 0, 0] == pytest.approx(drawn[0, 0, 0])

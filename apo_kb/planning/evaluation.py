@@ -72,12 +72,13 @@ from numpy.typing import NDArray
 from scipy.linalg import block_diag
 from scipy.special import erf, gammaincinv, ndtr
 
-from apo_kb.contact.subspace import float_rank, span_basis
+from apo_kb.contact.subspace import complement_basis, float_rank, span_basis
 from apo_kb.models.sensor import Sensor
 from apo_kb.models.task_instance import Uncertainty
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.coverage import enough_points
 from apo_kb.primitives import kind_of
+from apo_kb.primitives.fits import pooled_variance
 from apo_kb.primitives.rows import direction_rows
 from apo_kb.sensor_geometry.features import PlannedFeature, object_errors
 from apo_kb.sensor_geometry.pose import ray_step
@@ -318,6 +319,27 @@ class Fitted:
     the residuals' mean square, so it scatters as ``χ²_ν / ν`` about :attr:`claimed`
     (zero: the fit has no residuals and claims nothing)."""
 
+    unit: FloatArray | None = None
+    """``(JᵀJ)⁻¹`` of the reported parameters: the claim per unit of the residuals' mean
+    square (None: the claim is :attr:`claimed` whatever its scale)."""
+
+    mean_square: float = 0.0
+    """The residuals' expected mean square (``RSS / (n − p)``) behind :attr:`claimed`."""
+
+    floor: float = 0.0
+    """The sensor's variance of a point (:meth:`~apo_kb.primitives.base.Primitive.floor`),
+    which the fit pools with its residuals' (:func:`~apo_kb.primitives.fits.pooled_variance`)."""
+
+    def claims(self, scales: FloatArray) -> FloatArray:
+        """The covariance claimed at each of the residuals' scales ``scales`` (draws of
+        :func:`claim_scales`, stacked on a leading axis): the residuals' mean square ``s m``
+        pooled with :attr:`floor`, times ``(JᵀJ)⁻¹``."""
+        if self.unit is None:
+            return np.asarray(np.einsum("s,mn->smn", scales, self.claimed))
+        square = pooled_variance(scales * self.mean_square * self.dof, self.dof, self.floor)
+        rounding = np.eye(len(self.unit)) * TOL.round_off
+        return np.asarray(np.einsum("s,mn->smn", square, self.unit) + rounding)
+
 
 def fitted(
     rows: FloatArray,
@@ -326,6 +348,7 @@ def fitted(
     weights: FloatArray,
     reported: FloatArray | None = None,
     parameters: int = 0,
+    floor: float = 0.0,
 ) -> Fitted:
     """One feature's least-squares fit to its points, as the simulated measurement makes
     it (:mod:`apo_kb.primitives.fits`): every measured point weighs the same, whatever
@@ -335,7 +358,8 @@ def fitted(
     beyond those directions, such as a plane's tilts, take their share of the expected
     residuals, exactly so where the points' errors are alike: a plane through three
     points claims nothing, and the estimate then trusts it wholly, as the measurement
-    does).
+    does), and no less than ``floor`` per point's residual, as the fits take the sensor's
+    noise for the least they claim.
 
     The fit reports the parameters ``reported`` (rows in the object's unknowns; default
     every direction the samples' ``rows`` span), as the feature's kind does
@@ -387,11 +411,13 @@ def fitted(
     residual *= max(n - p, 0.0) / max(n - rank, 1.0)
     dof = max(n - p, 1.0)
     inverse = (vt.T / singular**2) @ vt
-    claimed = residual / dof * inverse[: len(reported), : len(reported)]
+    unit = inverse[: len(reported), : len(reported)]
+    square = residual / dof
     # as the fits do, no claim is below round-off (a fit through just enough points has no
-    # residuals)
-    claimed = claimed + np.eye(len(reported)) * TOL.round_off
-    return Fitted(reported, claimed, covariance, bias, max(n - p, 0.0))
+    # residuals) nor below the sensor's noise
+    pooled = pooled_variance(residual, max(n - p, 0.0), floor)
+    claimed = pooled * unit + np.eye(len(reported)) * TOL.round_off
+    return Fitted(reported, claimed, covariance, bias, max(n - p, 0.0), unit, square, floor)
 
 
 def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
@@ -408,12 +434,29 @@ def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
         return fitted(np.zeros((0, dim)), variances, means, weights)
     at = f.centre if kind.fit_at_centre else weights @ s.points / weights.sum()
     every = np.eye(3)
+    floor = kind.floor(ctx.sensor.noise_at(c.pose.standoff_mm), c.pose.ray_spacing_mm)
     fit = fitted(
-        rows, variances, means, weights, kind.rows(f, every, True, at), kind.fit_parameters
+        rows,
+        variances,
+        means,
+        weights,
+        kind.rows(f, every, True, at),
+        kind.fit_parameters,
+        floor,
     )
     reported = kind.rows(f, ctx.state, ctx.rotation, at)
     k = len(reported)
-    return Fitted(reported, fit.claimed[:k, :k], fit.covariance[:k, :k], fit.bias[:k], fit.dof)
+    unit = None if fit.unit is None else fit.unit[:k, :k]
+    return Fitted(
+        reported,
+        fit.claimed[:k, :k],
+        fit.covariance[:k, :k],
+        fit.bias[:k],
+        fit.dof,
+        unit,
+        fit.mean_square,
+        floor,
+    )
 
 
 def _span(rows: FloatArray, scale: float) -> FloatArray:
@@ -710,16 +753,25 @@ def estimate_errors(
     K C Kᵀ`` and its mean ``K β`` (stacked on a leading axis)."""
     rows = np.concatenate([f.rows for f in fits])
     covariance = block_diag(*[f.covariance for f in fits])
-    blocks = np.stack(
-        [block_diag(*[f.claimed if g is f else 0 * g.claimed for g in fits]) for f in fits]
-    )
-    claimed = np.einsum("sf,fmn->smn", scales, blocks)
+    claimed = _claimed(fits, scales)
     innovation = rows @ prior @ rows.T + claimed
     towards = np.broadcast_to(rows @ prior, (len(claimed), len(rows), len(prior)))
     gain = np.linalg.solve(innovation, towards).transpose(0, 2, 1)
     keep = np.eye(len(prior)) - gain @ rows
     errors = keep @ prior @ keep.transpose(0, 2, 1) + gain @ covariance @ gain.transpose(0, 2, 1)
     return errors, gain @ np.concatenate([f.bias for f in fits])
+
+
+def _claimed(fits: list[Fitted], scales: FloatArray) -> FloatArray:
+    """Per draw of the fits' scales (rows of ``scales``; columns: the fits), the covariance
+    they claim together: block-diagonal, each fit's :meth:`Fitted.claims`."""
+    sizes = [len(f.rows) for f in fits]
+    out = np.zeros((len(scales), sum(sizes), sum(sizes)))
+    start = 0
+    for j, (f, size) in enumerate(zip(fits, sizes, strict=True)):
+        out[:, start : start + size, start : start + size] = f.claims(scales[:, j])
+        start += size
+    return out
 
 
 def claim_scales(dofs: list[float]) -> FloatArray:
@@ -889,10 +941,8 @@ def state_basis(q: FloatArray) -> FloatArray:
         >>> bool(np.allclose(b @ b.T, np.eye(3)))
         True
     """
-    if len(q) == 0:
-        return np.eye(3)
-    _, _, vt = np.linalg.svd(q, full_matrices=True)
-    return np.asarray(np.vstack([q, vt[len(q) :]]), dtype=np.float64)
+    rest = complement_basis(3 - len(q), q) if len(q) else np.eye(3)
+    return np.asarray(np.vstack([q, rest]), dtype=np.float64)
 
 
 def observed_indices(k: int, rotation: bool) -> list[int]:

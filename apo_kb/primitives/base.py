@@ -26,8 +26,9 @@ from numpy.typing import NDArray
 
 from apo_kb.contact.subspace import complement_basis
 from apo_kb.contact.vectors import cross, unit_rows
+from apo_kb.models.sensor import Noise
 from apo_kb.primitives.counts import at_least
-from apo_kb.primitives.fits import CircleFit
+from apo_kb.primitives.fits import CircleFit, point_sigma
 from apo_kb.primitives.rows import direction_rows
 from apo_kb.sensor_geometry.features import VERTICAL, Errors, PlannedFeature, own_reach
 from apo_kb.sensor_geometry.pose import Pose
@@ -104,6 +105,9 @@ class Seen:
 
     edge_outlier_mm: float
     """An edge point farther than this from a first fit is left out of a second one."""
+
+    floor: float = 0.0
+    """The least variance of a point's error the fit claims (:meth:`Primitive.floor`)."""
 
 
 class Primitive:
@@ -186,6 +190,13 @@ class Primitive:
         if rotation and self.measures_angle and f.fixes_rotation:
             rows = np.vstack([rows, [0.0] * len(q) + [1.0]])
         return rows
+
+    def floor(self, noise: Noise, spacing_mm: float) -> float:
+        """The least variance of a point's error this kind's fit claims, from a pose
+        whose rays are ``spacing_mm`` apart: the sensor's noise, and for an edge where it
+        falls between two rays (:func:`~apo_kb.primitives.fits.point_sigma`, squared).
+        The simulated fits and the prediction take the same."""
+        return point_sigma(noise, spacing_mm if self.is_edge else 0.0) ** 2
 
     def edge_distance(self, f: PlannedFeature, points: FloatArray) -> FloatArray:
         """Distance of edge points from the feature's nominal edge (inf: not an edge)."""

@@ -119,8 +119,8 @@ class CircularEdge(Edge):
         (and again through those within ``edge_outlier_mm`` of the first circle)."""
         c, edges = f.centre, seen.edges
         chosen = edges[self.edge_distance(f, edges) <= seen.window]
-        circle = fit_circle(chosen, f.size, c)
+        circle = fit_circle(chosen, f.size, c, seen.floor)
         radial = np.linalg.norm(chosen[:, :2] - circle.centre, axis=1)
         kept = inliers(chosen, np.abs(radial - f.size), seen.edge_outlier_mm)
-        circle = circle if kept is None else fit_circle(kept, f.size, c)
+        circle = circle if kept is None else fit_circle(kept, f.size, c, seen.floor)
         return centre_measured(self, circle, f, q, rotation)

@@ -71,4 +71,4 @@ class CylindricalFace(Surface):
         radial = np.linalg.norm(points[:, :2] - c[:2], axis=1)
         band = np.abs(points[:, 2] - c[2]) <= HEIGHT * f.size
         chosen = points[(np.abs(radial - f.size) <= seen.window) & band]
-        return centre_measured(self, fit_circle(chosen, f.size, c), f, q, rotation)
+        return centre_measured(self, fit_circle(chosen, f.size, c, seen.floor), f, q, rotation)

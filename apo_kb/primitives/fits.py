@@ -7,8 +7,14 @@ parameters.
   alone, by Gauss-Newton on the geometric residuals, which a short arc still determines.
 * Planes: a plane through range points; the offset along the normal.
 
-Covariances use the residuals' own variance (``σ² = Σ r² / (n − p)``), so a fit says how
-well it is known from its data alone.
+Covariances use the residuals' variance, pooled with the sensor's own noise (``floor``, a
+point's variance: :func:`point_sigma` squared) as a prior worth :data:`NOISE_PRIOR_DOF`
+residuals: ``σ² = (Σ r² + ν₀ floor) / (n − p + ν₀)`` (:func:`pooled_variance`).  So a
+fit through many points says how well it is known from its data, and one through few
+points claims about what the sensor's noise gives.  With the residuals alone, a fit whose
+few residuals happened to be small claimed to know its parameters to round-off, and the
+estimate trusted a line's angle through three points close together as much as anything
+(cause 21 in docs/calibration.md).
 
 Example:
     >>> import numpy as np
@@ -21,15 +27,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from apo_kb.exceptions import ApoKbError
+from apo_kb.models.sensor import Noise
 from apo_kb.tolerance import TOL
 
 __all__ = [
     "GAUSS_NEWTON_STEPS",
+    "NOISE_PRIOR_DOF",
     "CircleFit",
     "FittingError",
     "LineFit",
@@ -37,9 +46,12 @@ __all__ = [
     "fit_circle",
     "fit_line",
     "fit_plane",
+    "point_sigma",
+    "pooled_variance",
 ]
 
 FloatArray = NDArray[np.float64]
+T = TypeVar("T", float, FloatArray)
 
 
 class FittingError(ApoKbError, ValueError):
@@ -106,8 +118,33 @@ class PlaneFit:
     """Points used."""
 
 
-def fit_line(points: FloatArray) -> LineFit:
-    """Total-least-squares line through 2-D points.
+NOISE_PRIOR_DOF = 2.0
+"""How many residuals the sensor's noise model weighs as in a fit's claimed variance
+(:func:`pooled_variance`)."""
+
+
+def pooled_variance(rss: T, dof: float, floor: float) -> T:
+    """A fit's claimed variance per point: the residual sum of squares ``rss`` over ``dof``
+    residuals, pooled with the sensor's point variance ``floor`` worth
+    :data:`NOISE_PRIOR_DOF` residuals (the residuals' alone when ``floor`` is 0).
+
+    Example:
+        >>> pooled_variance(0.0, 1.0, 0.03), pooled_variance(0.4, 4.0, 0.0)
+        (0.02, 0.1)
+    """
+    prior = NOISE_PRIOR_DOF if floor > 0 else 0.0
+    return (rss + prior * floor) / max(dof + prior, 1.0)
+
+
+def point_sigma(noise: Noise, spacing_mm: float) -> float:
+    """A measured point's deviation in any direction, at most: the noise, and for an edge
+    point where the edge falls between two rays ``spacing_mm`` apart (0 for a face)."""
+    return math.sqrt(noise.sigma_range_mm**2 + noise.sigma_lateral_mm**2 + spacing_mm**2 / 12)
+
+
+def fit_line(points: FloatArray, floor: float = 0.0) -> LineFit:
+    """Total-least-squares line through 2-D points (``floor``: the sensor's variance of a
+    point, :func:`pooled_variance`).
 
     Raises:
         FittingError: fewer than 3 points, or all points coincide.
@@ -124,7 +161,7 @@ def fit_line(points: FloatArray) -> LineFit:
     normal = np.array([-direction[1], direction[0]])
     residual = (xy - centre) @ normal
     along = (xy - centre) @ direction
-    var = float(residual @ residual) / max(n - 2, 1)
+    var = pooled_variance(float(residual @ residual), n - 2, floor)
     return LineFit(
         centre,
         direction,
@@ -137,13 +174,16 @@ def fit_line(points: FloatArray) -> LineFit:
 
 
 def fit_circle(
-    points: FloatArray, radius: float | None = None, guess: FloatArray | None = None
+    points: FloatArray,
+    radius: float | None = None,
+    guess: FloatArray | None = None,
+    floor: float = 0.0,
 ) -> CircleFit:
     """Circle through 2-D points: an algebraic fit, or, with ``radius`` known, the centre
     that minimises the geometric residuals (Gauss-Newton from ``guess``, default the
     algebraic centre: a short arc's algebraic centre can lie on the wrong side, so pass
     the expected centre when there is one); covariance from the geometric residuals (the
-    radius's variance is 0 when it is known).
+    radius's variance is 0 when it is known), their variance pooled with ``floor``.
 
     Raises:
         FittingError: too few points (4, or 3 with the radius known), or points that
@@ -166,7 +206,7 @@ def fit_circle(
         raise FittingError("the points determine no circle")
     jac = np.column_stack([-diff / dist[:, None], -np.ones(n)])[:, :jac_columns]
     residual = dist - fitted
-    var = float(residual @ residual) / max(n - jac_columns, 1)
+    var = pooled_variance(float(residual @ residual), n - jac_columns, floor)
     covariance = np.zeros((3, 3))
     covariance[:jac_columns, :jac_columns] = var * np.linalg.pinv(jac.T @ jac)
     return CircleFit(centre, fitted, covariance, n)
@@ -209,8 +249,9 @@ def _centre_of_known_radius(xy: FloatArray, radius: float, guess: FloatArray | N
     return np.asarray(centre, dtype=np.float64)
 
 
-def fit_plane(points: FloatArray) -> PlaneFit:
-    """Least-squares plane through 3-D points.
+def fit_plane(points: FloatArray, floor: float = 0.0) -> PlaneFit:
+    """Least-squares plane through 3-D points (``floor``: the sensor's variance of a point,
+    :func:`pooled_variance`).
 
     Raises:
         FittingError: fewer than 3 points, or collinear points.
@@ -225,5 +266,5 @@ def fit_plane(points: FloatArray) -> PlaneFit:
         raise FittingError("the points are collinear")
     normal = vt[2] if vt[2][2] >= 0 else -vt[2]
     residual = (pts - centre) @ normal
-    var = float(residual @ residual) / max(n - 3, 1)
+    var = pooled_variance(float(residual @ residual), n - 3, floor)
     return PlaneFit(normal, float(normal @ centre), math.sqrt(var / n), n)

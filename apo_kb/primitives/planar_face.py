@@ -116,7 +116,7 @@ class PlanarFace(Surface):
         level = (chosen - c) @ n
         if len(level):
             chosen = chosen[np.abs(level - np.median(level)) <= seen.outlier_mm]
-        plane = fit_plane(chosen)
+        plane = fit_plane(chosen, seen.floor)
         at = chosen.mean(axis=0)  # on the fitted plane: its displacement along the normal
         return (
             self.rows(f, q, rotation, at),

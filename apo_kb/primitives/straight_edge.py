@@ -156,10 +156,10 @@ class StraightEdge(Edge):
         c = f.centre
         edges = seen.edges
         chosen = edges[self.edge_distance(f, edges) <= seen.window]
-        line = fit_line(chosen)
+        line = fit_line(chosen, seen.floor)
         residual = np.abs((chosen[:, :2] - line.point) @ line.normal)
         kept = inliers(chosen, residual, seen.edge_outlier_mm)
-        line = line if kept is None else fit_line(kept)
+        line = line if kept is None else fit_line(kept, seen.floor)
         d = line.direction if line.direction @ f.direction[:2] >= 0 else -line.direction
         at = np.array([*line.point, c[2]])  # the fit's centroid: offset and angle independent
         values = [float(m[:2] @ (line.point - c[:2])) for m in f.directions]

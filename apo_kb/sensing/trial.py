@@ -22,9 +22,10 @@ from apo_kb.planning.evaluation import (
 from apo_kb.planning.strategy import Strategy
 from apo_kb.primitives import feature_reaches, kind_of
 from apo_kb.primitives.base import Seen
+from apo_kb.primitives.fits import point_sigma
 from apo_kb.sensing.association import Expected, feature_events, match_events
 from apo_kb.sensing.bodies import SimulatedSensor
-from apo_kb.sensing.measurement import OUTLIER_SIGMAS, point_sigma
+from apo_kb.sensing.measurement import OUTLIER_SIGMAS
 from apo_kb.sensor_geometry.features import (
     displacement_reach,
     patch_margin,
@@ -165,8 +166,8 @@ class Trial:
         lines = self.sensor.scan(p, self.rng, self._offsets())
         events = feature_events(lines, self.s.features, self.face_tolerances)
         edges = match_events(events, expected, self.window)
-        noise = self.sensor.sensor.noise_at(p.standoff_mm)
-        edge_outlier_mm = OUTLIER_SIGMAS * point_sigma(noise, p.ray_spacing_mm)
+        sensed = self.sensor.sensor.noise_at(p.standoff_mm)
+        edge_outlier_mm = OUTLIER_SIGMAS * point_sigma(sensed, p.ray_spacing_mm)
         points = np.concatenate([line.points[line.valid] for line in lines]).reshape(-1, 3)
         forecast = np.zeros_like(self.robot_prior)
         for slot in sorted({f.slot for f in self.s.features}):
@@ -180,6 +181,7 @@ class Trial:
                         self.margins[f.id],
                         self.outlier_mm,
                         edge_outlier_mm,
+                        kind_of(f).floor(sensed, p.ray_spacing_mm),
                     ),
                     self.state,
                     self.rotation,
