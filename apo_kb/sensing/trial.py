@@ -27,9 +27,11 @@ from apo_kb.sensing.association import Expected, feature_events, match_events
 from apo_kb.sensing.bodies import SimulatedSensor
 from apo_kb.sensing.measurement import OUTLIER_SIGMAS
 from apo_kb.sensor_geometry.features import (
+    PlannedFeature,
     displacement_reach,
     patch_margin,
     search_window,
+    vertical_turn,
 )
 from apo_kb.sensor_geometry.scene import pose_matrix
 
@@ -108,6 +110,9 @@ class Trial:
             self.env_slot: (zero, self.env_prior),
             self.manip_slot: (zero, self.robot_prior),
         }
+        # the moves commanded so far, in the estimate's unknowns: the manipulated object's
+        # features are looked for where the commands have put them
+        self.commanded = zero.copy()
         # how far a feature may be from where it is expected: three deviations of the
         # position errors (and of the rotation's, at the farthest feature), plus a margin
         self.window = search_window(displacement_reach(s.features, u, self.rotation))
@@ -164,7 +169,8 @@ class Trial:
             rays_from=p.rays_from + shift,
         )
         lines = self.sensor.scan(p, self.rng, self._offsets())
-        events = feature_events(lines, self.s.features, self.face_tolerances)
+        features, expected = self._where_commanded(expected)
+        events = feature_events(lines, features, self.face_tolerances)
         edges = match_events(events, expected, self.window)
         sensed = self.sensor.sensor.noise_at(p.standoff_mm)
         edge_outlier_mm = OUTLIER_SIGMAS * point_sigma(sensed, p.ray_spacing_mm)
@@ -186,11 +192,13 @@ class Trial:
                     self.state,
                     self.rotation,
                 )
-                for f in self.s.features
+                for f in features
                 if f.slot == slot
             ]
             rows = np.concatenate([r for r, _, _ in parts])
             values = np.concatenate([v for _, v, _ in parts])
+            if slot == self.manip_slot:  # measured from where the commands put it
+                values = values + rows @ self.commanded
             noise = block_diag(*[n for _, _, n in parts])
             # what the features do not fix stays at the belief's mean (at first the prior's:
             # no displacement), as in the prediction, which uses the same priors and update
@@ -215,6 +223,29 @@ class Trial:
             self.observed(forecast),
         )
 
+    def _where_commanded(self, expected: Expected) -> tuple[list[PlannedFeature], Expected]:
+        """The features, and their expected edge events, with the manipulated object's
+        moved by the commands so far (the robot knows where it sent the object).  Before
+        2026-12-17 the loop looked for them where they were before its first correction,
+        which is right only while the corrections are small beside the search window; no
+        change of outcome was measured (the bundled operations' reports are the same)."""
+        if not self.commanded.any():
+            return self.s.features, expected
+        translation = self.state.T @ self.commanded[:3]
+        turn = float(self.commanded[3]) if self.rotation else 0.0
+        rz = vertical_turn(turn)
+        features = [
+            f.moved(translation, turn) if f.slot == self.manip_slot else f for f in self.s.features
+        ]
+        mine = {f.id for f in self.s.features if f.slot == self.manip_slot}
+        shifted = {
+            fid: [(line, side, rz @ point + translation) for line, side, point in events]
+            if fid in mine
+            else events
+            for fid, events in expected.items()
+        }
+        return features, shifted
+
     def observed(self, covariance: FloatArray) -> FloatArray:
         """The block of an estimate's ``covariance`` in the observed DOFs."""
         return np.asarray(covariance[np.ix_(self.seen, self.seen)])
@@ -225,6 +256,7 @@ class Trial:
         mean, belief = self.beliefs[self.manip_slot]
         commanded = np.zeros(len(mean))
         commanded[self.seen] = correction
+        self.commanded = self.commanded + commanded
         self.beliefs[self.manip_slot] = (mean + commanded, belief + self.robot_prior)
         self.t_manip = (
             self.t_manip + self.q.T @ correction[:k] + self.rng.normal(0, self.sigma_robot, 3)

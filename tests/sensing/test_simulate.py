@@ -214,3 +214,31 @@ def test_a_split_run_adds_up_to_one_run(kb: KnowledgeBase) -> None:
     assert first.loop + second.loop == whole.loop
     assert first.observations + second.observations == whole.observations
     assert first.failures + second.failures == whole.failures
+
+
+def test_the_loop_looks_for_the_moved_object_where_it_was_sent(kb: KnowledgeBase) -> None:
+    """After a correction, the manipulated object's features (and their expected edge
+    events) are where the command put them; the environment's stay."""
+    from apo_kb.planning.strategy import plan
+    from apo_kb.sensing.association import expected_events, face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import Trial, rigid_bodies
+
+    s = plan(kb, "peg_in_hole_r5")
+    assert s.geometry is not None and s.chosen is not None
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    expected = expected_events(sim, s.chosen, s.features, tolerances)
+    t = Trial(s, sim, np.random.default_rng(0), tolerances)
+    assert t._where_commanded(expected) == (s.features, expected)
+    t.move(np.array([0.2, -0.1]))
+    features, shifted = t._where_commanded(expected)
+    step = t.q.T @ np.array([0.2, -0.1])
+    for before, after in zip(s.features, features, strict=True):
+        moved = before.slot == s.instance.manipulated
+        assert np.allclose(after.centre - before.centre, step if moved else 0.0)
+        pairs = zip(expected.get(before.id, []), shifted.get(before.id, []), strict=True)
+        for (_, _, p), (_, _, q) in pairs:
+            assert np.allclose(q - p, step if moved else 0.0)
+    assert any(f.slot == s.instance.manipulated for f in s.features)
