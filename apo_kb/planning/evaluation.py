@@ -323,8 +323,8 @@ class Fitted:
     """``(JᵀJ)⁻¹`` of the reported parameters: the claim per unit of the residuals' mean
     square (None: the claim is :attr:`claimed` whatever its scale)."""
 
-    mean_square: float = 0.0
-    """The residuals' expected mean square (``RSS / (n − p)``) behind :attr:`claimed`."""
+    rss: float = 0.0
+    """The residuals' expected sum of squares behind :attr:`claimed`."""
 
     floor: float = 0.0
     """The sensor's variance of a point (:meth:`~apo_kb.primitives.base.Primitive.floor`),
@@ -332,11 +332,11 @@ class Fitted:
 
     def claims(self, scales: FloatArray) -> FloatArray:
         """The covariance claimed at each of the residuals' scales ``scales`` (draws of
-        :func:`claim_scales`, stacked on a leading axis): the residuals' mean square ``s m``
-        pooled with :attr:`floor`, times ``(JᵀJ)⁻¹``."""
+        :func:`claim_scales`, stacked on a leading axis): the residuals' sum of squares
+        ``s RSS`` pooled with :attr:`floor`, times ``(JᵀJ)⁻¹``."""
         if self.unit is None:
             return np.asarray(np.einsum("s,mn->smn", scales, self.claimed))
-        square = pooled_variance(scales * self.mean_square * self.dof, self.dof, self.floor)
+        square = pooled_variance(scales * self.rss, self.dof, self.floor)
         rounding = np.eye(len(self.unit)) * TOL.round_off
         return np.asarray(np.einsum("s,mn->smn", square, self.unit) + rounding)
 
@@ -358,8 +358,8 @@ def fitted(
     beyond those directions, such as a plane's tilts, take their share of the expected
     residuals, exactly so where the points' errors are alike: a plane through three
     points claims nothing, and the estimate then trusts it wholly, as the measurement
-    does), and no less than ``floor`` per point's residual, as the fits take the sensor's
-    noise for the least they claim.
+    does), the residuals pooled with the sensor's variance of a point ``floor`` as the fits
+    pool them (:func:`~apo_kb.primitives.fits.pooled_variance`).
 
     The fit reports the parameters ``reported`` (rows in the object's unknowns; default
     every direction the samples' ``rows`` span), as the feature's kind does
@@ -409,15 +409,13 @@ def fitted(
     # the fit's parameters beyond the rows' directions take up their share of the residuals
     n, p = float(weights.sum()), max(rank, parameters)
     residual *= max(n - p, 0.0) / max(n - rank, 1.0)
-    dof = max(n - p, 1.0)
     inverse = (vt.T / singular**2) @ vt
     unit = inverse[: len(reported), : len(reported)]
-    square = residual / dof
-    # as the fits do, no claim is below round-off (a fit through just enough points has no
-    # residuals) nor below the sensor's noise
+    # as the fits do: the residuals pooled with the sensor's noise, and no claim below
+    # round-off (a fit through just enough points has no residuals)
     pooled = pooled_variance(residual, max(n - p, 0.0), floor)
     claimed = pooled * unit + np.eye(len(reported)) * TOL.round_off
-    return Fitted(reported, claimed, covariance, bias, max(n - p, 0.0), unit, square, floor)
+    return Fitted(reported, claimed, covariance, bias, max(n - p, 0.0), unit, residual, floor)
 
 
 def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
@@ -454,7 +452,7 @@ def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
         fit.bias[:k],
         fit.dof,
         unit,
-        fit.mean_square,
+        fit.rss,
         floor,
     )
 
@@ -932,7 +930,8 @@ def state_basis(q: FloatArray) -> FloatArray:
     solves for every direction (the unobserved ones with their prior errors, as nuisance
     unknowns) and reports the observed ones (:func:`observed_indices`); before, the
     unobserved displacement was left out of the estimate and of the prediction, and a
-    gear's predicted success was optimistic by up to 0.3 (docs/calibration.md, cause 20).
+    generated gear's predicted success was optimistic by 0.3 (docs/calibration.md, cause
+    20).
 
     Example:
         >>> state_basis(np.array([[0.0, 1.0, 0.0]])).round(6).tolist()[0]
