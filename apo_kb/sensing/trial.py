@@ -227,8 +227,8 @@ class Trial:
         """The features, and their expected edge events, with the manipulated object's
         moved by the commands so far (the robot knows where it sent the object).  Before
         2026-12-17 the loop looked for them where they were before its first correction,
-        which is right only while the corrections are small beside the search window; no
-        change of outcome was measured (the bundled operations' reports are the same)."""
+        which is right only while the corrections are small beside the search window (of
+        the bundled operations' 18 poses at 200 trials, one loop rate changed by 0.005)."""
         if not self.commanded.any():
             return self.s.features, expected
         translation = self.state.T @ self.commanded[:3]
