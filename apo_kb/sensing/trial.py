@@ -101,8 +101,8 @@ class Trial:
         self.t_manip = rng.normal(0, self.sigma_robot, 3)
         self.r_manip = rng.normal(0, self.sigma_robot / self.lever) if self.rotation else 0.0
         self.env_prior, self.robot_prior = priors(u, self.state, self.rotation, s.lever_mm)
-        # what is believed about each object's displacement in the observed DOFs (mean,
-        # covariance): the priors at first; each scan updates them with its own measurements
+        # what is believed about each object's displacement in the estimate's unknowns
+        # (mean, covariance): the priors at first; each scan updates them with its own measurements
         # only (the prior enters once), and each move shifts the manipulated object's by the
         # command (the robot knows its commands, not their errors) and widens it by its error
         zero = np.zeros(len(self.robot_prior))
