@@ -31,7 +31,6 @@ from apo_kb.sensor_geometry.features import (
     displacement_reach,
     patch_margin,
     search_window,
-    vertical_turn,
 )
 from apo_kb.sensor_geometry.scene import pose_matrix
 
@@ -231,15 +230,13 @@ class Trial:
         the bundled operations' 18 poses at 200 trials, one loop rate changed by 0.005)."""
         if not self.commanded.any():
             return self.s.features, expected
-        translation = self.state.T @ self.commanded[:3]
-        turn = float(self.commanded[3]) if self.rotation else 0.0
-        rz = vertical_turn(turn)
-        features = [
-            f.moved(translation, turn) if f.slot == self.manip_slot else f for f in self.s.features
-        ]
+        turn = math.degrees(self.commanded[3]) if self.rotation else 0.0
+        move = pose_matrix(list(self.state.T @ self.commanded[:3]), [0.0, 0.0, turn])
+        features = [f.moved(move) if f.slot == self.manip_slot else f for f in self.s.features]
         mine = {f.id for f in self.s.features if f.slot == self.manip_slot}
+        r, t = move[:3, :3], move[:3, 3]
         shifted = {
-            fid: [(line, side, rz @ point + translation) for line, side, point in events]
+            fid: [(line, side, r @ point + t) for line, side, point in events]
             if fid in mine
             else events
             for fid, events in expected.items()

@@ -51,7 +51,6 @@ __all__ = [
     "relative_shift",
     "search_window",
     "smallest_spanning",
-    "vertical_turn",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -62,12 +61,6 @@ Errors = tuple[float, float, float]
 
 VERTICAL = np.array([0.0, 0.0, 1.0])
 """The task frame's vertical: the insertion direction and the axis of the observed rotation."""
-
-
-def vertical_turn(turn: float) -> FloatArray:
-    """The rotation by ``turn`` (rad) about the vertical, as a matrix."""
-    c, s = math.cos(turn), math.sin(turn)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 class FeatureGeometryError(ApoKbError, ValueError):
@@ -179,23 +172,24 @@ class PlannedFeature:
     min_points: int = 2
     """Fewest points the primitive needs."""
 
-    def moved(self, translation: FloatArray, turn: float) -> PlannedFeature:
-        """The feature where its object is after turning by ``turn`` (rad) about the task
-        frame's vertical axis, then moving by ``translation``.
+    def moved(self, transform: FloatArray) -> PlannedFeature:
+        """The feature where its object is after the rigid ``transform`` (4x4, in the task
+        frame; :func:`~apo_kb.sensor_geometry.scene.pose_matrix`).
 
         Example:
             >>> f = PlannedFeature("e1", "peg", "circular_edge", "p", np.eye(3)[:2], False,
             ...                    np.array([1.0, 0.0, 0.0]), 5.0)
-            >>> f.moved(np.array([0.0, 0.0, 2.0]), np.pi / 2).centre.round(6).tolist()
+            >>> turn = np.array([[0.0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 1, 2], [0, 0, 0, 1]])
+            >>> f.moved(turn).centre.tolist()
             [0.0, 1.0, 2.0]
         """
-        rz = vertical_turn(turn)
+        r, t = transform[:3, :3], transform[:3, 3]
         return replace(
             self,
-            directions=self.directions @ rz.T,
-            centre=rz @ self.centre + translation,
-            direction=None if self.direction is None else rz @ self.direction,
-            normal=None if self.normal is None else rz @ self.normal,
+            directions=self.directions @ r.T,
+            centre=r @ self.centre + t,
+            direction=None if self.direction is None else r @ self.direction,
+            normal=None if self.normal is None else r @ self.normal,
         )
 
     def signature(self, observe: FloatArray) -> tuple[str, str, tuple[float, ...], bool]:
