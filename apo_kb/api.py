@@ -144,6 +144,7 @@ def plan_all(
     from apo_kb.planning.strategy import plan as plan_strategy
 
     geometries = _built_geometries(kb, instance_ids)  # once per scene, before any fork
+    elsewhere = jobs > 1 or dask is not None  # planned in other processes
 
     def one(instance_id: str) -> Strategy | PlanningError:
         geometry = geometries.get(instance_id)
@@ -162,7 +163,6 @@ def plan_all(
             s.geometry = None  # meshes and all: too much to send back for every plan
         return s
 
-    elsewhere = jobs > 1 or dask is not None
     return list(shared_map(one, instance_ids, jobs, dask))
 
 

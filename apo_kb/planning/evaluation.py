@@ -304,24 +304,20 @@ class Fitted:
     rows: FloatArray
     """What the fit's parameters are, in the object's unknowns (rows)."""
 
-    claimed: FloatArray
-    """The covariance the fit claims for them (from its residuals), by which the estimate
-    weighs them."""
-
     covariance: FloatArray
     """The covariance of their errors."""
 
     bias: FloatArray
     """The mean of their errors."""
 
+    unit: FloatArray
+    """``(JᵀJ)⁻¹`` of the reported parameters: the claim per unit of the residuals' pooled
+    mean square."""
+
     dof: float = 0.0
     """The residuals' degrees of freedom (``n − p``) behind the claim: the claim's scale is
     the residuals' mean square, so it scatters as ``χ²_ν / ν`` about :attr:`claimed`
     (zero: the fit has no residuals and claims nothing)."""
-
-    unit: FloatArray | None = None
-    """``(JᵀJ)⁻¹`` of the reported parameters: the claim per unit of the residuals' mean
-    square (None: the claim is :attr:`claimed` whatever its scale)."""
 
     rss: float = 0.0
     """The residuals' expected sum of squares behind :attr:`claimed`."""
@@ -330,12 +326,17 @@ class Fitted:
     """The sensor's variance of a point (:meth:`~apo_kb.primitives.base.Primitive.floor`),
     which the fit pools with its residuals' (:func:`~apo_kb.primitives.fits.pooled_variance`)."""
 
+    @property
+    def claimed(self) -> FloatArray:
+        """The covariance the fit claims for its parameters at its expected residuals, by
+        which the estimate weighs them."""
+        return np.asarray(self.claims(np.ones(1))[0])
+
     def claims(self, scales: FloatArray) -> FloatArray:
         """The covariance claimed at each of the residuals' scales ``scales`` (draws of
         :func:`claim_scales`, stacked on a leading axis): the residuals' sum of squares
-        ``s RSS`` pooled with :attr:`floor`, times ``(JᵀJ)⁻¹``."""
-        if self.unit is None:
-            return np.asarray(np.einsum("s,mn->smn", scales, self.claimed))
+        ``s RSS`` pooled with :attr:`floor`, times ``(JᵀJ)⁻¹``, and never below round-off
+        (a fit through just enough points has no residuals)."""
         square = pooled_variance(scales * self.rss, self.dof, self.floor)
         rounding = np.eye(len(self.unit)) * TOL.round_off
         return np.asarray(np.einsum("s,mn->smn", square, self.unit) + rounding)
@@ -411,11 +412,7 @@ def fitted(
     residual *= max(n - p, 0.0) / max(n - rank, 1.0)
     inverse = (vt.T / singular**2) @ vt
     unit = inverse[: len(reported), : len(reported)]
-    # as the fits do: the residuals pooled with the sensor's noise, and no claim below
-    # round-off (a fit through just enough points has no residuals)
-    pooled = pooled_variance(residual, max(n - p, 0.0), floor)
-    claimed = pooled * unit + np.eye(len(reported)) * TOL.round_off
-    return Fitted(reported, claimed, covariance, bias, max(n - p, 0.0), unit, residual, floor)
+    return Fitted(reported, covariance, bias, unit, max(n - p, 0.0), residual, floor)
 
 
 def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
@@ -444,14 +441,12 @@ def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
     )
     reported = kind.rows(f, ctx.state, ctx.rotation, at)
     k = len(reported)
-    unit = None if fit.unit is None else fit.unit[:k, :k]
     return Fitted(
         reported,
-        fit.claimed[:k, :k],
         fit.covariance[:k, :k],
         fit.bias[:k],
+        fit.unit[:k, :k],
         fit.dof,
-        unit,
         fit.rss,
         floor,
     )
