@@ -77,6 +77,13 @@ class Tolerance:
     dimensions give, and a scene shape's size equals the dimension it measures: 1 µm,
     below any clearance worth planning a sensor for."""
 
+    chord_mm: float = 1e-3
+    """A round scene shape (``cylinder``, ``annulus``) is meshed with enough sides that no
+    side's chord lies farther than this inside its circle (1 µm, as :attr:`fit_mm`).  With a
+    fixed 48 sides a 24 mm peg's chords lay up to 0.051 mm inside it, and a fit of its face
+    from points near its silhouette magnified that into a 0.12 mm error of its centre
+    (docs/calibration.md, cause 22)."""
+
     fit_relative: float = 0.01
     """Relative part of the same tolerance (1 % of the value): typed values are rounded."""
 

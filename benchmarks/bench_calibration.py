@@ -394,7 +394,11 @@ def oracle(
     rates, so it flatters the Spearman), the model predicting exactly that rate, the
     observed rates drawn again as binomials of the same trials, and :func:`summary` applied.
     Gives the median over ``draws`` of the share inside and the median Spearman, with the
-    5-95 % range of the latter and the share of draws whose Spearman reaches 0.8.
+    5-95 % range of the latter and the share of draws whose Spearman reaches 0.8.  The loop
+    is drawn as one exactly as good as one look (a binomial at the same rate, drawn apart
+    from the single shot's: the real two share their first scan, so this is the harder
+    case), and the median of its share not below one look is given: what the loop's goal
+    can be measured to be when the loop equals the single shot.
 
     Example:
         >>> far = [{"candidates": [{"predicted": p, "single_shot": 0, "trials": 200,
@@ -404,7 +408,7 @@ def oracle(
         1.0
     """
     rng = np.random.default_rng(seed)
-    spearmans, inside = [], []
+    spearmans, inside, loops = [], [], []
     for _ in range(draws):
         drawn = copy.deepcopy(records)
         for r in drawn:
@@ -413,8 +417,10 @@ def oracle(
                 rate = min(max(float(rate), 0.0), 1.0)
                 c["predicted"] = rate
                 c["single_shot"] = int(rng.binomial(c["trials"], rate))
+                c["loop"] = int(rng.binomial(c["trials"], rate))
         s = summary(drawn)
         inside.append(s["inside_share"])
+        loops.append(s["loop_not_below_single_share"])
         if s["median_spearman"] is not None:
             spearmans.append(s["median_spearman"])
     return {
@@ -430,6 +436,7 @@ def oracle(
         "spearman_reaching_0_8": (
             sum(s >= 0.8 for s in spearmans) / len(spearmans) if spearmans else None
         ),
+        "loop_not_below_single_share": statistics.median(loops),
     }
 
 

@@ -456,3 +456,47 @@ def test_a_fit_through_few_points_claims_about_the_sensors_noise() -> None:
     drawn = f.claims(np.array([0.0, 1.0]))  # the residuals vanish: the floor alone
     assert drawn[0, 0, 0] == pytest.approx(NOISE_PRIOR_DOF * floor / (2 + NOISE_PRIOR_DOF) / 3)
     assert drawn[1, 0, 0] == pytest.approx(drawn[0, 0, 0])
+
+
+def test_a_round_part_is_meshed_round_enough_for_its_fit() -> None:
+    """Cause 22: with 48 sides a 24 mm peg's chords lay up to 0.051 mm inside its circle,
+    and its face's fit, from points near its silhouette (seed 1, operation 108), took that
+    for a displacement of its centre (0.13 mm on average over where the rays fall); the
+    loop, scanning again, did worse than one look (0.46 against 0.58).  Round shapes are
+    now meshed to ``TOL.chord_mm``: noise-free scans of the nominal scene, the rays
+    shifted along the slit by eighths of their spacing, fit the peg where it is."""
+    from dataclasses import replace
+
+    from apo_kb.primitives import kind_of
+    from apo_kb.primitives.base import Seen
+    from apo_kb.primitives.fits import point_sigma
+    from apo_kb.sensing.lrf import SimulatedLRF
+    from apo_kb.sensing.trial import rigid_bodies
+    from apo_kb.sensor_geometry.features import search_window
+    from apo_kb.sensor_geometry.scene import round_sections
+    from apo_kb.tolerance import TOL
+
+    radius = 24.069
+    assert radius * (1 - np.cos(np.pi / round_sections(radius))) <= TOL.chord_mm
+    kb, s = _study_operation(1, 108)
+    assert s.chosen is not None
+    face = next(f for f in s.features if f.kind == "cylindrical_face")
+    assert face.size == pytest.approx(radius)
+    lrf = SimulatedLRF(kb.sensors["lrf"].value, rigid_bodies(s), s.geometry.engine)
+    floor = point_sigma(lrf.sensor.noise, 0.0) ** 2
+    errors = []
+    for phase in np.arange(-4, 4) / 8:
+        p = s.chosen.pose
+        shift = phase * p.ray_spacing_mm * p.slit
+        p = replace(
+            p,
+            origin=p.origin + shift,
+            camera=p.camera + shift,
+            scan=p.scan + shift,
+            rays_from=p.rays_from + shift,
+        )
+        points = np.concatenate([line.points[line.valid] for line in lrf.scan(p)])
+        seen = Seen(np.zeros((0, 3)), points, search_window(1.0), 0.0, 1.0, 1.0, floor)
+        errors.append(kind_of(face).measure(face, seen, np.eye(3)[:2], False)[1])
+    # 48 sides: 0.126 mm along the view on average, 0.021 to 0.206 by the phase
+    assert np.abs(np.mean(errors, axis=0)).max() < 0.01

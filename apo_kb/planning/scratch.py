@@ -14,7 +14,10 @@ Candidate features of each contact of the final configuration:
 * a planar contact on a horizontal face: the environment face and the object's
   face, planar faces;
 * a cylindrical contact: the hole's rim (a circular edge) on the environment
-  and the peg's cylindrical face; for a shaft inside the object, the reverse;
+  and the peg's cylindrical face; for a shaft inside the object, the reverse.  The
+  contact's radius is the manipulated object's cylinder (as ``task derive`` writes it);
+  the environment's is the instance's ``clearance_mm`` wider (a hole) or narrower (a
+  shaft);
 * a point contact (a tooth flank): a short straight edge through the point along
   the flank, on both objects.
 
@@ -140,15 +143,19 @@ def candidate_features(kb: KnowledgeBase, op: Instance) -> list[PlannedFeature]:
             axis = np.asarray(c.axis, dtype=float) / np.linalg.norm(c.axis)
             top = np.asarray(c.axis_point, dtype=float) + c.length * axis
             mid = np.asarray(c.axis_point, dtype=float) + 0.5 * c.length * axis
-            rim_slot, face_slot = (env, manip) if c.surface == "hole" else (manip, env)
+            # the radius is the manipulated object's cylinder (a peg's, or its bore's); the
+            # other is the clearance wider (a hole) or narrower (a shaft)
+            gap = op.entry.clearance_mm
+            if c.surface == "hole":  # the rim is the hole's, the face the peg's
+                rim_slot, rim_r, face_slot, face_r = env, c.radius + gap, manip, c.radius
+            else:  # the rim is the object's bore, the face the shaft's
+                rim_slot, rim_r, face_slot, face_r = manip, c.radius, env, c.radius - gap
             found.append(
-                _feature(
-                    kb, sensor, f"rim{i}", rim_slot, "circular_edge", top, c.radius, normal=axis
-                )
+                _feature(kb, sensor, f"rim{i}", rim_slot, "circular_edge", top, rim_r, normal=axis)
             )
             found.append(
                 _feature(
-                    kb, sensor, f"cyl{i}", face_slot, "cylindrical_face", mid, c.radius, normal=axis
+                    kb, sensor, f"cyl{i}", face_slot, "cylindrical_face", mid, face_r, normal=axis
                 )
             )
         elif isinstance(contact, PointContact):

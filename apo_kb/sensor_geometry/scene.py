@@ -11,6 +11,7 @@ queries on them are one concern, the scene as the planner and the simulation see
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
@@ -38,6 +39,7 @@ __all__ = [
     "default_ray_engine",
     "pose_matrix",
     "read_mesh",
+    "round_sections",
     "scene_geometry",
 ]
 
@@ -56,20 +58,37 @@ def pose_matrix(position: list[float], rotation_deg: list[float]) -> FloatArray:
     return matrix
 
 
+MIN_ROUND_SECTIONS = 48
+"""The fewest sides of a round shape's mesh, however small its radius."""
+
+
+def round_sections(radius_mm: float) -> int:
+    """Sides of the mesh of a circle of ``radius_mm``: no chord farther than
+    ``TOL.chord_mm`` inside the circle (a chord of ``n`` sides lies ``r (1 - cos(π / n))``
+    inside at its middle), and at least ``MIN_ROUND_SECTIONS``.
+
+    Example:
+        >>> round_sections(5.0), round_sections(24.0)
+        (158, 345)
+    """
+    ratio = min(TOL.chord_mm / radius_mm, 1.0)
+    return max(MIN_ROUND_SECTIONS, math.ceil(math.pi / math.acos(1.0 - ratio)))
+
+
 def _object_mesh(obj: SceneObject, folder: Path | None) -> trimesh.Trimesh:
     shape = obj.shape
     if shape.type == "box":
         mesh = trimesh.creation.box(extents=shape.size_mm)
     elif shape.type == "cylinder":
         mesh = trimesh.creation.cylinder(
-            radius=shape.radius_mm, height=shape.height_mm, sections=48
+            radius=shape.radius_mm, height=shape.height_mm, sections=round_sections(shape.radius_mm)
         )
     elif shape.type == "annulus":
         mesh = trimesh.creation.annulus(
             r_min=shape.inner_radius_mm,
             r_max=shape.outer_radius_mm,
             height=shape.height_mm,
-            sections=128,
+            sections=round_sections(shape.outer_radius_mm),
         )
     elif shape.type == "frame":
         mesh = _frame(shape.size_mm, shape.opening_mm)
