@@ -41,7 +41,7 @@ from apo_kb.kb import KnowledgeBase, Located, default_catalog, read_catalog
 from apo_kb.models.sensor import DepthCamera, Sensor
 from apo_kb.report.svg import unit_axes
 from apo_kb.rules import check
-from apo_kb.sensing.outcome import wilson_interval
+from apo_kb.sensing.outcome import paired_worse_p, wilson_interval
 from apo_kb.sensing.simulate import simulate
 
 ARCHETYPES = {  # bundled operation -> (its size dimension, what the clearance adjusts)
@@ -53,6 +53,12 @@ ARCHETYPES = {  # bundled operation -> (its size dimension, what the clearance a
     "pin_into_groove_s6": ("shaft_radius_mm", "none"),
 }
 """The bundled operations the study starts from."""
+
+LOOP_ALPHA = 0.05
+"""The loop is worse than one look at a pose when the paired test
+(:func:`~apo_kb.sensing.outcome.paired_worse_p`) gives less than this; over all the
+study's poses at once, less than this divided by their number (Bonferroni): were the
+loop nowhere worse, the chance that any pose is found worse is then at most this."""
 
 _KB: KnowledgeBase | None = None
 
@@ -245,6 +251,8 @@ def _run_one(s: Spec, trials: int, seed: int, sensor: str | None = None) -> dict
                 "trials": outcome.trials,
                 "single_shot": outcome.single_shot,
                 "loop": outcome.loop,
+                "loop_lost": outcome.loop_lost,
+                "loop_won": outcome.loop_won,
             }
         )
     return record
@@ -284,6 +292,7 @@ def summary(records: Iterable[dict[str, Any]]) -> dict[str, Any]:
     """The study's figures from its records."""
     records = list(records)
     poses, inside, errors, correlations, regrets, loops = [], 0, [], [], [], []
+    paired = []  # each pose's one-sided exact McNemar p that the loop is worse
     for r in records:
         cands = r["candidates"]
         observed = [c["single_shot"] / c["trials"] for c in cands]
@@ -293,6 +302,8 @@ def summary(records: Iterable[dict[str, Any]]) -> dict[str, Any]:
             inside += low <= c["predicted"] <= high
             errors.append(c["predicted"] - rate)
             loops.append(wilson_interval(c["loop"], c["trials"])[1] >= rate)
+            if "loop_lost" in c:  # studies recorded before 2026-12-18 lack the pairs
+                paired.append(paired_worse_p(c["loop_lost"], c["loop_won"]))
         if cands:
             regrets.append(max(observed) - observed[0])
             rho = spearman([c["predicted"] for c in cands], observed)
@@ -315,6 +326,10 @@ def summary(records: Iterable[dict[str, Any]]) -> dict[str, Any]:
         "spearman_operations": len(correlations),
         "mean_regret": statistics.fmean(regrets) if regrets else None,
         "loop_not_below_single_share": sum(loops) / max(len(loops), 1),
+        "loop_worse_poses": sum(p < LOOP_ALPHA for p in paired) if paired else None,
+        "loop_worse_poses_family": (
+            sum(p < LOOP_ALPHA / len(paired) for p in paired) if paired else None
+        ),
         "reliability": reliability(poses),
         "by_archetype": by_archetype(records),
     }

@@ -14,6 +14,7 @@ __all__ = [
     "CandidateOutcome",
     "Simulation",
     "TrialResult",
+    "paired_worse_p",
     "wilson_interval",
 ]
 
@@ -32,6 +33,19 @@ def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float
     centre = (p + z * z / (2 * trials)) / denominator
     half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denominator
     return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def paired_worse_p(lost: int, won: int) -> float:
+    """One-sided exact McNemar test that a procedure is worse than another run on the same
+    trials: the chance of at least ``lost`` trials it lost (the other succeeded, it failed)
+    among the ``lost + won`` where the two differ, were each as likely either way.
+
+    Example:
+        >>> round(paired_worse_p(8, 1), 4), paired_worse_p(0, 0)
+        (0.0195, 1.0)
+    """
+    n = lost + won
+    return sum(math.comb(n, k) for k in range(lost, n + 1)) / 2**n if n else 1.0
 
 
 @dataclass(frozen=True)
@@ -73,6 +87,12 @@ class CandidateOutcome:
     loop: int = 0
     """Loop successes."""
 
+    loop_lost: int = 0
+    """Trials where the single shot succeeded and the loop failed."""
+
+    loop_won: int = 0
+    """Trials where the loop succeeded and the single shot failed."""
+
     observations: int = 0
     """Observations made by the loop, summed over its trials."""
 
@@ -84,6 +104,8 @@ class CandidateOutcome:
         self.trials += 1
         self.single_shot += result.single_shot
         self.loop += result.loop
+        self.loop_lost += result.single_shot and not result.loop
+        self.loop_won += result.loop and not result.single_shot
         self.observations += result.observations
         if result.failure is not None:
             self.failures[result.failure] += 1
@@ -102,6 +124,12 @@ class CandidateOutcome:
     def loop_rate(self) -> float:
         """The loop's success rate."""
         return self.loop / max(self.trials, 1)
+
+    @property
+    def loop_worse_p(self) -> float:
+        """How likely the loop's losses to the single shot on the same trials would be were
+        it no worse (:func:`paired_worse_p`): small when the loop is worse."""
+        return paired_worse_p(self.loop_lost, self.loop_won)
 
     @property
     def mean_observations(self) -> float:
@@ -125,6 +153,9 @@ class CandidateOutcome:
                 "rate": self.loop_rate,
                 "ci95": [round(l_low, 6), round(l_high, 6)],
                 "mean_observations": self.mean_observations,
+                "lost": self.loop_lost,
+                "won": self.loop_won,
+                "worse_p": round(self.loop_worse_p, 6),
             },
             "failures": dict(sorted(self.failures.items())),
             "agrees": low <= self.predicted <= high,

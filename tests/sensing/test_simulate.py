@@ -139,6 +139,8 @@ def test_with_one_observation_the_loop_is_the_single_shot(kb: KnowledgeBase) -> 
         ).outcomes[0]
         fitted = outcome.trials - sum(n for k, n in outcome.failures.items() if "fit failed" in k)
         assert outcome.loop == outcome.single_shot, instance
+        assert outcome.loop_lost == outcome.loop_won == 0  # trial by trial
+        assert outcome.loop_worse_p == 1.0
         assert outcome.observations == outcome.trials
         assert fitted >= outcome.single_shot
 
@@ -163,6 +165,9 @@ def test_the_loop_never_does_worse_than_one_look(kb: KnowledgeBase, instance: st
     outcome = simulate(kb, instance, trials=80, seed=5, candidates=1).outcomes[0]
     high = wilson_interval(outcome.loop, outcome.trials)[1]
     assert high >= outcome.single_shot / outcome.trials, (outcome.loop, outcome.single_shot)
+    # trial by trial: the trials the loop lost to the single shot are no more than chance
+    assert outcome.loop - outcome.single_shot == outcome.loop_won - outcome.loop_lost
+    assert outcome.loop_worse_p >= 0.05, (outcome.loop_lost, outcome.loop_won)
 
 
 def test_a_later_scan_that_cannot_be_fitted_does_not_fail_the_trial(
