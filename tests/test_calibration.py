@@ -500,3 +500,23 @@ def test_a_round_part_is_meshed_round_enough_for_its_fit() -> None:
         errors.append(kind_of(face).measure(face, seen, np.eye(3)[:2], False)[1])
     # 48 sides: 0.126 mm along the view on average, 0.021 to 0.206 by the phase
     assert np.abs(np.mean(errors, axis=0)).max() < 0.01
+
+
+def test_a_line_that_never_leaves_its_face_loses_the_edge_point() -> None:
+    """Cause 24: seed 1's operation 136, an 8.86 mm gear seen with a noisy laser (its face
+    tolerance 0.44 mm).  At 165° the tooth space beyond one flank sample is shallower than
+    that tolerance and the next tooth's top lies at the face's level, so the line shows
+    no edge there in many trials and the flank's fit, with three samples, fails.  The
+    prediction took the run as a move of two steps and the point as found (0.990 of the
+    fits getting their points); it now loses the point where the rays never leave the
+    tolerance."""
+    from apo_kb.sensing.simulate import simulate
+
+    kb, s = _study_operation(1, 136)
+    c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == 165.0)
+    assert min(float(c.detected[f].min()) for f in c.detected) < 0.9  # 1.0 before
+    assert c.probability is not None and c.probability < 0.9  # 0.988 before
+    index = [x for x in s.candidates if x.feasible].index(c)
+    outcome = simulate(kb, s, trials=100, seed=1, candidates=index + 1).outcomes[index]
+    lost = sum(n for why, n in outcome.failures.items() if "fit failed" in why)
+    assert lost >= 8  # 38 of 200 in the study's trials

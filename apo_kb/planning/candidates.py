@@ -68,7 +68,8 @@ measurement takes the rays beyond the edge for the face's (:func:`_misreads`).""
 MISREAD_STEPS = 2
 """Ray steps beyond an edge sample over which its misread's run is followed: a depth
 camera's mixed pixel needs its sub-ray beyond the first step, and a second ray may lie
-within the face's tolerance too (:func:`_misreads`).  On the bundled operations 2, 3 and
+within the face's tolerance too (:func:`_misreads`); a run still within it at the last
+step loses the point.  On the bundled operations 2, 3 and
 6 steps give the same predictions; 6 made a laser plan 1.16× as long as 2 (36.3 against
 31.2 ms, medians of four alternating passes over the six, 2026-12-17)."""
 
@@ -415,6 +416,10 @@ def pixel_moves(level: FloatArray, tolerance: float, subrays: tuple[float, ...])
     not: the edge moves on by each ray beyond it that counts (a misread, several where a
     line runs along a rim within the tolerance), or one step back when the face's last
     ray, across the edge, does not (a mixed pixel between the face and a far surface).
+    Where the rays still count as the face's at the last step probed, the line shows no
+    edge near the sample, and the point is lost (NaN): a gear's tooth space shallower than
+    the tolerance, the next tooth's top at the face's level (until 2026-12-18 such a run
+    was taken as a move of the steps probed, and the point as found).
 
     Example:
         >>> near = np.full((3, 8, 1), -1.0)  # a far surface beyond the edge, but within
@@ -429,6 +434,9 @@ def pixel_moves(level: FloatArray, tolerance: float, subrays: tuple[float, ...])
         >>> nothing = np.full((3, 8, 1), np.nan)  # no point beyond: a mixed pixel is the face's
         >>> pixel_moves(nothing, 0.1, (-0.25, 0.25)).ravel().tolist()
         [1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+        >>> along = np.full((3, 8, 1), -0.05)  # the face's level over every step probed
+        >>> bool(np.isnan(pixel_moves(along, 0.1, (0.0,))).all())  # no edge near: lost
+        True
     """
     steps, probes, n = level.shape
     flat = level.reshape(steps * probes, n)
@@ -453,7 +461,8 @@ def pixel_moves(level: FloatArray, tolerance: float, subrays: tuple[float, ...])
         going &= counts(first + whole * probes)
         moves += going
     back = ~counts(first - probes)
-    return np.where(back, -1.0, moves)
+    # still the face's after the last step: the line shows no edge near the sample
+    return np.where(going, np.nan, np.where(back, -1.0, moves))
 
 
 def _misreads(
@@ -476,7 +485,11 @@ def _misreads(
     several steps.  The first ray beyond the edge falls a uniform fraction of a step past
     it (where the rays fall along the slit is random), so the mean move is the mean over
     those fractions of :func:`pixel_moves`, from rays cast across :data:`MISREAD_STEPS`
-    steps beyond the edge (:func:`_step_probes`).  (Until 2026-12-17 one ray was cast a
+    steps beyond the edge (:func:`_step_probes`); the fractions at which the rays never
+    leave the tolerance lose the point, and the sample's ``check.detected`` is multiplied
+    by the share of the others (the mean move is theirs).  That share and
+    :func:`_face_runs`' are taken as independent, though both depend on where the rays
+    fall.  (Until 2026-12-17 one ray was cast a
     whole step beyond and the chance taken as ``t / d`` for its depth ``d``: where that
     ray met another object, such as a peg above its hole whose silhouette grazes the far
     rim, ``d`` was the peg's height above the rim and the chance 0.03 where the rays short
@@ -491,7 +504,11 @@ def _misreads(
     for check, keep, step, level, tolerance in probed:
         shift = np.einsum("ij,ij->i", step, check.samples.measures[keep])
         moves = pixel_moves(level, tolerance, subrays)
-        check.misread[keep] = np.column_stack([moves.mean(axis=0), shift])
+        lost = np.isnan(moves)
+        found = np.maximum((~lost).sum(axis=0), 1)
+        mean = np.where(lost, 0.0, moves).sum(axis=0) / found
+        check.misread[keep] = np.column_stack([mean, shift])
+        check.detected[keep] *= 1.0 - lost.mean(axis=0)
 
 
 def _face_runs(
@@ -513,7 +530,7 @@ def _face_runs(
     for check, keep, _, level, tolerance in _step_probes(parts, faces, geometry, tolerances, True):
         on = np.abs(np.nan_to_num(level[0], nan=np.inf)) <= tolerance
         run = np.where(~on, np.arange(MISREAD_PROBES)[:, None], MISREAD_PROBES).min(axis=0)
-        check.detected[keep] = run / MISREAD_PROBES
+        check.detected[keep] *= run / MISREAD_PROBES
 
 
 def _covered(check: _Check) -> FloatArray:
