@@ -20,12 +20,8 @@ runs in this process on one core.
 from __future__ import annotations
 
 import argparse
-import math
 import os
-import statistics
 import sys
-import time
-from collections.abc import Callable
 
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
@@ -36,6 +32,7 @@ from apo_kb.contact import ContactSet, analyse, analyse_batch  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(__file__))
 from bench_contact import batch  # noqa: E402
+from common import loglog_svg, median_seconds  # noqa: E402
 
 Configs = list[tuple[np.ndarray, np.ndarray]]
 
@@ -50,16 +47,7 @@ def per_configuration(configs: Configs) -> tuple[float, float]:
         for p, n in configs:
             analyse(ContactSet.from_arrays(p, n))
 
-    return tuple(_median(f) / len(configs) for f in (batched, one_by_one))  # type: ignore[return-value]
-
-
-def _median(function: Callable[[], None], repeat: int = 3) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+    return tuple(median_seconds(f) / len(configs) for f in (batched, one_by_one))  # type: ignore[return-value]
 
 
 def with_contacts(count: int, k: int, seed: int) -> Configs:
@@ -70,64 +58,6 @@ def with_contacts(count: int, k: int, seed: int) -> Configs:
         normals[np.abs(normals).sum(axis=1) == 0] = [0.0, 0.0, 1.0]
         configs.append((rng.integers(-5, 6, size=(k, 3)).astype(float), normals))
     return configs
-
-
-def loglog_svg(
-    title: str, x_label: str, series: dict[str, list[tuple[float, float]]], size: int = 420
-) -> str:
-    """A log-log line plot of each series (microseconds against the x values)."""
-    pad = 56
-    xs = [x for points in series.values() for x, _ in points]
-    ys = [y for points in series.values() for _, y in points]
-    lx, hx = math.floor(math.log10(min(xs))), math.ceil(math.log10(max(xs)))
-    ly, hy = math.floor(math.log10(min(ys))), math.ceil(math.log10(max(ys)))
-    hx, hy = max(hx, lx + 1), max(hy, ly + 1)
-    span = size - 2 * pad
-
-    def px(v: float) -> float:
-        return pad + (math.log10(v) - lx) / (hx - lx) * span
-
-    def py(v: float) -> float:
-        return size - pad - (math.log10(v) - ly) / (hy - ly) * span
-
-    parts = [
-        f'<svg xmlns="http://www.w3.org/2000/svg" width="{size}" height="{size}" '
-        f'viewBox="0 0 {size} {size}" role="img" aria-label="{title}">',
-        f"<title>{title}</title>",
-        f'<rect width="{size}" height="{size}" fill="#ffffff"/>',
-        f'<rect x="{pad}" y="{pad}" width="{span}" height="{span}" fill="none" stroke="#7f8c8d"/>',
-        f'<text x="{size / 2}" y="{size - 14}" font-size="12" text-anchor="middle">'
-        f"{x_label}</text>",
-        f'<text x="14" y="{size / 2}" font-size="12" text-anchor="middle" '
-        f'transform="rotate(-90 14 {size / 2})">µs per configuration</text>',
-        f'<text x="{size / 2}" y="24" font-size="13" text-anchor="middle">{title}</text>',
-    ]
-    for e in range(lx, hx + 1):
-        parts.append(
-            f'<text x="{px(10.0**e):.1f}" y="{size - pad + 16}" font-size="10" '
-            f'text-anchor="middle">{10.0**e:g}</text>'
-        )
-    for e in range(ly, hy + 1):
-        parts.append(
-            f'<text x="{pad - 6}" y="{py(10.0**e) + 3:.1f}" font-size="10" '
-            f'text-anchor="end">{10.0**e:g}</text>'
-        )
-    colours = ["#1f77b4", "#d62728", "#2ca02c"]
-    for i, (name, points) in enumerate(series.items()):
-        colour = colours[i % len(colours)]
-        line = " ".join(f"{px(x):.1f},{py(y):.1f}" for x, y in points)
-        parts.append(f'<polyline points="{line}" fill="none" stroke="{colour}"/>')
-        for x, y in points:
-            parts.append(
-                f'<circle cx="{px(x):.1f}" cy="{py(y):.1f}" r="3" fill="{colour}">'
-                f"<title>{name}: {x:g}, {y:.1f} µs</title></circle>"
-            )
-        parts.append(
-            f'<text x="{pad + 8}" y="{pad + 16 + 14 * i}" font-size="11" fill="{colour}">'
-            f"{name}</text>"
-        )
-    parts.append("</svg>")
-    return "\n".join(parts) + "\n"
 
 
 def main() -> int:
@@ -152,13 +82,19 @@ def main() -> int:
         root, ext = os.path.splitext(args.svg)
         with open(args.svg, "w", encoding="utf-8") as stream:
             stream.write(
-                loglog_svg("contact analysis: cost per configuration", "configurations", by_count)
+                loglog_svg(
+                    "contact analysis: cost per configuration",
+                    "configurations",
+                    "µs per configuration",
+                    by_count,
+                )
             )
         with open(f"{root}-contacts{ext}", "w", encoding="utf-8") as stream:
             stream.write(
                 loglog_svg(
                     "contact analysis: cost per configuration",
                     "contacts per configuration",
+                    "µs per configuration",
                     by_contacts,
                 )
             )
