@@ -102,7 +102,11 @@ def _lifted(features: list[PlannedFeature | None], manip: str, lift: float) -> l
 
 def candidate_features(kb: KnowledgeBase, op: Instance) -> list[PlannedFeature]:
     """Candidate features of the final contacts, in contact order (the manipulated object's
-    lifted just above its final place by the height of the contacts)."""
+    lifted just above its final place by the height of the contacts).
+
+    Raises:
+        PlanningError: a shaft contact whose radius the instance's clearance leaves none of.
+    """
     final = kb.configurations[op.task.transition.final].value
     env, manip = op.environment, op.manipulated
     sensor = kb.sensors[op.sensor].value
@@ -150,6 +154,11 @@ def candidate_features(kb: KnowledgeBase, op: Instance) -> list[PlannedFeature]:
                 rim_slot, rim_r, face_slot, face_r = env, c.radius + gap, manip, c.radius
             else:  # the rim is the object's bore, the face the shaft's
                 rim_slot, rim_r, face_slot, face_r = manip, c.radius, env, c.radius - gap
+            if face_r <= 0:
+                raise PlanningError(
+                    f"contact {i}: a shaft of radius {c.radius:g} mm less the clearance "
+                    f"{gap:g} mm leaves no shaft"
+                )
             found.append(
                 _feature(kb, sensor, f"rim{i}", rim_slot, "circular_edge", top, rim_r, normal=axis)
             )

@@ -339,3 +339,35 @@ def test_plan_in_worker_processes_prints_what_one_process_does(
         one = run_cli("plan", "--jobs", "1", "--format", fmt, *extra)
         two = run_cli("plan", "--jobs", "2", "--format", fmt, *extra)
         assert one == two and one[1]
+
+
+def test_from_scratch_a_rim_has_the_holes_radius_and_no_shaft_is_left_out(
+    kb: KnowledgeBase,
+) -> None:
+    """Cause 23: the contact's cylinder is the manipulated object's; the hole's rim is the
+    clearance wider (it sat at the peg's radius, 0.05 mm inside the hole); a shaft's face
+    the clearance narrower, and a clearance that leaves no shaft is an error, not a
+    feature of negative size."""
+    import copy
+
+    from apo_kb.instance import PlanningError, resolve_instance
+    from apo_kb.kb import Located
+    from apo_kb.planning.scratch import candidate_features
+
+    peg = resolve_instance(kb, "peg_in_hole_r5")
+    rims = [f for f in candidate_features(kb, peg) if f.kind == "circular_edge"]
+    assert [f.size for f in rims] == [pytest.approx(5.05)]
+    gear = resolve_instance(kb, "gear_mating_m1")
+    faces = [f for f in candidate_features(kb, gear) if f.kind == "cylindrical_face"]
+    config = kb.configurations[gear.task.transition.final].value
+    shaft = next(c.cylinder for c in config.contacts if hasattr(c, "cylinder"))
+    assert [f.size for f in faces] == [pytest.approx(shaft.radius - gear.entry.clearance_mm)]
+    wide = copy.copy(kb)
+    wide.entries = {kind: dict(table) for kind, table in kb.entries.items()}
+    located = kb.instances["gear_mating_m1"]
+    entry = located.value.model_copy(update={"clearance_mm": shaft.radius + 1.0})
+    wide.entries["task-instance"]["gear_mating_m1"] = Located(
+        entry, located.source, located.pointer
+    )
+    with pytest.raises(PlanningError, match="leaves no shaft"):
+        candidate_features(wide, resolve_instance(wide, "gear_mating_m1"))
