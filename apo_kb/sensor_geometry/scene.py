@@ -58,21 +58,24 @@ def pose_matrix(position: list[float], rotation_deg: list[float]) -> FloatArray:
     return matrix
 
 
-MIN_ROUND_SECTIONS = 48
-"""The fewest sides of a round shape's mesh, however small its radius."""
+MIN_ROUND_SECTIONS, MAX_ROUND_SECTIONS = 48, 4096
+"""The fewest sides of a round shape's mesh, however small its radius, and the most,
+however large (4096 sides keep the chords within 3 µm of a 10 m circle, and bound the
+mesh a scene's typo of a radius can ask for)."""
 
 
 def round_sections(radius_mm: float) -> int:
     """Sides of the mesh of a circle of ``radius_mm``: no chord farther than
     ``TOL.chord_mm`` inside the circle (a chord of ``n`` sides lies ``r (1 - cos(π / n))``
-    inside at its middle), and at least ``MIN_ROUND_SECTIONS``.
+    inside at its middle), from ``MIN_ROUND_SECTIONS`` to ``MAX_ROUND_SECTIONS``.
 
     Example:
-        >>> round_sections(5.0), round_sections(24.0)
-        (158, 345)
+        >>> round_sections(5.0), round_sections(24.0), round_sections(1e6)
+        (158, 345, 4096)
     """
     ratio = min(TOL.chord_mm / radius_mm, 1.0)
-    return max(MIN_ROUND_SECTIONS, math.ceil(math.pi / math.acos(1.0 - ratio)))
+    wanted = math.ceil(math.pi / math.acos(1.0 - ratio))
+    return min(max(MIN_ROUND_SECTIONS, wanted), MAX_ROUND_SECTIONS)
 
 
 def _object_mesh(obj: SceneObject, folder: Path | None) -> trimesh.Trimesh:
