@@ -93,6 +93,7 @@ def entries_curve(sizes: list[int]) -> Curve:
             write_catalogue(root, size)
             files = sorted(root.rglob("*.yaml"))
             texts = [p.read_text() for p in files]
+            # a first, untimed load: the entry count, and the OS's file cache warm for all
             count = sum(len(t) for t in read_catalog(root).entries.values())
             load = median_seconds(lambda: read_catalog(root)) / count  # noqa: B023 (used at once)
             bare = median_seconds(lambda: [yaml.load(t, Loader=yaml.CSafeLoader) for t in texts])  # noqa: B023
