@@ -520,3 +520,26 @@ def test_a_line_that_never_leaves_its_face_loses_the_edge_point() -> None:
     outcome = simulate(kb, s, trials=100, seed=1, candidates=index + 1).outcomes[index]
     lost = sum(n for why, n in outcome.failures.items() if "fit failed" in why)
     assert lost >= 8  # 38 of 200 in the study's trials
+
+
+def test_each_planned_edge_crossing_expects_one_event() -> None:
+    """Cause 25: seed 2's operation 76, a 13.9 mm gear at 155°.  The laser line that
+    crosses the moving gear's flank near the tooth's tip leaves its face at the flank and
+    meets it again one ray later; both events lay near the flank and beside the plan's
+    sample, so the measurement fitted four points where the plan counts three, and the
+    fourth, 0.2 to 0.5 mm across, turned the flank's line by 0.24 rad (median, 170 trials;
+    0.0 now).  A sample claims one event: the nearest on its line."""
+    from apo_kb.sensing.association import expected_events, face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import rigid_bodies
+
+    kb, s = _study_operation(2, 76)
+    assert s.geometry is not None
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == 155.0)
+    expected = expected_events(sim, c, s.features, tolerances)
+    for f in s.features:
+        lines = [line for line, _, _ in expected[f.id]]
+        assert len(lines) == len(c.passing[f.id].points) == len(set(lines)), (f.id, lines)

@@ -70,14 +70,18 @@ def expected_events(
     tolerances: dict[str, float],
 ) -> Expected:
     """Model-based prediction: the edge events of each feature in a noise-free scan of the
-    nominal scene from the same pose, where the plan counts the feature's points.
+    nominal scene from the same pose, one for each of the candidate's passing samples of it.
 
     A feature's events are where the scan's lines leave its face (:func:`feature_events`).
-    One counts for the feature when it lies within ``EXPECTED_MM`` of the feature and
-    within ``EXPECTED_MM`` plus one ray spacing of one of the candidate's passing samples
-    on the same laser line.  Without the second condition the boundary of another object's
-    shadow that falls near the edge, where the plan sees no edge, was taken for it (on a
-    peg over its hole, such events lay 0.25 mm off the rim on average)."""
+    A passing sample's event is the one on its laser line nearest to it, when that lies
+    within ``EXPECTED_MM`` of the feature and within ``EXPECTED_MM`` plus one ray spacing
+    of the sample.  Without the second condition the boundary of another object's shadow
+    that falls near the edge, where the plan sees no edge, was taken for it (on a peg over
+    its hole, such events lay 0.25 mm off the rim on average).  Without the first (every
+    such event, not the nearest) a line that left a gear's face at a flank and met it
+    again one ray later, near the tooth's tip, gave the flank two points where the plan
+    counts one, and the second, 0.2 to 0.5 mm across the flank, turned its line's angle
+    (:func:`planned_events`)."""
     by_feature = feature_events(sensor.scan(c.pose), features, tolerances)
     out = {}
     for f in features:
@@ -85,24 +89,29 @@ def expected_events(
         if events is None:
             continue
         near = kind_of(f).edge_distance(f, events.points) <= EXPECTED_MM
-        near &= planned_events(events, c, f.id)
         out[f.id] = [
             (int(events.line[i]), int(events.side[i]), events.points[i])
-            for i in np.flatnonzero(near)
+            for i in planned_events(events, near, c, f.id)
         ]
     return out
 
 
-def planned_events(events: EdgeEvents, c: Candidate, feature_id: str) -> NDArray[np.bool_]:
-    """Which events lie beside one of the candidate's passing samples of the feature, on
-    the same laser line."""
+def planned_events(
+    events: EdgeEvents, near: NDArray[np.bool_], c: Candidate, feature_id: str
+) -> list[int]:
+    """The events (indices, in order) that the candidate's passing samples of the feature
+    count: for each sample, among the events ``near`` the feature on its laser line within
+    ``EXPECTED_MM`` plus one ray spacing of it, the nearest.  A sample counts one crossing
+    of its line with the edge, so it claims one event."""
     s = c.passing.get(feature_id)
     if s is None or not len(s.points):
-        return np.zeros(len(events.points), dtype=bool)
-    p = c.pose
-    same = events.line[:, None] == s.line[None, :]
+        return []
+    same = (events.line[:, None] == s.line.ravel()[None, :]) & near[:, None]
     distance = np.linalg.norm(events.points[:, None, :] - s.points[None, :, :], axis=2)
-    return np.asarray((same & (distance <= EXPECTED_MM + p.ray_spacing_mm)).any(axis=1))
+    distance = np.where(same, distance, np.inf)
+    nearest = np.argmin(distance, axis=0)
+    within = distance[nearest, np.arange(len(s.points))] <= EXPECTED_MM + c.pose.ray_spacing_mm
+    return sorted({int(i) for i in nearest[within]})
 
 
 def match_events(
