@@ -14,10 +14,14 @@ from typing import Any
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
+from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.strategy import plan
 from apo_kb.rules import check
 from tests.conftest import ROOT
+
+FloatArray = NDArray[np.float64]
 
 _SPEC = importlib.util.spec_from_file_location(
     "bench_calibration", ROOT / "benchmarks" / "bench_calibration.py"
@@ -369,7 +373,7 @@ an 8 mm pin 5 mm above a bushing whose bore is 0.06 mm wider."""
 
 
 def test_a_rim_beside_a_pegs_silhouette_is_misread_where_its_wall_is_met(
-    tmp_path: Path,
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """Cause 18 (docs/calibration.md): seen from the chosen pose, the pin's silhouette
     grazes the bushing's far rim.  A ray a whole step beyond the rim meets the pin 5 mm
@@ -377,9 +381,21 @@ def test_a_rim_beside_a_pegs_silhouette_is_misread_where_its_wall_is_met(
     rim, within the plate's tolerance, and the simulated rim points there lay 0.04 to
     0.07 mm inside the rim on average.  The prediction took the misread chance from the
     whole step's ray (0.03 where the fractions give 0.375), predicted 0.222 and observed
-    0.140 (0.109-0.177, 400 trials).  It now probes the step at several fractions."""
+    0.140 (0.109-0.177, 400 trials).  It now probes the step at several fractions.  (The
+    prediction may then leave those points out, as a shadow may cover them: the probes'
+    figures are taken before it does.)"""
+    import apo_kb.planning.strategy as strategy_module
     from apo_kb.api import load_catalog, simulate
 
+    probed: dict[int, tuple[FloatArray, FloatArray]] = {}
+    predict = strategy_module.predict
+
+    def recording(c: Candidate, ctx: Any) -> Any:
+        rim_id = next(f.id for f in ctx.features if f.kind == "circular_edge")
+        probed[id(c)] = (c.passing[rim_id].points.copy(), c.misread[rim_id][:, 0].copy())
+        return predict(c, ctx)
+
+    monkeypatch.setattr(strategy_module, "predict", recording)
     scene, instance = PIN_IN_BUSHING.split("---\n")
     (tmp_path / "scene.yaml").write_text(scene)
     (tmp_path / "instance.yaml").write_text(instance)
@@ -390,8 +406,8 @@ def test_a_rim_beside_a_pegs_silhouette_is_misread_where_its_wall_is_met(
     assert chosen is not None
     rim = next(f for f in strategy.features if f.kind == "circular_edge")
     view = chosen.pose.view[:2] / np.linalg.norm(chosen.pose.view[:2])
-    points = chosen.passing[rim.id].points[:, :2] - rim.centre[:2]
-    chance = chosen.misread[rim.id][:, 0]
+    points, chance = probed[id(chosen)]
+    points = points[:, :2] - rim.centre[:2]
     seen_at = np.degrees(np.arccos(points @ view / np.linalg.norm(points, axis=1)))
     grazing = (seen_at > 30) & (seen_at < 65)  # the far rim beside the silhouette
     assert grazing.any() and (chance[grazing] > 0.25).all()
@@ -543,3 +559,35 @@ def test_each_planned_edge_crossing_expects_one_event() -> None:
     for f in s.features:
         lines = [line for line, _, _ in expected[f.id]]
         assert len(lines) == len(c.passing[f.id].points) == len(set(lines)), (f.id, lines)
+
+
+def test_a_shadow_is_looked_for_where_the_line_crosses_the_moved_edge() -> None:
+    """Cause 26: when an edge moves across itself by ``u``, a laser line at an angle
+    ``α`` to it crosses it ``u / sin α`` further along the line, not ``u`` straight
+    across; the shadow check looked straight across, beside the line (a gear's flank seen
+    at 60°: the point the line meets was not the one checked)."""
+    from types import SimpleNamespace
+
+    from apo_kb.planning.candidates import _crossing_shift
+    from apo_kb.sensor_geometry.samples import with_normal
+
+    alpha = np.radians(60.0)
+    slit = np.array([np.cos(alpha), np.sin(alpha), 0.0])  # the line on the face z = 0
+    pose = SimpleNamespace(
+        ray_spacing_mm=0.3, standoff_mm=100.0, view=np.array([0.0, 0, -1]), slit=slit
+    )
+    origin = np.array([[0.0, 0.0, 100.0]])
+    # an edge along x at y = 0, its sample at the origin, measured across (y)
+    s = with_normal(
+        np.zeros((1, 3)), np.array([0.0, 1.0, 0.0]), np.array([0]), origin, np.array([0, 0, 1.0])
+    )
+    way = _crossing_shift(s, np.array([0]), pose)[0]  # type: ignore[arg-type]
+    assert way @ np.array([0.0, 1.0, 0.0]) == pytest.approx(1.0)  # the edge, moved by 1
+    assert np.cross(way, slit) == pytest.approx(np.zeros(3), abs=1e-12)  # along the line
+    assert np.linalg.norm(way) == pytest.approx(1.0 / np.sin(alpha))
+    # a line along the edge has no crossing to follow: straight across
+    s_along = with_normal(
+        np.zeros((1, 3)), np.array([0.0, 1.0, 0.0]), np.array([0]), origin, np.array([0, 0, 1.0])
+    )
+    along = SimpleNamespace(**{**vars(pose), "slit": np.array([1.0, 0.0, 0.0])})
+    assert _crossing_shift(s_along, np.array([0]), along)[0] == pytest.approx([0.0, 1.0, 0.0])  # type: ignore[arg-type]

@@ -280,13 +280,17 @@ def _shadows_beside(
     of :data:`COVER_STEPS` deviations of the relative displacement along the sample's
     measured direction (``errors``: the environment object's and the manipulated
     object's, :func:`~apo_kb.sensor_geometry.features.relative_shift`) to either side of
-    the edge's point, a ray from the laser and one from the camera are cast to the point
-    of the face's plane that far across: on the face (where a displaced object's shadow
-    on the face beside the edge reaches the edge) and off it (where the edge itself is
-    when its object has moved that far the other way: under a block beside a hole's
-    edge, say).  The first step blocked on a side gives that side's distance, taken
-    midway to the step before it.  Shadows of the edge's own object (``bodies``) move
-    with it and do not count."""
+    the edge, a ray from the laser and one from the camera are cast to where the laser
+    line then crosses the edge (:func:`_crossing_shift`): on the face (where a displaced
+    object's shadow on the face beside the edge reaches the edge) and off it (where the
+    edge itself is when its object has moved that far the other way: under a block beside
+    a hole's edge, say).  The first step blocked on a side gives that side's distance,
+    taken midway to the step before it.  Shadows of the edge's own object (``bodies``)
+    move with it and do not count.  (Until 2026-12-18 the point was moved straight across
+    the edge, which is where the line crosses it only when the line runs across it: a
+    gear's flank seen at 60° to its line, the shadow of the other gear's tooth 0.5 mm
+    along the line beside it, was taken as clear within three deviations and was covered
+    at one.)"""
     steps = np.array(COVER_STEPS)
     origins, targets, owners = [], [], []
     for (check, idx), sides in zip(parts, faces, strict=True):
@@ -300,10 +304,11 @@ def _shadows_beside(
             if not len(keep):
                 continue
             check.shift_mm[keep] = sigma
+            way = _crossing_shift(check.samples, keep, p)
             # rays (side: the face, then the edge's way; step; laser, camera; sample)
             towards = np.array([sign, -sign])[:, None, None, None]
             across = towards * steps[None, :, None, None] * sigma
-            point = check.samples.points[keep] + across[..., None] * check.samples.measures[keep]
+            point = check.samples.points[keep] + across[..., None] * way
             start = check.samples.origins[keep] + np.array([0.0, 1.0])[:, None, None] * (
                 p.camera - p.origin
             )
@@ -327,6 +332,21 @@ def _shadows_beside(
         # the first blocked step on each side, midway to the step before it
         k = np.where(covered, steps[None, :, None], np.inf).min(axis=1) - 0.5 * steps[0]
         check.shadow_mm[keep] = np.minimum(check.shadow_mm[keep], (k * check.shift_mm[keep]).T)
+
+
+def _crossing_shift(s: Samples, keep: NDArray[np.intp], p: Pose) -> FloatArray:
+    """Per sample ``keep`` of ``s``: where its laser line crosses the edge when the edge
+    moves one unit along the sample's measured direction, relative to the sample's point.
+    The crossing moves along the line on the face's plane (:func:`~apo_kb.sensor_geometry.
+    pose.ray_step`), by the unit over the line's share across the edge; straight across
+    where the line runs along the edge (it then has no crossing to follow)."""
+    step = ray_step(s.points[keep], s.origins[keep], s.normals[keep], p)
+    measures = s.measures[keep]
+    share = np.einsum("ij,ij->i", step, measures)
+    length = np.linalg.norm(step, axis=1)
+    across = np.abs(share) > TOL.planarity * np.maximum(length, TOL.length)
+    way = step / np.where(across, share, 1.0)[:, None]
+    return np.asarray(np.where(across[:, None], way, measures), dtype=np.float64)
 
 
 _Probed = tuple[_Check, NDArray[np.intp], FloatArray, FloatArray, float]
