@@ -48,7 +48,7 @@ The model (docs/planning.md):
   Monte Carlo).
 * That is multiplied by the probability that every fit gets its points
   (:mod:`apo_kb.planning.coverage`) and that no other object's shadow moves an edge's
-  estimate beyond the clearance (:func:`uncovered`; which exposed edge points to use is
+  estimate beyond the clearance (:func:`_shadowed`; which exposed edge points to use is
   chosen by :func:`predict`).  Where the object's displacement may take a laser line off
   a feature (a plane near a circle's tangent), the prediction is the mean over the ways
   those lines meet it or not, each worked out on the points of the lines that do.
@@ -99,7 +99,6 @@ __all__ = [
     "ray_grid_covariance",
     "sample_rows",
     "success_probability",
-    "uncovered",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -190,7 +189,7 @@ class Prediction:
 
     uncovered: float = 1.0
     """Probability that no displaced object's shadow moves the estimate beyond the
-    clearance (:func:`uncovered`)."""
+    clearance (:func:`_shadowed`, as the share of the insertion's probability it leaves)."""
 
     bias: FloatArray | None = None
     """Mean of the relative error's estimate in the observed DOFs, then the rotation
@@ -326,6 +325,10 @@ class Fitted:
     """The sensor's variance of a point (:meth:`~apo_kb.primitives.base.Primitive.floor`),
     which the fit pools with its residuals' (:func:`~apo_kb.primitives.fits.pooled_variance`)."""
 
+    sensitivity: FloatArray | None = None
+    """How the reported parameters move with each sample's value along its measured
+    direction (parameters × samples): :attr:`bias` is it times the samples' means."""
+
     @property
     def claimed(self) -> FloatArray:
         """The covariance the fit claims for its parameters at its expected residuals, by
@@ -412,7 +415,7 @@ def fitted(
     residual *= max(n - p, 0.0) / max(n - rank, 1.0)
     inverse = (vt.T / singular**2) @ vt
     unit = inverse[: len(reported), : len(reported)]
-    return Fitted(reported, covariance, bias, unit, max(n - p, 0.0), residual, floor)
+    return Fitted(reported, covariance, bias, unit, max(n - p, 0.0), residual, floor, keep)
 
 
 def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
@@ -441,6 +444,7 @@ def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
     )
     reported = kind.rows(f, ctx.state, ctx.rotation, at)
     k = len(reported)
+    assert fit.sensitivity is not None
     return Fitted(
         reported,
         fit.covariance[:k, :k],
@@ -449,6 +453,7 @@ def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
         fit.dof,
         fit.rss,
         floor,
+        fit.sensitivity[:k],
     )
 
 
@@ -511,7 +516,7 @@ def predict(c: Candidate, ctx: Context) -> Prediction:
     ``c.misread``) to them.
 
     An edge point that a displaced object's shadow may cover adds to the estimate and
-    adds the risk of the shadow's boundary taken for the edge (:func:`uncovered`).  So for
+    adds the risk of the shadow's boundary taken for the edge (:func:`_shadowed`).  So for
     each edge feature with such points, the most exposed are left out, one more at a
     time while the feature keeps its ``min_points``, and the subset predicted best is
     kept; the measurement then expects the edge only at the points kept.  Only the
@@ -585,9 +590,13 @@ class _Part:
     enough: float
     """The probability that its fit gets its points (:func:`_enough`)."""
 
-    uncovered: float
-    """The probability that no shadow moves its estimate beyond the clearance
-    (:func:`uncovered`)."""
+    covered: FloatArray
+    """Per passing sample, how far it may move before another object's shadow covers
+    it (:attr:`~apo_kb.planning.candidates.Candidate.covered`; no rows: no such risk)."""
+
+    follows: FloatArray
+    """Per passing sample, how its point moves along its measured direction with its
+    object's displacement (rows in the estimate's unknowns, :func:`direction_rows`)."""
 
 
 Alternatives = list[tuple[float, _Part]]
@@ -634,11 +643,19 @@ def _part(f: PlannedFeature, c: Candidate, ctx: Context) -> Alternatives:
 
 def _one_part(f: PlannedFeature, c: Candidate, ctx: Context) -> _Part:
     """Feature ``f``'s part at ``c``, every passing sample measured."""
+    s = c.passing.get(f.id)
+    dim = len(ctx.state) + int(ctx.rotation)
+    follows = (
+        np.zeros((0, dim))
+        if s is None
+        else direction_rows(s.measures, s.points, ctx.state, ctx.rotation)
+    )
     return _Part(
         f.slot,
         _fitted(f, c, ctx),
         _enough(f, c, ctx),
-        uncovered(c.covered.get(f.id, np.zeros((0, 3))), ctx.clearance_mm),
+        c.covered.get(f.id, np.zeros((0, 3))),
+        follows,
     )
 
 
@@ -704,17 +721,30 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
     k = len(ctx.observe)
     env, robot = priors(ctx.uncertainty, ctx.state, ctx.rotation, ctx.lever_mm)
     slots = sorted({part.slot for part in parts.values()})
-    groups = [[parts[f.id].fit for f in ctx.features if f.slot == slot] for slot in slots]
+    names = [[f.id for f in ctx.features if f.slot == slot] for slot in slots]
+    groups = [[parts[name].fit for name in group] for group in names]
     scales = claim_scales([fit.dof for fits in groups for fit in fits])
     total = np.broadcast_to(robot, (len(scales), *robot.shape)).copy()  # the correcting motion
     bias = np.zeros((len(scales), len(robot)))  # the estimate's mean error (env - manipulated)
+    moves: dict[str, FloatArray] = {}  # how each feature's samples move the relative estimate
+    # how the relative estimate's error follows the objects' own displacements: minus the
+    # covariance of each object's error with its displacement (env, and manipulated)
+    follows = np.broadcast_to(env + robot, total.shape).copy()
     first = 0
-    for slot, fits in zip(slots, groups, strict=True):
+    for slot, fits, group in zip(slots, groups, names, strict=True):
         prior = robot if slot == ctx.manipulated else env
-        errors, means = estimate_errors(prior, fits, scales[:, first : first + len(fits)])
+        scale = scales[:, first : first + len(fits)]
+        errors, means, moved, kept = estimate_errors(prior, fits, scale)
         first += len(fits)
         total += errors
-        bias += (-1.0 if slot == ctx.manipulated else 1.0) * means
+        follows += kept - prior
+        sign = -1.0 if slot == ctx.manipulated else 1.0
+        bias += sign * means
+        start = 0
+        for name, fit in zip(group, fits, strict=True):
+            size = 0 if fit.sensitivity is None else fit.sensitivity.shape[1]
+            moves[name] = sign * moved[:, :, start : start + size]
+            start += size
     if ctx.manipulated not in slots:
         total += robot  # the manipulated object is where the robot thinks it is
     seen = ctx.observed  # the insertion needs the observed DOFs only
@@ -722,9 +752,12 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
     mixture = total.mean(axis=0) + np.cov(bias.T, bias=True).reshape(total.shape[1:])
     sigma = [math.sqrt(max(float(mixture[j, j]), 0.0)) for j in range(k)]
     enough = math.prod(parts[f.id].enough for f in ctx.features)
-    uncovered_ = math.prod(parts[f.id].uncovered for f in ctx.features)
-    inside = _success_probabilities(total, k, ctx.clearance_mm, ctx.lever_mm, bias)
-    probability = float(inside.mean()) * enough * uncovered_
+    inside = float(_success_probabilities(total, k, ctx.clearance_mm, ctx.lever_mm, bias).mean())
+    exposed = [(parts[name].covered, moves[name][:, seen], parts[name].follows) for name in moves]
+    relative = _Relative(total, bias, follows[:, seen], env + robot)
+    shadowed = _shadowed(relative, exposed, k, ctx.clearance_mm, ctx.lever_mm, inside)
+    uncovered_ = shadowed / inside if inside > 0 else 1.0
+    probability = shadowed * enough
     sigma_rot = math.sqrt(max(float(mixture[k, k]), 0.0)) if ctx.rotation else None
     return Prediction(
         sigma,
@@ -739,11 +772,14 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
 
 def estimate_errors(
     prior: FloatArray, fits: list[Fitted], scales: FloatArray
-) -> tuple[FloatArray, FloatArray]:
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """The error of one object's estimate, from its ``prior`` and its ``fits`` weighed by
     what they claim, each claim scaled by a draw of ``scales`` (rows: draws; columns: the
     fits, :func:`claim_scales`): per draw, its covariance ``(I − K R) P₀ (I − K R)ᵀ +
-    K C Kᵀ`` and its mean ``K β`` (stacked on a leading axis)."""
+    K C Kᵀ``, its mean ``K β``, how it moves with each sample's value ``K G``
+    (unknowns × the fits' samples, :attr:`Fitted.sensitivity` as ``G``), and
+    ``(I − K R) P₀``, minus the covariance of the error with the object's displacement
+    (stacked on a leading axis)."""
     rows = np.concatenate([f.rows for f in fits])
     covariance = block_diag(*[f.covariance for f in fits])
     claimed = _claimed(fits, scales)
@@ -752,7 +788,10 @@ def estimate_errors(
     gain = np.linalg.solve(innovation, towards).transpose(0, 2, 1)
     keep = np.eye(len(prior)) - gain @ rows
     errors = keep @ prior @ keep.transpose(0, 2, 1) + gain @ covariance @ gain.transpose(0, 2, 1)
-    return errors, gain @ np.concatenate([f.bias for f in fits])
+    samples = block_diag(
+        *[np.zeros((len(f.rows), 0)) if f.sensitivity is None else f.sensitivity for f in fits]
+    )
+    return errors, gain @ np.concatenate([f.bias for f in fits]), gain @ samples, keep @ prior
 
 
 def _claimed(fits: list[Fitted], scales: FloatArray) -> FloatArray:
@@ -806,7 +845,19 @@ def _success_probabilities(
     mean: FloatArray,
 ) -> FloatArray:
     """:func:`success_probability` for a stack of covariances and means (leading axis)."""
-    variances = np.maximum(np.diagonal(covariance, axis1=-2, axis2=-1), 0.0)
+    variances = np.diagonal(covariance, axis1=-2, axis2=-1)
+    return _inside(variances, translations, clearance_mm, lever_mm, mean)
+
+
+def _inside(
+    variances: FloatArray,
+    translations: int,
+    clearance_mm: float,
+    lever_mm: float | None,
+    mean: FloatArray,
+) -> FloatArray:
+    """:func:`_success_probabilities` from the errors' variances alone (any leading axes)."""
+    variances = np.maximum(variances, 0.0)
     half = np.full(variances.shape[-1], clearance_mm)
     half[translations:] = clearance_mm / (lever_mm or 1.0)
     sigma = np.sqrt(variances)
@@ -816,31 +867,101 @@ def _success_probabilities(
     return np.asarray(np.where(sigma > 0, inside, exact).prod(axis=-1), dtype=np.float64)
 
 
-def uncovered(covered: FloatArray, clearance_mm: float) -> float:
-    """Probability that a shadow does not move an edge's estimate beyond the clearance.
+SHADOW_STEP = 0.125
+"""The step, in deviations of the relative displacement, of the grid over which
+:func:`_shadowed` integrates a shadow's lag (out to :data:`SHADOW_REACH`)."""
 
-    ``covered`` holds the edge's points that a displaced object's shadow may cover
-    (:attr:`~apo_kb.planning.candidates.Candidate.covered`): how far the edge may move
-    towards its face (``d₁``) or the other way (``d₂``) relative to the other objects
-    before the shadow covers the point, and the deviation ``σ`` of that displacement.
-    Beyond it, the scan shows the shadow's boundary, which stays where it was while the
-    edge moves on, so the estimate lags the edge by what the displacement goes beyond it,
-    and the insertion fails where the lag passes the clearance ``c``: with probability
-    ``(1 - Φ((d₁ + c) / σ)) + (1 - Φ((d₂ + c) / σ))``.  The edge's points move together
-    (the same displacement covers them in turn), so the point most exposed counts.
+SHADOW_REACH = 5.0
+"""How many deviations of the relative displacement :func:`_shadowed` integrates over."""
 
-    Example:
-        >>> round(uncovered(np.array([[math.inf, 0.6, 0.5]]), 0.4), 4)
-        0.9772
-    """
-    if not len(covered):
-        return 1.0
-    return max(0.0, 1.0 - float(_tails(covered, clearance_mm).max()))
+
+@dataclass(frozen=True)
+class _Relative:
+    """The relative estimate's error before shadows, per draw of the claims' scales."""
+
+    covariance: FloatArray
+    """Its covariance in the observed DOFs (draws, DOFs, DOFs)."""
+
+    mean: FloatArray
+    """Its mean (draws, DOFs)."""
+
+    follows: FloatArray
+    """Minus its covariance with the objects' relative displacement: observed DOFs by the
+    estimate's unknowns (draws, DOFs, unknowns)."""
+
+    displaced: FloatArray
+    """The covariance of the relative displacement in the estimate's unknowns."""
+
+
+def _shadowed(
+    relative: _Relative,
+    exposed: list[tuple[FloatArray, FloatArray, FloatArray]],
+    translations: int,
+    clearance_mm: float,
+    lever_mm: float | None,
+    inside: float,
+) -> float:
+    """The insertion's probability (``inside`` without shadows) when other objects'
+    shadows may cover edge points: the mean over the objects' relative displacement.
+
+    ``exposed`` holds per edge feature its points' :attr:`~apo_kb.planning.candidates.
+    Candidate.covered` (how far each may move towards its face, ``d₁``, or the other
+    way, ``d₂``, before a shadow covers it, and the deviation ``σ`` of that
+    displacement), how its samples move the relative estimate (draws, observed DOFs,
+    samples: :func:`estimate_errors`) and how they follow the displacement
+    (:attr:`_Part.follows`).  Beyond ``d``, the scan shows the shadow's boundary, which
+    stays where it was while the edge moves on, so the point lags the edge by what the
+    displacement ``zσ`` goes beyond it, and the estimate by that lag times the point's
+    share in it.  The displacement is common to the exposed points (one ``z``, that of
+    the point most exposed on each side in turn), and the estimate's own error is
+    conditioned on it: a prior that the measurement does not wholly override leaves
+    part of a large displacement in the estimate, on the side where the lag adds to it
+    (on a gear's flank seen past the other gear, the trials' estimate erred by 0.08 mm
+    at the lever for displacements of 0.35 to 0.6 mm where no shadow covered it, and by
+    0.15 where one did).  The face's side is not tracked: the estimate is taken as moved
+    either way, half the time each.  (Until 2026-12-18 the estimate was taken to lag by
+    the most exposed point's whole lag, apart from its own error, which is right only
+    where that point is all the estimate has.)"""
+    exposed = [e for e in exposed if len(e[0]) and np.isfinite(e[0][:, :2]).any()]
+    if not exposed:
+        return inside
+    covered = np.concatenate([c for c, _, _ in exposed])
+    moves = np.concatenate([m for _, m, _ in exposed], axis=2)
+    rows = np.concatenate([r for _, _, r in exposed])
+    sigma = np.maximum(covered[:, 2], TOL.length)
+    z = np.arange(SHADOW_STEP / 2, SHADOW_REACH, SHADOW_STEP)
+    weight = ndtr(z + SHADOW_STEP / 2) - ndtr(z - SHADOW_STEP / 2)
+    variances = np.diagonal(relative.covariance, axis1=1, axis2=2)
+    out = inside
+    for side in (0, 1):
+        ref = int(np.argmin(covered[:, side] / sigma))
+        if not math.isfinite(covered[ref, side]):
+            continue
+        g = rows[ref]
+        deviation = math.sqrt(max(float(g @ relative.displaced @ g), TOL.round_off))
+        follows = -(relative.follows @ g) / deviation  # the error per deviation of it
+        spread = np.maximum(variances - follows**2, 0.0)
+        toward = 1.0 if side == 0 else -1.0  # along the measured direction, per the face
+        lag = np.maximum(z[:, None] * sigma[None, :] - covered[None, :, side], 0.0)
+        nodes = np.flatnonzero(lag.any(axis=1))
+        if not len(nodes):
+            continue
+        lagged = np.einsum("gi,dji->gdj", lag[nodes], moves)  # grid, draws, DOFs
+        own = toward * z[nodes, None, None] * follows[None]
+        gain = np.zeros(len(nodes))
+        args = (translations, clearance_mm, lever_mm)
+        for face in (1.0, -1.0):  # the face's side of the edge, either way
+            mean = relative.mean[None] + face * own
+            with_lag = _inside(spread[None], *args, mean - face * toward * lagged)
+            gain += 0.5 * (with_lag - _inside(spread[None], *args, mean)).mean(axis=1)
+        out += float(weight[nodes] @ gain)
+    return out
 
 
 def _tails(covered: FloatArray, clearance_mm: float) -> FloatArray:
-    """Per point of :func:`uncovered`: the chance that a shadow moves the estimate beyond
-    the clearance."""
+    """Per point of :attr:`~apo_kb.planning.candidates.Candidate.covered`: the chance that
+    a shadow covers it and its lag passes the clearance (by which :func:`predict` orders
+    the points it tries leaving out, the most exposed first)."""
     sigma = np.maximum(covered[:, 2:3], TOL.length)
     return np.asarray(ndtr(-(covered[:, :2] + clearance_mm) / sigma).sum(axis=1))
 

@@ -21,7 +21,6 @@ from apo_kb.planning.evaluation import (
     fuse,
     ray_grid_covariance,
     success_probability,
-    uncovered,
 )
 from apo_kb.primitives import kind_of
 
@@ -92,11 +91,38 @@ def test_a_biased_error_is_less_likely_inside_the_clearance() -> None:
     assert success_probability(covariance, 1, 0.02, None, np.array([-0.01])) == shifted
 
 
-def test_uncovered_counts_the_most_exposed_point() -> None:
-    covered = np.array([[math.inf, math.inf, 0.3], [math.inf, 0.2, 0.3], [0.5, 0.4, 0.3]])
-    tail = 0.5 * math.erfc((0.2 + 0.1) / (math.sqrt(2) * 0.3))
-    assert uncovered(covered, 0.1) == pytest.approx(1 - tail)
-    assert uncovered(np.zeros((0, 3)), 0.1) == 1.0
+def test_a_shadow_s_lag_is_integrated_with_the_error_it_comes_with() -> None:
+    """:func:`_shadowed` against sampling the model it integrates: three samples measure
+    the displacement ``u`` (deviation 0.3 mm) and their mean updates a prior of that
+    deviation with gain ``K``; the third is covered by a shadow beyond ``d = 0.2 mm``
+    towards its face and then lags the edge by ``u − d``.  The estimate's error is
+    ``−(1 − K) u + K (ν − lag / 3)``: the prior's share of ``u`` and the lag's come
+    together, on the side where the face is (either, half the time each)."""
+    from apo_kb.planning.evaluation import _Relative, _shadowed
+
+    sigma, d, clearance, gain, noise = 0.3, 0.2, 0.06, 0.9, 0.02
+    prior = sigma**2
+    variance = (1 - gain) ** 2 * prior + gain**2 * noise**2
+    relative = _Relative(
+        np.array([[[variance]]]),
+        np.zeros((1, 1)),
+        np.array([[[(1 - gain) * prior]]]),
+        np.array([[prior]]),
+    )
+    covered = np.array([[math.inf, math.inf, sigma]] * 2 + [[d, math.inf, sigma]])
+    moves = np.full((1, 1, 3), gain / 3)
+    rows = np.ones((3, 1))
+    inside = math.erf(clearance / math.sqrt(2 * variance))
+    predicted = _shadowed(relative, [(covered, moves, rows)], 1, clearance, None, inside)
+    rng = np.random.default_rng(0)
+    n = 400_000
+    u, nu = rng.normal(0, sigma, n), rng.normal(0, noise, n)
+    face = rng.choice([-1.0, 1.0], n)
+    lag = np.maximum(face * u - d, 0.0)
+    error = -(1 - gain) * u + gain * (nu - face * lag / 3)
+    sampled = float((np.abs(error) <= clearance).mean())
+    assert predicted < inside - 0.02  # the shadow costs something here
+    assert predicted == pytest.approx(sampled, abs=0.004)  # 3.5 standard errors
 
 
 def test_a_holes_far_rim_is_misread_and_its_near_rim_is_not() -> None:
@@ -188,8 +214,8 @@ def test_weighing_by_claims_from_few_residuals_is_what_estimate_errors_says() ->
     )
     fits = [first, second]
     scales = claim_scales([f.dof for f in fits])
-    errors, means = estimate_errors(prior, fits, scales)
-    expected, _ = estimate_errors(prior, fits, np.ones((1, 2)))
+    errors, means, _, _ = estimate_errors(prior, fits, scales)
+    expected, _, _, _ = estimate_errors(prior, fits, np.ones((1, 2)))
     draws = 20_000
     truth = rng.multivariate_normal(np.zeros(2), prior, draws)
     noisy = [truth @ f.rows.T + rng.multivariate_normal(f.bias, f.covariance, draws) for f in fits]
