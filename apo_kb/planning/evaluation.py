@@ -941,7 +941,7 @@ def _shadowed(
         deviation = math.sqrt(max(float(g @ relative.displaced @ g), TOL.round_off))
         follows = -(relative.follows @ g) / deviation  # the error per deviation of it
         spread = np.maximum(variances - follows**2, 0.0)
-        toward = 1.0 if side == 0 else -1.0  # along the measured direction, per the face
+        toward = 1.0 if side == 0 else -1.0  # the edge moves towards its face, or away
         lag = np.maximum(z[:, None] * sigma[None, :] - covered[None, :, side], 0.0)
         nodes = np.flatnonzero(lag.any(axis=1))
         if not len(nodes):
