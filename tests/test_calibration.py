@@ -544,7 +544,7 @@ def test_each_planned_edge_crossing_expects_one_event() -> None:
     meets it again one ray later; both events lay near the flank and beside the plan's
     sample, so the measurement fitted four points where the plan counts three, and the
     fourth, 0.2 to 0.5 mm across, turned the flank's line by 0.24 rad (median, 170 trials;
-    0.0 now).  A sample claims one event: the nearest on its line."""
+    −0.05 rad now).  A sample claims one event: the nearest on its line."""
     from apo_kb.sensing.association import expected_events, face_tolerances
     from apo_kb.sensing.simulate import simulated_sensor
     from apo_kb.sensing.trial import rigid_bodies

@@ -287,10 +287,10 @@ def _shadows_beside(
     a hole's edge, say).  The first step blocked on a side gives that side's distance,
     taken midway to the step before it.  Shadows of the edge's own object (``bodies``)
     move with it and do not count.  (Until 2026-12-18 the point was moved straight across
-    the edge, which is where the line crosses it only when the line runs across it: a
-    gear's flank seen at 60° to its line, the shadow of the other gear's tooth 0.5 mm
-    along the line beside it, was taken as clear within three deviations and was covered
-    at one.)"""
+    the edge, which is where the line crosses it only when the line runs across it: on a
+    gear's flank that its line meets at 60°, the point checked lay beside the line, and a
+    sample taken as covered at 0.25 mm of the gears' displacement is clear within three
+    deviations along the line.)"""
     steps = np.array(COVER_STEPS)
     origins, targets, owners = [], [], []
     for (check, idx), sides in zip(parts, faces, strict=True):

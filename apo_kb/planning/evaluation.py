@@ -753,7 +753,14 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
     sigma = [math.sqrt(max(float(mixture[j, j]), 0.0)) for j in range(k)]
     enough = math.prod(parts[f.id].enough for f in ctx.features)
     inside = float(_success_probabilities(total, k, ctx.clearance_mm, ctx.lever_mm, bias).mean())
-    exposed = [(parts[name].covered, moves[name][:, seen], parts[name].follows) for name in moves]
+    exposed = [
+        (
+            parts[name].covered,
+            moves[name][:, seen],
+            parts[name].follows * (-1.0 if parts[name].slot == ctx.manipulated else 1.0),
+        )
+        for name in moves
+    ]
     relative = _Relative(total, bias, follows[:, seen], env + robot)
     shadowed = _shadowed(relative, exposed, k, ctx.clearance_mm, ctx.lever_mm, inside)
     uncovered_ = shadowed / inside if inside > 0 else 1.0
@@ -908,8 +915,9 @@ def _shadowed(
     Candidate.covered` (how far each may move towards its face, ``d₁``, or the other
     way, ``d₂``, before a shadow covers it, and the deviation ``σ`` of that
     displacement), how its samples move the relative estimate (draws, observed DOFs,
-    samples: :func:`estimate_errors`) and how they follow the displacement
-    (:attr:`_Part.follows`).  Beyond ``d``, the scan shows the shadow's boundary, which
+    samples: :func:`estimate_errors`) and how they follow the relative displacement, the
+    environment object's less the manipulated one's (:attr:`_Part.follows`, negated for
+    the manipulated object's features).  Beyond ``d``, the scan shows the shadow's boundary, which
     stays where it was while the edge moves on, so the point lags the edge by what the
     displacement ``zσ`` goes beyond it, and the estimate by that lag times the point's
     share in it.  The displacement is common to the exposed points (one ``z``, that of
