@@ -594,7 +594,7 @@ class _Part:
     """Per passing sample, how far it may move before another object's shadow covers
     it (:attr:`~apo_kb.planning.candidates.Candidate.covered`; no rows: no such risk)."""
 
-    follows: FloatArray
+    moved_by: FloatArray
     """Per passing sample, how its point moves along its measured direction with its
     object's displacement (rows in the estimate's unknowns, :func:`direction_rows`)."""
 
@@ -645,7 +645,7 @@ def _one_part(f: PlannedFeature, c: Candidate, ctx: Context) -> _Part:
     """Feature ``f``'s part at ``c``, every passing sample measured."""
     s = c.passing.get(f.id)
     dim = len(ctx.state) + int(ctx.rotation)
-    follows = (
+    moved_by = (
         np.zeros((0, dim))
         if s is None
         else direction_rows(s.measures, s.points, ctx.state, ctx.rotation)
@@ -655,7 +655,7 @@ def _one_part(f: PlannedFeature, c: Candidate, ctx: Context) -> _Part:
         _fitted(f, c, ctx),
         _enough(f, c, ctx),
         c.covered.get(f.id, np.zeros((0, 3))),
-        follows,
+        moved_by,
     )
 
 
@@ -757,7 +757,7 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
         (
             parts[name].covered,
             moves[name][:, seen],
-            parts[name].follows * (-1.0 if parts[name].slot == ctx.manipulated else 1.0),
+            parts[name].moved_by * (-1.0 if parts[name].slot == ctx.manipulated else 1.0),
         )
         for name in moves
     ]
@@ -916,7 +916,7 @@ def _shadowed(
     way, ``d₂``, before a shadow covers it, and the deviation ``σ`` of that
     displacement), how its samples move the relative estimate (draws, observed DOFs,
     samples: :func:`estimate_errors`) and how they follow the relative displacement, the
-    environment object's less the manipulated one's (:attr:`_Part.follows`, negated for
+    environment object's less the manipulated one's (:attr:`_Part.moved_by`, negated for
     the manipulated object's features).  Beyond ``d``, the scan shows the shadow's boundary, which
     stays where it was while the edge moves on, so the point lags the edge by what the
     displacement ``zσ`` goes beyond it, and the estimate by that lag times the point's
@@ -947,15 +947,15 @@ def _shadowed(
             continue
         g = rows[ref]
         deviation = math.sqrt(max(float(g @ relative.displaced @ g), TOL.round_off))
-        follows = -(relative.follows @ g) / deviation  # the error per deviation of it
-        spread = np.maximum(variances - follows**2, 0.0)
+        with_u = -(relative.follows @ g) / deviation  # the error per deviation of it
+        spread = np.maximum(variances - with_u**2, 0.0)
         toward = 1.0 if side == 0 else -1.0  # the edge moves towards its face, or away
         lag = np.maximum(z[:, None] * sigma[None, :] - covered[None, :, side], 0.0)
         nodes = np.flatnonzero(lag.any(axis=1))
         if not len(nodes):
             continue
         lagged = np.einsum("gi,dji->gdj", lag[nodes], moves)  # grid, draws, DOFs
-        own = toward * z[nodes, None, None] * follows[None]
+        own = toward * z[nodes, None, None] * with_u[None]
         gain = np.zeros(len(nodes))
         args = (translations, clearance_mm, lever_mm)
         for face in (1.0, -1.0):  # the face's side of the edge, either way
