@@ -313,6 +313,10 @@ class Fitted:
     """``(JᵀJ)⁻¹`` of the reported parameters: the claim per unit of the residuals' pooled
     mean square."""
 
+    sensitivity: FloatArray
+    """How the reported parameters move with each sample's value along its measured
+    direction (parameters × samples): :attr:`bias` is it times the samples' means."""
+
     dof: float = 0.0
     """The residuals' degrees of freedom (``n − p``) behind the claim: the claim's scale is
     the residuals' mean square, so it scatters as ``χ²_ν / ν`` about :attr:`claimed`
@@ -324,10 +328,6 @@ class Fitted:
     floor: float = 0.0
     """The sensor's variance of a point (:meth:`~apo_kb.primitives.base.Primitive.floor`),
     which the fit pools with its residuals' (:func:`~apo_kb.primitives.fits.pooled_variance`)."""
-
-    sensitivity: FloatArray | None = None
-    """How the reported parameters move with each sample's value along its measured
-    direction (parameters × samples): :attr:`bias` is it times the samples' means."""
 
     @property
     def claimed(self) -> FloatArray:
@@ -415,7 +415,7 @@ def fitted(
     residual *= max(n - p, 0.0) / max(n - rank, 1.0)
     inverse = (vt.T / singular**2) @ vt
     unit = inverse[: len(reported), : len(reported)]
-    return Fitted(reported, covariance, bias, unit, max(n - p, 0.0), residual, floor, keep)
+    return Fitted(reported, covariance, bias, unit, keep, max(n - p, 0.0), residual, floor)
 
 
 def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
@@ -444,16 +444,15 @@ def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
     )
     reported = kind.rows(f, ctx.state, ctx.rotation, at)
     k = len(reported)
-    assert fit.sensitivity is not None
     return Fitted(
         reported,
         fit.covariance[:k, :k],
         fit.bias[:k],
         fit.unit[:k, :k],
+        fit.sensitivity[:k],
         fit.dof,
         fit.rss,
         floor,
-        fit.sensitivity[:k],
     )
 
 
@@ -726,7 +725,9 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
     scales = claim_scales([fit.dof for fits in groups for fit in fits])
     total = np.broadcast_to(robot, (len(scales), *robot.shape)).copy()  # the correcting motion
     bias = np.zeros((len(scales), len(robot)))  # the estimate's mean error (env - manipulated)
-    moves: dict[str, FloatArray] = {}  # how each feature's samples move the relative estimate
+    # per feature: its shadows, how its samples move the relative estimate and how they
+    # follow the relative displacement (the environment object's less the manipulated's)
+    exposed: list[tuple[FloatArray, FloatArray, FloatArray]] = []
     # how the relative estimate's error follows the objects' own displacements: minus the
     # covariance of each object's error with its displacement (env, and manipulated)
     follows = np.broadcast_to(env + robot, total.shape).copy()
@@ -742,8 +743,11 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
         bias += sign * means
         start = 0
         for name, fit in zip(group, fits, strict=True):
-            size = 0 if fit.sensitivity is None else fit.sensitivity.shape[1]
-            moves[name] = sign * moved[:, :, start : start + size]
+            size = fit.sensitivity.shape[1]
+            part = parts[name]
+            exposed.append(
+                (part.covered, sign * moved[:, :, start : start + size], sign * part.moved_by)
+            )
             start += size
     if ctx.manipulated not in slots:
         total += robot  # the manipulated object is where the robot thinks it is
@@ -753,14 +757,7 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
     sigma = [math.sqrt(max(float(mixture[j, j]), 0.0)) for j in range(k)]
     enough = math.prod(parts[f.id].enough for f in ctx.features)
     inside = float(_success_probabilities(total, k, ctx.clearance_mm, ctx.lever_mm, bias).mean())
-    exposed = [
-        (
-            parts[name].covered,
-            moves[name][:, seen],
-            parts[name].moved_by * (-1.0 if parts[name].slot == ctx.manipulated else 1.0),
-        )
-        for name in moves
-    ]
+    exposed = [(covered, moved[:, seen], rows) for covered, moved, rows in exposed]
     relative = _Relative(total, bias, follows[:, seen], env + robot)
     shadowed = _shadowed(relative, exposed, k, ctx.clearance_mm, ctx.lever_mm, inside)
     uncovered_ = shadowed / inside if inside > 0 else 1.0
@@ -795,9 +792,7 @@ def estimate_errors(
     gain = np.linalg.solve(innovation, towards).transpose(0, 2, 1)
     keep = np.eye(len(prior)) - gain @ rows
     errors = keep @ prior @ keep.transpose(0, 2, 1) + gain @ covariance @ gain.transpose(0, 2, 1)
-    samples = block_diag(
-        *[np.zeros((len(f.rows), 0)) if f.sensitivity is None else f.sensitivity for f in fits]
-    )
+    samples = block_diag(*[f.sensitivity for f in fits])
     return errors, gain @ np.concatenate([f.bias for f in fits]), gain @ samples, keep @ prior
 
 
