@@ -591,3 +591,25 @@ def test_a_shadow_is_looked_for_where_the_line_crosses_the_moved_edge() -> None:
     )
     along = SimpleNamespace(**{**vars(pose), "slit": np.array([1.0, 0.0, 0.0])})
     assert _crossing_shift(s_along, np.array([0]), along)[0] == pytest.approx([0.0, 1.0, 0.0])  # type: ignore[arg-type]
+
+
+def test_a_loop_whose_scans_all_misread_alike_does_not_scan_again() -> None:
+    """Seed 3's operation 174, a 15.7 mm peg with 0.058 mm clearance, at 0°: the hole's
+    far rim is misread in every scan (its fit errs −0.157 mm along the view, the plan
+    predicts −0.162).  One scan's estimate keeps the prior's pull towards no displacement
+    (its mean error −0.040); every further scan weighs the misread more (−0.068, −0.084).
+    Deciding by the forecast spread alone, the loop scanned again and did worse than one
+    look (0.320 against 0.490 at 200 trials: 51 trials lost, 17 won).  The decision weighs
+    the mean error the prediction expects the scans to leave."""
+    from apo_kb.planning.evaluation import feature_errors
+    from apo_kb.planning.strategy import context
+    from apo_kb.sensing.outcome import CandidateOutcome
+    from apo_kb.sensing.simulate import simulate
+
+    kb, s = _study_operation(3, 174)
+    c = next(c for c in s.candidates if c.feasible)
+    assert c.pose.theta_deg == 0.0
+    fits = feature_errors(c, context(s, kb.sensors[s.instance.sensor].value))
+    assert min(float(mean.min()) for mean, _ in fits.values()) < -0.1  # the far rim's misread
+    outcome: CandidateOutcome = simulate(kb, s, trials=100, seed=3, candidates=1).outcomes[0]
+    assert outcome.loop_worse_p >= 0.05, (outcome.loop_lost, outcome.loop_won)

@@ -92,6 +92,7 @@ __all__ = [
     "Prediction",
     "claim_scales",
     "estimate_errors",
+    "feature_errors",
     "fitted",
     "fuse",
     "predict",
@@ -542,6 +543,29 @@ def predict(c: Candidate, ctx: Context) -> Prediction:
         _measure(c, f.id, choice[0])
         parts[f.id] = choice[1]
     return best
+
+
+def feature_errors(c: Candidate, ctx: Context) -> dict[str, tuple[FloatArray, FloatArray]]:
+    """Feature id → the mean and covariance of its fit's errors in its reported
+    parameters at ``c`` (:attr:`Fitted.bias`, :attr:`Fitted.covariance`: the edge points'
+    misreads, the sensor's noise and the ray grid), the mixture over the ways its laser
+    lines may meet it (:func:`_part`), with ``c``'s samples as :func:`predict` chose
+    them: what the prediction expects of every scan like this one.  The loop's forecast
+    carries them through each update (:class:`~apo_kb.sensing.trial.Trial`).  A feature
+    that may get no points is left out where it does."""
+    out = {}
+    for f in ctx.features:
+        size = len(kind_of(f).rows(f, ctx.state, ctx.rotation, f.centre))
+        found = [(w, p.fit) for w, p in _part(f, c, ctx) if len(p.fit.bias) == size]
+        if not found:
+            continue
+        weights = np.array([w for w, _ in found]) / sum(w for w, _ in found)
+        biases = np.array([fit.bias for _, fit in found])
+        spreads = np.array([fit.covariance for _, fit in found])
+        mean = weights @ biases
+        second = np.einsum("a,amn->mn", weights, spreads + np.einsum("am,an->amn", biases, biases))
+        out[f.id] = (mean, second - np.outer(mean, mean))
+    return out
 
 
 Measured = tuple[Samples, FloatArray | None, FloatArray | None, FloatArray | None]

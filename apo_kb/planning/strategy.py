@@ -28,7 +28,7 @@ from apo_kb.sensor_geometry.features import PlannedFeature, displacement_reach, 
 from apo_kb.sensor_geometry.scene import SceneGeometry, SceneGeometryError, scene_geometry
 from apo_kb.tolerance import TOL
 
-__all__ = ["ANY_SENSOR", "Strategy", "plan", "theta_intervals"]
+__all__ = ["ANY_SENSOR", "Strategy", "context", "plan", "theta_intervals"]
 
 ANY_SENSOR = "any"
 """The ``sensor`` that plans with every sensor of the catalogue and keeps the best."""
@@ -348,16 +348,7 @@ def _evaluate(strategy: Strategy, sensor: Sensor, geometry: SceneGeometry) -> St
         strategy.warnings = geometry.warnings
     except SceneGeometryError as error:
         raise PlanningError(str(error)) from error
-    ctx = Context(
-        strategy.features,
-        sensor,
-        observe_basis(op.need.observe_translation),
-        op.need.observe_rotation,
-        strategy.lever_mm,
-        op.entry.clearance_mm,
-        op.entry.uncertainty,
-        op.manipulated,
-    )
+    ctx = context(strategy, sensor)
     score = EVALUATORS[evaluator]
     scores: dict[int, float] = {}
     for c in found:
@@ -383,6 +374,22 @@ def _evaluate(strategy: Strategy, sensor: Sensor, geometry: SceneGeometry) -> St
     strategy.candidates = found
     strategy.score = scores.get(id(found[0])) if found and found[0].feasible else None
     return strategy
+
+
+def context(strategy: Strategy, sensor: Sensor) -> Context:
+    """What the evaluation of ``strategy``'s candidates with ``sensor`` needs besides each
+    candidate (the planner's and the simulated loop's)."""
+    op = strategy.instance
+    return Context(
+        strategy.features,
+        sensor,
+        observe_basis(op.need.observe_translation),
+        op.need.observe_rotation,
+        strategy.lever_mm,
+        op.entry.clearance_mm,
+        op.entry.uncertainty,
+        op.manipulated,
+    )
 
 
 def theta_intervals(strategy: Strategy, step: float) -> list[tuple[float, float]]:

@@ -52,7 +52,8 @@ import trimesh
 from apo_kb.instance import PlanningError
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.sensor import DepthCamera, Sensor
-from apo_kb.planning.strategy import Strategy, plan
+from apo_kb.planning.evaluation import feature_errors
+from apo_kb.planning.strategy import Strategy, context, plan
 from apo_kb.sensing.association import expected_events, face_tolerances
 from apo_kb.sensing.bodies import SimulatedSensor
 from apo_kb.sensing.depth_camera import SimulatedCamera
@@ -123,7 +124,19 @@ def simulate(
     for index, c in enumerate(feasible):
         outcome = CandidateOutcome(c.pose.theta_deg, c.pose.elevation_deg, c.probability or 0.0)
         expected = expected_events(simulated, c, s.features, tolerances)
-        work = Work(s, simulated, c, expected, seed, index, max_observations, ray_phase, tolerances)
+        fit_errors = feature_errors(c, context(s, sensor))
+        work = Work(
+            s,
+            simulated,
+            c,
+            expected,
+            seed,
+            index,
+            max_observations,
+            ray_phase,
+            tolerances,
+            fit_errors,
+        )
         for result in run_trials(work, numbers, jobs, dask):
             outcome.add(result)
             done += 1

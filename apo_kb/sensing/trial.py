@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
 import trimesh
@@ -34,13 +35,38 @@ from apo_kb.sensor_geometry.features import (
 )
 from apo_kb.sensor_geometry.scene import pose_matrix
 
-__all__ = ["ENVIRONMENT", "FIXED", "MANIPULATED", "Observation", "Trial", "rigid_bodies"]
+__all__ = [
+    "ENVIRONMENT",
+    "FIXED",
+    "MANIPULATED",
+    "Expectation",
+    "Observation",
+    "Trial",
+    "rigid_bodies",
+]
 
 FloatArray = NDArray[np.float64]
 
-Observation = tuple[FloatArray, FloatArray, FloatArray]
-"""An observation's estimated relative error, its covariance, and the covariance that one
-more such scan, after correcting by the estimate, is forecast to leave."""
+
+Expectation = tuple[FloatArray, FloatArray]
+"""The mean and covariance of an estimate's error as the prediction models it."""
+
+
+class Observation(NamedTuple):
+    """What one scan leaves the trial's estimate at, in the observed DOFs."""
+
+    estimate: FloatArray
+    """The estimated relative error (the environment's object less the manipulated)."""
+
+    error: Expectation
+    """The error the prediction expects of it: every scan's fits err as
+    :func:`~apo_kb.planning.evaluation.feature_errors` says, weighed as the measurement
+    weighs them (by what they claim)."""
+
+    forecast: Expectation
+    """The error one more such scan, after correcting by the estimate, is expected to
+    leave: less spread, but the fits' mean errors (their misreads), which every scan
+    repeats, weigh more against the prior."""
 
 
 ENVIRONMENT, MANIPULATED, FIXED = "environment", "manipulated", "fixed"
@@ -79,6 +105,7 @@ class Trial:
         rng: np.random.Generator,
         face_tolerances: dict[str, float],
         ray_phase: bool = True,
+        fit_errors: dict[str, Expectation] | None = None,
     ) -> None:
         op = s.instance
         u = op.entry.uncertainty
@@ -112,6 +139,13 @@ class Trial:
         # the moves commanded so far, in the estimate's unknowns: the manipulated object's
         # features are looked for where the commands have put them
         self.commanded = zero.copy()
+        # the error the prediction expects of each feature's fit in every scan, and of each
+        # belief's mean after the updates so far (at first the prior's: the displacement)
+        self.fit_errors = fit_errors or {}
+        self.errors: dict[str, Expectation] = {
+            self.env_slot: (zero, self.env_prior),
+            self.manip_slot: (zero, self.robot_prior),
+        }
         # how far a feature may be from where it is expected: three deviations of the
         # position errors (and of the rotation's, at the farthest feature), plus a margin
         self.window = search_window(displacement_reach(s.features, u, self.rotation))
@@ -149,8 +183,8 @@ class Trial:
         return ok and (not self.rotation or abs(float(error[k])) <= c / self.lever)
 
     def observe(self, c: Candidate, expected: Expected) -> Observation:
-        """Update the beliefs with one scan; return the estimated relative error, its
-        covariance, and the covariance one more such scan after correcting would leave.
+        """Update the beliefs with one scan; return what they then are
+        (:class:`Observation`).
 
         On the first scan (the priors as beliefs) this is what the prediction computes for
         the pose, before the correcting motion.
@@ -174,8 +208,9 @@ class Trial:
         sensed = self.sensor.sensor.noise_at(p.standoff_mm)
         edge_outlier_mm = OUTLIER_SIGMAS * point_sigma(sensed, p.ray_spacing_mm)
         points = np.concatenate([line.points[line.valid] for line in lines]).reshape(-1, 3)
-        forecast = np.zeros_like(self.robot_prior)
+        forecast = dict(self.errors)  # each belief's error after one more such scan
         for slot in sorted({f.slot for f in self.s.features}):
+            mine = [f for f in features if f.slot == slot]
             parts = [
                 kind_of(f).measure(
                     f,
@@ -191,10 +226,18 @@ class Trial:
                     self.state,
                     self.rotation,
                 )
-                for f in features
-                if f.slot == slot
+                for f in mine
             ]
             rows = np.concatenate([r for r, _, _ in parts])
+            # (a fit the prediction does not expect: no mean error, the spread it claims)
+            fit = [
+                expected_fit
+                if (expected_fit := self.fit_errors.get(f.id)) is not None
+                and len(expected_fit[0]) == len(r)
+                else (np.zeros(len(r)), n)
+                for f, (r, _, n) in zip(mine, parts, strict=True)
+            ]
+            fit_error = (np.concatenate([m for m, _ in fit]), block_diag(*[c for _, c in fit]))
             values = np.concatenate([v for _, v, _ in parts])
             if slot == self.manip_slot:  # measured from where the commands put it
                 values = values + rows @ self.commanded
@@ -204,23 +247,28 @@ class Trial:
             mean, belief = self.beliefs[slot]
             gain, posterior = fuse(belief, rows, noise)
             self.beliefs[slot] = (mean + gain @ (values - rows @ mean), posterior)
-            widened = posterior + (self.robot_prior if slot == self.manip_slot else 0.0)
-            forecast = forecast + fuse(widened, rows, noise)[1]
+            self.errors[slot] = _updated(self.errors[slot], gain, rows, fit_error)
+            # one more scan: after the move (the peg's belief widened by it), the same fits
+            widening = self.robot_prior if slot == self.manip_slot else 0.0
+            again = fuse(posterior + widening, rows, noise)[0]
+            mean_error, spread = self.errors[slot]
+            forecast[slot] = _updated((mean_error, spread + widening), again, rows, fit_error)
         # an object no feature observes keeps its belief (the peg's widened by the move)
-        observed = {f.slot for f in self.s.features}
-        for slot, widening in ((self.env_slot, 0.0), (self.manip_slot, self.robot_prior)):
-            if slot not in observed:
-                forecast = forecast + self.beliefs[slot][1] + widening
-        (env, env_cov), (manip, manip_cov) = (
-            self.beliefs[self.env_slot],
-            self.beliefs[self.manip_slot],
+        if self.manip_slot not in {f.slot for f in self.s.features}:
+            mean_error, spread = self.errors[self.manip_slot]
+            forecast[self.manip_slot] = (mean_error, spread + self.robot_prior)
+        env, manip = self.beliefs[self.env_slot][0], self.beliefs[self.manip_slot][0]
+        return Observation(
+            np.asarray(env - manip)[self.seen],
+            self._relative(self.errors),
+            self._relative(forecast),
         )
-        seen = self.seen
-        return (
-            np.asarray(env - manip)[seen],
-            self.observed(env_cov + manip_cov),
-            self.observed(forecast),
-        )
+
+    def _relative(self, errors: dict[str, Expectation]) -> Expectation:
+        """The relative estimate's error (the environment's less the manipulated's, the
+        two independent) in the observed DOFs."""
+        (env, env_spread), (manip, manip_spread) = errors[self.env_slot], errors[self.manip_slot]
+        return np.asarray(env - manip)[self.seen], self.observed(env_spread + manip_spread)
 
     def _where_commanded(self, expected: Expected) -> tuple[list[PlannedFeature], Expected]:
         """The features, and their expected edge events, with the manipulated object's
@@ -255,8 +303,26 @@ class Trial:
         commanded[self.seen] = correction
         self.commanded = self.commanded + commanded
         self.beliefs[self.manip_slot] = (mean + commanded, belief + self.robot_prior)
+        mean_error, spread = self.errors[self.manip_slot]
+        self.errors[self.manip_slot] = (mean_error, spread + self.robot_prior)
         self.t_manip = (
             self.t_manip + self.q.T @ correction[:k] + self.rng.normal(0, self.sigma_robot, 3)
         )
         if self.rotation:
             self.r_manip += float(correction[k]) + self.rng.normal(0, self.sigma_robot / self.lever)
+
+
+def _updated(
+    error: Expectation, gain: FloatArray, rows: FloatArray, fit_error: Expectation
+) -> Expectation:
+    """A belief's ``error`` (mean, covariance) after an update of gain ``gain`` by
+    measurements ``rows`` that err by ``fit_error``, independently of it but for the mean
+    (each scan misreads alike): ``(I − K R) d + K β`` and ``(I − K R) S (I − K R)ᵀ +
+    K C Kᵀ``.  A move leaves the mean (the robot knows its commands) and widens the
+    manipulated object's by the robot's error."""
+    (mean, spread), (fit_mean, fit_spread) = error, fit_error
+    keep = np.eye(len(mean)) - gain @ rows
+    return (
+        np.asarray(keep @ mean + gain @ fit_mean),
+        np.asarray(keep @ spread @ keep.T + gain @ fit_spread @ gain.T),
+    )

@@ -28,7 +28,7 @@ from apo_kb.primitives.fits import FittingError
 from apo_kb.sensing.association import Expected
 from apo_kb.sensing.bodies import SimulatedSensor
 from apo_kb.sensing.outcome import TrialResult
-from apo_kb.sensing.trial import Observation, Trial
+from apo_kb.sensing.trial import Expectation, Observation, Trial
 
 __all__ = ["Work", "run_trial", "run_trials"]
 
@@ -67,6 +67,11 @@ class Work:
     """Edge feature id → how far from its face a point may lie and be the face's
     (:func:`~apo_kb.sensing.association.face_tolerances`, worked out once per run)."""
 
+    fit_errors: dict[str, Expectation] = field(default_factory=dict)
+    """Feature id → the mean and covariance of the errors the prediction expects of its fit
+    in every scan (:func:`~apo_kb.planning.evaluation.feature_errors`), by which the loop
+    decides whether to observe again."""
+
 
 def run_trials(
     work: Work, numbers: Sequence[int], jobs: int = 1, dask: Dask | None = None
@@ -84,7 +89,9 @@ def run_trial(work: Work, number: int) -> TrialResult:
     """Trial ``number``: the single shot and the observe–adjust–insert loop from the same
     first observation of the same truth."""
     rng = np.random.default_rng([work.seed, work.index, number])
-    t = Trial(work.strategy, work.sensor, rng, work.face_tolerances, work.ray_phase)
+    t = Trial(
+        work.strategy, work.sensor, rng, work.face_tolerances, work.ray_phase, work.fit_errors
+    )
     c, expected, limit = work.candidate, work.expected, work.max_observations
     seen = _attempt(t, c, expected)
     single = False
@@ -97,8 +104,10 @@ def run_trial(work: Work, number: int) -> TrialResult:
     lever = t.s.lever_mm
     clearance = t.s.instance.entry.clearance_mm
 
-    def success(covariance: FloatArray) -> float:  # of correcting by the estimate, inserting
-        return success_probability(covariance + t.observed(t.robot_prior), k, clearance, lever)
+    def success(error: Expectation) -> float:  # of correcting by the estimate, inserting
+        mean, covariance = error
+        covariance = covariance + t.observed(t.robot_prior)
+        return success_probability(covariance, k, clearance, lever, -mean)
 
     def inserted(count: int, ok: bool) -> TrialResult:
         failure = None if ok else "inserted outside the clearance"
@@ -114,9 +123,12 @@ def run_trial(work: Work, number: int) -> TrialResult:
             # estimates have put the object (before, the trial was counted as failed,
             # so the loop did worse than one look where fits fail at random)
             return inserted(count, t.within(t.true_error()))
-        estimate, covariance, forecast = seen
-        # observe again only when one more scan like this one is predicted to help
-        if count == limit or success(forecast) <= success(covariance):
+        estimate = seen.estimate
+        # observe again only when one more scan like this one is predicted to help: it
+        # narrows the estimate's spread, but weighs the fits' misreads more against the
+        # prior, which every scan repeats (until 2026-12-18 the loop decided by the
+        # covariance the fits claim, without their mean errors)
+        if count == limit or success(seen.forecast) <= success(seen.error):
             if count == 1:  # the single shot's own action: its outcome
                 return inserted(count, single)
             t.move(estimate)  # correct by the best estimate, insert

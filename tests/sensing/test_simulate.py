@@ -247,3 +247,38 @@ def test_the_loop_looks_for_the_moved_object_where_it_was_sent(kb: KnowledgeBase
         for (_, _, p), (_, _, q) in pairs:
             assert np.allclose(q - p, step if moved else 0.0)
     assert any(f.slot == s.instance.manipulated for f in s.features)
+
+
+@pytest.mark.parametrize("instance", ["peg_in_hole_r5", "block_into_hole_w20"])
+def test_the_loops_first_look_expects_what_the_plan_predicts(
+    kb: KnowledgeBase, instance: str
+) -> None:
+    """The error the loop expects of its first estimate (by which it decides whether to
+    look again) is the plan's: over trials, its mean and spread after the correcting move
+    are the prediction's (which also averages over the fits' claims, drawn per trial)."""
+    from apo_kb.planning.evaluation import feature_errors, predict
+    from apo_kb.planning.strategy import context, plan
+    from apo_kb.sensing.association import expected_events, face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import Trial, rigid_bodies
+
+    s = plan(kb, instance)
+    assert s.geometry is not None and s.chosen is not None
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    expected = expected_events(sim, s.chosen, s.features, tolerances)
+    ctx = context(s, sensor)
+    fits = feature_errors(s.chosen, ctx)
+    predicted = predict(s.chosen, ctx)
+    means, spreads = [], []
+    for k in range(40):
+        t = Trial(s, sim, np.random.default_rng([0, k]), tolerances, True, fits)
+        mean, spread = t.observe(s.chosen, expected).error
+        means.append(mean)
+        spreads.append(spread + t.observed(t.robot_prior))
+    n = len(predicted.sigma_mm)
+    sigma = np.sqrt(np.diagonal(np.mean(spreads, axis=0)))[:n]
+    assert sigma == pytest.approx(predicted.sigma_mm, rel=0.1)
+    assert predicted.bias is not None
+    assert np.mean(means, axis=0)[:n] == pytest.approx(predicted.bias[:n], abs=0.1 * min(sigma))
