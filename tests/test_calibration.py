@@ -194,7 +194,7 @@ def test_an_edge_where_its_part_is_not_is_not_counted() -> None:
     assert any("no surface beside the edge's point" in c.rejected for c in strategy.candidates)
 
 
-SCALES_BADLY = {"peg_in_hole_r5", "block_into_hole_w20", "screwdriver_on_m8_bolt"}
+SCALES_BADLY = {"peg_in_hole_r5", "block_into_hole_w20"}
 """Templates that still plan a part twice as large markedly worse (docs/calibration.md)."""
 
 
@@ -420,17 +420,20 @@ def test_a_face_running_less_than_a_ray_step_beside_its_edge_may_give_no_point()
     """Cause 19 (docs/calibration.md): seen from 150°, the top of the fixed gear's tooth
     runs along the laser line for less than a ray step beside one flank sample before
     the tip, so the nearest ray on the face's side may fall beyond the face and the line
-    shows no edge there.  The plan probes the step and gives that line a chance below one;
-    the other samples' faces run on."""
+    shows no edge there.  The plan probes the step and gives that line a chance below one
+    (0.875; 0.913 since cause 28 probes the crossings the gear's turn moves along the
+    flank, where the run is longer as often as shorter); the middle sample's face runs on
+    wherever the turn moves its crossing (the first sample's falls to 0.972 with cause 28)."""
     from apo_kb.api import load_catalog
 
     strategy = plan(load_catalog(), "gear_mating_m1")
     at_150 = next(c for c in strategy.candidates if c.feasible and c.pose.theta_deg == 150.0)
     detected = at_150.detected["e1p"]
-    assert detected.min() < 1.0 and (detected >= 1.0).sum() == len(detected) - 1
+    assert int(np.argmin(detected)) == len(detected) - 1 and detected.min() < 0.95
+    assert detected[len(detected) // 2] == pytest.approx(1.0)
     chosen = strategy.chosen
     assert chosen is not None
-    assert (chosen.detected["e1p"] == 1.0).all()
+    assert chosen.detected["e1p"] == pytest.approx(1.0)
 
 
 def test_a_fixed_gear_displaced_sideways_is_estimated_with_its_displacement() -> None:
@@ -613,3 +616,52 @@ def test_a_loop_whose_scans_all_misread_alike_does_not_scan_again() -> None:
     assert min(float(mean.min()) for mean, _ in fits.values()) < -0.1  # the far rim's misread
     outcome: CandidateOutcome = simulate(kb, s, trials=100, seed=3, candidates=1).outcomes[0]
     assert outcome.loop_worse_p >= 0.05, (outcome.loop_lost, outcome.loop_won)
+
+
+def test_a_flank_crossing_moved_towards_the_root_is_probed_there() -> None:
+    """Cause 28: seed 1's operation 118, a 13 mm gear at 160°.  The laser line that
+    crosses the fixed gear's flank next to its root meets the tooth's top for 1.1 ray
+    steps before the line reaches the root; when the fixed gear turns, the crossing moves
+    along the flank towards the root (by ``u cot α`` for a move ``u`` across the flank
+    seen at ``α``) and the run shortens, so the nearest ray may miss it and the line shows
+    no edge there.  Probed only at the nominal crossing, the sample was taken as always
+    found (1.0); 1,500 scans found it in 85.3 % of trials (0.835–0.870), those lost being
+    those where the gear turned towards the root; now 0.832.  The probes now start where
+    the displacement moves the crossing along the edge too."""
+    from dataclasses import replace
+
+    from apo_kb.sensing.association import expected_events, face_tolerances, feature_events
+    from apo_kb.sensing.outcome import wilson_interval
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import Trial, rigid_bodies
+
+    kb, s = _study_operation(1, 118)
+    assert s.geometry is not None
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == 160.0)
+    expected = expected_events(sim, c, s.features, tolerances)
+    rim = c.passing["e1p"]
+    j = int(np.argmin(rim.points[:, 0]))  # the sample nearest the root
+    line, side, point = next(e for e in expected["e1p"] if e[0] == rim.line[j])
+    found, scans = 0, 1000
+    for k in range(scans):
+        t = Trial(s, sim, np.random.default_rng([1, 7, k]), tolerances)
+        pose = c.pose
+        shift = t.phase * pose.ray_spacing_mm * pose.slit
+        pose = replace(
+            pose,
+            origin=pose.origin + shift,
+            camera=pose.camera + shift,
+            scan=pose.scan + shift,
+            rays_from=pose.rays_from + shift,
+        )
+        events = feature_events(sim.scan(pose, t.rng, t._offsets()), s.features, tolerances)
+        mine = events["e1p"]
+        near = mine.points[(mine.line == line) & (mine.side == side)]
+        found += bool(len(near)) and float(np.linalg.norm(near - point, axis=1).min()) <= t.window
+    low, high = wilson_interval(found, scans)
+    assert high < 0.95  # the scans do lose it
+    # five nodes of the turn for a run clipped at one step: 0.832 against 0.853 (2026-12-18)
+    assert abs(float(c.detected["e1p"][j]) - found / scans) <= 0.03, (c.detected["e1p"][j], low)

@@ -65,6 +65,12 @@ MISREAD_PROBES = 8
 """Rays cast per edge sample across each ray step beyond it, for the chance that the
 measurement takes the rays beyond the edge for the face's (:func:`_misreads`)."""
 
+ALONG_NODES = 5
+"""Where a straight edge's probes (:func:`_step_probes`) start: at the nominal crossing
+and at the crossings its object's displacement moves along the edge to, at the nodes of
+a Gauss–Hermite rule of this many points in deviations of that move (``shift_sigma``),
+whose weights average the probes' outcomes over the displacement."""
+
 MISREAD_STEPS = 2
 """Ray steps beyond an edge sample over which its misread's run is followed: a depth
 camera's mixed pixel needs its sub-ray beyond the first step, and a second ray may lie
@@ -151,6 +157,9 @@ class _Check:
     detected: FloatArray = field(init=False)
     """Per sample (edges only): how likely the nearest ray on the face's side lands on the
     face (:func:`_face_runs`)."""
+    along_sigma: float = 0.0
+    """The deviation of where the scan's planes cross the feature, along it, from its
+    object's errors (a straight edge's ``shift_sigma``; 0 for the others)."""
 
     def __post_init__(self) -> None:
         n = len(self.ok)
@@ -349,11 +358,33 @@ def _crossing_shift(s: Samples, keep: NDArray[np.intp], p: Pose) -> FloatArray:
     return np.asarray(np.where(across[:, None], way, measures), dtype=np.float64)
 
 
-_Probed = tuple[_Check, NDArray[np.intp], FloatArray, FloatArray, float]
+_Probed = tuple[_Check, NDArray[np.intp], FloatArray, FloatArray, float, FloatArray]
 """One feature's probes (:func:`_step_probes`): the check, the samples probed, each one's
 ray step (pointing the way probed), the signed distance from the face's plane at which
-each probe (steps, fractions, samples) ended (NaN: no surface there, or not seen), and the
-feature's tolerance."""
+each probe (starts, steps, fractions, samples) ended (NaN: no surface there, or not
+seen), the feature's tolerance, and the weights of the starts (:func:`_along_starts`)."""
+
+
+def _along_starts(check: _Check, keep: NDArray[np.intp]) -> tuple[FloatArray, FloatArray]:
+    """Where the probes of samples ``keep`` start, and the weight of each start per sample
+    (starts, samples): the nominal crossing only, or, for a straight edge whose crossings
+    its object's displacement moves along it, the crossings at the :data:`ALONG_NODES`
+    nodes of that move that stay on the edge, their weights renormalised: a crossing
+    beyond the edge's ends is off it, which
+    :meth:`~apo_kb.primitives.straight_edge.StraightEdge.enough` counts, so the probes
+    say what happens where it is on it."""
+    f, points = check.feature, check.samples.points[keep]
+    if check.along_sigma <= 0.0 or f.direction is None:
+        return points[None], np.ones((1, len(keep)))
+    nodes, weights = np.polynomial.hermite_e.hermegauss(ALONG_NODES)
+    d = f.direction / np.linalg.norm(f.direction)
+    t = (points - f.centre) @ d
+    moved = t[None, :] + nodes[:, None] * check.along_sigma
+    on = np.abs(moved) <= f.size / 2
+    on[ALONG_NODES // 2] = True  # the nominal crossing (node 0) is a passing sample's
+    share = np.where(on, weights[:, None], 0.0)
+    starts = points[None] + (np.clip(moved, -f.size / 2, f.size / 2) - t[None, :])[..., None] * d
+    return np.asarray(starts, dtype=np.float64), share / share.sum(axis=0)
 
 
 def _step_probes(
@@ -366,11 +397,12 @@ def _step_probes(
     max_incidence_deg: float | None = None,
 ) -> list[_Probed]:
     """Rays cast at :data:`MISREAD_PROBES` even fractions of each of ``steps`` ray steps
-    from each edge sample whose face lies on one side only, beyond the edge or
-    (``into_face``) into its face, each with the second line of sight (the laser's camera,
-    a depth camera's projector) to where it ends: how far from the face's plane each ends
-    (NaN where it meets nothing or is not seen, or, given ``max_incidence_deg``, where
-    either line meets the surface more steeply: a depth camera's dropout)."""
+    from each edge sample whose face lies on one side only (from each of its starts,
+    :func:`_along_starts`), beyond the edge or (``into_face``) into its face, each with
+    the second line of sight (the laser's camera, a depth camera's projector) to where it
+    ends: how far from the face's plane each ends (NaN where it meets nothing or is not
+    seen, or, given ``max_incidence_deg``, where either line meets the surface more
+    steeply: a depth camera's dropout)."""
     origins, targets, cameras, owners = [], [], [], []
     fractions = (np.arange(MISREAD_PROBES) + 0.5) / MISREAD_PROBES
     for (check, idx), sides in zip(parts, faces, strict=True):
@@ -385,12 +417,14 @@ def _step_probes(
         towards = np.einsum("ij,ij->i", step, s.measures[keep])
         into = np.where(towards * face_sign > 0, 1.0, -1.0)
         step = step * (into if into_face else -into)[:, None]
-        for whole in range(steps):  # probe by probe, each over every sample
-            for fraction in fractions:
-                origins.append(s.origins[keep])
-                targets.append(s.points[keep] + (whole + fraction) * step)
-                cameras.append(s.origins[keep] + (p.camera - p.origin))
-        owners.append((check, keep, step, tolerance))
+        starts, weights = _along_starts(check, keep)
+        for start in starts:  # probe by probe, each over every sample
+            for whole in range(steps):
+                for fraction in fractions:
+                    origins.append(s.origins[keep])
+                    targets.append(start + (whole + fraction) * step)
+                    cameras.append(s.origins[keep] + (p.camera - p.origin))
+        owners.append((check, keep, step, tolerance, weights))
     if not origins:
         return []
     o, t = np.concatenate(origins), np.concatenate(targets)
@@ -411,14 +445,23 @@ def _step_probes(
         found &= (np.abs(facing) >= limit) & (np.abs(lit) >= limit)
         found &= np.sign(facing) == np.sign(lit)
     out, start = [], 0
-    for check, keep, step, tolerance in owners:
-        n = len(keep)
-        count = n * MISREAD_PROBES * steps
-        normal = np.tile(check.samples.normals[keep], (MISREAD_PROBES * steps, 1))
+    for check, keep, step, tolerance, weights in owners:
+        n, per = len(keep), MISREAD_PROBES * steps * len(weights)  # weights: starts, samples
+        count = n * per
+        normal = np.tile(check.samples.normals[keep], (per, 1))
         span = slice(start, start + count)
         level = np.einsum("ij,ij->i", ends[span] - check.feature.centre, normal)
-        level = np.where(found[span], level, np.nan).reshape(steps, MISREAD_PROBES, n)
-        out.append((check, keep, step, level, tolerance))
+        level = np.where(found[span], level, np.nan)
+        out.append(
+            (
+                check,
+                keep,
+                step,
+                level.reshape(len(weights), steps, MISREAD_PROBES, n),
+                tolerance,
+                weights,
+            )
+        )
         start += count
     return out
 
@@ -521,14 +564,14 @@ def _misreads(
     probed = _step_probes(
         parts, faces, geometry, tolerances, False, MISREAD_STEPS, max_incidence_deg
     )
-    for check, keep, step, level, tolerance in probed:
+    for check, keep, step, level, tolerance, weights in probed:
         shift = np.einsum("ij,ij->i", step, check.samples.measures[keep])
-        moves = pixel_moves(level, tolerance, subrays)
-        lost = np.isnan(moves)
-        found = np.maximum((~lost).sum(axis=0), 1)
-        mean = np.where(lost, 0.0, moves).sum(axis=0) / found
-        check.misread[keep] = np.column_stack([mean, shift])
-        check.detected[keep] *= 1.0 - lost.mean(axis=0)
+        moves = np.stack([pixel_moves(at, tolerance, subrays) for at in level])
+        lost = np.isnan(moves)  # (starts, fractions, samples)
+        kept = np.einsum("ki,ki->i", weights, (~lost).mean(axis=1))
+        total = np.einsum("ki,ki->i", weights, np.where(lost, 0.0, moves).mean(axis=1))
+        check.misread[keep] = np.column_stack([total / np.maximum(kept, TOL.round_off), shift])
+        check.detected[keep] *= kept
 
 
 def _face_runs(
@@ -546,11 +589,19 @@ def _face_runs(
     the face's side may fall beyond the face: then the line shows no edge there, and the
     point is lost.  The rays fall a uniform fraction of a step from the edge, so the
     chance is the share of the step, from the edge, over which a ray ends on the face
-    (:func:`_step_probes` into the face), the run ending at the first probe off it."""
-    for check, keep, _, level, tolerance in _step_probes(parts, faces, geometry, tolerances, True):
-        on = np.abs(np.nan_to_num(level[0], nan=np.inf)) <= tolerance
-        run = np.where(~on, np.arange(MISREAD_PROBES)[:, None], MISREAD_PROBES).min(axis=0)
-        check.detected[keep] *= run / MISREAD_PROBES
+    (:func:`_step_probes` into the face), the run ending at the first probe off it,
+    averaged over where the object's displacement moves the crossing along the edge
+    (:func:`_along_starts`).  (Until 2026-12-18 the run was probed at the nominal
+    crossing only: on seed 1's operation 118 of the study, a fixed gear's flank next to
+    its root at 160°, whose run to the root shortens as the gear turns towards it, the
+    sample was taken as always found, where 1,500 scans found it in 85.3 % of trials;
+    0.832 now.)"""
+    probed = _step_probes(parts, faces, geometry, tolerances, True)
+    for check, keep, _, level, tolerance, weights in probed:
+        on = np.abs(np.nan_to_num(level[:, 0], nan=np.inf)) <= tolerance
+        first_off = np.arange(MISREAD_PROBES)[None, :, None]
+        run = np.where(~on, first_off, MISREAD_PROBES).min(axis=1)  # (starts, samples)
+        check.detected[keep] *= np.einsum("ki,ki->i", weights, run) / MISREAD_PROBES
 
 
 def _covered(check: _Check) -> FloatArray:
@@ -628,6 +679,7 @@ def candidates(
     own: Mapping[str, float] | None = None,
     errors: tuple[Errors, Errors] = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
     tolerances: Mapping[str, float] | None = None,
+    manipulated: str | None = None,
 ) -> list[Candidate]:
     """Every candidate pose of the feasible set, checked (the functions named are in
     :mod:`apo_kb.sensor_geometry.features`).  ``reach`` is how far the objects may move
@@ -639,7 +691,10 @@ def candidates(
     object's (``object_errors``), by which an edge moves relative to the shadows of the
     objects that do not move with it (``bodies``: slot → the objects bound to it and those
     they carry).  ``tolerances``: edge feature id → how far from its face a point counts
-    as the face's (``primitives.face_tolerances``), for the edge's misreads."""
+    as the face's (``primitives.face_tolerances``), for the edge's misreads.
+    ``manipulated``: the manipulated object's slot, whose features move by its errors
+    (the others by the environment object's), for where a straight edge's misreads are
+    probed (:func:`_along_starts`)."""
     window = search_window(reach)
     target = np.mean([f.centre for f in features], axis=0)
     thetas = azimuths(*feasible.theta_deg, THETA_STEP_DEG)
@@ -658,9 +713,11 @@ def candidates(
         if hit:
             c.rejected = f"sensor body collides with {', '.join(hit)}"
         if not c.rejected:
-            checks += [
-                _local_checks(f, c, sensor, window, (own or {}).get(f.id, 0.0)) for f in features
-            ]
+            for f in features:
+                check = _local_checks(f, c, sensor, window, (own or {}).get(f.id, 0.0))
+                mine = errors[1] if f.slot == manipulated else errors[0]
+                check.along_sigma = kind_of(f).shift_sigma(f, p, mine)
+                checks.append(check)
     _lines_of_sight(checks, geometry, "laser")
     dropout = max_incidence_deg(sensor) if isinstance(sensor, DepthCamera) else None
     _edges_on_surfaces(
