@@ -222,6 +222,22 @@ def _study_operation(seed: int, index: int) -> tuple[Any, Any]:
     return kb, strategy
 
 
+def _scanned(seed: int, index: int, theta_deg: float) -> tuple[Any, Any, Any, Any, Candidate, Any]:
+    """A generated operation of the study, planned, with its simulated sensor, the edges'
+    face tolerances, its candidate at ``theta_deg`` and that pose's expected edge events."""
+    from apo_kb.sensing.association import expected_events, face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import rigid_bodies
+
+    kb, s = _study_operation(seed, index)
+    assert s.geometry is not None
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == theta_deg)
+    return kb, s, sim, tolerances, c, expected_events(sim, c, s.features, tolerances)
+
+
 def test_a_shadow_boundary_beside_a_rim_is_not_taken_for_the_rim() -> None:
     """Found by the study (seed 1, operation 66: a 3.2 mm peg over its hole): the nominal
     scan has events within 0.3 mm of the rim where the peg's shadow begins, beside no
@@ -548,17 +564,7 @@ def test_each_planned_edge_crossing_expects_one_event() -> None:
     sample, so the measurement fitted four points where the plan counts three, and the
     fourth, 0.2 to 0.5 mm across, turned the flank's line by 0.24 rad (median, 170 trials;
     −0.05 rad now).  A sample claims one event: the nearest on its line."""
-    from apo_kb.sensing.association import expected_events, face_tolerances
-    from apo_kb.sensing.simulate import simulated_sensor
-    from apo_kb.sensing.trial import rigid_bodies
-
-    kb, s = _study_operation(2, 76)
-    assert s.geometry is not None
-    sensor = kb.sensors[s.instance.sensor].value
-    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
-    c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == 155.0)
-    expected = expected_events(sim, c, s.features, tolerances)
+    _, s, _, _, c, expected = _scanned(2, 76, 155.0)
     for f in s.features:
         lines = [line for line, _, _ in expected[f.id]]
         assert len(lines) == len(c.passing[f.id].points) == len(set(lines)), (f.id, lines)
@@ -628,36 +634,18 @@ def test_a_flank_crossing_moved_towards_the_root_is_probed_there() -> None:
     found (1.0); 1,500 scans found it in 85.3 % of trials (0.835–0.870), those lost being
     those where the gear turned towards the root; now 0.832.  The probes now start where
     the displacement moves the crossing along the edge too."""
-    from dataclasses import replace
-
-    from apo_kb.sensing.association import expected_events, face_tolerances, feature_events
+    from apo_kb.sensing.association import feature_events
     from apo_kb.sensing.outcome import wilson_interval
-    from apo_kb.sensing.simulate import simulated_sensor
-    from apo_kb.sensing.trial import Trial, rigid_bodies
+    from apo_kb.sensing.trial import Trial
 
-    kb, s = _study_operation(1, 118)
-    assert s.geometry is not None
-    sensor = kb.sensors[s.instance.sensor].value
-    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
-    c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == 160.0)
-    expected = expected_events(sim, c, s.features, tolerances)
+    _, s, sim, tolerances, c, expected = _scanned(1, 118, 160.0)
     rim = c.passing["e1p"]
     j = int(np.argmin(rim.points[:, 0]))  # the sample nearest the root
     line, side, point = next(e for e in expected["e1p"] if e[0] == rim.line[j])
     found, scans = 0, 1000
     for k in range(scans):
         t = Trial(s, sim, np.random.default_rng([1, 7, k]), tolerances)
-        pose = c.pose
-        shift = t.phase * pose.ray_spacing_mm * pose.slit
-        pose = replace(
-            pose,
-            origin=pose.origin + shift,
-            camera=pose.camera + shift,
-            scan=pose.scan + shift,
-            rays_from=pose.rays_from + shift,
-        )
-        events = feature_events(sim.scan(pose, t.rng, t._offsets()), s.features, tolerances)
+        events = feature_events(t.scan(c), s.features, tolerances)
         mine = events["e1p"]
         near = mine.points[(mine.line == line) & (mine.side == side)]
         found += bool(len(near)) and float(np.linalg.norm(near - point, axis=1).min()) <= t.window

@@ -25,7 +25,7 @@ from apo_kb.primitives import feature_reaches, kind_of
 from apo_kb.primitives.base import Seen
 from apo_kb.primitives.fits import point_sigma
 from apo_kb.sensing.association import Expected, feature_events, match_events
-from apo_kb.sensing.bodies import SimulatedSensor
+from apo_kb.sensing.bodies import ScanLine, SimulatedSensor
 from apo_kb.sensing.measurement import OUTLIER_SIGMAS
 from apo_kb.sensor_geometry.features import (
     PlannedFeature,
@@ -192,16 +192,8 @@ class Trial:
         Raises:
             FittingError: a feature could not be fitted (its reason is the message).
         """
+        lines = self.scan(c)
         p = c.pose
-        shift = self.phase * p.ray_spacing_mm * p.slit
-        p = replace(
-            p,
-            origin=p.origin + shift,
-            camera=p.camera + shift,
-            scan=p.scan + shift,
-            rays_from=p.rays_from + shift,
-        )
-        lines = self.sensor.scan(p, self.rng, self._offsets())
         features, expected = self._where_commanded(expected)
         events = feature_events(lines, features, self.face_tolerances)
         edges = match_events(events, expected, self.window)
@@ -269,6 +261,20 @@ class Trial:
         two independent) in the observed DOFs."""
         (env, env_spread), (manip, manip_spread) = errors[self.env_slot], errors[self.manip_slot]
         return np.asarray(env - manip)[self.seen], self.observed(env_spread + manip_spread)
+
+    def scan(self, c: Candidate) -> list[ScanLine]:
+        """The laser lines of one scan at ``c``'s pose, its rays shifted along the slit by
+        this scan's phase, over the bodies displaced by the trial's truth."""
+        p = c.pose
+        shift = self.phase * p.ray_spacing_mm * p.slit
+        p = replace(
+            p,
+            origin=p.origin + shift,
+            camera=p.camera + shift,
+            scan=p.scan + shift,
+            rays_from=p.rays_from + shift,
+        )
+        return self.sensor.scan(p, self.rng, self._offsets())
 
     def _where_commanded(self, expected: Expected) -> tuple[list[PlannedFeature], Expected]:
         """The features, and their expected edge events, with the manipulated object's
