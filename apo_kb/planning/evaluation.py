@@ -551,8 +551,9 @@ def feature_errors(c: Candidate, ctx: Context) -> dict[str, tuple[FloatArray, Fl
     misreads, the sensor's noise and the ray grid), the mixture over the ways its laser
     lines may meet it (:func:`_part`), with ``c``'s samples as :func:`predict` chose
     them: what the prediction expects of every scan like this one.  The loop's forecast
-    carries them through each update (:class:`~apo_kb.sensing.trial.Trial`).  A feature
-    that may get no points is left out where it does."""
+    carries them through each update (:class:`~apo_kb.sensing.trial.Trial`).  The ways in
+    which a feature gets no points are left out of its mixture, and a feature that gets
+    none in every way is left out."""
     out = {}
     for f in ctx.features:
         size = len(kind_of(f).rows(f, ctx.state, ctx.rotation, f.centre))

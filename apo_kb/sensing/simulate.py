@@ -121,10 +121,11 @@ def simulate(
     outcomes = []
     total, done = trials * len(feasible), 0
     numbers = range(first_trial, first_trial + trials)
+    evaluation = context(s, sensor)
     for index, c in enumerate(feasible):
         outcome = CandidateOutcome(c.pose.theta_deg, c.pose.elevation_deg, c.probability or 0.0)
         expected = expected_events(simulated, c, s.features, tolerances)
-        fit_errors = feature_errors(c, context(s, sensor))
+        fit_errors = feature_errors(c, evaluation)
         work = Work(
             s,
             simulated,

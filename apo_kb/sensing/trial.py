@@ -301,6 +301,21 @@ class Trial:
         """The block of an estimate's ``covariance`` in the observed DOFs."""
         return np.asarray(covariance[np.ix_(self.seen, self.seen)])
 
+    def inserted_after(self, correction: FloatArray) -> bool:
+        """Whether the insertion succeeds after the robot corrects by ``correction``, the
+        trial then left as it was (but for its generator, which drew the move's error)."""
+        saved = (
+            self.t_manip.copy(),
+            self.r_manip,
+            dict(self.beliefs),
+            dict(self.errors),
+            self.commanded.copy(),
+        )
+        self.move(correction)
+        ok = self.within(self.true_error())
+        self.t_manip, self.r_manip, self.beliefs, self.errors, self.commanded = saved
+        return ok
+
     def move(self, correction: FloatArray) -> None:
         """The robot moves the peg by ``correction`` (in the observed DOFs), with its error."""
         k = len(self.q)

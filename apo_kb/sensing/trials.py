@@ -96,10 +96,7 @@ def run_trial(work: Work, number: int) -> TrialResult:
     seen = _attempt(t, c, expected)
     single = False
     if not isinstance(seen, FittingError):  # single shot: correct by it, insert
-        state = (t.t_manip.copy(), t.r_manip, dict(t.beliefs), t.commanded)
-        t.move(seen[0])
-        single = t.within(t.true_error())
-        t.t_manip, t.r_manip, t.beliefs, t.commanded = state
+        single = t.inserted_after(seen.estimate)
     k = len(t.q)
     lever = t.s.lever_mm
     clearance = t.s.instance.entry.clearance_mm

@@ -282,3 +282,37 @@ def test_the_loops_first_look_expects_what_the_plan_predicts(
     assert sigma == pytest.approx(predicted.sigma_mm, rel=0.1)
     assert predicted.bias is not None
     assert np.mean(means, axis=0)[:n] == pytest.approx(predicted.bias[:n], abs=0.1 * min(sigma))
+
+
+def test_trying_the_single_shot_leaves_the_trial_as_it_was(kb: KnowledgeBase) -> None:
+    """The single shot is tried on the loop's own trial: moving and inserting, then
+    restoring everything the loop goes on from (the beliefs, the errors the plan expects
+    of them, the commands and the truth), but for the generator."""
+    from apo_kb.planning.evaluation import feature_errors
+    from apo_kb.planning.strategy import context, plan
+    from apo_kb.sensing.association import expected_events, face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import Trial, rigid_bodies
+
+    s = plan(kb, "peg_in_hole_r5")
+    assert s.geometry is not None and s.chosen is not None
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    expected = expected_events(sim, s.chosen, s.features, tolerances)
+    fits = feature_errors(s.chosen, context(s, sensor))
+    t = Trial(s, sim, np.random.default_rng(3), tolerances, True, fits)
+    seen = t.observe(s.chosen, expected)
+
+    def state() -> list[object]:
+        return [
+            t.t_manip.tolist(),
+            t.r_manip,
+            t.commanded.tolist(),
+            {k: (m.tolist(), c.tolist()) for k, (m, c) in t.beliefs.items()},
+            {k: (m.tolist(), c.tolist()) for k, (m, c) in t.errors.items()},
+        ]
+
+    before = state()
+    t.inserted_after(seen.estimate)
+    assert state() == before
