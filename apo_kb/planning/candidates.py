@@ -418,12 +418,15 @@ def _step_probes(
         into = np.where(towards * face_sign > 0, 1.0, -1.0)
         step = step * (into if into_face else -into)[:, None]
         starts, weights = _along_starts(check, keep)
-        for start in starts:  # probe by probe, each over every sample
-            for whole in range(steps):
-                for fraction in fractions:
-                    origins.append(s.origins[keep])
-                    targets.append(start + (whole + fraction) * step)
-                    cameras.append(s.origins[keep] + (p.camera - p.origin))
+        # probes (starts, steps and fractions, samples): whole steps first, then fractions
+        offsets = (np.arange(steps)[:, None] + fractions[None, :]).ravel()
+        probes = starts[:, None] + offsets[None, :, None, None] * step[None, None]
+        shape = probes.shape
+        origins.append(np.broadcast_to(s.origins[keep], shape).reshape(-1, 3))
+        targets.append(probes.reshape(-1, 3))
+        cameras.append(
+            np.broadcast_to(s.origins[keep] + (p.camera - p.origin), shape).reshape(-1, 3)
+        )
         owners.append((check, keep, step, tolerance, weights))
     if not origins:
         return []
@@ -566,7 +569,9 @@ def _misreads(
     )
     for check, keep, step, level, tolerance, weights in probed:
         shift = np.einsum("ij,ij->i", step, check.samples.measures[keep])
-        moves = np.stack([pixel_moves(at, tolerance, subrays) for at in level])
+        k, steps, probes, n = level.shape  # each start's probes as samples of their own
+        flat = level.transpose(1, 2, 0, 3).reshape(steps, probes, k * n)
+        moves = pixel_moves(flat, tolerance, subrays).reshape(probes, k, n).transpose(1, 0, 2)
         lost = np.isnan(moves)  # (starts, fractions, samples)
         kept = np.einsum("ki,ki->i", weights, (~lost).mean(axis=1))
         total = np.einsum("ki,ki->i", weights, np.where(lost, 0.0, moves).mean(axis=1))
