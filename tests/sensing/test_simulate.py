@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -224,17 +225,9 @@ def test_a_split_run_adds_up_to_one_run(kb: KnowledgeBase) -> None:
 def test_the_loop_looks_for_the_moved_object_where_it_was_sent(kb: KnowledgeBase) -> None:
     """After a correction, the manipulated object's features (and their expected edge
     events) are where the command put them; the environment's stay."""
-    from apo_kb.planning.strategy import plan
-    from apo_kb.sensing.association import expected_events, face_tolerances
-    from apo_kb.sensing.simulate import simulated_sensor
-    from apo_kb.sensing.trial import Trial, rigid_bodies
+    from apo_kb.sensing.trial import Trial
 
-    s = plan(kb, "peg_in_hole_r5")
-    assert s.geometry is not None and s.chosen is not None
-    sensor = kb.sensors[s.instance.sensor].value
-    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
-    expected = expected_events(sim, s.chosen, s.features, tolerances)
+    s, _, sim, tolerances, expected = _planned_scan(kb, "peg_in_hole_r5")
     t = Trial(s, sim, np.random.default_rng(0), tolerances)
     assert t._where_commanded(expected) == (s.features, expected)
     t.move(np.array([0.2, -0.1]))
@@ -257,17 +250,10 @@ def test_the_loops_first_look_expects_what_the_plan_predicts(
     look again) is the plan's: over trials, its mean and spread after the correcting move
     are the prediction's (which also averages over the fits' claims, drawn per trial)."""
     from apo_kb.planning.evaluation import feature_errors, predict
-    from apo_kb.planning.strategy import context, plan
-    from apo_kb.sensing.association import expected_events, face_tolerances
-    from apo_kb.sensing.simulate import simulated_sensor
-    from apo_kb.sensing.trial import Trial, rigid_bodies
+    from apo_kb.planning.strategy import context
+    from apo_kb.sensing.trial import Trial
 
-    s = plan(kb, instance)
-    assert s.geometry is not None and s.chosen is not None
-    sensor = kb.sensors[s.instance.sensor].value
-    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
-    expected = expected_events(sim, s.chosen, s.features, tolerances)
+    s, sensor, sim, tolerances, expected = _planned_scan(kb, instance)
     ctx = context(s, sensor)
     fits = feature_errors(s.chosen, ctx)
     predicted = predict(s.chosen, ctx)
@@ -289,17 +275,11 @@ def test_trying_the_single_shot_leaves_the_trial_as_it_was(kb: KnowledgeBase) ->
     restoring everything the loop goes on from (the beliefs, the errors the plan expects
     of them, the commands and the truth), but for the generator."""
     from apo_kb.planning.evaluation import feature_errors
-    from apo_kb.planning.strategy import context, plan
-    from apo_kb.sensing.association import expected_events, face_tolerances
-    from apo_kb.sensing.simulate import simulated_sensor
-    from apo_kb.sensing.trial import Trial, rigid_bodies
+    from apo_kb.planning.strategy import context
+    from apo_kb.sensing.trial import Trial
 
-    s = plan(kb, "peg_in_hole_r5")
-    assert s.geometry is not None and s.chosen is not None
-    sensor = kb.sensors[s.instance.sensor].value
-    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
-    expected = expected_events(sim, s.chosen, s.features, tolerances)
+    s, sensor, sim, tolerances, expected = _planned_scan(kb, "peg_in_hole_r5")
+    assert s.chosen is not None
     fits = feature_errors(s.chosen, context(s, sensor))
     t = Trial(s, sim, np.random.default_rng(3), tolerances, True, fits)
     seen = t.observe(s.chosen, expected)
@@ -316,3 +296,20 @@ def test_trying_the_single_shot_leaves_the_trial_as_it_was(kb: KnowledgeBase) ->
     before = state()
     t.inserted_after(seen.estimate)
     assert state() == before
+
+
+def _planned_scan(kb: KnowledgeBase, instance: str) -> tuple[Any, Any, Any, dict[str, float], Any]:
+    """An instance planned, with its sensor, the simulated sensor, the edges' face
+    tolerances and the chosen pose's expected edge events."""
+    from apo_kb.planning.strategy import plan
+    from apo_kb.sensing.association import expected_events, face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import rigid_bodies
+
+    s = plan(kb, instance)
+    assert s.geometry is not None and s.chosen is not None
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    expected = expected_events(sim, s.chosen, s.features, tolerances)
+    return s, sensor, sim, tolerances, expected
