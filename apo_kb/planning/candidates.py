@@ -684,7 +684,8 @@ def candidates(
     own: Mapping[str, float] | None = None,
     errors: tuple[Errors, Errors] = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
     tolerances: Mapping[str, float] | None = None,
-    manipulated: str | None = None,
+    *,
+    manipulated: str,
 ) -> list[Candidate]:
     """Every candidate pose of the feasible set, checked (the functions named are in
     :mod:`apo_kb.sensor_geometry.features`).  ``reach`` is how far the objects may move

@@ -344,7 +344,7 @@ def _evaluate(strategy: Strategy, sensor: Sensor, geometry: SceneGeometry) -> St
                 strategy.lever_mm,
                 sensor.noise_at(0.5 * sum(strategy.feasible.standoff_mm)),
             ),
-            op.manipulated,
+            manipulated=op.manipulated,
         )
         strategy.warnings = geometry.warnings
     except SceneGeometryError as error:
