@@ -46,35 +46,44 @@ Example:
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Iterator
-from dataclasses import dataclass, field
-from fractions import Fraction
-from typing import Literal
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from apo_kb.contact import ContactAnalysis, analyse, analyse_batch
 from apo_kb.contact.rotation import rotation_rates
-from apo_kb.contact.subspace import exact_row_space
 from apo_kb.contact.vectors import exact_integer_rows, unit_rows
 from apo_kb.tolerance import TOL
-from apo_kb.transitions.vision import VisionNeed, classify, observe_basis, rotation_observed
+from apo_kb.transitions.choices import (
+    MAX_CHOICES,
+    Block,
+    Candidate,
+    Choices,
+    Shape,
+    choice_order,
+    shape_of,
+)
+from apo_kb.transitions.enumeration import (
+    DIRECTIONS,
+    MOTIONS,
+    Config,
+    Enumeration,
+    Motion,
+    Pairs,
+    Realisations,
+    StateKey,
+    state_key,
+)
+from apo_kb.transitions.masks import Grown, MaskIndex
+from apo_kb.transitions.vision import VisionNeed, classify, observe_basis
 from apo_kb.transitions.vocabulary import Element, Vocabulary
 
-__all__ = [
-    "RULE_SETS",
-    "Enumeration",
-    "Motion",
-    "Realisation",
-    "Rules",
-    "enumerate_transitions",
-    "state_key",
-]
+__all__ = ["RULE_SETS", "Rules", "enumerate_transitions"]
 
 FloatArray = NDArray[np.float64]
-Config = frozenset[str]
-StateKey = tuple[int, ...]
+IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
 
 
 @dataclass(frozen=True)
@@ -130,87 +139,6 @@ RULE_SETS: dict[str, Rules] = {
 """Named rule sets; ``physical`` is the default and the one the docs defend."""
 
 
-@dataclass(frozen=True)
-class Motion:
-    """The one motion of an operation."""
-
-    kind: Literal["translation", "rotation"]
-    """Translation along ``direction``, or rotation about the vertical axis."""
-
-    direction: tuple[int, int, int] = (0, 0, 0)
-    """For a translation: the direction, entries in {-1, 0, 1}."""
-
-    sense: int = 0
-    """For a rotation: +1 (counter-clockwise seen from above) or -1."""
-
-    def __str__(self) -> str:
-        if self.kind == "rotation":
-            return f"rotate {'+' if self.sense > 0 else '-'}"
-        return "translate (" + ", ".join(f"{v:+d}" if v else "0" for v in self.direction) + ")"
-
-
-@dataclass(frozen=True)
-class Realisation:
-    """One way an operation realises a transition."""
-
-    initial: Config
-    """Element ids in contact before."""
-
-    final: Config
-    """Element ids in contact after."""
-
-    motion: Motion
-    """The motion."""
-
-    stop: str | None
-    """The element that stopped the motion, if any."""
-
-    entries: tuple[str, ...]
-    """Elements that slid into contact."""
-
-
-@dataclass
-class Enumeration:
-    """Every realisation found, with the analyses of the configurations involved."""
-
-    vocabulary: Vocabulary
-    """The elements combined."""
-
-    rules: Rules
-    """The rules applied."""
-
-    configurations: list[Config]
-    """Every valid configuration of the vocabulary (the initial states tried)."""
-
-    analyses: dict[Config, ContactAnalysis] = field(default_factory=dict)
-    """Analysis of each configuration."""
-
-    realisations: list[Realisation] = field(default_factory=list)
-    """Every (configuration, motion, new contacts) the rules allow."""
-
-    needs: dict[tuple[Config, Config], VisionNeed] = field(default_factory=dict)
-    """Vision rule per (initial, final) configuration pair."""
-
-    _states: dict[Config, StateKey] = field(default_factory=dict, repr=False)
-
-    def state(self, config: Config) -> StateKey:
-        """State key of a configuration: the triplet or the sextuplet."""
-        key = self._states.get(config)
-        if key is None:
-            key = self._states[config] = state_key(self.analyses[config], self.vocabulary.rotation)
-        return key
-
-    @property
-    def state_keys(self) -> list[StateKey]:
-        """Distinct states of the configurations, sorted."""
-        return sorted({self.state(c) for c in self.configurations}, reverse=True)
-
-
-def state_key(analysis: ContactAnalysis, rotation: bool) -> StateKey:
-    """The sextuplet when the rotation is analysed, else the translational triplet."""
-    return analysis.sextuplet if rotation else analysis.translation.triplet
-
-
 def _configurations(vocab: Vocabulary) -> list[Config]:
     free = [e.id for e in vocab.elements if e.exclusive is None]
     groups: dict[str, list[str]] = {}
@@ -228,20 +156,14 @@ def _direction_keys(normals: FloatArray) -> frozenset[tuple[float, ...]]:
     return frozenset(tuple(row) for row in rows.tolist())
 
 
-_DIRECTIONS = np.array(
-    [d for d in itertools.product((-1, 0, 1), repeat=3) if d != (0, 0, 0)], dtype=np.float64
-)
-
-
-def _motions(vocab: Vocabulary, rules: Rules, analysis: ContactAnalysis) -> list[Motion]:
+def _motions(vocab: Vocabulary, rules: Rules, analysis: ContactAnalysis) -> list[int]:
+    """Numbers (in :data:`MOTIONS`) of the motions that keep a configuration's contacts."""
     t = analysis.translation
     eps = 0.0 if t.exact else TOL.zero
-    kept = (np.abs(t.working_normals @ _DIRECTIONS.T) <= eps).all(axis=0)
-    motions = [
-        Motion("translation", (int(d[0]), int(d[1]), int(d[2]))) for d in _DIRECTIONS[kept].tolist()
-    ]
+    kept = (np.abs(t.working_normals @ DIRECTIONS.T) <= eps).all(axis=0)
+    motions: list[int] = np.flatnonzero(kept).tolist()
     if vocab.rotation and rules.rotational_motions and analysis.rotation.kind == "maintaining":
-        motions += [Motion("rotation", sense=1), Motion("rotation", sense=-1)]
+        motions += [len(DIRECTIONS), len(DIRECTIONS) + 1]
     return motions
 
 
@@ -285,58 +207,6 @@ class _Reach:
     AWAY, STOP, ENTRY = range(3)
 
 
-@dataclass
-class _Index:
-    """Configurations, elements and contact directions as bit masks, for the rules' set tests."""
-
-    vocab: Vocabulary
-    configs: list[Config]
-    bit: dict[str, int]
-    """Element id → its bit."""
-    number: dict[int, int] = field(default_factory=dict)
-    """Configuration mask → its position in :attr:`configs`."""
-    directions: dict[tuple[float, ...], int] = field(default_factory=dict)
-    """Contact direction (integer row, or rounded unit row) → its bit."""
-    spans: dict[int, int] = field(default_factory=dict)
-    """Mask of integer directions → number of the subspace they span."""
-    subspaces: dict[tuple[tuple[Fraction, ...], ...], int] = field(default_factory=dict)
-    """Subspace (its exact row echelon form) → its number."""
-    elements: dict[str, tuple[bool, int]] = field(default_factory=dict)
-    """Element id → whether its normals are exact, and their direction bits."""
-
-    @classmethod
-    def of(cls, vocab: Vocabulary, configs: list[Config]) -> _Index:
-        index = cls(vocab, configs, {e.id: 1 << i for i, e in enumerate(vocab.elements)})
-        index.number = {index.mask(c): i for i, c in enumerate(configs)}
-        return index
-
-    def element_keys(self, element_id: str) -> tuple[bool, int]:
-        """Whether an element's normals have exact integer rows, and their bits if so."""
-        if element_id not in self.elements:
-            normals = self.vocab.by_id[element_id].normals
-            rows = exact_integer_rows(normals, TOL.exact_max_translation)
-            bits = self.direction_bits(map(tuple, rows.tolist())) if rows is not None else 0
-            self.elements[element_id] = (rows is not None, bits)
-        return self.elements[element_id]
-
-    def mask(self, ids: frozenset[str]) -> int:
-        return sum(self.bit[i] for i in ids)
-
-    def direction_bits(self, keys: Iterable[tuple[float, ...]]) -> int:
-        bits = 0
-        for key in keys:
-            bits |= 1 << self.directions.setdefault(key, len(self.directions))
-        return bits
-
-    def span(self, bits: int) -> int:
-        """A number for the subspace that integer directions span: equal for equal subspaces."""
-        if bits not in self.spans:
-            rows = sorted(d for d, bit in self.directions.items() if bits >> bit & 1)
-            form = exact_row_space(rows)
-            self.spans[bits] = self.subspaces.setdefault(form, len(self.subspaces))
-        return self.spans[bits]
-
-
 def _config_arrays(vocab: Vocabulary, config: Config) -> tuple[FloatArray, FloatArray]:
     """Points and normals of a configuration, in the order of :meth:`Vocabulary.contact_set`."""
     chosen = [vocab.by_id[i] for i in sorted(config)]
@@ -349,56 +219,98 @@ def enumerate_transitions(vocab: Vocabulary, rules: Rules | None = None) -> Enum
     """Apply the rules to every configuration of ``vocab`` and every allowed motion.
 
     All configurations are analysed at once (:func:`~apo_kb.contact.analyse_batch`);
-    the rules' set tests are bit operations on masks of elements and directions.
+    the rules' set tests are bit operations on masks of elements and directions, made
+    on all the choices of new contacts of one motion at once.
     """
-    rules = rules or RULE_SETS["physical"]
-    configs = _configurations(vocab)
-    result = Enumeration(vocab, rules, configs)
-    arrays = [_config_arrays(vocab, c) for c in configs]
-    batch = analyse_batch(
-        [p for p, _ in arrays], [n for _, n in arrays], vocab.rotation_axis, vocab.reference_point
-    )
-    result.analyses = {config: batch[i] for i, config in enumerate(configs)}
-    index = _Index.of(vocab, configs)
-    state_ids: dict[StateKey, int] = {}
-    states = [
-        state_ids.setdefault(tuple(int(v) for v in row), len(state_ids))
-        for row in (batch.sextuplets if vocab.rotation else batch.sextuplets[:, :3]).tolist()
-    ]
-    kept = [
-        _kept_bits(index, config, normals)
-        for config, (_, normals) in zip(configs, arrays, strict=True)
-    ]
-    held: list[int | None] = [None] * len(configs)
-    reach: dict[tuple[str, frozenset[str], Motion], tuple[int, int]] = {}
-    observe: dict[tuple[int, int], FloatArray] = {}  # L_initial ∩ K_final by subspaces
+    walk = _Walk(vocab, rules or RULE_SETS["physical"])
+    start = 0
+    while start < len(walk.index.configs):  # again for final configurations found new
+        end = len(walk.index.configs)
+        walk.round(range(start, end))
+        start = end
+    return walk.result()
 
-    def number(config: Config) -> int:
+
+class _Walk:
+    """The rules applied to one configuration after another; realisations kept as arrays."""
+
+    def __init__(self, vocab: Vocabulary, rules: Rules) -> None:
+        self.vocab, self.rules = vocab, rules
+        configurations = _configurations(vocab)
+        arrays = [_config_arrays(vocab, c) for c in configurations]
+        batch = analyse_batch(
+            [p for p, _ in arrays],
+            [n for _, n in arrays],
+            vocab.rotation_axis,
+            vocab.reference_point,
+        )
+        self.analyses = {c: batch[i] for i, c in enumerate(configurations)}
+        self.index = MaskIndex.of(vocab, configurations)
+        keys = batch.sextuplets if vocab.rotation else batch.sextuplets[:, :3]
+        self.state_ids: dict[StateKey, int] = {}
+        self.states = Grown(
+            self.state_ids.setdefault(tuple(row), len(self.state_ids)) for row in keys.tolist()
+        )
+        self.rotating = Grown(batch.sextuplets[:, 3].tolist())  # rotation maintaining
+        self.constrained = Grown(batch.sextuplets[:, 5].tolist())  # rotation constraining
+        self.exact = Grown(int(self.analyses[c].translation.exact) for c in configurations)
+        self.kept = Grown(
+            _kept_bits(self.index, c, n) for c, (_, n) in zip(configurations, arrays, strict=True)
+        )
+        unknown = [-1] * len(configurations)
+        self.held = Grown(unknown)  # bits of the implicit directions (-1: not yet)
+        self.span_of = Grown(unknown)  # number of the subspace K (-1: not yet)
+        self.kept_span_of = Grown(unknown)  # number of the span of its normals (-1: not yet)
+        self.masks = Grown(self.index.mask(c) for c in configurations)
+        self.order = np.argsort(self.masks.values, kind="stable")
+        self.sorted_masks = self.masks.values[self.order]
+        self.reach: dict[tuple[int, frozenset[str], int], tuple[int, Candidate]] = {}
+        self.patterns: dict[Shape, tuple[IntArray, BoolArray]] = {}
+        self.observed: list[FloatArray | VisionNeed] = []
+        self.bases: dict[tuple[int, int], int] = {}  # (span L_initial⊥, span K_final) → basis
+        self.dims = Grown()  # per entry of observed: its dimension
+        self.pairs = [Grown() for _ in range(4)]  # initial, final, dimension, rotation
+        self.basis_of = Grown()
+        self.rows: list[list[IntArray]] = [[] for _ in range(6)]
+
+    def number(self, config: Config) -> int:
+        """The number of a final configuration that is not one of the vocabulary's."""
+        index = self.index
         mask = index.mask(config)
-        if mask not in index.number:  # not a configuration of the vocabulary
+        if mask not in index.number:
             index.number[mask] = len(index.configs)
             index.configs.append(config)
-            analysis = result.analyses[config] = analyse(vocab.contact_set(config))
-            key = state_key(analysis, vocab.rotation)
-            states.append(state_ids.setdefault(key, len(state_ids)))
-            kept.append(_kept_bits(index, config, _config_arrays(vocab, config)[1]))
-            held.append(None)
+            analysis = self.analyses[config] = analyse(self.vocab.contact_set(config))
+            key = state_key(analysis, self.vocab.rotation)
+            self.states.append(self.state_ids.setdefault(key, len(self.state_ids)))
+            self.rotating.append(analysis.rotation.triplet[0])
+            self.constrained.append(analysis.rotation.triplet[2])
+            self.exact.append(int(analysis.translation.exact))
+            self.kept.append(_kept_bits(index, config, _config_arrays(self.vocab, config)[1]))
+            self.masks.append(mask)
+            for unknown in (self.held, self.span_of, self.kept_span_of):
+                unknown.append(-1)
         return index.number[mask]
 
-    def implicit_bits(i: int) -> int:
-        bits = held[i]
-        if bits is None:
-            t = result.analyses[index.configs[i]].translation
+    def implicit_bits(self, f: int) -> int:
+        """Bits of the implicit-equality directions of configuration ``f`` (rule H)."""
+        bits = int(self.held.array[f])
+        if bits < 0:
+            t = self.analyses[self.index.configs[f]].translation
             rows = t.working_normals[t.implicit]
             keys = map(tuple, rows.tolist()) if t.exact else _direction_keys(rows)
-            bits = held[i] = index.direction_bits(keys)
+            bits = self.index.direction_bits(keys)
+            self.held.array[f] = bits
         return bits
 
-    def element_reach(element: Element, config: Config, motion: Motion) -> tuple[int, int]:
-        key = (element.id, element.supersedes & config, motion)
-        if key not in reach:
-            points, normals = _new_rows(vocab, element, config)
-            rates, eps = _rates(vocab, points, normals, motion)
+    def element_reach(
+        self, number: int, element: Element, replaces: frozenset[str], motion: int
+    ) -> tuple[int, Candidate]:
+        """What ``motion`` does to the element (rule P), where it replaces ``replaces``."""
+        key = (number, replaces, motion)
+        if key not in self.reach:
+            points, normals = _new_rows(self.vocab, element, replaces)
+            rates, eps = _rates(self.vocab, points, normals, MOTIONS[motion])
             kind = (
                 _Reach.AWAY
                 if (rates > eps).any()  # rule P
@@ -406,73 +318,206 @@ def enumerate_transitions(vocab: Vocabulary, rules: Rules | None = None) -> Enum
                 if (rates < -eps).any()
                 else _Reach.ENTRY
             )
-            reach[key] = (kind, index.direction_bits(_direction_keys(normals)))
-        return reach[key]
+            keys = self.index.direction_bits(_direction_keys(normals))
+            self.reach[key] = (kind, Candidate(element, number, self.index.mask(replaces), keys))
+        return self.reach[key]
 
-    def need(i: int, f: int) -> VisionNeed:
-        before, after = result.analyses[index.configs[i]], result.analyses[index.configs[f]]
-        if not (before.translation.exact and after.translation.exact):
-            return classify(before, after, with_rotation=vocab.rotation)
-        key = (index.span(kept[i]), index.span(implicit_bits(f)))  # L_initial⊥, K_final
-        if key not in observe:
-            observe[key] = observe_basis(before, after)
-        rotation = rotation_observed(before, after, vocab.rotation)
-        return VisionNeed(before, after, observe[key], rotation, vocab.rotation)
+    def round(self, initials: range) -> None:
+        """Every realisation from the configurations ``initials``, all choices at once."""
+        choices = self.choices_of(initials)
+        finals = self.finals(
+            (self.masks.array[choices.initial] & ~choices.replaced) | choices.added
+        )
+        states = self.states.array
+        ok = states[finals] != states[choices.initial]  # rule N: the state must change
+        if self.rules.held_entries:  # rule H: each slid-in direction is held or kept
+            held = self.implicit(finals) | self.kept.array[choices.initial]
+            ok &= (choices.keys & ~held) == 0
+        rows = np.flatnonzero(ok)
+        initial, finals = choices.initial[rows], finals[rows]
+        pairs = self.pair_numbers(initial, finals)
+        columns = (initial, finals, choices.motion[rows], choices.stop[rows], choices.entries[rows])
+        for column, values in zip(self.rows, (*columns, pairs), strict=True):
+            column.append(values)
 
-    for i, config in enumerate(configs):
-        mask = index.mask(config)
-        used = {vocab.by_id[e].exclusive for e in config} - {None}
-        for motion in _motions(vocab, rules, result.analyses[config]):
-            stops: list[_Candidate] = []
-            entries: list[_Candidate] = []
-            for element in vocab.elements:
-                if element.id in config:
-                    continue
-                replaces = element.supersedes & config
-                if element.exclusive in used and not replaces:
-                    continue
-                if motion.kind == "rotation" and element.revolution:
-                    continue  # rule R
-                kind, keys = element_reach(element, config, motion)
-                if kind != _Reach.AWAY:
-                    bit, replaced_mask = index.bit[element.id], index.mask(replaces)
-                    candidate = _Candidate(element, element.id, bit, replaced_mask, keys)
-                    (stops if kind == _Reach.STOP else entries).append(candidate)
-            for stop, chosen in _choices(rules, stops, entries):
-                new = (stop, *chosen) if stop is not None else chosen
-                added = replaced = keys = 0
-                for c in new:
-                    added |= c.bit
-                    replaced |= c.replaces
-                for c in chosen:
-                    keys |= c.keys
-                final_mask = (mask & ~replaced) | added
-                f = index.number.get(final_mask)
-                if f is None:
-                    f = number(
-                        (config - _ids(vocab, replaced, index)) | {c.element.id for c in new}
-                    )
-                if states[f] == states[i]:
-                    continue  # rule N: the state must change
-                if rules.held_entries and keys & ~(implicit_bits(f) | kept[i]):
-                    continue  # rule H: each slid-in direction is held or kept
-                final = index.configs[f]
-                pair = (config, final)
-                if pair not in result.needs:
-                    result.needs[pair] = need(i, f)
-                result.realisations.append(
-                    Realisation(
-                        config,
-                        final,
-                        motion,
-                        stop.id if stop is not None else None,
-                        tuple([c.id for c in chosen]),
-                    )
-                )
-    return result
+    def choices_of(self, initials: range) -> Choices:
+        """Every (configuration, motion, choice of new contacts) from ``initials``, in the
+        order configuration, motion, choice; the choices of equal shape made at once."""
+        vocab, index = self.vocab, self.index
+        shapes: dict[Shape, list[Block]] = {}
+        block = 0
+        for i in initials:
+            config = index.configs[i]
+            used = {vocab.by_id[e].exclusive for e in config} - {None}
+            eligible = [  # not in contact, and its surface free unless it replaces a contact
+                (number, element, element.supersedes & config)
+                for number, element in enumerate(vocab.elements)
+                if element.id not in config
+                and (element.exclusive not in used or element.supersedes & config)
+            ]
+            for motion in _motions(vocab, self.rules, self.analyses[config]):
+                rotation = MOTIONS[motion].kind == "rotation"
+                stops: list[Candidate] = []
+                entries: list[Candidate] = []
+                for number, element, replaces in eligible:
+                    if rotation and element.revolution:
+                        continue  # rule R
+                    kind, candidate = self.element_reach(number, element, replaces, motion)
+                    if kind == _Reach.STOP:
+                        stops.append(candidate)
+                    elif kind == _Reach.ENTRY:
+                        entries.append(candidate)
+                shape = shape_of(stops, entries)
+                shapes.setdefault(shape, []).append((block, i, motion, [*stops, *entries]))
+                block += 1
+        parts = [self.shaped(shape, blocks) for shape, blocks in shapes.items()]
+        parts = [p for p in parts if len(p.initial)]
+        if not parts:
+            return Choices(*(np.zeros(0, np.int64) for _ in Choices._fields))
+        joined = Choices(*(np.concatenate(column) for column in zip(*parts, strict=True)))
+        order = np.argsort(joined.sequence, kind="stable")
+        return Choices(*(column[order] for column in joined))
+
+    def shaped(self, shape: Shape, blocks: list[tuple[int, int, int, list[Candidate]]]) -> Choices:
+        """The choices of blocks (configuration and motion) whose candidates have one shape."""
+        stop_of, member = self.choice_pattern(shape)
+        stops = len(shape[0])
+        table = np.array(
+            [[(1 << c.number, c.replaces, c.keys, c.number) for c in b[3]] for b in blocks],
+            dtype=np.int64,
+        ).reshape(len(blocks), stops + member.shape[1], 4)
+        none = np.array([[[0, 0, 0, -1]]] * len(blocks), dtype=np.int64)
+        stop = np.concatenate([table[:, :stops], none], axis=1)[:, stop_of]  # (block, choice, 4)
+        entry = np.where(member[None, :, :, None], table[:, None, stops:], 0)
+        ored = np.bitwise_or.reduce(entry, axis=2) if entry.shape[2] else np.zeros_like(stop)
+        heads = np.array([b[:3] for b in blocks], dtype=np.int64)
+        count = len(stop_of)
+        return Choices(
+            np.repeat(heads[:, 1], count),
+            np.repeat(heads[:, 2], count),
+            stop[:, :, 3].ravel(),
+            ored[:, :, 0].ravel(),
+            (stop[:, :, 0] | ored[:, :, 0]).ravel(),
+            (stop[:, :, 1] | ored[:, :, 1]).ravel(),
+            ored[:, :, 2].ravel(),
+            (heads[:, :1] * MAX_CHOICES + np.arange(count)).ravel(),
+        )
+
+    def choice_pattern(self, shape: Shape) -> tuple[IntArray, BoolArray]:
+        """The choices rules S and X allow for candidates of this shape, in :func:`_choices`'
+        order: per choice, its stop's position (-1: none) and which entries it takes."""
+        if shape not in self.patterns:
+            stops, entries = shape
+            chosen = list(choice_order(self.rules, stops, entries))
+            if len(chosen) >= MAX_CHOICES:
+                raise ValueError(f"more than {MAX_CHOICES} choices of new contacts for a motion")
+            stop_of = np.array([s for s, _ in chosen], dtype=np.int64)
+            member = np.zeros((len(chosen), len(entries)), dtype=bool)
+            for row, (_, picked) in enumerate(chosen):
+                member[row, list(picked)] = True
+            self.patterns[shape] = (stop_of, member)
+        return self.patterns[shape]
+
+    def finals(self, masks: IntArray) -> IntArray:
+        """Numbers of the final configurations with these element masks (numbering, in
+        order, any that is not yet a configuration)."""
+        where = np.minimum(np.searchsorted(self.sorted_masks, masks), len(self.sorted_masks) - 1)
+        numbers = self.order[where]
+        for row in np.flatnonzero(self.sorted_masks[where] != masks).tolist():
+            mask = int(masks[row])
+            ids = frozenset(e.id for k, e in enumerate(self.vocab.elements) if mask >> k & 1)
+            numbers[row] = self.number(ids)
+        return numbers
+
+    def implicit(self, finals: IntArray) -> IntArray:
+        """Per final configuration, the bits of its implicit-equality directions."""
+        held = self.held.array[finals]
+        if (held < 0).any():
+            for f in np.unique(finals[held < 0]).tolist():
+                self.implicit_bits(f)
+            held = self.held.array[finals]
+        return held
+
+    def pair_numbers(self, initial: IntArray, finals: IntArray) -> IntArray:
+        """The pair number of each (initial, final), numbering the pairs in the order first
+        found (a round's initial configurations are its own: its pairs are all new)."""
+        code = initial * len(self.index.configs) + finals
+        _, first, inverse = np.unique(code, return_index=True, return_inverse=True)
+        order = np.argsort(first, kind="stable")
+        rank = np.empty(len(order), dtype=np.int64)
+        rank[order] = np.arange(len(order))
+        start = self.pairs[0].size
+        self.new_pairs(initial[first[order]], finals[first[order]])
+        numbers: IntArray = start + rank[inverse]
+        return numbers
+
+    def new_pairs(self, initial: IntArray, finals: IntArray) -> None:
+        """Apply the vision rule to the new pairs (each initial, final)."""
+        vocab, configs = self.vocab, self.index.configs
+        basis = np.empty(len(finals), dtype=np.int64)
+        rotation = np.zeros(len(finals), dtype=np.int64)
+        if vocab.rotation:  # maintaining before, constraining after
+            rotation = self.constrained.array[finals] * self.rotating.array[initial]
+        exact = (self.exact.array[finals] != 0) & (self.exact.array[initial] != 0)
+        rows = np.flatnonzero(exact)
+        if len(rows):  # L_initial ∩ K_final, one basis per pair of subspaces
+            before = self.spans(self.kept_span_of, initial[rows], implicit=False)
+            after = self.spans(self.span_of, finals[rows], implicit=True)
+            code = before * (int(after.max()) + 1) + after
+            _, first, inverse = np.unique(code, return_index=True, return_inverse=True)
+            numbers = []
+            for row in rows[first].tolist():
+                i, f = int(initial[row]), int(finals[row])
+                key = (int(self.kept_span_of.array[i]), int(self.span_of.array[f]))
+                if key not in self.bases:
+                    basis_of = observe_basis(self.analyses[configs[i]], self.analyses[configs[f]])
+                    self.bases[key] = self.observe(basis_of)
+                numbers.append(self.bases[key])
+            basis[rows] = np.array(numbers, dtype=np.int64)[inverse]
+        for row in np.flatnonzero(~exact).tolist():
+            before_analysis = self.analyses[configs[int(initial[row])]]
+            after_analysis = self.analyses[configs[int(finals[row])]]
+            need = classify(before_analysis, after_analysis, with_rotation=vocab.rotation)
+            basis[row], rotation[row] = self.observe(need), need.observe_rotation
+        pair = (initial, finals, self.dims.array[basis], rotation)
+        for column, values in zip(self.pairs, pair, strict=True):
+            column.extend(values)
+        self.basis_of.extend(basis)
+
+    def observe(self, observed: FloatArray | VisionNeed) -> int:
+        """Keep a basis of ``L_initial ∩ K_final`` (or a whole vision rule); its number."""
+        basis = observed.observe_translation if isinstance(observed, VisionNeed) else observed
+        self.observed.append(observed)
+        return self.dims.append(len(basis))
+
+    def spans(self, cache: Grown, configs: IntArray, *, implicit: bool) -> IntArray:
+        """Per configuration, the number of the subspace its contact directions span (with
+        ``implicit``: its implicit-equality directions, ``K``); exact path only."""
+        spans = cache.array[configs]
+        if (spans < 0).any():
+            for c in np.unique(configs[spans < 0]).tolist():
+                bits = self.implicit_bits(c) if implicit else int(self.kept.array[c])
+                cache.array[c] = self.index.span(bits)
+            spans = cache.array[configs]
+        return spans
+
+    def result(self) -> Enumeration:
+        rows = [np.concatenate(c) if c else np.zeros(0, np.int64) for c in self.rows]
+        pairs = [p.values.copy() for p in self.pairs]
+        return Enumeration(
+            self.vocab,
+            self.rules,
+            self.index.configs,
+            self.analyses,
+            self.states.values.copy(),
+            Realisations(*rows),
+            Pairs(pairs[0], pairs[1], pairs[2], pairs[3].astype(bool)),
+            self.observed,
+            self.basis_of.values.copy(),
+        )
 
 
-def _kept_bits(index: _Index, config: Config, normals: FloatArray) -> int:
+def _kept_bits(index: MaskIndex, config: Config, normals: FloatArray) -> int:
     """Bits of a configuration's contact directions: the union of its elements' when exact."""
     parts = [index.element_keys(e) for e in config]
     if all(exact for exact, _ in parts):
@@ -481,58 +526,3 @@ def _kept_bits(index: _Index, config: Config, normals: FloatArray) -> int:
             bits |= element_bits
         return bits
     return index.direction_bits(_direction_keys(normals))
-
-
-def _ids(vocab: Vocabulary, mask: int, index: _Index) -> frozenset[str]:
-    return frozenset(e.id for e in vocab.elements if index.bit[e.id] & mask)
-
-
-@dataclass(frozen=True)
-class _Candidate:
-    """An element one motion reaches: it stops the motion or slides into contact."""
-
-    element: Element
-    id: str
-    """The element's id."""
-    bit: int
-    """The element's bit."""
-    replaces: int
-    """Mask of the configuration's elements it supersedes."""
-    keys: int
-    """Bits of its contact directions."""
-
-
-def _choices(
-    rules: Rules, stops: list[_Candidate], entries: list[_Candidate]
-) -> Iterator[tuple[_Candidate | None, tuple[_Candidate, ...]]]:
-    """The (stop, slid-in entries) choices rules S and X allow, in a fixed order.
-
-    Without a stop: every non-empty set of entries with at most one per surface
-    (rule X), by size and then in the order of the entries.  Then each stop
-    alone, or with entries when the rule set allows both.
-    """
-    for stop in [None, *stops] if rules.max_stops >= 1 else [None]:
-        if stop is not None and not rules.stop_with_entries:
-            if rules.max_new is None or rules.max_new >= 1:
-                yield stop, ()
-            continue
-        taken = {stop.element.exclusive} - {None} if stop is not None else set()
-        free = [i for i, c in enumerate(entries) if c.element.exclusive not in taken]
-        combos = _one_per_surface(entries, free)
-        combos.sort()
-        combos.sort(key=len)  # stable: by size, then in the order of the entries
-        for chosen in combos:
-            size = len(chosen) + (stop is not None)
-            if size == 0 or (rules.max_new is not None and size > rules.max_new):
-                continue
-            yield stop, tuple([entries[i] for i in chosen])
-
-
-def _one_per_surface(entries: list[_Candidate], indices: list[int]) -> list[tuple[int, ...]]:
-    """Every subset of ``indices`` with at most one entry per exclusive surface (rule X)."""
-    surfaces: dict[object, list[int]] = {}
-    for i in indices:
-        tag = entries[i].element.exclusive
-        surfaces.setdefault(tag if tag is not None else ("free", i), []).append(i)
-    options = [[(), *((i,) for i in members)] for members in surfaces.values()]
-    return [tuple(sorted(itertools.chain(*combo))) for combo in itertools.product(*options)]

@@ -22,13 +22,17 @@ import io
 import json
 from collections import defaultdict
 from dataclasses import dataclass
-from typing import Any
+from functools import cached_property
+from typing import TYPE_CHECKING, Any
 
-import networkx as nx
+import numpy as np
 
-from apo_kb.transitions.enumerate import Enumeration, Realisation, StateKey
+from apo_kb.transitions.enumeration import MOTIONS, Enumeration, Motion, Realisation, StateKey
 from apo_kb.transitions.groups import GroupKey, GroupNames, group_key
 from apo_kb.transitions.vision import VisionNeed
+
+if TYPE_CHECKING:
+    import networkx as nx
 
 __all__ = ["TransitionCase", "TransitionTable", "transition_table"]
 
@@ -83,8 +87,30 @@ class TransitionTable:
     cases: list[TransitionCase]
     """Every case, sorted by initial and final state."""
 
-    graph: nx.MultiDiGraph
-    """States and cases as a networkx multigraph."""
+    names: GroupNames
+    """The group letters, for the graph's edges."""
+
+    @cached_property
+    def graph(self) -> nx.MultiDiGraph:
+        """States and cases as a networkx multigraph (built when first read)."""
+        import networkx as nx
+
+        e = self.enumeration
+        graph = nx.MultiDiGraph(analysis=e.vocabulary.name, rules=e.rules.name)
+        for state in e.state_keys:
+            graph.add_node(_label(state), state=json.dumps(list(state)))
+        for c in self.cases:
+            graph.add_edge(
+                _label(c.initial),
+                _label(c.final),
+                needs_vision=c.needs_vision,
+                observe_translations=c.observe_translations,
+                observe_rotation=c.observe_rotation,
+                group=self.names.name(c.group) or "",
+                realisations=c.realisations,
+                example=f"{sorted(c.example.initial)} {c.example.motion}",
+            )
+        return graph
 
     @property
     def pairs(self) -> list[tuple[StateKey, StateKey]]:
@@ -155,71 +181,81 @@ class TransitionTable:
 
     def node_link(self) -> str:
         """The graph as node-link JSON."""
+        import networkx as nx
+
         data = nx.node_link_data(self.graph, edges="edges")
         return json.dumps(data, indent=1, sort_keys=True)
 
     def graphml(self) -> str:
         """The graph as a GraphML document."""
+        import networkx as nx
+
         buffer = io.BytesIO()
         nx.write_graphml(self.graph, buffer)
         return buffer.getvalue().decode("utf-8")
 
 
 def transition_table(enumeration: Enumeration, names: GroupNames | None = None) -> TransitionTable:
-    """Collect an enumeration's realisations into cases, and build the graph."""
+    """Collect an enumeration's realisations into cases (on its arrays, all at once)."""
     names = names or GroupNames({})
-    buckets: dict[tuple[StateKey, StateKey, int, bool], list[Realisation]] = defaultdict(list)
-    for r in enumeration.realisations:
-        need = enumeration.needs[(r.initial, r.final)]
-        key = (
-            enumeration.state(r.initial),
-            enumeration.state(r.final),
-            len(need.observe_translation),
-            need.observe_rotation,
+    e, rows = enumeration, enumeration.columns
+    pairs, states = e.pairs, e.states
+    dims = pairs.translations[rows.pair]
+    rotation = pairs.rotation[rows.pair].astype(np.int64)
+    count = int(states.max()) + 1 if len(states) else 1
+    code = ((states[rows.initial] * count + states[rows.final]) * 4 + dims) * 2 + rotation
+    _, case_of, realisations = np.unique(code, return_inverse=True, return_counts=True)
+    sizes = np.array([len(c) for c in e.configurations], dtype=np.int64)
+    spelled = [str(sorted(c)) for c in e.configurations]
+    spelling = np.empty(len(spelled), dtype=np.int64)
+    spelling[sorted(range(len(spelled)), key=spelled.__getitem__)] = np.arange(len(spelled))
+    order = np.lexsort(  # per case, the simplest realisation (_simplicity), first found on ties
+        (
+            np.arange(len(code)),
+            spelling[rows.final],
+            _MOTION_RANKS[rows.motion],
+            sizes[rows.final],
+            sizes[rows.initial],
+            case_of,
         )
-        buckets[key].append(r)
+    )
+    ordered = case_of[order]
+    examples = order[np.r_[True, ordered[1:] != ordered[:-1]]] if len(order) else order
     cases = []
-    for (initial, final, dims, rotation), realisations in sorted(buckets.items(), reverse=True):
-        ranked = [(_simplicity_rank(r), r) for r in realisations]
-        simplest = min(rank for rank, _ in ranked)
-        example = min((r for rank, r in ranked if rank == simplest), key=_simplicity)
-        need = enumeration.needs[(example.initial, example.final)]
+    for k, row in enumerate(examples.tolist()):
+        example = e.realisation(row)
+        need = e.need(int(rows.pair[row]))
         cases.append(
             TransitionCase(
-                initial, final, dims, rotation, group_key(need), len(realisations), example, need
+                e.state(example.initial),
+                e.state(example.final),
+                int(dims[row]),
+                bool(rotation[row]),
+                group_key(need),
+                int(realisations[k]),
+                example,
+                need,
             )
         )
-    graph = nx.MultiDiGraph(analysis=enumeration.vocabulary.name, rules=enumeration.rules.name)
-    for state in enumeration.state_keys:
-        graph.add_node(_label(state), state=json.dumps(list(state)))
-    for c in cases:
-        graph.add_edge(
-            _label(c.initial),
-            _label(c.final),
-            needs_vision=c.needs_vision,
-            observe_translations=c.observe_translations,
-            observe_rotation=c.observe_rotation,
-            group=names.name(c.group) or "",
-            realisations=c.realisations,
-            example=f"{sorted(c.example.initial)} {c.example.motion}",
-        )
-    return TransitionTable(enumeration, cases, graph)
+    cases.sort(
+        key=lambda c: (c.initial, c.final, c.observe_translations, c.observe_rotation),
+        reverse=True,
+    )
+    return TransitionTable(enumeration, cases, names)
 
 
 _AXIS_MOTIONS = [(0, 0, -1), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1)]
 
 
-def _simplicity(r: Realisation) -> tuple[int, int, int, str]:
-    """Prefer few contacts, then insertion downwards or along an axis, rotations, the rest."""
-    return (*_simplicity_rank(r), str(sorted(r.final)))
+def _simplicity_rank(motion: Motion) -> int:
+    """Prefer insertion downwards or along an axis, then rotations, then the rest."""
+    if motion.kind == "rotation":
+        return len(_AXIS_MOTIONS) + (0 if motion.sense > 0 else 1)
+    if motion.direction in _AXIS_MOTIONS:
+        return _AXIS_MOTIONS.index(motion.direction)
+    return len(_AXIS_MOTIONS) + 2
 
 
-def _simplicity_rank(r: Realisation) -> tuple[int, int, int]:
-    """:func:`_simplicity` without its last tie-break (the one that is costly to compute)."""
-    if r.motion.kind == "rotation":
-        motion = len(_AXIS_MOTIONS) + (0 if r.motion.sense > 0 else 1)
-    elif r.motion.direction in _AXIS_MOTIONS:
-        motion = _AXIS_MOTIONS.index(r.motion.direction)
-    else:
-        motion = len(_AXIS_MOTIONS) + 2
-    return (len(r.initial), len(r.final), motion)
+_MOTION_RANKS = np.array([_simplicity_rank(m) for m in MOTIONS], dtype=np.int64)
+"""Per motion of :data:`MOTIONS`, its rank in the choice of a case's example: after
+fewer contacts before, then after, then by this rank, then by the final contacts' ids."""

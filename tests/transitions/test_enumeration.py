@@ -12,7 +12,8 @@ from apo_kb.contact.lp_reference import lp_triplet
 from apo_kb.facts import group_names
 from apo_kb.kb import default_catalog, read_catalog
 from apo_kb.tolerance import TOL
-from apo_kb.transitions.enumerate import RULE_SETS, Enumeration, enumerate_transitions
+from apo_kb.transitions.enumerate import RULE_SETS, enumerate_transitions
+from apo_kb.transitions.enumeration import Enumeration
 from apo_kb.transitions.graph import transition_table
 from apo_kb.transitions.vocabulary import extended_vocabulary, polyhedral_vocabulary
 
@@ -173,3 +174,48 @@ def test_the_rich_vocabulary_only_adds(extended: Enumeration) -> None:
     assert lettered(rich) == lettered(default)
     extra = {names.name(key) for key in rich.groups} - {names.name(key) for key in default.groups}
     assert extra and all("-d" in name for name in extra)  # the new groups: a detaching rotation
+
+
+def test_a_final_configuration_outside_the_vocabulary_is_analysed_and_tried() -> None:
+    """An element that supersedes a contact of another surface can end in a configuration
+    that is not one of the vocabulary's (two elements of one surface); it is numbered,
+    analysed like any other and then tried as an initial state."""
+    from dataclasses import replace
+
+    from apo_kb.contact import analyse
+    from apo_kb.transitions.vocabulary import Vocabulary, _block_faces
+
+    faces = {e.id: e for e in _block_faces()}
+    vocab = Vocabulary(
+        "crossed",
+        (
+            faces["face_px"],
+            replace(faces["face_pz"], exclusive="g"),
+            replace(faces["face_py"], exclusive="g", supersedes=frozenset({"face_px"})),
+        ),
+        rotation=False,
+    )
+    result = enumerate_transitions(vocab)
+    # From {+x, +z}, moving -y stops on +y, which replaces +x: {+y, +z} (no new state, so
+    # no realisation); from it, moving -x stops on +x again: {+x, +y, +z}.
+    both, all_three = (
+        frozenset({"face_py", "face_pz"}),
+        frozenset({"face_px", "face_py", "face_pz"}),
+    )
+    valid = [
+        set(),
+        {"face_px"},
+        {"face_py"},
+        {"face_pz"},
+        {"face_px", "face_py"},
+        {"face_px", "face_pz"},
+    ]
+    assert sorted(map(sorted, result.configurations[:6])) == sorted(map(sorted, valid))
+    assert result.configurations[6:] == [both, all_three]
+    for config in (both, all_three):
+        assert result.state(config) == analyse(vocab.contact_set(config)).translation.triplet
+    found = [r for r in result.realisations if r.initial == both]  # tried in turn
+    assert [(r.final, r.stop, str(r.motion)) for r in found] == [
+        (all_three, "face_px", "translate (-1, 0, 0)")
+    ]
+    assert len(result.needs[(both, all_three)].observe_translation) == 0
