@@ -23,6 +23,7 @@ import math
 from collections import Counter
 from collections.abc import Mapping, Set
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -106,9 +107,10 @@ class Candidate:
 
     misread: dict[str, FloatArray] = field(default_factory=dict)
     """Edge feature id → for each of its passing samples (rows, as in :attr:`passing`):
-    how likely the measurement takes the first ray beyond the edge for the face's, and
-    the signed move of the edge point along the measured direction then
-    (:func:`_misreads`)."""
+    how many ray steps the measurement moves the edge point on, on average (the first ray
+    beyond the edge taken for the face's), the signed step along the measured direction,
+    and the mean move along it, in mm, of the edge point from the level off the face's
+    plane of the ray taken as the face's last (:func:`_misreads`)."""
 
     detected: dict[str, FloatArray] = field(default_factory=dict)
     """Edge feature id → for each of its passing samples (as in :attr:`passing`): how
@@ -152,8 +154,10 @@ class _Check:
     shift_mm: FloatArray = field(init=False)
     """Per sample (edges only): the deviation of that displacement."""
     misread: FloatArray = field(init=False)
-    """Per sample (edges only): how likely the first ray beyond the edge is taken for the
-    face's, and how far along the measured direction that moves the edge point."""
+    """Per sample (edges only): how many ray steps, on average, the measurement moves the
+    edge point on (:func:`_misreads`), the signed step along the measured direction, and
+    the mean move of the edge point along it from the level of the ray taken as the face's
+    last (:attr:`PixelMoves.sunk`), in mm."""
     detected: FloatArray = field(init=False)
     """Per sample (edges only): how likely the nearest ray on the face's side lands on the
     face (:func:`_face_runs`)."""
@@ -164,7 +168,7 @@ class _Check:
     def __post_init__(self) -> None:
         n = len(self.ok)
         self.shadow_mm, self.shift_mm = np.full((n, 2), math.inf), np.zeros(n)
-        self.misread = np.zeros((n, 2))
+        self.misread = np.zeros((n, 3))
         self.detected = np.ones(n)
 
 
@@ -469,11 +473,25 @@ def _step_probes(
     return out
 
 
-def pixel_moves(level: FloatArray, tolerance: float, subrays: tuple[float, ...]) -> FloatArray:
+class PixelMoves(NamedTuple):
+    """Where the measured edge falls, per probe fraction and sample (:func:`pixel_moves`)."""
+
+    moves: FloatArray
+    """How many ray steps the measured edge moves beyond the edge (NaN: the point is lost)."""
+
+    sunk: FloatArray
+    """The level (signed distance from the face's plane) of the ray the measurement takes
+    as the face's last: a point within the tolerance but off the plane, such as a mixed
+    pixel's between the face and a near wall, lies along its ray off where the ray crosses
+    the plane, and the edge point, half-way to the next ray, moves with it (NaN: lost)."""
+
+
+def pixel_moves(level: FloatArray, tolerance: float, subrays: tuple[float, ...]) -> PixelMoves:
     """For each fraction of a step at which the first ray beyond an edge may fall
     (:data:`MISREAD_PROBES` of them, rows) and each sample (columns): how many ray steps the
     measured edge moves beyond the edge, from the signed distances ``level`` (steps,
-    fractions, samples; NaN: no point) of the probes from the face's plane.
+    fractions, samples; NaN: no point) of the probes from the face's plane, and the level
+    of the ray it then ends at.
 
     A ray (a pixel) gives the mean of its sub-rays' levels (``subrays``: their offsets in
     steps, ``(0.0,)`` for one ray; a depth camera's mixed pixels, two a quarter step to
@@ -490,18 +508,26 @@ def pixel_moves(level: FloatArray, tolerance: float, subrays: tuple[float, ...])
     Example:
         >>> near = np.full((3, 8, 1), -1.0)  # a far surface beyond the edge, but within
         >>> near.reshape(24)[:12] = -0.01  # the tolerance for a step and a half
-        >>> pixel_moves(near, 0.1, (0.0,)).ravel().tolist()
+        >>> pixel_moves(near, 0.1, (0.0,)).moves.ravel().tolist()
         [2.0, 2.0, 2.0, 2.0, 1.0, 1.0, 1.0, 1.0]
+        >>> pixel_moves(near, 0.1, (0.0,)).sunk.ravel().tolist()  # the far surface's points
+        [-0.01, -0.01, -0.01, -0.01, -0.01, -0.01, -0.01, -0.01]
         >>> far = np.full((3, 8, 1), -1.0)
-        >>> pixel_moves(far, 0.1, (0.0,)).ravel().tolist()
+        >>> pixel_moves(far, 0.1, (0.0,)).moves.ravel().tolist()
         [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-        >>> pixel_moves(far, 0.1, (-0.25, 0.25)).ravel().tolist()  # mixed pixels
+        >>> mixed = pixel_moves(far, 0.1, (-0.25, 0.25))
+        >>> mixed.moves.ravel().tolist()  # mixed pixels
         [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, -1.0]
+        >>> wall = pixel_moves(np.full((3, 8, 1), -0.15), 0.1, (-0.25, 0.25))  # a near wall
+        >>> wall.moves.ravel().tolist()
+        [1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+        >>> wall.sunk.ravel().tolist()  # the mixed pixel's level, with the wall's partner
+        [-0.075, -0.075, 0.0, 0.0, 0.0, 0.0, -0.075, -0.075]
         >>> nothing = np.full((3, 8, 1), np.nan)  # no point beyond: a mixed pixel is the face's
-        >>> pixel_moves(nothing, 0.1, (-0.25, 0.25)).ravel().tolist()
+        >>> pixel_moves(nothing, 0.1, (-0.25, 0.25)).moves.ravel().tolist()
         [1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
         >>> along = np.full((3, 8, 1), -0.05)  # the face's level over every step probed
-        >>> bool(np.isnan(pixel_moves(along, 0.1, (0.0,))).all())  # no edge near: lost
+        >>> bool(np.isnan(pixel_moves(along, 0.1, (0.0,)).moves).all())  # no edge near: lost
         True
     """
     steps, probes, n = level.shape
@@ -513,22 +539,30 @@ def pixel_moves(level: FloatArray, tolerance: float, subrays: tuple[float, ...])
         picked = flat[np.clip(position, 0, steps * probes - 1)]
         return np.where((position < 0)[:, None], 0.0, np.where(inside[:, None], picked, np.nan))
 
-    def counts(centre: NDArray[np.intp]) -> NDArray[np.bool_]:
+    def ray(centre: NDArray[np.intp]) -> tuple[NDArray[np.bool_], FloatArray]:
+        """Whether the ray counts as the face's, and its level."""
         parts = [at(centre + round(offset * probes)) for offset in subrays]
         stacked = np.stack(parts)
         valid = ~np.isnan(stacked)
         mean = np.where(valid, stacked, 0.0).sum(axis=0) / np.maximum(valid.sum(axis=0), 1)
-        return np.asarray(valid.any(axis=0) & (np.abs(mean) <= tolerance))
+        return np.asarray(valid.any(axis=0) & (np.abs(mean) <= tolerance)), mean
 
     first = np.arange(probes)
     moves = np.zeros((probes, n))
     going = np.ones((probes, n), dtype=bool)
+    counted, last = ray(first - probes)  # the face's last ray before the edge
     for whole in range(steps):
-        going &= counts(first + whole * probes)
+        on, mean = ray(first + whole * probes)
+        going &= on
         moves += going
-    back = ~counts(first - probes)
+        last = np.where(going, mean, last)
+    back = ~counted  # the ray before it, on the face: its level is the face's
     # still the face's after the last step: the line shows no edge near the sample
-    return np.where(going, np.nan, np.where(back, -1.0, moves))
+    lost = np.where(going, np.nan, 0.0)
+    return PixelMoves(
+        lost + np.where(back, -1.0, moves),
+        lost + np.where(back, 0.0, last),
+    )
 
 
 def _misreads(
@@ -568,14 +602,26 @@ def _misreads(
         parts, faces, geometry, tolerances, False, MISREAD_STEPS, max_incidence_deg
     )
     for check, keep, step, level, tolerance, weights in probed:
-        shift = np.einsum("ij,ij->i", step, check.samples.measures[keep])
+        s = check.samples
+        shift = np.einsum("ij,ij->i", step, s.measures[keep])
+        rays = s.points[keep] - s.origins[keep]
+        # a point at level h on its ray lies h (d · m) / (d · n) along the measured direction
+        # from where the ray crosses the face's plane; the edge point, half-way to the next
+        # ray's crossing, half that
+        facing = np.einsum("ij,ij->i", rays, s.normals[keep])
+        slope = np.einsum("ij,ij->i", rays, s.measures[keep]) / np.where(
+            np.abs(facing) > TOL.planarity, facing, TOL.planarity
+        )
         k, steps, probes, n = level.shape  # each start's probes as samples of their own
         flat = level.transpose(1, 2, 0, 3).reshape(steps, probes, k * n)
-        moves = pixel_moves(flat, tolerance, subrays).reshape(probes, k, n).transpose(1, 0, 2)
+        read = pixel_moves(flat, tolerance, subrays)
+        moves, sunk = (v.reshape(probes, k, n).transpose(1, 0, 2) for v in read)
         lost = np.isnan(moves)  # (starts, fractions, samples)
         kept = np.einsum("ki,ki->i", weights, (~lost).mean(axis=1))
         total = np.einsum("ki,ki->i", weights, np.where(lost, 0.0, moves).mean(axis=1))
-        check.misread[keep] = np.column_stack([total / np.maximum(kept, TOL.round_off), shift])
+        depth = np.einsum("ki,ki->i", weights, np.where(lost, 0.0, sunk).mean(axis=1))
+        share = np.maximum(kept, TOL.round_off)
+        check.misread[keep] = np.column_stack([total / share, shift, 0.5 * slope * depth / share])
         check.detected[keep] *= kept
 
 

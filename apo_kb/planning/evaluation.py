@@ -225,7 +225,7 @@ def sample_rows(
     # face's (a misread)
     step = np.einsum("ij,ij->i", ray_step(s.points, s.origins, s.normals, p), s.measures)
     nothing = np.zeros(len(s.points))
-    chance, shift = c.misread[f.id].T if f.id in c.misread else (nothing, nothing)
+    chance, shift, sunk = c.misread[f.id].T if f.id in c.misread else (nothing,) * 3
     lead = chance * np.sign(shift * step)  # a misread moves the point's phase on the grid
     # the object's displacement moves each point along its measured direction, by a step's
     # fraction that differs from point to point where the directions or levers differ
@@ -236,7 +236,7 @@ def sample_rows(
     phases = moves @ np.diag([xy**2, xy**2, z**2, turn**2]) @ moves.T
     spacing = p.ray_spacing_mm / p.standoff_mm
     grid = ray_grid_covariance(rays, step, p.slit, p.view, spacing, lead, phases)
-    return rows, np.diag(var / 4) + grid, chance * shift, s.weight
+    return rows, np.diag(var / 4) + grid, chance * shift + sunk, s.weight
 
 
 def ray_grid_covariance(

@@ -19,6 +19,7 @@ from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature
 
 __all__ = [
     "EXPECTED_MM",
+    "EXPECTED_PHASES",
     "Expected",
     "expected_events",
     "face_tolerances",
@@ -63,6 +64,12 @@ def feature_events(
     }
 
 
+EXPECTED_PHASES = (-0.375, -0.125, 0.125, 0.375)
+"""Where else the rays of the predicted scan are made to fall (fractions of their
+spacing along the slit), for a crossing whose event at the nominal phase is not near its
+feature (:func:`expected_events`)."""
+
+
 def expected_events(
     sensor: SimulatedSensor,
     c: Candidate,
@@ -81,19 +88,79 @@ def expected_events(
     such event, not the nearest) a line that left a gear's face at a flank and met it
     again one ray later, near the tooth's tip, gave the flank two points where the plan
     counts one, and the second, 0.2 to 0.5 mm across the flank, turned its line's angle
-    (:func:`planned_events`)."""
-    by_feature = feature_events(sensor.scan(c.pose), features, tolerances)
+    (:func:`planned_events`).
+
+    Where the rays of a scan fall along the slit is random, and whether a line's event is
+    a misread (the face's tolerance taking a point beyond the edge for the face's) depends
+    on it.  A sample whose event in the nominal scan is not near the feature takes the one
+    nearest to it in scans whose rays fall at :data:`EXPECTED_PHASES` instead.  (Until
+    2026-12-18 such a sample had no event, so no trial used its crossing: on the camera's
+    rectangular hole of the calibration study, seed 1's operation 25, the nominal scan
+    misread the two crossings of the hole's edge nearest its corner by a step, 0.52 and
+    0.40 mm off the edge, and the trials fitted the edge from 13 of the plan's 15 points.)"""
+    scans = [feature_events(sensor.scan(c.pose), features, tolerances)]
     out = {}
     for f in features:
-        events = by_feature.get(f.id)
+        events = scans[0].get(f.id)
         if events is None:
             continue
         near = kind_of(f).edge_distance(f, events.points) <= EXPECTED_MM
-        out[f.id] = [
+        chosen, _ = _nearest_events(events, near, c, f.id)
+        found = [
             (int(events.line[i]), int(events.side[i]), events.points[i])
-            for i in planned_events(events, near, c, f.id)
+            for i in sorted({int(i) for i in chosen if i >= 0})
         ]
+        missing = np.flatnonzero(chosen < 0)
+        if len(missing):
+            if len(scans) == 1:
+                scans += [
+                    feature_events(sensor.scan(c.pose.phased(phase)), features, tolerances)
+                    for phase in EXPECTED_PHASES
+                ]
+            found += _elsewhere(scans[1:], f, c, missing)
+        out[f.id] = found
     return out
+
+
+def _elsewhere(
+    scans: list[dict[str, EdgeEvents]], f: PlannedFeature, c: Candidate, missing: NDArray[np.intp]
+) -> list[tuple[int, int, FloatArray]]:
+    """For the samples ``missing``, the event nearest to each in the other phases' scans."""
+    best: dict[int, tuple[float, int, int]] = {}  # sample → (distance, scan, event)
+    for k, scan in enumerate(scans):
+        events = scan.get(f.id)
+        if events is None:
+            continue
+        near = kind_of(f).edge_distance(f, events.points) <= EXPECTED_MM
+        chosen, distance = _nearest_events(events, near, c, f.id)
+        for sample in missing.tolist():
+            if chosen[sample] >= 0 and distance[sample] < best.get(sample, (np.inf, 0, 0))[0]:
+                best[sample] = (float(distance[sample]), k, int(chosen[sample]))
+    found = []
+    for k, i in sorted({(k, i) for _, k, i in best.values()}):
+        events = scans[k][f.id]
+        found.append((int(events.line[i]), int(events.side[i]), events.points[i]))
+    return found
+
+
+def _nearest_events(
+    events: EdgeEvents, near: NDArray[np.bool_], c: Candidate, feature_id: str
+) -> tuple[NDArray[np.intp], FloatArray]:
+    """Per passing sample of the feature: among the events ``near`` the feature on its
+    laser line, the nearest to it within ``EXPECTED_MM`` plus one ray spacing (-1: none),
+    and its distance."""
+    s = c.passing.get(feature_id)
+    if s is None or not len(s.points):
+        return np.zeros(0, np.intp), np.zeros(0)
+    same = (events.line[:, None] == s.line.ravel()[None, :]) & near[:, None]
+    distance = np.linalg.norm(events.points[:, None, :] - s.points[None, :, :], axis=2)
+    distance = np.where(same, distance, np.inf)
+    if not len(events.points):
+        return np.full(len(s.points), -1, np.intp), np.full(len(s.points), np.inf)
+    nearest = np.argmin(distance, axis=0)
+    gap = distance[nearest, np.arange(len(s.points))]
+    within = gap <= EXPECTED_MM + c.pose.ray_spacing_mm
+    return np.where(within, nearest, -1).astype(np.intp), np.where(within, gap, np.inf)
 
 
 def planned_events(
@@ -103,15 +170,8 @@ def planned_events(
     count: for each sample, among the events ``near`` the feature on its laser line within
     ``EXPECTED_MM`` plus one ray spacing of it, the nearest.  A sample counts one crossing
     of its line with the edge, so it claims one event."""
-    s = c.passing.get(feature_id)
-    if s is None or not len(s.points):
-        return []
-    same = (events.line[:, None] == s.line.ravel()[None, :]) & near[:, None]
-    distance = np.linalg.norm(events.points[:, None, :] - s.points[None, :, :], axis=2)
-    distance = np.where(same, distance, np.inf)
-    nearest = np.argmin(distance, axis=0)
-    within = distance[nearest, np.arange(len(s.points))] <= EXPECTED_MM + c.pose.ray_spacing_mm
-    return sorted({int(i) for i in nearest[within]})
+    chosen, _ = _nearest_events(events, near, c, feature_id)
+    return sorted({int(i) for i in chosen if i >= 0})
 
 
 def match_events(

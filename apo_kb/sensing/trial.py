@@ -4,7 +4,6 @@ by it, the beliefs about each object, and one observation that updates them."""
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from typing import NamedTuple
 
 import numpy as np
@@ -265,16 +264,7 @@ class Trial:
     def scan(self, c: Candidate) -> list[ScanLine]:
         """The laser lines of one scan at ``c``'s pose, its rays shifted along the slit by
         this scan's phase, over the bodies displaced by the trial's truth."""
-        p = c.pose
-        shift = self.phase * p.ray_spacing_mm * p.slit
-        p = replace(
-            p,
-            origin=p.origin + shift,
-            camera=p.camera + shift,
-            scan=p.scan + shift,
-            rays_from=p.rays_from + shift,
-        )
-        return self.sensor.scan(p, self.rng, self._offsets())
+        return self.sensor.scan(c.pose.phased(self.phase), self.rng, self._offsets())
 
     def _where_commanded(self, expected: Expected) -> tuple[list[PlannedFeature], Expected]:
         """The features, and their expected edge events, with the manipulated object's

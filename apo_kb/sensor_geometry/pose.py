@@ -20,7 +20,7 @@ The planner (``planning/``) and the simulated sensors (``sensing/``) build on th
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -97,6 +97,18 @@ class Pose:
     def line_width_mm(self) -> float:
         """Extent of a line's rays along the slit at the standoff."""
         return self.ray_spacing_mm * (self.rays_per_line - 1)
+
+    def phased(self, phase: float) -> Pose:
+        """The pose with its rays shifted along the slit by ``phase`` of their spacing
+        (where the rays of one scan fall is random)."""
+        shift = phase * self.ray_spacing_mm * self.slit
+        return replace(
+            self,
+            origin=self.origin + shift,
+            camera=self.camera + shift,
+            scan=self.scan + shift,
+            rays_from=self.rays_from + shift,
+        )
 
 
 def scan_lines(sensor: SlitLaser, scan_length: float) -> int:

@@ -143,7 +143,7 @@ def test_a_holes_far_rim_is_misread_and_its_near_rim_is_not() -> None:
     assert chosen is not None
     (rim,) = [f for f in strategy.features if f.kind == "circular_edge"]
     points = chosen.passing[rim.id].points
-    chance, shift = chosen.misread[rim.id].T
+    chance, shift, _ = chosen.misread[rim.id].T
     view = chosen.pose.view[:2] / np.linalg.norm(chosen.pose.view[:2])
     radial = (points[:, :2] - rim.centre[:2]) / rim.size
     far = radial @ view > 0
