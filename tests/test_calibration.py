@@ -653,3 +653,61 @@ def test_a_flank_crossing_moved_towards_the_root_is_probed_there() -> None:
     assert high < 0.95  # the scans do lose it
     # five nodes of the turn for a run clipped at one step: 0.832 against 0.853 (2026-12-18)
     assert abs(float(c.detected["e1p"][j]) - found / scans) <= 0.03, (c.detected["e1p"][j], low)
+
+
+def test_a_hole_edges_points_near_its_corner_err_as_the_trials_say(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Cause 30, found with the depth camera (seed 1, operation 25: a 10.86 mm block into its
+    hole, the camera's noise ×2.4, so the face's tolerance is 0.73 mm).  Near the hole's
+    corner the pixel beyond the rim meets the hole's side wall 1.3 mm down, and a mixed
+    pixel of the rim and that wall counts as the rim's; its point lies along its ray at half
+    the wall's depth, 0.5 mm into the hole.  The nominal scan misread two crossings so, and
+    the measurement then never looked for them (it fitted 13 of the plan's 15 points); the
+    plan took the counted pixel's point as the face's.  Now every crossing is expected and
+    the plan's mean errors of the edge's fit are the trials' (60 scans: within three
+    standard errors; the line's angle erred by -0.010 rad in the trials, +0.002 planned)."""
+    from apo_kb.planning.evaluation import feature_errors
+    from apo_kb.planning.strategy import context
+    from apo_kb.primitives import kind_of
+    from apo_kb.sensing import trial as trial_module
+    from apo_kb.sensing.association import expected_events, face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import Trial, rigid_bodies
+
+    kb, operation = bench.build(bench.spec(1, 25), "depth_camera")
+    s = plan(kb, operation)
+    assert s.geometry is not None
+    c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == 35.0)
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    expected = expected_events(sim, c, s.features, tolerances)
+    assert len(expected["e1"]) == len(c.passing["e1"].points) == 15
+    mean, _ = feature_errors(c, context(s, sensor))["e1"]
+    errors: list[FloatArray] = []
+
+    class Recorded:
+        """The edge's kind, recording its fit's error against the trial's truth."""
+
+        def __init__(self, kind: Any, trial: Trial) -> None:
+            self.kind, self.trial = kind, trial
+
+        def __getattr__(self, name: str) -> Any:
+            return getattr(self.kind, name)
+
+        def measure(self, f: Any, seen: Any, q: FloatArray, rotation: bool) -> Any:
+            rows, values, noise = self.kind.measure(f, seen, q, rotation)
+            if f.id == "e1":  # the hole's edge: its object is the environment's
+                t = self.trial
+                truth = np.array([*(t.state @ t.t_env), t.r_env])[: rows.shape[1]]
+                errors.append(values - rows @ truth)
+            return rows, values, noise
+
+    for k in range(60):
+        t = Trial(s, sim, np.random.default_rng([1, 0, k]), tolerances, True)
+        monkeypatch.setattr(trial_module, "kind_of", lambda f, t=t: Recorded(kind_of(f), t))
+        t.observe(c, expected)
+    observed = np.array(errors)
+    standard_error = observed.std(axis=0) / np.sqrt(len(observed))
+    assert (np.abs(observed.mean(axis=0) - mean) <= 3 * standard_error).all()
