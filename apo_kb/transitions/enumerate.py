@@ -378,7 +378,7 @@ class _Walk:
         order = np.argsort(joined.sequence, kind="stable")
         return Choices(*(column[order] for column in joined))
 
-    def shaped(self, shape: Shape, blocks: list[tuple[int, int, int, list[Candidate]]]) -> Choices:
+    def shaped(self, shape: Shape, blocks: list[Block]) -> Choices:
         """The choices of blocks (configuration and motion) whose candidates have one shape."""
         stop_of, member = self.choice_pattern(shape)
         stops = len(shape[0])
@@ -404,8 +404,9 @@ class _Walk:
         )
 
     def choice_pattern(self, shape: Shape) -> tuple[IntArray, BoolArray]:
-        """The choices rules S and X allow for candidates of this shape, in :func:`_choices`'
-        order: per choice, its stop's position (-1: none) and which entries it takes."""
+        """The choices rules S and X allow for candidates of this shape, in
+        :func:`~apo_kb.transitions.choices.choice_order`'s order: per choice, its stop's
+        position (-1: none) and which entries it takes."""
         if shape not in self.patterns:
             stops, entries = shape
             chosen = list(choice_order(self.rules, stops, entries))

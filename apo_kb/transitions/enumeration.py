@@ -15,7 +15,7 @@ Example:
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import TYPE_CHECKING, Literal, NamedTuple
@@ -195,20 +195,30 @@ class Enumeration:
 
     def realisation(self, row: int) -> Realisation:
         """Realisation ``row`` of :attr:`columns` as an object."""
-        c, ids = self.columns, [e.id for e in self.vocabulary.elements]
-        stop, entries = int(c.stop[row]), int(c.entries[row])
-        return Realisation(
-            self.configurations[int(c.initial[row])],
-            self.configurations[int(c.final[row])],
-            MOTIONS[int(c.motion[row])],
-            ids[stop] if stop >= 0 else None,
-            tuple([ids[k] for k in range(len(ids)) if entries >> k & 1]),
-        )
+        return self._realisations([row])[0]
 
     @cached_property
     def realisations(self) -> list[Realisation]:
         """Every (configuration, motion, new contacts) the rules allow."""
-        return [self.realisation(row) for row in range(len(self.columns.initial))]
+        return self._realisations(range(len(self.columns.initial)))
+
+    def _realisations(self, rows: Sequence[int] | range) -> list[Realisation]:
+        ids, configs = [e.id for e in self.vocabulary.elements], self.configurations
+        picked = np.asarray(rows, dtype=np.intp)
+        c = self.columns
+        columns = (c.initial, c.final, c.motion, c.stop, c.entries)
+        return [
+            Realisation(
+                configs[initial],
+                configs[final],
+                MOTIONS[motion],
+                ids[stop] if stop >= 0 else None,
+                tuple([ids[k] for k in range(len(ids)) if entries >> k & 1]),
+            )
+            for initial, final, motion, stop, entries in zip(
+                *(column[picked].tolist() for column in columns), strict=True
+            )
+        ]
 
     def need(self, pair: int) -> VisionNeed:
         """The vision rule applied to pair ``pair`` of :attr:`pairs`."""
