@@ -25,7 +25,6 @@ __all__ = [
     "face_tolerances",
     "feature_events",
     "match_events",
-    "planned_events",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -88,7 +87,8 @@ def expected_events(
     such event, not the nearest) a line that left a gear's face at a flank and met it
     again one ray later, near the tooth's tip, gave the flank two points where the plan
     counts one, and the second, 0.2 to 0.5 mm across the flank, turned its line's angle
-    (:func:`planned_events`).
+    (:func:`_nearest_events`: a sample counts one crossing of its line with the edge, so
+    it claims one event).
 
     Where the rays of a scan fall along the slit is random, and whether a line's event is
     a misread (the face's tolerance taking a point beyond the edge for the face's) depends
@@ -161,17 +161,6 @@ def _nearest_events(
     gap = distance[nearest, np.arange(len(s.points))]
     within = gap <= EXPECTED_MM + c.pose.ray_spacing_mm
     return np.where(within, nearest, -1).astype(np.intp), np.where(within, gap, np.inf)
-
-
-def planned_events(
-    events: EdgeEvents, near: NDArray[np.bool_], c: Candidate, feature_id: str
-) -> list[int]:
-    """The events (indices, in order) that the candidate's passing samples of the feature
-    count: for each sample, among the events ``near`` the feature on its laser line within
-    ``EXPECTED_MM`` plus one ray spacing of it, the nearest.  A sample counts one crossing
-    of its line with the edge, so it claims one event."""
-    chosen, _ = _nearest_events(events, near, c, feature_id)
-    return sorted({int(i) for i in chosen if i >= 0})
 
 
 def match_events(
