@@ -203,13 +203,16 @@ def transition_table(enumeration: Enumeration, names: GroupNames | None = None) 
     dims = pairs.translations[rows.pair]
     rotation = pairs.rotation[rows.pair].astype(np.int64)
     count = int(states.max()) + 1 if len(states) else 1
+    # a case: the two states, the translations to observe (at most 3) and the rotation
     code = ((states[rows.initial] * count + states[rows.final]) * 4 + dims) * 2 + rotation
     _, case_of, realisations = np.unique(code, return_inverse=True, return_counts=True)
     sizes = np.array([len(c) for c in e.configurations], dtype=np.int64)
     spelled = [str(sorted(c)) for c in e.configurations]
     spelling = np.empty(len(spelled), dtype=np.int64)
     spelling[sorted(range(len(spelled)), key=spelled.__getitem__)] = np.arange(len(spelled))
-    order = np.lexsort(  # per case, the simplest realisation (_simplicity), first found on ties
+    # per case, the simplest realisation: fewest contacts before, then after, the motion's
+    # rank, the final contacts' ids, and the first found on ties
+    order = np.lexsort(
         (
             np.arange(len(code)),
             spelling[rows.final],
@@ -247,7 +250,7 @@ def transition_table(enumeration: Enumeration, names: GroupNames | None = None) 
 _AXIS_MOTIONS = [(0, 0, -1), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1)]
 
 
-def _simplicity_rank(motion: Motion) -> int:
+def _motion_rank(motion: Motion) -> int:
     """Prefer insertion downwards or along an axis, then rotations, then the rest."""
     if motion.kind == "rotation":
         return len(_AXIS_MOTIONS) + (0 if motion.sense > 0 else 1)
@@ -256,6 +259,6 @@ def _simplicity_rank(motion: Motion) -> int:
     return len(_AXIS_MOTIONS) + 2
 
 
-_MOTION_RANKS = np.array([_simplicity_rank(m) for m in MOTIONS], dtype=np.int64)
+_MOTION_RANKS = np.array([_motion_rank(m) for m in MOTIONS], dtype=np.int64)
 """Per motion of :data:`MOTIONS`, its rank in the choice of a case's example: after
 fewer contacts before, then after, then by this rank, then by the final contacts' ids."""
