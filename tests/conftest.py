@@ -2,17 +2,31 @@
 
 from __future__ import annotations
 
+import dataclasses
 import io
 from pathlib import Path
 
 import pytest
 
 from apo_kb.cli import main
+from apo_kb.kb import KnowledgeBase
 
 ROOT = Path(__file__).resolve().parent.parent
 CATALOG = ROOT / "catalog"
 CONFIGURATIONS = CATALOG / "configurations"
 CASES = Path(__file__).resolve().parent / "cases"
+
+
+def with_laser_limit(kb: KnowledgeBase, limit_deg: float) -> KnowledgeBase:
+    """``kb`` with its laser's incidence limit (``range.max_incidence_deg``) at
+    ``limit_deg``."""
+    entry = kb.sensors["lrf"]
+    laser = entry.value
+    steep = laser.model_copy(
+        update={"range": laser.range.model_copy(update={"max_incidence_deg": limit_deg})}
+    )
+    kb.sensors["lrf"] = dataclasses.replace(entry, value=steep)
+    return kb
 
 
 def run_cli(*argv: str) -> tuple[int, str]:

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.strategy import plan
 from apo_kb.rules import check
-from tests.conftest import ROOT
+from tests.conftest import ROOT, with_laser_limit
 
 FloatArray = NDArray[np.float64]
 
@@ -214,9 +214,12 @@ def test_a_part_twice_as_large_plans_about_as_well(archetype: str) -> None:
     assert double >= single - 0.02
 
 
-def _study_operation(seed: int, index: int) -> tuple[Any, Any]:
-    """A generated operation of the study, planned: its strategy and the chosen pose."""
+def _study_operation(seed: int, index: int, limit_deg: float | None = None) -> tuple[Any, Any]:
+    """A generated operation of the study, planned: its strategy and the chosen pose (with
+    the laser's incidence limit at ``limit_deg``, if given)."""
     kb, operation = bench.build(bench.spec(seed, index))
+    if limit_deg is not None:
+        kb = with_laser_limit(kb, limit_deg)
     strategy = plan(kb, operation)
     assert strategy.chosen is not None
     return kb, strategy
@@ -388,8 +391,9 @@ entries:
 an 8 mm pin 5 mm above a bushing whose bore is 0.06 mm wider."""
 
 
+@pytest.mark.parametrize("limit_deg", [60.0, 85.0])
 def test_a_rim_beside_a_pegs_silhouette_is_misread_where_its_wall_is_met(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, limit_deg: float
 ) -> None:
     """Cause 18 (docs/calibration.md): seen from the chosen pose, the pin's silhouette
     grazes the bushing's far rim.  A ray a whole step beyond the rim meets the pin 5 mm
@@ -399,7 +403,10 @@ def test_a_rim_beside_a_pegs_silhouette_is_misread_where_its_wall_is_met(
     whole step's ray (0.03 where the fractions give 0.375), predicted 0.222 and observed
     0.140 (0.109-0.177, 400 trials).  It now probes the step at several fractions.  (The
     prediction may then leave those points out, as a shadow may cover them: the probes'
-    figures are taken before it does.)"""
+    figures are taken before it does.)  The grazing samples lie 53° round the rim from the
+    view, where the ray beyond meets the wall at 65° from its normal: a laser that gives
+    points that steep (85°) misreads them, the bundled laser (60°) gives no point there
+    (cause 31); the simulation agrees with the prediction both ways."""
     import apo_kb.planning.strategy as strategy_module
     from apo_kb.api import load_catalog, simulate
 
@@ -417,6 +424,7 @@ def test_a_rim_beside_a_pegs_silhouette_is_misread_where_its_wall_is_met(
     (tmp_path / "instance.yaml").write_text(instance)
     kb = load_catalog(tmp_path)
     assert kb.validate() == []
+    kb = with_laser_limit(kb, limit_deg)
     strategy = plan(kb, "pin_in_bushing")
     chosen = strategy.chosen
     assert chosen is not None
@@ -426,7 +434,14 @@ def test_a_rim_beside_a_pegs_silhouette_is_misread_where_its_wall_is_met(
     points = points[:, :2] - rim.centre[:2]
     seen_at = np.degrees(np.arccos(points @ view / np.linalg.norm(points, axis=1)))
     grazing = (seen_at > 30) & (seen_at < 65)  # the far rim beside the silhouette
-    assert grazing.any() and (chance[grazing] > 0.25).all()
+    # the wall's normal there is the rim's radial direction, the ray's is the view's
+    unit = chosen.pose.view / np.linalg.norm(chosen.pose.view)
+    met = np.degrees(np.arccos(np.abs(points @ unit[:2] / np.linalg.norm(points, axis=1))))
+    assert grazing.any()
+    if limit_deg > met[grazing].max():
+        assert (chance[grazing] > 0.25).all()
+    else:
+        assert (chance[grazing & (met > limit_deg)] == 0.0).all()
     outcome = simulate(kb, strategy, trials=200, seed=0).outcomes[0]
     low, high = outcome.single_shot_ci95
     assert low <= chosen.probability <= high, (chosen.probability, low, high)
@@ -499,12 +514,15 @@ def test_a_round_part_is_meshed_round_enough_for_its_fit() -> None:
     for a displacement of its centre (0.13 mm on average over where the rays fall); the
     loop, scanning again, did worse than one look (0.46 against 0.58).  Round shapes are
     now meshed to ``TOL.chord_mm``: noise-free scans of the nominal scene, the rays
-    shifted along the slit by eighths of their spacing, fit the peg where it is."""
+    shifted along the slit by eighths of their spacing, fit the peg where it is.  (Since
+    cause 31 the bundled laser, which gives no point steeper than 60°, leaves this peg's
+    side no point within its working area from any pose of the template; the laser here
+    gives points up to 85°.)"""
     from dataclasses import replace
 
     from apo_kb.primitives import kind_of
     from apo_kb.primitives.base import Seen
-    from apo_kb.primitives.fits import point_sigma
+    from apo_kb.primitives.fits import FittingError, point_sigma
     from apo_kb.sensing.lrf import SimulatedLRF
     from apo_kb.sensing.trial import rigid_bodies
     from apo_kb.sensor_geometry.features import search_window
@@ -513,7 +531,7 @@ def test_a_round_part_is_meshed_round_enough_for_its_fit() -> None:
 
     radius = 24.069
     assert radius * (1 - np.cos(np.pi / round_sections(radius))) <= TOL.chord_mm
-    kb, s = _study_operation(1, 108)
+    kb, s = _study_operation(1, 108, 85.0)
     assert s.chosen is not None
     face = next(f for f in s.features if f.kind == "cylindrical_face")
     assert face.size == pytest.approx(radius)
@@ -532,8 +550,12 @@ def test_a_round_part_is_meshed_round_enough_for_its_fit() -> None:
         )
         points = np.concatenate([line.points[line.valid] for line in lrf.scan(p)])
         seen = Seen(np.zeros((0, 3)), points, search_window(1.0), 0.0, 1.0, 1.0, floor)
-        errors.append(kind_of(face).measure(face, seen, np.eye(3)[:2], False)[1])
+        try:
+            errors.append(kind_of(face).measure(face, seen, np.eye(3)[:2], False)[1])
+        except FittingError:  # the rays fall beyond the points the pose sees at its margins
+            continue
     # 48 sides: 0.126 mm along the view on average, 0.021 to 0.206 by the phase
+    assert len(errors) >= 3
     assert np.abs(np.mean(errors, axis=0)).max() < 0.01
 
 
@@ -609,13 +631,15 @@ def test_a_loop_whose_scans_all_misread_alike_does_not_scan_again() -> None:
     (its mean error −0.040); every further scan weighs the misread more (−0.068, −0.084).
     Deciding by the forecast spread alone, the loop scanned again and did worse than one
     look (0.320 against 0.490 at 200 trials: 51 trials lost, 17 won).  The decision weighs
-    the mean error the prediction expects the scans to leave."""
+    the mean error the prediction expects the scans to leave.  (Since cause 31 the bundled
+    laser, which gives no point steeper than 60°, leaves this peg's side no point within
+    its working area; the laser here gives points up to 85°.)"""
     from apo_kb.planning.evaluation import feature_errors
     from apo_kb.planning.strategy import context
     from apo_kb.sensing.outcome import CandidateOutcome
     from apo_kb.sensing.simulate import simulate
 
-    kb, s = _study_operation(3, 174)
+    kb, s = _study_operation(3, 174, 85.0)
     c = next(c for c in s.candidates if c.feasible)
     assert c.pose.theta_deg == 0.0
     fits = feature_errors(c, context(s, kb.sensors[s.instance.sensor].value))

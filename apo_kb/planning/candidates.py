@@ -223,6 +223,7 @@ def _edges_on_surfaces(
     tolerances: Mapping[str, float],
     subrays: tuple[float, ...] = (0.0,),
     max_incidence: float | None = None,
+    second_line: bool = True,
 ) -> None:
     """An edge's sample counts only where its face is: of two laser rays aimed a small step
     to either side across the edge (``TOL.edge_probe``), one must end on a surface there.
@@ -268,7 +269,7 @@ def _edges_on_surfaces(
         faces.append(sides)
         start += 2 * n
     _shadows_beside(parts, faces, geometry, errors, bodies)
-    _misreads(parts, faces, geometry, tolerances, subrays, max_incidence)
+    _misreads(parts, faces, geometry, tolerances, subrays, max_incidence, second_line)
     _face_runs(parts, faces, geometry, tolerances)
 
 
@@ -399,14 +400,16 @@ def _step_probes(
     into_face: bool,
     steps: int = 1,
     max_incidence_deg: float | None = None,
+    second_line: bool = True,
 ) -> list[_Probed]:
     """Rays cast at :data:`MISREAD_PROBES` even fractions of each of ``steps`` ray steps
     from each edge sample whose face lies on one side only (from each of its starts,
     :func:`_along_starts`), beyond the edge or (``into_face``) into its face, each with
     the second line of sight (the laser's camera, a depth camera's projector) to where it
     ends: how far from the face's plane each ends (NaN where it meets nothing or is not
-    seen, or, given ``max_incidence_deg``, where either line meets the surface more
-    steeply: a depth camera's dropout)."""
+    seen, or, given ``max_incidence_deg``, where the ray meets the surface more steeply,
+    or, with ``second_line``, the second line does: a depth camera's dropout; a laser's
+    limit is on its ray only)."""
     origins, targets, cameras, owners = [], [], [], []
     fractions = (np.arange(MISREAD_PROBES) + 0.5) / MISREAD_PROBES
     for (check, idx), sides in zip(parts, faces, strict=True):
@@ -447,10 +450,11 @@ def _step_probes(
     if max_incidence_deg is not None:
         normals = geometry.hit_normals(o, direction)
         facing = np.einsum("ij,ij->i", direction, normals)
-        lit = np.einsum("ij,ij->i", sight / length[:, None], normals)
         limit = math.cos(math.radians(max_incidence_deg))
-        found &= (np.abs(facing) >= limit) & (np.abs(lit) >= limit)
-        found &= np.sign(facing) == np.sign(lit)
+        found &= np.abs(facing) >= limit
+        if second_line:
+            lit = np.einsum("ij,ij->i", sight / length[:, None], normals)
+            found &= (np.abs(lit) >= limit) & (np.sign(facing) == np.sign(lit))
     out, start = [], 0
     for check, keep, step, tolerance, weights in owners:
         n, per = len(keep), MISREAD_PROBES * steps * len(weights)  # weights: starts, samples
@@ -572,6 +576,7 @@ def _misreads(
     tolerances: Mapping[str, float],
     subrays: tuple[float, ...],
     max_incidence_deg: float | None,
+    second_line: bool = True,
 ) -> None:
     """How far, on average, the measured edge of each edge sample moves beyond the edge, in
     ray steps, and the step along the measured direction (``check.misread``).
@@ -599,7 +604,7 @@ def _misreads(
     the predictions are the same with 2, 3 and 6 steps; with 1, the camera's peg changes
     from 0.6816 to 0.6735.)"""
     probed = _step_probes(
-        parts, faces, geometry, tolerances, False, MISREAD_STEPS, max_incidence_deg
+        parts, faces, geometry, tolerances, False, MISREAD_STEPS, max_incidence_deg, second_line
     )
     for check, keep, step, level, tolerance, weights in probed:
         s = check.samples
@@ -771,9 +776,17 @@ def candidates(
                 check.along_sigma = kind_of(f).shift_sigma(f, p, mine)
                 checks.append(check)
     _lines_of_sight(checks, geometry, "laser")
-    dropout = max_incidence_deg(sensor) if isinstance(sensor, DepthCamera) else None
+    # the simulated sensors drop a point seen too steeply: a laser's ray, a depth camera's
+    # pixel ray or projector line
     _edges_on_surfaces(
-        checks, geometry, errors, bodies or {}, tolerances or {}, sensor.subrays(), dropout
+        checks,
+        geometry,
+        errors,
+        bodies or {},
+        tolerances or {},
+        sensor.subrays(),
+        max_incidence_deg(sensor),
+        isinstance(sensor, DepthCamera),
     )
     _lines_of_sight(checks, geometry, "camera")
     for check in checks:

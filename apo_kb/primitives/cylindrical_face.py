@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface, centre_measured
 from apo_kb.primitives.fits import fit_circle
 from apo_kb.sensor_geometry.features import PlannedFeature
-from apo_kb.sensor_geometry.pose import Pose
+from apo_kb.sensor_geometry.pose import Pose, ray_step
 from apo_kb.sensor_geometry.samples import Samples, no_samples
 from apo_kb.tolerance import TOL
 
@@ -49,18 +49,23 @@ class CylindricalFace(Surface):
         angles = np.radians(np.arange(CYLINDER_ANGLES) * 360.0 / CYLINDER_ANGLES)
         radial = np.cos(angles)[:, None] * u[0] + np.sin(angles)[:, None] * u[1]
         # (lines, angles)
-        height = (-frame.offset[:, None] - f.size * (radial @ frame.plane)[None, :]) / rise
+        height = (frame.offset[:, None] - f.size * (radial @ frame.plane)[None, :]) / rise
         line, angle = np.nonzero(np.abs(height) <= HEIGHT * f.size)
         points = f.centre + f.size * radial[angle] + height[line, angle][:, None] * axis
-        weight = f.size * 2 * math.pi / CYLINDER_ANGLES / p.ray_spacing_mm
         # the surface normal at each sample is its radial direction, which it also measures
         normals = radial[angle].reshape(-1, 3)
+        # the rays a sample stands for: the length of its share of the curve (the curve's
+        # tangent per radian, round the axis and along it) over the rays' step there
+        tangent = (-np.sin(angles)[:, None] * u[0] + np.cos(angles)[:, None] * u[1])[angle]
+        per_radian = f.size * (tangent - ((tangent @ frame.plane) / rise)[:, None] * axis)
+        step = np.linalg.norm(ray_step(points, p.rays_from[line], normals, p), axis=1)
+        length = np.linalg.norm(per_radian, axis=1) * 2 * math.pi / CYLINDER_ANGLES
         return Samples(
             points.reshape(-1, 3),
             normals,
             normals,
             p.rays_from[line],
-            np.full(len(line), weight),
+            length / np.maximum(step, TOL.length),
             line.astype(np.intp),
         )
 

@@ -20,7 +20,7 @@ from apo_kb.contact.vectors import cross
 from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface
 from apo_kb.primitives.fits import fit_plane
 from apo_kb.sensor_geometry.features import PlannedFeature, face_patch
-from apo_kb.sensor_geometry.pose import Pose
+from apo_kb.sensor_geometry.pose import Pose, ray_step
 from apo_kb.sensor_geometry.samples import Samples, no_samples, with_normal
 from apo_kb.tolerance import TOL
 
@@ -75,21 +75,30 @@ class PlanarFace(Surface):
         t = low[crossed, None] + steps * share[:, None]
         points = (f.centre + foot[crossed])[:, None, :] + t[..., None] * along
         count = FACE_SAMPLES_PER_LINE
+        lines = np.repeat(np.flatnonzero(crossed), count)
+        flat = points.reshape(-1, 3)
+        # the rays a sample's share of the segment holds: its length over the rays' step
+        # where they meet the face (longer than their spacing at the standoff where the
+        # face is farther or slants along the line)
+        step = np.linalg.norm(
+            ray_step(flat, p.rays_from[lines], np.tile(normal, (len(flat), 1)), p), axis=1
+        )
         return with_normal(
-            points.reshape(-1, 3),
+            flat,
             np.tile(f.directions[0], (len(share) * count, 1)),
-            np.repeat(np.flatnonzero(crossed), count),
+            lines,
             p.rays_from,
             normal,
-            np.repeat(share / p.ray_spacing_mm, count),
+            np.repeat(share, count) / np.maximum(step, TOL.length),
         )
 
     def point_noise(
         self, f: PlannedFeature, p: Pose, sigma_range_mm: float, sigma_lateral_mm: float
     ) -> float:
-        """The deviation of a measured point along its laser line, in ray spacings: the
+        """The deviation of a measured point along its laser line, in ray steps: the
         range error along the view and the lateral error along the slit, each projected on
-        the line's direction in the face."""
+        the line's direction in the face, over the rays' step where the ray to the face's
+        centre meets it (:func:`~apo_kb.sensor_geometry.pose.ray_step`)."""
         if f.normal is None:
             return 0.0
         plane = np.cross(p.view, p.slit)
@@ -101,7 +110,8 @@ class PlanarFace(Surface):
         sigma = math.hypot(
             sigma_range_mm * float(p.view @ along), sigma_lateral_mm * float(p.slit @ along)
         )
-        return sigma / p.ray_spacing_mm
+        step = ray_step(f.centre[None, :], p.origin[None, :], f.normal[None, :], p)
+        return sigma / max(float(np.linalg.norm(step)), TOL.length)
 
     def measure(self, f: PlannedFeature, seen: Seen, q: FloatArray, rotation: bool) -> Measured:
         """A plane through the points on the patch, shrunk by the window so that no

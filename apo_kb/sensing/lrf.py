@@ -2,8 +2,9 @@
 
 Each scan position gives one laser line: rays fan out in the laser plane (the plane of
 the view direction and the slit), across the slit's width at the standoff.  A ray
-measures the first surface it hits when that point is within range and the camera, at
-the sensor's baseline, sees it (its own ray to the point is not blocked).  Measured
+measures the first surface it hits when that point is within range, the ray meets the
+surface no more steeply than the sensor's ``max_incidence_deg``, and the camera, at the
+sensor's baseline, sees it (its own ray to the point is not blocked).  Measured
 points get Gaussian noise from the sensor model: ``σ_range`` along the laser ray and
 ``σ_lateral`` along the slit.  The random generator is passed in, so runs repeat.
 Rays are cast against the trial's rigid bodies (:mod:`apo_kb.sensing.bodies`).
@@ -19,7 +20,7 @@ from numpy.typing import NDArray
 
 from apo_kb.models.sensor import SlitLaser
 from apo_kb.sensing.bodies import ScanLine, SimulatedSensor
-from apo_kb.sensor_geometry.pose import RAYS_PER_LINE, Pose, working_area
+from apo_kb.sensor_geometry.pose import RAYS_PER_LINE, Pose, max_incidence_deg, working_area
 
 __all__ = ["RAYS_PER_LINE", "ScanLine", "SimulatedLRF"]
 
@@ -54,9 +55,15 @@ class SimulatedLRF(SimulatedSensor):
         # rays outside the working area along the slit give no point: not cast at all
         inside = np.tile(np.abs(along) <= area[0] / 2, lines_count)
         dist = np.full(len(origins), np.inf)
-        dist[inside] = self.first_hits(origins[inside], all_directions[inside], offsets)
+        normals = np.zeros((len(origins), 3))
+        dist[inside], normals[inside] = self.first_hits_normals(
+            origins[inside], all_directions[inside], offsets
+        )
         points = origins + all_directions * np.where(np.isfinite(dist), dist, 0.0)[:, None]
         ok = np.isfinite(dist) & (dist >= rng_model.min_distance_mm)
+        # a surface the laser meets more steeply than the sensor's limit gives no point
+        facing = np.abs(np.einsum("ij,ij->i", all_directions, normals))
+        ok &= facing >= np.cos(np.radians(max_incidence_deg(self.sensor)))
         ok &= dist <= rng_model.max_distance_mm
         ok &= np.abs((points - origins) @ pose.view - pose.standoff_mm) <= area[1] / 2
         cameras = origins + (pose.camera - pose.origin)

@@ -23,6 +23,7 @@ from apo_kb.planning.evaluation import (
     success_probability,
 )
 from apo_kb.primitives import kind_of
+from tests.conftest import with_laser_limit
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -130,26 +131,35 @@ def test_a_shadow_s_lag_is_integrated_with_the_error_it_comes_with(manipulated: 
     assert predicted == pytest.approx(sampled, abs=0.004)  # 3.5 standard errors
 
 
-def test_a_holes_far_rim_is_misread_and_its_near_rim_is_not() -> None:
+@pytest.mark.parametrize("limit_deg", [60.0, 85.0])
+def test_a_holes_far_rim_is_misread_where_its_wall_gives_a_point(limit_deg: float) -> None:
     """The bundled peg over its hole: beyond the rim's far side (seen from the sensor) the
     next ray meets the hole's far wall just below the rim, which can count as the plate's
     top, so the rim's point moves one ray step into the hole; beyond its near side the
     next ray goes down into the hole, far below the plate.  (The simulated far side's edge
     points lay 0.031 and 0.037 mm inside the rim on average, the near side's 0.005 mm
-    outside to 0.006 mm inside: 150 trials of the chosen pose, docs/calibration.md.)"""
-    kb = apo_kb.load_catalog()
+    outside to 0.006 mm inside: 150 trials of the chosen pose, docs/calibration.md.)
+    The chosen pose's far samples lie 79° round the rim from the view, where the ray
+    meets the wall at 82° from its normal: a laser that gives points that steep (85°)
+    misreads them; the bundled laser (60°) gives no point there, so it does not (cause
+    31, docs/calibration.md)."""
+    kb = with_laser_limit(apo_kb.load_catalog(), limit_deg)
     strategy = apo_kb.plan(kb, "peg_in_hole_r5")
     chosen = strategy.chosen
     assert chosen is not None
     (rim,) = [f for f in strategy.features if f.kind == "circular_edge"]
     points = chosen.passing[rim.id].points
     chance, shift, _ = chosen.misread[rim.id].T
-    view = chosen.pose.view[:2] / np.linalg.norm(chosen.pose.view[:2])
+    view = chosen.pose.view / np.linalg.norm(chosen.pose.view)
     radial = (points[:, :2] - rim.centre[:2]) / rim.size
-    far = radial @ view > 0
+    far = radial @ view[:2] > 0
     assert far.any() and (~far).any()
-    assert (chance[far] > 0.05).all() and (shift[far] < 0).all()  # inwards
-    assert (chance[~far] < 0.05).all()
+    # the ray beyond a far sample meets the wall, whose normal points inwards
+    met = np.degrees(np.arccos(np.abs(radial @ view[:2])))
+    seen = far & (met <= limit_deg)
+    assert (chance[seen] > 0.05).all() and (shift[seen] < 0).all()  # inwards
+    assert (chance[~seen] < 0.05).all()
+    assert seen.any() == (limit_deg > 82.0)
 
 
 def test_the_ray_grids_covariance_is_the_edge_points_as_the_measurement_takes_them() -> None:

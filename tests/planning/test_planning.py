@@ -371,3 +371,89 @@ def test_from_scratch_a_rim_has_the_holes_radius_and_no_shaft_is_left_out(
     )
     with pytest.raises(PlanningError, match="leaves no shaft"):
         candidate_features(wide, resolve_instance(wide, "gear_mating_m1"))
+
+
+def test_cylinder_and_face_samples_lie_on_their_laser_planes(kb: KnowledgeBase) -> None:
+    """Cause 31 (docs/calibration.md): a cylinder's samples were placed on the laser plane
+    mirrored through its centre (26.7 mm off their own lines for a 10.9 mm peg of the
+    study), so a scan not centred on the cylinder was planned on points it never lights."""
+    sensor = kb.sensors["lrf"].value
+    dirs, _ = measured("centre_in_plane", plane_normal=[0, 0, 1])
+    axis = np.array([0.0, 0.0, 1.0])
+    peg = PlannedFeature(
+        "f", "peg", "cylindrical_face", "cylindrical_face", dirs, False,
+        np.array([1.0, 2.0, 12.0]), 5.0, None, axis,
+    )  # fmt: skip
+    top = PlannedFeature(
+        "t", "block", "planar_face", "planar_face", dirs[:1], False,
+        np.array([1.0, 2.0, 12.0]), 8.0, None, axis,
+    )  # fmt: skip
+    # the scan centred 6 mm below both features: its lines' offsets are not symmetric
+    p = pose(np.array([1.0, 2.0, 6.0]), 30.0, 45.0, 250.0, sensor, 30.0)
+    normal = np.cross(p.view, p.slit)
+    for f in (peg, top):
+        s = samples(f, p)
+        assert len(s.points)
+        on_line = np.einsum("ij,j->i", s.points - p.rays_from[s.line], normal)
+        assert np.allclose(on_line, 0.0, atol=TOL.length), f.kind
+
+
+def test_a_faces_samples_stand_for_the_rays_that_meet_it(
+    kb: KnowledgeBase, plans: dict[str, Strategy]
+) -> None:
+    """Cause 31: each of a face's samples stands for its share of the segment a laser line
+    crosses the face in, over the rays' step where they meet the face.  That step is the
+    rays' spacing at the standoff only for a face square to the rays at the standoff; the
+    bundled block's faces, seen obliquely, were counted 1.4-1.8 times the rays the scan
+    gives them (seed 1's operation 25: 125 and 162 where 86 and 88 were fitted).  Here the
+    noise-free scan's points on each face's patch, over eight ray phases, against the
+    samples' weights, line by line."""
+    from dataclasses import replace
+
+    from apo_kb.sensing.association import face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import Trial, rigid_bodies
+    from apo_kb.sensor_geometry.features import face_patch
+
+    s = plans["block_into_hole_w20"]
+    c = s.chosen
+    assert c is not None and s.geometry is not None
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    noise = sensor.noise_at(0.5 * sum(s.feasible.standoff_mm))
+    # the measurement's search window and patch margins, which the plan's samples share
+    trial = Trial(s, sim, np.random.default_rng(0), face_tolerances(s, noise))
+    faces = [f for f in s.features if f.kind == "planar_face"]
+    assert faces
+    counted = {f.id: np.zeros(len(c.pose.scan)) for f in faces}
+    phases = np.arange(-4, 4) / 8
+    for phase in phases:
+        shift = phase * c.pose.ray_spacing_mm * c.pose.slit
+        p = replace(
+            c.pose,
+            origin=c.pose.origin + shift,
+            camera=c.pose.camera + shift,
+            scan=c.pose.scan + shift,
+            rays_from=c.pose.rays_from + shift,
+        )
+        for k, line in enumerate(sim.scan(p)):
+            points = line.points[line.valid]
+            for f in faces:
+                assert f.normal is not None
+                rel = points - f.centre
+                half = face_patch(f.size, trial.window, trial.margins[f.id]) / 2
+                flat = rel - np.outer(rel @ f.normal, f.normal)
+                inside = (np.abs(rel @ f.normal) <= 0.05) & (np.abs(flat).max(axis=1) <= half)
+                counted[f.id][k] += inside.sum() / len(phases)
+    for f in faces:
+        planned = c.passing[f.id]  # past the checks: where the rays are not blocked
+        weight = np.zeros(len(c.pose.scan))
+        np.add.at(weight, planned.line, planned.weight)
+        share = planned.weight.max()  # what one sample stands for, at most
+        lit = counted[f.id] > 0
+        assert lit.sum() >= 3, f.id
+        # a line whose rays are partly blocked keeps or loses a whole sample (a fifth of its
+        # segment), and its count at the patch's ends moves by whole rays with the phase
+        assert (np.abs(weight - counted[f.id]) <= share + 0.5).all(), (f.id, weight, counted)
+        # (the old count, at the spacing at the standoff: 1.4-1.8 times the scan's)
+        assert weight.sum() == pytest.approx(counted[f.id].sum(), rel=0.1)

@@ -231,3 +231,23 @@ def test_points_outside_the_working_area_are_not_kept() -> None:
     )
     wide = SimulatedLRF(whole, meshes).scan(p)
     assert sum(int(w.valid.sum()) for w in wide) > sum(int(n.valid.sum()) for n in lines)
+
+
+def test_a_face_met_more_steeply_than_the_limit_gives_no_point() -> None:
+    """Cause 31 (docs/calibration.md): the sensor model's ``max_incidence_deg`` (60° for
+    the bundled laser) is the steepest a laser ray may meet a surface and still give a
+    point; the plan rejected steeper samples while the simulated laser returned them.  A
+    plate tilted so that the rays meet it at about 50° gives points, at about 70° none; a
+    laser whose limit is 80° sees both."""
+    p = pose(np.zeros(3), 0.0, 90.0 - 1e-9, 250.0, DEEP, 4.0)  # looking straight down
+    steep = DEEP.model_copy(
+        update={"range": DEEP.range.model_copy(update={"max_incidence_deg": 80.0})}
+    )
+    for tilt, seen in ((50.0, True), (70.0, False)):
+        corners = [[-30.0, -30, 0], [30, -30, 0], [30, 30, 0], [-30, 30, 0]]
+        plate = trimesh.Trimesh(vertices=corners, faces=[[0, 1, 2], [0, 2, 3]], process=False)
+        plate.apply_transform(pose_matrix([0, 0, 0], [tilt, 0, 0]))
+        for sensor, expected in ((DEEP, seen), (steep, True)):
+            lines = SimulatedLRF(sensor, {"plate": plate}).scan(p)
+            valid = np.concatenate([line.valid for line in lines])
+            assert bool(valid.any()) is expected, (tilt, sensor.range.max_incidence_deg)
