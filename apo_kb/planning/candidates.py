@@ -53,6 +53,7 @@ from apo_kb.sensor_geometry.scene import SceneGeometry, sight_slack
 from apo_kb.tolerance import TOL
 
 __all__ = [
+    "MISREAD_COLUMNS",
     "MISREAD_PROBES",
     "THETA_STEP_DEG",
     "Candidate",
@@ -65,6 +66,9 @@ FloatArray = NDArray[np.float64]
 MISREAD_PROBES = 8
 """Rays cast per edge sample across each ray step beyond it, for the chance that the
 measurement takes the rays beyond the edge for the face's (:func:`_misreads`)."""
+
+MISREAD_COLUMNS = 4 + MISREAD_PROBES
+"""Columns of :attr:`Candidate.misread`."""
 
 ALONG_NODES = 5
 """Where a straight edge's probes (:func:`_step_probes`) start: at the nominal crossing
@@ -106,11 +110,17 @@ class Candidate:
     stays where it was while the edge moves on."""
 
     misread: dict[str, FloatArray] = field(default_factory=dict)
-    """Edge feature id → for each of its passing samples (rows, as in :attr:`passing`):
-    how many ray steps the measurement moves the edge point on, on average (the first ray
-    beyond the edge taken for the face's), the signed step along the measured direction,
-    and the mean move along it, in mm, of the edge point from the level off the face's
-    plane of the ray taken as the face's last (:func:`_misreads`)."""
+    """Edge feature id → for each of its passing samples (rows, as in :attr:`passing`;
+    :data:`MISREAD_COLUMNS` columns, :func:`_misreads`): how many ray steps the
+    measurement moves the edge point on, on average (the first ray beyond the edge taken
+    for the face's); the signed step beyond the edge along the measured direction; the
+    mean move along it, in mm, of the edge point from the level off the face's plane of
+    the ray taken as the face's last; then how much more the error scatters over where
+    the object's displacement moves the crossing along the edge than at its mean place
+    (mm²); then, at each of the :data:`MISREAD_PROBES` even fractions of a step at which
+    the first ray beyond may fall past the edge, what the misread and that level add to
+    the point's error along the measured direction (mm; its mean over the fractions is
+    the first column times the second plus the third)."""
 
     detected: dict[str, FloatArray] = field(default_factory=dict)
     """Edge feature id → for each of its passing samples (as in :attr:`passing`): how
@@ -154,10 +164,7 @@ class _Check:
     shift_mm: FloatArray = field(init=False)
     """Per sample (edges only): the deviation of that displacement."""
     misread: FloatArray = field(init=False)
-    """Per sample (edges only): how many ray steps, on average, the measurement moves the
-    edge point on (:func:`_misreads`), the signed step along the measured direction, and
-    the mean move of the edge point along it from the level of the ray taken as the face's
-    last (:attr:`PixelMoves.sunk`), in mm."""
+    """Per sample (edges only): :attr:`Candidate.misread`'s columns."""
     detected: FloatArray = field(init=False)
     """Per sample (edges only): how likely the nearest ray on the face's side lands on the
     face (:func:`_face_runs`)."""
@@ -168,7 +175,7 @@ class _Check:
     def __post_init__(self) -> None:
         n = len(self.ok)
         self.shadow_mm, self.shift_mm = np.full((n, 2), math.inf), np.zeros(n)
-        self.misread = np.zeros((n, 3))
+        self.misread = np.zeros((n, MISREAD_COLUMNS))
         self.detected = np.ones(n)
 
 
@@ -626,7 +633,21 @@ def _misreads(
         total = np.einsum("ki,ki->i", weights, np.where(lost, 0.0, moves).mean(axis=1))
         depth = np.einsum("ki,ki->i", weights, np.where(lost, 0.0, sunk).mean(axis=1))
         share = np.maximum(kept, TOL.round_off)
-        check.misread[keep] = np.column_stack([total / share, shift, 0.5 * slope * depth / share])
+        mean = np.column_stack([total / share, shift, 0.5 * slope * depth / share])
+        # what the point's error gains at each fraction, over the starts where it is found
+        # (a fraction where it is lost everywhere takes the mean), and how much more the
+        # starts scatter it
+        gained = shift * np.where(lost, 0.0, moves) + 0.5 * slope * np.where(lost, 0.0, sunk)
+        found = weights[:, None, :] * ~lost
+        at = np.maximum(found.sum(axis=0), TOL.round_off)
+        average = mean[:, 0] * shift + mean[:, 2]
+        profile = np.where(
+            found.sum(axis=0) > TOL.round_off, (found * gained).sum(axis=0) / at, average
+        )
+        spread = (found * (gained - profile) ** 2).sum(axis=(0, 1)) / np.maximum(
+            found.sum(axis=(0, 1)), TOL.round_off
+        )
+        check.misread[keep] = np.column_stack([mean, spread, profile.T])
         check.detected[keep] *= kept
 
 

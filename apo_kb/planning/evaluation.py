@@ -14,10 +14,14 @@ The model (docs/planning.md):
   over the rays' step on the face (``h_m``, :func:`~apo_kb.sensor_geometry.pose.
   ray_step` along ``m``), and a misread: with the chance ``q`` that the next ray's point
   counts as the face's, the point moves one step on (``s_m``,
-  :attr:`~apo_kb.planning.candidates.Candidate.misread`), which leaves the step's error
-  uniform and moves its mean by ``q s_m``.  The steps' errors of one edge's points
-  share the rays' grid (:func:`ray_grid_covariance`).  So the points' errors have the
-  mean ``q s_m`` and the covariance ``diag(σ² / 4)`` plus the grid's.
+  :attr:`~apo_kb.planning.candidates.Candidate.misread`), and a counted point off the
+  face's plane (a mixed pixel's) moves it along its ray.  Both depend on where the rays
+  fall, so each point's error is a function of the rays' phase, probed at eight
+  fractions of the step; the points of one edge share the rays' grid
+  (:func:`ray_grid_covariance`).  So the points' errors have the mean of that function
+  (``q s_m`` plus the mixed pixels' move) and the covariance ``diag(σ² / 4)`` plus the
+  grid's (a misread of one step next to the edge leaves the error uniform over the step
+  and adds none; a mixed pixel's move adds some).
 * **The fits.**  Each feature is fitted as the measurement fits it (:func:`fitted`):
   every measured point weighs the same, and the fit reports what its kind reports (a
   line's offset and, where it fixes the rotation, its angle; a plane's offset; a
@@ -75,7 +79,7 @@ from scipy.special import erf, gammaincinv, ndtr
 from apo_kb.contact.subspace import complement_basis, float_rank, span_basis
 from apo_kb.models.sensor import Sensor
 from apo_kb.models.task_instance import Uncertainty
-from apo_kb.planning.candidates import Candidate
+from apo_kb.planning.candidates import MISREAD_COLUMNS, Candidate
 from apo_kb.planning.coverage import enough_points
 from apo_kb.primitives import kind_of
 from apo_kb.primitives.fits import pooled_variance
@@ -224,9 +228,12 @@ def sample_rows(
     # scan's points share), and one step on where the next ray's point is taken for the
     # face's (a misread)
     step = np.einsum("ij,ij->i", ray_step(s.points, s.origins, s.normals, p), s.measures)
-    nothing = np.zeros(len(s.points))
-    chance, shift, sunk = c.misread[f.id].T if f.id in c.misread else (nothing,) * 3
-    lead = chance * np.sign(shift * step)  # a misread moves the point's phase on the grid
+    misread = c.misread.get(f.id, np.zeros((len(s.points), MISREAD_COLUMNS)))
+    chance, shift, sunk, spread = misread[:, :4].T
+    # the profile over where the first ray beyond falls past the edge, along the fan: the
+    # other way round where the edge's beyond lies against the fan
+    along_fan = misread[:, 4:]
+    profile = np.where((shift * step < 0)[:, None], along_fan[:, ::-1], along_fan)
     # the object's displacement moves each point along its measured direction, by a step's
     # fraction that differs from point to point where the directions or levers differ
     xy, z, turn = object_errors(
@@ -235,8 +242,8 @@ def sample_rows(
     moves = rows / np.where(np.abs(step) > TOL.length, step, TOL.length)[:, None]
     phases = moves @ np.diag([xy**2, xy**2, z**2, turn**2]) @ moves.T
     spacing = p.ray_spacing_mm / p.standoff_mm
-    grid = ray_grid_covariance(rays, step, p.slit, p.view, spacing, lead, phases)
-    return rows, np.diag(var / 4) + grid, chance * shift + sunk, s.weight
+    grid = ray_grid_covariance(rays, step, p.slit, p.view, spacing, profile, phases)
+    return rows, np.diag(var / 4 + spread) + grid, chance * shift + sunk, s.weight
 
 
 def ray_grid_covariance(
@@ -245,7 +252,7 @@ def ray_grid_covariance(
     slit: FloatArray,
     view: FloatArray,
     spacing: float,
-    lead: FloatArray | None = None,
+    profile: FloatArray | None = None,
     phases: FloatArray | None = None,
 ) -> FloatArray:
     """Covariance of edge points' errors from where the edges fall between the rays.
@@ -254,25 +261,37 @@ def ray_grid_covariance(
     between neighbours) and the scan places the grid at a phase ``φ`` it does not control,
     the same for every line.  An edge crossed by line ``i`` at ``a_i`` rays along the fan
     (``rays``: from each line's origin to its crossing) gets its point half a step beyond
-    the face's last ray, an error of ``h_i (½ − frac(a_i + φ))`` (``steps``: the step
-    along the measured direction).  With ``φ`` uniform, two points' errors have the
-    covariance ``h_i h_j c(d)``, ``c(d) = 1/12 − d (1 − d) / 2``, ``d = frac(a_i − a_j)``:
-    an edge across the slit that every line meets at the same place in its fan has one
-    error for all its points, which a fit cannot average and its residuals do not show.
+    the face's last ray: with the first ray beyond the edge along the fan (towards
+    ``slit``) a fraction ``u_i = frac(φ − a_i)`` of a step past it, an error of
+    ``h_i (u_i − ½)`` (``steps``: the step along the measured direction).  With ``φ``
+    uniform, two points' errors have the covariance ``h_i h_j c(d)``,
+    ``c(d) = 1/12 − d (1 − d) / 2``, ``d = frac(a_i − a_j)``: an edge across the slit that
+    every line meets at the same place in its fan has one error for all its points, which
+    a fit cannot average and its residuals do not show.
 
-    A misread (the first ray beyond the edge taken for the face's when it falls within the
-    fraction ``q`` of a step past it) moves the point one step on exactly when the error
-    would be among the fraction ``q`` farthest the other way: the error stays uniform over
-    one step, its mean moves by ``q`` steps and its phase by ``q`` (``lead``: ``q`` with
-    the sign of the misread's step along the fan), so it adds no variance.
+    Where the ray beyond falls also decides what else moves the point (``profile``: per
+    point, rows, the error it adds at :data:`~apo_kb.planning.candidates.MISREAD_PROBES`
+    even fractions ``u`` of the step, from its misreads, :func:`sample_rows`): the
+    measurement may take the first ray beyond for the face's and move the point a step
+    on, or take a mixed pixel's point off the face.  Each point's error is then a function
+    ``e_i(u)`` of the phase, the sawtooth plus the profile (held over each fraction's
+    share of the step), and two points' covariance is the sum over harmonics ``k`` of
+    ``2 Re(E_i(k) E_j(k)*) e^{−2πik(a_i − a_j)}``, ``E_i(k)`` the Fourier coefficients of
+    ``e_i``.  A misread over the fraction ``q`` of a step next to the edge (``q`` steps
+    there) moves the point exactly when its error would be among the fraction ``q``
+    farthest the other way: the error stays uniform over one step and only its phase
+    moves; a profile that does not so complement the sawtooth (a mixed pixel's point
+    along its ray, a misread of two steps) adds variance, the same in every line that
+    meets its edge at the same phase.
 
     The object's displacement moves each point along its measured direction, and so its
     phase (``phases``: the phases' covariance from it, in steps²); where it moves points
     unlike (a circle's, whose directions differ; a long edge's, which the object's
     rotation turns), ``d`` varies by a Gaussian of variance ``σ² = P_ii + P_jj − 2 P_ij``
-    and ``c`` is averaged over it: each of its harmonics ``cos(2πkd) / (2π²k²)`` by
-    ``exp(−2π²k²σ²)``.  Over an edge long against the step, a rotation of a degree leaves
-    its points' errors all but independent.
+    and each harmonic is averaged over it: multiplied by ``exp(−2π²k²σ²)``.  Over an edge
+    long against the step, a rotation of a degree leaves its points' errors all but
+    independent.  :data:`GRID_HARMONICS` harmonics are summed; beyond them the sawtooth's
+    are added at once, smoothed as the last (the profile's are left out).
 
     Example:
         >>> r = np.array([[0.0, 0, -100], [0.0, 0.15, -100]])
@@ -282,19 +301,36 @@ def ray_grid_covariance(
         [[1.0, -0.5], [-0.5, 1.0]]
     """
     phase = (rays @ slit) / (rays @ view) / spacing
-    if lead is not None:
-        phase = phase + lead
     d = np.mod(phase[:, None] - phase[None, :], 1.0)
-    c = 1 / 12 - d * (1 - d) / 2
-    if phases is not None:
+    k = np.arange(1, GRID_HARMONICS + 1)[:, None]
+    # the sawtooth's coefficients, i h / (2πk), turned by each point's phase
+    turn = -2 * np.pi * k * phase[None, :]
+    size = steps[None, :] / (2 * np.pi * k)
+    real, imag = -size * np.sin(turn), size * np.cos(turn)
+    if profile is not None and len(profile):
+        bins = profile.shape[1]
+        centred = profile - profile.mean(axis=1, keepdims=True)
+        at = 2 * np.pi * k * (np.arange(bins) + 0.5) / bins  # (harmonics, fractions)
+        held = np.sin(np.pi * k / bins) / (np.pi * k)  # each value held over its fraction
+        extra_real, extra_imag = held * (np.cos(at) @ centred.T), -held * (np.sin(at) @ centred.T)
+        cos_t, sin_t = np.cos(turn), np.sin(turn)
+        real = real + extra_real * cos_t - extra_imag * sin_t
+        imag = imag + extra_real * sin_t + extra_imag * cos_t
+    pairs = 2 * (real[:, :, None] * real[:, None, :] + imag[:, :, None] * imag[:, None, :])
+    sawtooth = np.outer(steps, steps)
+    exact = 1 / 12 - d * (1 - d) / 2  # the sawtooth's, all its harmonics
+    summed = (
+        np.cos(2 * np.pi * k[:, :, None] * d[None]) / (2 * np.pi**2 * k[:, :, None] ** 2)
+    ).sum(axis=0)
+    if phases is None:
+        c = pairs.sum(axis=0) + sawtooth * (exact - summed)
+    else:
         own = np.diagonal(phases)
         variance = np.maximum(own[:, None] + own[None, :] - 2 * phases, 0.0)
-        k = np.arange(1, GRID_HARMONICS + 1)[:, None, None]
-        harmonics = np.cos(2 * np.pi * k * d) / (2 * np.pi**2 * k**2)
-        smooth = np.exp(-2 * np.pi**2 * k**2 * variance)
+        smooth = np.exp(-2 * np.pi**2 * k[:, :, None] ** 2 * variance[None])
         # the harmonics beyond the last are smoothed at least as much as it
-        c = (harmonics * smooth).sum(axis=0) + (c - harmonics.sum(axis=0)) * smooth[-1]
-    return np.asarray(np.outer(steps, steps) * c, dtype=np.float64)
+        c = (pairs * smooth).sum(axis=0) + sawtooth * (exact - summed) * smooth[-1]
+    return np.asarray(c, dtype=np.float64)
 
 
 @dataclass(frozen=True)

@@ -149,7 +149,7 @@ def test_a_holes_far_rim_is_misread_where_its_wall_gives_a_point(limit_deg: floa
     assert chosen is not None
     (rim,) = [f for f in strategy.features if f.kind == "circular_edge"]
     points = chosen.passing[rim.id].points
-    chance, shift, _ = chosen.misread[rim.id].T
+    chance, shift = chosen.misread[rim.id][:, :2].T
     view = chosen.pose.view / np.linalg.norm(chosen.pose.view)
     radial = (points[:, :2] - rim.centre[:2]) / rim.size
     far = radial @ view[:2] > 0
@@ -166,32 +166,38 @@ def test_the_ray_grids_covariance_is_the_edge_points_as_the_measurement_takes_th
     """Against sampling the measurement's rule: the edge of each line falls at ``a_i + φ``
     rays along its fan (``φ`` uniform, shared by the lines; ``a_i`` moved by the object's
     displacement, correlated between the points), the point is half a step beyond the
-    face's last ray, and one step further when the first ray beyond falls within the
-    fraction ``q_i`` of a step past the edge (a misread).  The errors' covariance and mean
-    are what :func:`ray_grid_covariance` and ``q h`` say: here an edge whose first two
-    points fall at the same place in their fans (one error for both), one half a step
-    off, one moved by the displacement, one misread."""
+    face's last ray, one step further when the first ray beyond falls within the fraction
+    ``q_i`` of a step past the edge (a misread), and off by what a mixed pixel's point
+    adds when it falls within a quarter step (cause 31's profile).  The errors' covariance
+    and mean are what :func:`ray_grid_covariance` and the profile's mean say: here an edge
+    whose first two points fall at the same place in their fans (one error for both), one
+    half a step off, one moved by the displacement, one misread, and one with a mixed
+    pixel, which adds variance where the misread does not."""
     rng = np.random.default_rng(4)
-    a = np.array([0.0, 1.0, 2.5, 3.2, 4.1])  # rays along each line's fan
-    h = np.array([0.3, 0.3, 0.32, 0.28, 0.3])  # the step along the measured direction
-    q = np.array([0.0, 0.0, 0.0, 0.0, 0.4])
-    jitter = np.zeros((5, 1))
+    a = np.array([0.0, 1.0, 2.5, 3.2, 4.1, 5.3])  # rays along each line's fan
+    h = np.array([0.3, 0.3, 0.32, 0.28, 0.3, 0.31])  # the step along the measured direction
+    q = np.array([0.0, 0.0, 0.0, 0.0, 0.375, 0.0])
+    mixed = np.array([0.0, 0.0, 0.0, 0.0, 0.0, -0.12])  # mm, where u < 1/4
+    jitter = np.zeros((6, 1))
     jitter[3, 0] = 0.25  # steps per deviation of the object's displacement
     spacing, standoff = 0.003, 100.0
-    rays = np.column_stack([np.zeros(5), a * spacing * standoff, np.full(5, -standoff)])
-    predicted = ray_grid_covariance(
-        rays, h, np.array([0.0, 1, 0]), np.array([0.0, 0, -1]), spacing, q, jitter @ jitter.T
-    )
-    draws = 200_000
+    rays = np.column_stack([np.zeros(6), a * spacing * standoff, np.full(6, -standoff)])
+    u = (np.arange(8) + 0.5) / 8
+    profile = h[:, None] * (u[None, :] < q[:, None]) + mixed[:, None] * (u[None, :] < 0.25)
+    slit, view = np.array([0.0, 1, 0]), np.array([0.0, 0, -1])
+    predicted = ray_grid_covariance(rays, h, slit, view, spacing, profile, jitter @ jitter.T)
+    draws = 400_000
     phase = rng.uniform(0, 1, (draws, 1))
     position = a + phase + rng.normal(size=(draws, 1)) @ jitter.T
     g = np.mod(position, 1.0)  # the face's last ray is floor(position), the next one on
-    misread = 1 - g < q  # the next ray falls within q of a step past the edge
-    errors = h * (0.5 - g + misread)
-    assert errors.mean(axis=0) == pytest.approx(q * h, abs=0.002)
+    beyond = 1 - g  # how far past the edge the next ray falls
+    errors = h * (beyond - 0.5 + (beyond < q)) + mixed * (beyond < 0.25)
+    assert errors.mean(axis=0) == pytest.approx(profile.mean(axis=1), abs=0.002)
     assert np.cov(errors.T) == pytest.approx(predicted, abs=0.0004)
     assert predicted[0, 1] == pytest.approx(0.09 / 12)  # one error for both
     assert predicted[0, 2] < 0  # half a step off: opposite errors
+    assert predicted[4, 4] == pytest.approx(0.09 / 12, rel=0.02)  # the misread: none added
+    assert predicted[5, 5] > 1.5 * 0.31**2 / 12  # the mixed pixel: added
 
 
 @pytest.mark.parametrize("dof", [1.0, 2.5, 8.0])
