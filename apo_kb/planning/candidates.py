@@ -586,7 +586,10 @@ def _misreads(
     second_line: bool = True,
 ) -> None:
     """How far, on average, the measured edge of each edge sample moves beyond the edge, in
-    ray steps, and the step along the measured direction (``check.misread``).
+    ray steps, and the step along the measured direction, with what the move adds to the
+    point's error at each fraction of a step the first ray beyond may fall at (the
+    profile the grid covariance takes, :func:`~apo_kb.planning.evaluation.ray_grid_covariance`)
+    (``check.misread``, :attr:`Candidate.misread`'s columns).
 
     The measurement finds an edge where a laser line leaves its face: a point counts as the
     face's within a tolerance of its plane (``tolerances``).  Beyond a hole's rim the next
