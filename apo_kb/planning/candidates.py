@@ -641,14 +641,16 @@ def _misreads(
         # (a fraction where it is lost everywhere takes the mean), and how much more the
         # starts scatter it
         gained = shift * np.where(lost, 0.0, moves) + 0.5 * slope * np.where(lost, 0.0, sunk)
-        found = weights[:, None, :] * ~lost
-        at = np.maximum(found.sum(axis=0), TOL.round_off)
+        found = weights[:, None, :] * ~lost  # (starts, fractions, samples)
+        at = found.sum(axis=0)
         average = mean[:, 0] * shift + mean[:, 2]
         profile = np.where(
-            found.sum(axis=0) > TOL.round_off, (found * gained).sum(axis=0) / at, average
+            at > TOL.round_off,
+            (found * gained).sum(axis=0) / np.maximum(at, TOL.round_off),
+            average,
         )
         spread = (found * (gained - profile) ** 2).sum(axis=(0, 1)) / np.maximum(
-            found.sum(axis=(0, 1)), TOL.round_off
+            at.sum(axis=0), TOL.round_off
         )
         check.misread[keep] = np.column_stack([mean, spread, profile.T])
         check.detected[keep] *= kept
