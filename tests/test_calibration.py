@@ -518,7 +518,6 @@ def test_a_round_part_is_meshed_round_enough_for_its_fit() -> None:
     cause 31 the bundled laser, which gives no point steeper than 60°, leaves this peg's
     side no point within its working area from any pose of the template; the laser here
     gives points up to 85°.)"""
-    from dataclasses import replace
 
     from apo_kb.primitives import kind_of
     from apo_kb.primitives.base import Seen
@@ -539,15 +538,7 @@ def test_a_round_part_is_meshed_round_enough_for_its_fit() -> None:
     floor = point_sigma(lrf.sensor.noise, 0.0) ** 2
     errors = []
     for phase in np.arange(-4, 4) / 8:
-        p = s.chosen.pose
-        shift = phase * p.ray_spacing_mm * p.slit
-        p = replace(
-            p,
-            origin=p.origin + shift,
-            camera=p.camera + shift,
-            scan=p.scan + shift,
-            rays_from=p.rays_from + shift,
-        )
+        p = s.chosen.pose.phased(phase)
         points = np.concatenate([line.points[line.valid] for line in lrf.scan(p)])
         seen = Seen(np.zeros((0, 3)), points, search_window(1.0), 0.0, 1.0, 1.0, floor)
         try:

@@ -152,11 +152,11 @@ def _nearest_events(
     s = c.passing.get(feature_id)
     if s is None or not len(s.points):
         return np.zeros(0, np.intp), np.zeros(0)
+    if not len(events.points):
+        return np.full(len(s.points), -1, np.intp), np.full(len(s.points), np.inf)
     same = (events.line[:, None] == s.line.ravel()[None, :]) & near[:, None]
     distance = np.linalg.norm(events.points[:, None, :] - s.points[None, :, :], axis=2)
     distance = np.where(same, distance, np.inf)
-    if not len(events.points):
-        return np.full(len(s.points), -1, np.intp), np.full(len(s.points), np.inf)
     nearest = np.argmin(distance, axis=0)
     gap = distance[nearest, np.arange(len(s.points))]
     within = gap <= EXPECTED_MM + c.pose.ray_spacing_mm

@@ -408,8 +408,6 @@ def test_a_faces_samples_stand_for_the_rays_that_meet_it(
     gives them (seed 1's operation 25: 125 and 162 where 86 and 88 were fitted).  Here the
     noise-free scan's points on each face's patch, over eight ray phases, against the
     samples' weights, line by line."""
-    from dataclasses import replace
-
     from apo_kb.sensing.association import face_tolerances
     from apo_kb.sensing.simulate import simulated_sensor
     from apo_kb.sensing.trial import Trial, rigid_bodies
@@ -428,15 +426,7 @@ def test_a_faces_samples_stand_for_the_rays_that_meet_it(
     counted = {f.id: np.zeros(len(c.pose.scan)) for f in faces}
     phases = np.arange(-4, 4) / 8
     for phase in phases:
-        shift = phase * c.pose.ray_spacing_mm * c.pose.slit
-        p = replace(
-            c.pose,
-            origin=c.pose.origin + shift,
-            camera=c.pose.camera + shift,
-            scan=c.pose.scan + shift,
-            rays_from=c.pose.rays_from + shift,
-        )
-        for k, line in enumerate(sim.scan(p)):
+        for k, line in enumerate(sim.scan(c.pose.phased(phase))):
             points = line.points[line.valid]
             for f in faces:
                 assert f.normal is not None
