@@ -194,7 +194,37 @@ def test_an_edge_where_its_part_is_not_is_not_counted() -> None:
     assert any("no surface beside the edge's point" in c.rejected for c in strategy.candidates)
 
 
-SCALES_BADLY = {"peg_in_hole_r5", "block_into_hole_w20"}
+def test_a_part_deeper_than_the_working_area_is_aimed_at_what_faces_the_laser(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The bundled peg twice as large (radius 10 mm): seen from 45° above, the side that
+    faces the laser lies some 14 mm nearer than the peg's axis, past the working area's
+    ±10 mm in depth when the pose aims at the features' centre.  The chosen pose aims
+    nearer, along its view, and every passing sample lies in the working area; aimed at
+    the centre (the shift switched off), no pose is feasible."""
+    import numpy as np
+
+    from apo_kb.planning import candidates as module
+    from apo_kb.sensor_geometry.pose import working_area
+
+    s = bench.Spec(0, "peg_in_hole_r5", 10.0, 0.05, 0.08, 0.02, 1.0, 0.0, False)
+    kb, operation = bench.build(s)
+    strategy = plan(kb, operation)
+    c = strategy.chosen
+    assert c is not None
+    features = np.mean([f.centre for f in strategy.features], axis=0)
+    moved = c.pose.origin + c.pose.standoff_mm * c.pose.view - features
+    assert np.linalg.norm(np.cross(moved, c.pose.view)) < 1e-9  # along the view
+    assert moved @ c.pose.view < -1.0  # nearer the sensor
+    depth_area = working_area(kb.sensors["lrf"].value, c.pose)[1]
+    for samples in c.passing.values():
+        depth = np.einsum("ij,j->i", samples.points - samples.origins, c.pose.view)
+        assert np.all(np.abs(depth - c.pose.standoff_mm) <= depth_area / 2 + 1e-6)
+    monkeypatch.setattr(module, "_aim_shift", lambda *args: 0.0)
+    assert plan(kb, operation).chosen is None
+
+
+SCALES_BADLY = {"block_into_hole_w20"}
 """Templates that still plan a part twice as large markedly worse (docs/calibration.md)."""
 
 
@@ -615,21 +645,27 @@ def test_a_shadow_is_looked_for_where_the_line_crosses_the_moved_edge() -> None:
     assert _crossing_shift(s_along, np.array([0]), along)[0] == pytest.approx([0.0, 1.0, 0.0])  # type: ignore[arg-type]
 
 
-def test_a_loop_whose_scans_all_misread_alike_does_not_scan_again() -> None:
+def test_a_loop_whose_scans_all_misread_alike_does_not_scan_again(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     """Seed 3's operation 174, a 15.7 mm peg with 0.058 mm clearance, at 0°: the hole's
     far rim is misread in every scan (its fit errs −0.157 mm along the view, the plan
     predicts −0.162).  One scan's estimate keeps the prior's pull towards no displacement
     (its mean error −0.040); every further scan weighs the misread more (−0.068, −0.084).
     Deciding by the forecast spread alone, the loop scanned again and did worse than one
     look (0.320 against 0.490 at 200 trials: 51 trials lost, 17 won).  The decision weighs
-    the mean error the prediction expects the scans to leave.  (Since cause 31 the bundled
-    laser, which gives no point steeper than 60°, leaves this peg's side no point within
-    its working area; the laser here gives points up to 85°.)"""
+    the mean error the prediction expects the scans to leave.  (The laser here gives points up
+    to 85°, and the poses aim at the features' centre, as they did when this was found:
+    aimed there, the bundled 60° laser leaves this peg's side no point within its working
+    area since cause 31, and the planner now aims both nearer, where the far rim is not
+    measured.)"""
+    from apo_kb.planning import candidates as module
     from apo_kb.planning.evaluation import feature_errors
     from apo_kb.planning.strategy import context
     from apo_kb.sensing.outcome import CandidateOutcome
     from apo_kb.sensing.simulate import simulate
 
+    monkeypatch.setattr(module, "_aim_shift", lambda *args: 0.0)
     kb, s = _study_operation(3, 174, 85.0)
     c = next(c for c in s.candidates if c.feasible)
     assert c.pose.theta_deg == 0.0

@@ -6,7 +6,11 @@ elevation ``elevation`` below the horizontal, at distance ``standoff`` from the
 features' centre; during a scan it moves parallel to the insertion direction
 (the task's z).  Candidates are ``theta`` every :data:`THETA_STEP_DEG` degrees
 across the feasible range, at the lower end, middle and upper end of the
-elevation range, at the middle of the standoff range.
+elevation range, at the middle of the standoff range.  Where the working area's depth
+would leave out some of the features' points from that pose, the pose aims at a point
+moved along its view instead, so that it keeps the most of them (:func:`_aim_shift`);
+its laser planes are the same, and its distance from the features' centre stays in the
+standoff range.
 
 A candidate is rejected, with its reason, when the sensor body, grown to hold
 its whole scan, collides with the scene (other robots included), or when a feature
@@ -171,6 +175,12 @@ class _Check:
     along_sigma: float = 0.0
     """The deviation of where the scan's planes cross the feature, along it, from its
     object's errors (a straight edge's ``shift_sigma``; 0 for the others)."""
+    depth_mm: FloatArray = field(default_factory=lambda: np.zeros(0))
+    """Per sample: its depth along the view from its line's origin, less the standoff
+    (where it lies in the working area's depth, whose centre is 0)."""
+    but_depth: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    """Per sample: whether it passes every one of these checks but the working area's
+    depth (which :func:`_aim_shift` may move)."""
 
     def __post_init__(self) -> None:
         n = len(self.ok)
@@ -201,9 +211,10 @@ def _local_checks(
     along_area, depth_area = working_area(sensor, p)
     depth = rays @ p.view
     along = (rays @ p.slit) * p.standoff_mm / np.maximum(depth, TOL.length)
-    in_area = (np.abs(along) <= along_area / 2) & (np.abs(depth - p.standoff_mm) <= depth_area / 2)
+    in_along = np.abs(along) <= along_area / 2
+    in_area = in_along & (np.abs(depth - p.standoff_mm) <= depth_area / 2)
     failures += ["outside the working area"] * int((ok & ~in_area).sum())
-    ok = ok & in_area
+    before_area, ok = ok & in_along, ok & in_area
     facing = np.einsum("ij,ij->i", unit, s.normals)
     incidence = np.degrees(np.arccos(np.clip(np.abs(facing), 0, 1)))
     steep = incidence > max_incidence_deg(sensor) + TOL.angle_deg
@@ -219,7 +230,61 @@ def _local_checks(
     failures += ["incidence too steep"] * int((ok & steep).sum())
     if not len(s.points):
         failures.append("no laser line of the scan crosses it")
-    return _Check(c, feature, s, ok & ~steep, failures)
+    check = _Check(c, feature, s, ok & ~steep, failures)
+    check.depth_mm, check.but_depth = depth - p.standoff_mm, before_area & ~steep
+    return check
+
+
+def _aim_shift(
+    checks: list[_Check], depth_area: float, limits: tuple[float, float], own: Mapping[str, float]
+) -> float:
+    """How far along the view to move the point a pose aims at (its laser planes stay
+    the same) so that the working area's depth keeps the most of every feature's samples
+    that pass the other local checks, each at least as far inside as its object's errors
+    may move it (``own``: feature id → that distance): the move within ``limits`` that
+    keeps the largest least share of a feature's passing weight, the smallest such move,
+    0 when no move keeps more than the pose itself.
+
+    A part larger than the working area is deep loses points at one end when the pose
+    aims at the features' centre: a peg of 10 mm radius seen from 45° above has the side
+    that faces the laser 14 mm nearer than its axis, beyond the bundled sensor's ±10 mm.
+
+    Example:
+        >>> import numpy as np
+        >>> from types import SimpleNamespace as S
+        >>> def check(name, *depth):
+        ...     return S(depth_mm=np.array(depth), but_depth=np.ones(len(depth), bool),
+        ...              samples=S(weight=np.ones(len(depth))), feature=S(id=name))
+        >>> near, far = check("near", -14.0, -12.0, -9.0), check("far", -2.0, 0.0, 3.0)
+        >>> _aim_shift([near, far], 20.0, (-50.0, 50.0), {})
+        -4.0
+        >>> _aim_shift([near, far], 20.0, (-50.0, 50.0), {"near": 0.5, "far": 0.5})
+        -4.5
+        >>> _aim_shift([far], 20.0, (-50.0, 50.0), {})
+        0.0
+    """
+    parts = [
+        (c.depth_mm[c.but_depth], c.samples.weight[c.but_depth], own.get(c.feature.id, 0.0))
+        for c in checks
+    ]
+    if not parts or any(not len(d) for d, _, _ in parts):
+        return 0.0
+    half = [max(0.5 * depth_area - reach, 0.0) for _, _, reach in parts]
+    moves = np.concatenate(
+        [[0.0], *(np.concatenate([d - h, d + h]) for (d, _, _), h in zip(parts, half, strict=True))]
+    )
+    moves = moves[(moves >= limits[0]) & (moves <= limits[1])]
+    share = np.min(
+        [
+            ((np.abs(d[None, :] - moves[:, None]) <= h + TOL.fit_mm) * w).sum(axis=1) / w.sum()
+            for (d, w, _), h in zip(parts, half, strict=True)
+        ],
+        axis=0,
+    )
+    best = share >= share.max() - TOL.round_off
+    if best[0]:
+        return 0.0
+    return float(moves[best][np.argmin(np.abs(moves[best]))])
 
 
 def _edges_on_surfaces(
@@ -786,21 +851,43 @@ def candidates(
     standoff = 0.5 * sum(feasible.standoff_mm)
     depth = sensor.mount.body_size_mm[2]
     found, checks = [], []
+    # how far the aim may move along the view: the distance to the features' centre stays
+    # in the standoff range
+    limits = (standoff - feasible.standoff_mm[1], standoff - feasible.standoff_mm[0])
+
+    def collides(p: Pose) -> str:
+        size = swept_size(sensor, feasible.scan_length_mm, p)
+        hit = geometry.collides(size, _body_transform(p, p.origin, depth))
+        return f"sensor body collides with {', '.join(hit)}" if hit else ""
+
+    def checked(c: Candidate) -> list[_Check]:
+        return [_local_checks(f, c, sensor, window, (own or {}).get(f.id, 0.0)) for f in features]
+
     for theta, elevation in itertools.product(thetas, elevations):
         p = pose(target, float(theta), elevation, standoff, sensor, feasible.scan_length_mm)
         c = Candidate(p)
-        found.append(c)
-        hit = geometry.collides(
-            swept_size(sensor, feasible.scan_length_mm, p), _body_transform(p, p.origin, depth)
-        )
-        if hit:
-            c.rejected = f"sensor body collides with {', '.join(hit)}"
+        c.rejected = collides(p)
         if not c.rejected:
-            for f in features:
-                check = _local_checks(f, c, sensor, window, (own or {}).get(f.id, 0.0))
-                mine = errors[1] if f.slot == manipulated else errors[0]
-                check.along_sigma = kind_of(f).shift_sigma(f, p, mine)
+            mine = checked(c)
+            shift = _aim_shift(mine, working_area(sensor, p)[1], limits, own or {})
+            if shift:
+                aimed = pose(
+                    target + shift * p.view,
+                    p.theta_deg,
+                    elevation,
+                    standoff,
+                    sensor,
+                    feasible.scan_length_mm,
+                )
+                if not collides(aimed):
+                    c = Candidate(aimed)
+                    mine = checked(c)
+            for check in mine:
+                f = check.feature
+                errs = errors[1] if f.slot == manipulated else errors[0]
+                check.along_sigma = kind_of(f).shift_sigma(f, c.pose, errs)
                 checks.append(check)
+        found.append(c)
     _lines_of_sight(checks, geometry, "laser")
     # the simulated sensors drop a point seen too steeply: a laser's ray, a depth camera's
     # pixel ray or projector line

@@ -4,8 +4,10 @@
 # the features) about the vertical, measured from the task's x axis; the laser line is
 # horizontal and perpendicular to it, so it crosses edges along x when theta is near 0 or 180.
 # As in the paper (section 5), theta is the one free parameter of a template's sensor
-# position: each template fixes the elevation (and the standoff is the middle of its range).  Bounds are expressions over the parameters, which planning binds
-# to the instance's dimensions.
+# position: each template fixes the elevation (and the standoff is the middle of its range,
+# the pose moving along its view within the range where the working area's depth would
+# leave out some of the features' points).  Bounds are expressions over the parameters,
+# which planning binds to the instance's dimensions.
 schema_version: 1
 kind: sensing-task-model
 entries:
