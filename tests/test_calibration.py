@@ -271,6 +271,47 @@ def _scanned(seed: int, index: int, theta_deg: float) -> tuple[Any, Any, Any, An
     return kb, s, sim, tolerances, c, expected_events(sim, c, s.features, tolerances)
 
 
+def test_a_face_within_its_objects_turn_of_the_incidence_limit_is_not_counted(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Cause 34, found by the camera's study (seed 2, operation 1: a 21.1 mm block with
+    0.28 mm clearance): at 65°, 35° elevation, the block's face f2 meets the camera
+    within 0.2° of its 70° limit; the block turns by the robot's error (here 0.45°), and
+    the scans of the trials where it turned the wrong way gave the face no point (16 of
+    40 fits failed, predicted 0.964, observed 0.630 in 200).  Turned back by 0.5° the
+    scan gives it its points, turned on by 0.5° none; the plan no longer counts a sample
+    that its object's turn (three deviations) takes past the limit."""
+    from apo_kb.planning import candidates as module
+    from apo_kb.primitives.fits import FittingError
+    from apo_kb.sensing.association import expected_events, face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import Trial, rigid_bodies
+
+    kb, operation = bench.build(bench.spec(2, 1), "depth_camera")
+    steep = "feature f2: 0 of its points pass (needs 4); incidence too steep once its object turns"
+    at_65 = [c for c in plan(kb, operation).candidates if c.pose.theta_deg == 65.0]
+    assert [c.rejected for c in at_65 if c.pose.elevation_deg == 35.0] == [steep]
+    monkeypatch.setattr(module, "TURN_SIGMAS", 0.0)
+    s = plan(kb, operation)
+    c = next(c for c in s.candidates if c.pose.theta_deg == 65.0 and c.feasible)
+    assert s.geometry is not None and c.pose.elevation_deg == 35.0
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    expected = expected_events(sim, c, s.features, tolerances)
+    fitted = []
+    for turn_deg in (0.5, -0.5):
+        trial = Trial(s, sim, np.random.default_rng(0), tolerances)
+        trial.r_manip = float(np.radians(turn_deg))
+        try:
+            trial.observe(c, expected)
+            fitted.append(True)
+        except FittingError as error:
+            assert "plane fit needs at least 3 points, got 0" in str(error)
+            fitted.append(False)
+    assert fitted == [True, False]
+
+
 def test_a_shadow_boundary_beside_a_rim_is_not_taken_for_the_rim() -> None:
     """Found by the study (seed 1, operation 66: a 3.2 mm peg over its hole): the nominal
     scan has events within 0.3 mm of the rim where the peg's shadow begins, beside no

@@ -91,6 +91,11 @@ step loses the point.  On the bundled operations 2, 3 and
 THETA_STEP_DEG = 5.0
 """Spacing of the candidate azimuths."""
 
+TURN_SIGMAS = 3.0
+"""Deviations of its object's turn about the vertical through which a sample must stay
+no steeper to the sensor than its limit (``max_incidence_deg``): a face within a turn of
+the limit gives the scan no points in the trials where the object turns that way."""
+
 
 @dataclass
 class Candidate:
@@ -189,11 +194,43 @@ class _Check:
         self.detected = np.ones(n)
 
 
+def _steep(
+    sensor: Sensor, p: Pose, s: Samples, unit: FloatArray, normals: FloatArray
+) -> NDArray[np.bool_]:
+    """Which samples the sensor meets more steeply than it gives points at, with the
+    surface's normals ``normals``: the laser's rays (``unit``), or a depth camera's pixel
+    rays and its projector's."""
+    facing = np.einsum("ij,ij->i", unit, normals)
+    limit = max_incidence_deg(sensor) + TOL.angle_deg
+    steep = np.degrees(np.arccos(np.clip(np.abs(facing), 0, 1))) > limit
+    if isinstance(sensor, DepthCamera):  # the projector must light it, not graze it
+        lit = s.points - (s.origins + (p.camera - p.origin))
+        lit /= np.maximum(np.linalg.norm(lit, axis=1), TOL.length)[:, None]
+        lit_facing = np.einsum("ij,ij->i", lit, normals)
+        steep |= np.degrees(np.arccos(np.clip(np.abs(lit_facing), 0, 1))) > limit
+        steep |= np.sign(lit_facing) != np.sign(facing)  # lit from the other side
+    return np.asarray(steep)
+
+
+def _turned(normals: FloatArray, angle: float) -> FloatArray:
+    """``normals`` (rows) turned by ``angle`` (rad) about the vertical."""
+    cos, sin = math.cos(angle), math.sin(angle)
+    x, y = normals[:, 0], normals[:, 1]
+    return np.column_stack([cos * x - sin * y, sin * x + cos * y, normals[:, 2]])
+
+
 def _local_checks(
-    feature: PlannedFeature, c: Candidate, sensor: Sensor, window: float, own: float
+    feature: PlannedFeature,
+    c: Candidate,
+    sensor: Sensor,
+    window: float,
+    own: float,
+    turn: float = 0.0,
 ) -> _Check:
     """Range, field of view and incidence (no ray casting); ``own``: how far the feature's
-    object may move it (:func:`~apo_kb.sensor_geometry.features.feature_reaches`)."""
+    object may move it (:func:`~apo_kb.sensor_geometry.features.feature_reaches`);
+    ``turn``: the deviation of its object's turn about the vertical (rad), within
+    :data:`TURN_SIGMAS` of which a sample must stay no steeper than the sensor's limit."""
     p, rng = c.pose, sensor.range
     s = samples(feature, p, window, own, patch_margin(own, sensor.noise_at(p.standoff_mm)))
     rays = s.points - s.origins
@@ -215,19 +252,22 @@ def _local_checks(
     in_area = in_along & (np.abs(depth - p.standoff_mm) <= depth_area / 2)
     failures += ["outside the working area"] * int((ok & ~in_area).sum())
     before_area, ok = ok & in_along, ok & in_area
-    facing = np.einsum("ij,ij->i", unit, s.normals)
-    incidence = np.degrees(np.arccos(np.clip(np.abs(facing), 0, 1)))
-    steep = incidence > max_incidence_deg(sensor) + TOL.angle_deg
-    if isinstance(sensor, DepthCamera):  # the projector must light it, not graze it
-        lit = s.points - (s.origins + (p.camera - p.origin))
-        lit /= np.maximum(np.linalg.norm(lit, axis=1), TOL.length)[:, None]
-        lit_facing = np.einsum("ij,ij->i", lit, s.normals)
-        lit_angle = np.degrees(np.arccos(np.clip(np.abs(lit_facing), 0, 1)))
-        steep |= lit_angle > max_incidence_deg(sensor) + TOL.angle_deg
-        steep |= np.sign(lit_facing) != np.sign(facing)  # lit from the other side
-    if kind_of(feature).facing_side_only:  # a cylinder's far side gives no points
-        steep |= facing > 0
+    kind = kind_of(feature)
+    steep = _steep(sensor, p, s, unit, s.normals)
+    if kind.facing_side_only:  # a cylinder's far side gives no points
+        steep |= np.einsum("ij,ij->i", unit, s.normals) > 0
     failures += ["incidence too steep"] * int((ok & steep).sum())
+    axis = feature.normal
+    upright = axis is not None and abs(float(axis[2])) >= 1 - TOL.planarity
+    if turn > 0 and len(s.points) and not (kind.is_round and upright):
+        # a turned object meets the sensor at other angles (a round feature about an
+        # upright axis is the same surface turned)
+        tilted = np.zeros(len(s.points), dtype=bool)
+        for sign in (1.0, -1.0):
+            tilted |= _steep(sensor, p, s, unit, _turned(s.normals, sign * TURN_SIGMAS * turn))
+        tilted &= ~steep
+        failures += ["incidence too steep once its object turns"] * int((ok & tilted).sum())
+        steep |= tilted
     if not len(s.points):
         failures.append("no laser line of the scan crosses it")
     check = _Check(c, feature, s, ok & ~steep, failures)
@@ -860,8 +900,13 @@ def candidates(
         hit = geometry.collides(size, _body_transform(p, p.origin, depth))
         return f"sensor body collides with {', '.join(hit)}" if hit else ""
 
+    mine_of = {f.id: errors[1] if f.slot == manipulated else errors[0] for f in features}
+
     def checked(c: Candidate) -> list[_Check]:
-        return [_local_checks(f, c, sensor, window, (own or {}).get(f.id, 0.0)) for f in features]
+        return [
+            _local_checks(f, c, sensor, window, (own or {}).get(f.id, 0.0), mine_of[f.id][2])
+            for f in features
+        ]
 
     for theta, elevation in itertools.product(thetas, elevations):
         p = pose(target, float(theta), elevation, standoff, sensor, feasible.scan_length_mm)
@@ -884,8 +929,7 @@ def candidates(
                     mine = checked(c)
             for check in mine:
                 f = check.feature
-                errs = errors[1] if f.slot == manipulated else errors[0]
-                check.along_sigma = kind_of(f).shift_sigma(f, c.pose, errs)
+                check.along_sigma = kind_of(f).shift_sigma(f, c.pose, mine_of[f.id])
                 checks.append(check)
         found.append(c)
     _lines_of_sight(checks, geometry, "laser")

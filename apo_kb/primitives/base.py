@@ -136,6 +136,10 @@ class Primitive:
     facing_side_only: ClassVar[bool] = False
     """Only the side that faces the laser gives points (a cylinder's far side does not)."""
 
+    is_round: ClassVar[bool] = False
+    """Round about its axis (a circle, a cylinder): turned about that axis it is the same
+    surface, so its object's turn about an upright axis leaves its incidence as it was."""
+
     def samples(
         self, frame: ScanFrame, p: Pose, window: float, trim: float, margin: float
     ) -> Samples:

@@ -41,6 +41,7 @@ class CircularEdge(Edge):
 
     name = "circular_edge"
     fit_at_centre = True
+    is_round = True
 
     def samples(
         self, frame: ScanFrame, p: Pose, window: float, trim: float, margin: float

@@ -35,6 +35,7 @@ class CylindricalFace(Surface):
 
     name = "cylindrical_face"
     fit_at_centre = True
+    is_round = True
     facing_side_only = True
 
     def samples(

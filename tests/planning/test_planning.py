@@ -399,7 +399,7 @@ def test_cylinder_and_face_samples_lie_on_their_laser_planes(kb: KnowledgeBase) 
 
 
 def test_a_faces_samples_stand_for_the_rays_that_meet_it(
-    kb: KnowledgeBase, plans: dict[str, Strategy]
+    kb: KnowledgeBase, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """Cause 31: each of a face's samples stands for its share of the segment a laser line
     crosses the face in, over the rays' step where they meet the face.  That step is the
@@ -407,13 +407,16 @@ def test_a_faces_samples_stand_for_the_rays_that_meet_it(
     bundled block's faces, seen obliquely, were counted 1.4-1.8 times the rays the scan
     gives them (seed 1's operation 25: 125 and 162 where 86 and 88 were fitted).  Here the
     noise-free scan's points on each face's patch, over eight ray phases, against the
-    samples' weights, line by line."""
+    samples' weights, line by line (the block unturned: cause 34's margin for its turn
+    leaves out samples that this scan gives)."""
+    from apo_kb.planning import candidates as module
     from apo_kb.sensing.association import face_tolerances
     from apo_kb.sensing.simulate import simulated_sensor
     from apo_kb.sensing.trial import Trial, rigid_bodies
     from apo_kb.sensor_geometry.features import face_patch
 
-    s = plans["block_into_hole_w20"]
+    monkeypatch.setattr(module, "TURN_SIGMAS", 0.0)
+    s = plan(kb, "block_into_hole_w20")
     c = s.chosen
     assert c is not None and s.geometry is not None
     sensor = kb.sensors[s.instance.sensor].value
