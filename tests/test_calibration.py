@@ -276,7 +276,7 @@ def test_a_face_within_its_objects_turn_of_the_incidence_limit_is_not_counted(
 ) -> None:
     """Cause 34, found by the camera's study (seed 2, operation 1: a 21.1 mm block with
     0.28 mm clearance): at 65°, 35° elevation, the block's face f2 meets the camera
-    within 0.2° of its 70° limit; the block turns by the robot's error (here 0.45°), and
+    within 0.2° of its 70° limit; the block turns by the robot's error (here 0.49°), and
     the scans of the trials where it turned the wrong way gave the face no point (16 of
     40 fits failed, predicted 0.964, observed 0.630 in 200).  Turned back by 0.5° the
     scan gives it its points, turned on by 0.5° none; the plan no longer counts a sample
@@ -310,6 +310,52 @@ def test_a_face_within_its_objects_turn_of_the_incidence_limit_is_not_counted(
             assert "plane fit needs at least 3 points, got 0" in str(error)
             fitted.append(False)
     assert fitted == [True, False]
+
+
+def test_a_cameras_pixels_on_a_pegs_side_err_with_where_the_image_falls() -> None:
+    """Cause 35, found by the camera's study (seed 2, operation 18: a 2.11 mm peg, predicted
+    0.36, observed 0.24-0.28): the side's fit across the view scattered 0.0185 mm in the
+    trials against 0.0074 planned.  Where the projector's ray meets the side at its limit,
+    a pixel with one of its two sub-rays lit takes that one's depth along its own centre
+    ray, off the side; which pixel, and by how much, changes with where the image falls.
+    Over 16 phases of the noise-free image the fitted centre moves as the plan's phase
+    errors say (within a quarter); without them the plan has none of it."""
+    from apo_kb.planning.evaluation import _fitted
+    from apo_kb.planning.strategy import context
+    from apo_kb.primitives.cylindrical_face import HEIGHT
+    from apo_kb.primitives.fits import fit_circle
+    from apo_kb.sensing.association import face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import Trial, rigid_bodies
+
+    kb, operation = bench.build(bench.spec(2, 18), "depth_camera")
+    s = plan(kb, operation)
+    c = s.chosen
+    assert c is not None and s.geometry is not None
+    sensor = kb.sensors[s.instance.sensor].value
+    f = next(f for f in s.features if f.kind == "cylindrical_face")
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    window = Trial(s, sim, np.random.default_rng(0), tolerances).window
+    centres = []
+    for phase in np.arange(16) / 16 - 0.5:
+        points = np.concatenate(
+            [line.points[line.valid] for line in sim.scan(c.pose.phased(phase))]
+        )
+        radial = np.linalg.norm(points[:, :2] - f.centre[:2], axis=1)
+        used = (np.abs(radial - f.size) <= window) & (
+            np.abs(points[:, 2] - f.centre[2]) <= HEIGHT * f.size
+        )
+        centres.append(fit_circle(points[used], f.size, f.centre[:2]).centre)
+    observed = np.array(centres).std(axis=0)
+    ctx = context(s, sensor)
+    with_phase = _fitted(f, c, ctx).covariance
+    errors = c.phase_errors.pop(f.id)
+    without = _fitted(f, c, ctx).covariance
+    c.phase_errors[f.id] = errors
+    planned = np.sqrt(np.diag(with_phase - without))
+    assert observed.min() > 0.005  # the effect is there
+    assert np.all(np.abs(planned / observed - 1) <= 0.25), (planned, observed)
 
 
 def test_a_shadow_boundary_beside_a_rim_is_not_taken_for_the_rim() -> None:

@@ -136,6 +136,12 @@ class Candidate:
     likely the scan has a point of the edge's face on the sample's laser line next to the
     edge, without which it shows no edge there (:func:`_face_runs`)."""
 
+    phase_errors: dict[str, FloatArray] = field(default_factory=dict)
+    """Feature id → for each of its passing samples (rows, as in :attr:`passing`), at even
+    fractions of a ray step by which the rays may fall (columns): the error its points
+    take from where they fall, beyond their noise (:meth:`~apo_kb.primitives.base.
+    Primitive.phase_errors`; only the features that have some)."""
+
     probability: float | None = None
     """Predicted success probability (set by the evaluation)."""
 
@@ -959,4 +965,10 @@ def candidates(
             c.rejected = f"feature {f.id}: {count} of its points pass (needs {f.min_points})" + (
                 f"; {failure}" if failure else ""
             )
+    for check in checks:
+        c, f = check.candidate, check.feature
+        if not c.rejected:
+            extra = kind_of(f).phase_errors(f, c.pose, sensor, c.passing[f.id])
+            if extra is not None:
+                c.phase_errors[f.id] = extra
     return found

@@ -222,7 +222,13 @@ def sample_rows(
     var = np.maximum(var + (along * noise.sigma_lateral_mm) ** 2, TOL.round_off) / s.weight
     rows = direction_rows(s.measures, s.points, np.eye(3), True)
     if not kind_of(f).is_edge:
-        return rows, var, np.zeros(len(s.points)), s.weight
+        extra = c.phase_errors.get(f.id)
+        if extra is None:
+            return rows, var, np.zeros(len(s.points)), s.weight
+        # where the rays fall, the same for every point of the scan, moves some points
+        mean = extra.mean(axis=1)
+        spread = extra - mean[:, None]
+        return rows, np.diag(var) + spread @ spread.T / extra.shape[1], mean, s.weight
     # the midpoint of the face's last point and where the next ray meets the face's
     # plane: half the point's error, where the edge falls between the rays (on a grid the
     # scan's points share), and one step on where the next ray's point is taken for the
@@ -605,36 +611,37 @@ def feature_errors(c: Candidate, ctx: Context) -> dict[str, tuple[FloatArray, Fl
     return out
 
 
-Measured = tuple[Samples, FloatArray | None, FloatArray | None, FloatArray | None]
+Measured = tuple[
+    Samples, FloatArray | None, FloatArray | None, FloatArray | None, FloatArray | None
+]
 """What a candidate holds of one feature's samples: the passing ones, and per sample how
-far a shadow may cover it, its misread and its detection (None where the candidate has
-none)."""
+far a shadow may cover it, its misread, its detection and its errors from where the rays
+fall (None where the candidate has none)."""
 
 
 def _measured(c: Candidate, fid: str) -> Measured:
-    return c.passing[fid], c.covered.get(fid), c.misread.get(fid), c.detected.get(fid)
+    return (
+        c.passing[fid],
+        c.covered.get(fid),
+        c.misread.get(fid),
+        c.detected.get(fid),
+        c.phase_errors.get(fid),
+    )
 
 
 def _narrowed(m: Measured, keep: NDArray[np.bool_]) -> Measured:
     """The samples where ``keep`` holds."""
-    passing, covered, misread, detected = m
-    return (
-        passing.subset(keep),
-        None if covered is None else covered[keep],
-        None if misread is None else misread[keep],
-        None if detected is None else detected[keep],
-    )
+    passing, *per_sample = m
+    covered, misread, detected, phase = (None if a is None else a[keep] for a in per_sample)
+    return passing.subset(keep), covered, misread, detected, phase
 
 
 def _measure(c: Candidate, fid: str, m: Measured) -> None:
     """Let ``c`` measure feature ``fid`` at the samples ``m``."""
     c.passing[fid] = m[0]
-    if m[1] is not None:
-        c.covered[fid] = m[1]
-    if m[2] is not None:
-        c.misread[fid] = m[2]
-    if m[3] is not None:
-        c.detected[fid] = m[3]
+    for table, value in zip((c.covered, c.misread, c.detected, c.phase_errors), m[1:], strict=True):
+        if value is not None:
+            table[fid] = value
 
 
 @dataclass(frozen=True)

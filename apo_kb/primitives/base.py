@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from apo_kb.contact.subspace import complement_basis
 from apo_kb.contact.vectors import cross, unit_rows
-from apo_kb.models.sensor import Noise
+from apo_kb.models.sensor import Noise, Sensor
 from apo_kb.primitives.counts import at_least
 from apo_kb.primitives.fits import CircleFit, point_sigma
 from apo_kb.primitives.rows import direction_rows
@@ -163,6 +163,15 @@ class Primitive:
         """The deviation of a measured point along its laser line, in ray spacings, where
         it decides whether the point counts (0: it does not decide)."""
         return 0.0
+
+    def phase_errors(
+        self, f: PlannedFeature, p: Pose, sensor: Sensor, passing: Samples
+    ) -> FloatArray | None:
+        """Per passing sample (rows), at each of several even fractions of a ray step by
+        which the rays may fall (columns): the error its points take from where they fall,
+        beyond their noise (None: none; a cylinder's side seen by a depth camera has some,
+        :meth:`~apo_kb.primitives.cylindrical_face.CylindricalFace.phase_errors`)."""
+        return None
 
     def presence(self, f: PlannedFeature, passing: Samples, errors: Errors) -> FloatArray:
         """Per passing sample: the probability that its laser line still meets the

@@ -12,14 +12,15 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from apo_kb.models.sensor import Sensor
 from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface, centre_measured
 from apo_kb.primitives.fits import fit_circle
 from apo_kb.sensor_geometry.features import PlannedFeature
-from apo_kb.sensor_geometry.pose import Pose, ray_step
+from apo_kb.sensor_geometry.pose import Pose, max_incidence_deg, ray_step
 from apo_kb.sensor_geometry.samples import Samples, no_samples
 from apo_kb.tolerance import TOL
 
-__all__ = ["CYLINDER_ANGLES", "CylindricalFace"]
+__all__ = ["CYLINDER_ANGLES", "PIXEL_PHASES", "CylindricalFace"]
 
 FloatArray = NDArray[np.float64]
 
@@ -28,6 +29,33 @@ CYLINDER_ANGLES = 24
 
 HEIGHT = 0.8
 """Half the height of the cylinder's measured band, as a fraction of its radius."""
+
+PIXEL_PHASES = 16
+"""Where the image may fall along its rows, in even fractions of a pixel, at which a depth
+camera's pixels on the side are worked out (:meth:`CylindricalFace.phase_errors`)."""
+
+
+def _cylinder_hits(
+    origin: FloatArray, directions: FloatArray, centre: FloatArray, axis: FloatArray, radius: float
+) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
+    """Where rays from ``origin`` (unit ``directions``, rows) first meet the infinite
+    cylinder of ``radius`` about ``axis`` through ``centre``: whether they do, the points
+    and the outward normals there."""
+    rel = origin - centre
+    d_perp = directions - np.outer(directions @ axis, axis)
+    r_perp = rel - (rel @ axis) * axis
+    a = np.einsum("ij,ij->i", d_perp, d_perp)
+    b = 2 * d_perp @ r_perp
+    c = float(r_perp @ r_perp) - radius**2
+    disc = b * b - 4 * a * c
+    hit = (disc >= 0) & (a > TOL.zero)
+    t = (-b - np.sqrt(np.maximum(disc, 0.0))) / np.maximum(2 * a, TOL.zero)
+    hit &= t > 0
+    points = origin + directions * np.where(hit, t, 0.0)[:, None]
+    off = points - centre
+    radial = off - np.outer(off @ axis, axis)
+    normals = radial / np.maximum(np.linalg.norm(radial, axis=1), TOL.length)[:, None]
+    return hit, points, normals
 
 
 class CylindricalFace(Surface):
@@ -69,6 +97,93 @@ class CylindricalFace(Surface):
             length / np.maximum(step, TOL.length),
             line.astype(np.intp),
         )
+
+    def phase_errors(
+        self, f: PlannedFeature, p: Pose, sensor: Sensor, passing: Samples
+    ) -> FloatArray | None:
+        """Per passing sample (rows), at each of :data:`PIXEL_PHASES` even fractions of a
+        pixel by which the image may fall along the rows (columns): the radial error, in
+        mm, that its pixels add to its points' mean.  None for a sensor whose pixels do not
+        mix depths (one ray each, a laser's).
+
+        A depth camera's pixel gives the mean depth of its two sub-rays that give one,
+        along its own centre ray (``subrays``).  Where the camera's or the projector's
+        ray meets the side at the sensor's limit, one pixel of a row may have one sub-ray
+        lit and the other not: it takes the lit one's depth, a point off the side, which
+        pixel and by how much changing with where the image falls.  On a peg of 2 mm
+        radius such a column of points lay 0.05-0.06 mm off the side and moved its fitted
+        centre by 0.015 mm over the phase, twice the noise's share.  Worked out on the
+        nominal cylinder (its shadows by other objects left out), each pixel's error is
+        given to the nearest passing sample of its row."""
+        shifts = sensor.subrays()
+        if len(shifts) < 2 or f.normal is None or not len(passing.points):
+            return None
+        axis, spacing = f.normal, p.ray_spacing_mm
+        down = np.cross(p.view, p.slit)
+        down /= np.linalg.norm(down)
+        lines = np.unique(passing.line)
+        rows = (p.scan[lines] - p.origin) @ down
+        # the pixels about the passing samples' extent along each row, a step beyond
+        rel = passing.points - p.origin
+        at = (rel @ p.slit) * p.standoff_mm / (rel @ p.view) / spacing
+        n = p.rays_per_line
+        pixel = np.arange(n) - 0.5 * (n - 1)
+        reach = 0.3 * f.size / spacing + 2
+        near = (pixel >= at.min() - reach) & (pixel <= at.max() + reach)
+        along = pixel[near] * spacing
+        if not len(along):
+            return None
+        limit = math.cos(math.radians(max_incidence_deg(sensor)))
+        centres = (np.arange(PIXEL_PHASES) + 0.5) / PIXEL_PHASES - 0.5
+        errors = np.zeros((len(passing.points), PIXEL_PHASES))
+
+        def rays(offset: float) -> FloatArray:
+            plane = (
+                p.standoff_mm * p.view[None, None, :]
+                + (along + offset * spacing)[None, :, None] * p.slit[None, None, :]
+                + rows[:, None, None] * down[None, None, :]
+            ).reshape(-1, 3)
+            return np.asarray(plane / np.linalg.norm(plane, axis=1)[:, None])
+
+        centre_ray = rays(0.0)
+        subs = [rays(offset) for offset in shifts]
+        for m, phase in enumerate(centres):
+            # the image moved by the phase is the cylinder moved the other way
+            c = f.centre - phase * spacing * p.slit
+            depths, lit = [], []
+            for d in subs:
+                hit, point, normal = _cylinder_hits(p.origin, d, c, axis, f.size)
+                facing = np.einsum("ij,ij->i", d, normal)
+                light = point - p.camera
+                light /= np.maximum(np.linalg.norm(light, axis=1), TOL.length)[:, None]
+                lit_facing = np.einsum("ij,ij->i", light, normal)
+                ok = hit & (np.abs(facing) >= limit) & (np.abs(lit_facing) >= limit)
+                ok &= np.sign(lit_facing) == np.sign(facing)
+                depths.append(np.where(ok, (point - p.origin) @ p.view, 0.0))
+                lit.append(np.where(hit, ok, np.nan))
+            valid = np.array(lit)
+            count = np.nansum(valid, axis=0)
+            # a sub-ray past the side meets another surface: the pixel is no point of it
+            whole = ~np.isnan(valid).any(axis=0) & (count > 0)
+            z = np.sum(depths, axis=0) / np.maximum(count, 1)
+            points = p.origin + centre_ray * (z / (centre_ray @ p.view))[:, None]
+            off = points - c
+            radial = np.linalg.norm(off - np.outer(off @ axis, axis), axis=1) - f.size
+            height = np.abs(off @ axis)
+            used = whole & (height <= HEIGHT * f.size)
+            row = np.repeat(lines, len(along))
+            pick = np.flatnonzero(used & (np.abs(radial) > TOL.fit_mm))
+            if not len(pick):
+                continue
+            moved = passing.points - (f.centre - c)
+            apart = np.linalg.norm(points[pick][:, None, :] - moved[None, :, :], axis=2)
+            apart[row[pick][:, None] != passing.line[None, :]] = np.inf
+            nearest = np.argmin(apart, axis=1)
+            mine = np.isfinite(apart[np.arange(len(pick)), nearest])
+            np.add.at(
+                errors[:, m], nearest[mine], radial[pick][mine] / passing.weight[nearest[mine]]
+            )
+        return errors
 
     def measure(self, f: PlannedFeature, seen: Seen, q: FloatArray, rotation: bool) -> Measured:
         """A circle of the known radius through the horizontal projections of the points
