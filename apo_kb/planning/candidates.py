@@ -49,6 +49,7 @@ from apo_kb.sensor_geometry.pose import (
     pose,
     ray_step,
     swept_size,
+    too_steep,
     working_area,
 )
 from apo_kb.sensor_geometry.pose import in_view as in_view_of
@@ -203,19 +204,14 @@ class _Check:
 def _steep(
     sensor: Sensor, p: Pose, s: Samples, unit: FloatArray, normals: FloatArray
 ) -> NDArray[np.bool_]:
-    """Which samples the sensor meets more steeply than it gives points at, with the
-    surface's normals ``normals``: the laser's rays (``unit``), or a depth camera's pixel
-    rays and its projector's."""
-    facing = np.einsum("ij,ij->i", unit, normals)
-    limit = max_incidence_deg(sensor) + TOL.angle_deg
-    steep = np.degrees(np.arccos(np.clip(np.abs(facing), 0, 1))) > limit
+    """Which samples the sensor meets more steeply than it gives points at
+    (:func:`~apo_kb.sensor_geometry.pose.too_steep`), with the surface's ``normals``: the
+    laser's rays (``unit``), or a depth camera's pixel rays and its projector's."""
+    lit = None
     if isinstance(sensor, DepthCamera):  # the projector must light it, not graze it
         lit = s.points - (s.origins + (p.camera - p.origin))
         lit /= np.maximum(np.linalg.norm(lit, axis=1), TOL.length)[:, None]
-        lit_facing = np.einsum("ij,ij->i", lit, normals)
-        steep |= np.degrees(np.arccos(np.clip(np.abs(lit_facing), 0, 1))) > limit
-        steep |= np.sign(lit_facing) != np.sign(facing)  # lit from the other side
-    return np.asarray(steep)
+    return too_steep(sensor, unit, normals, lit)
 
 
 def _turned(normals: FloatArray, angle: float) -> FloatArray:
@@ -316,13 +312,14 @@ def _aim_shift(
     if not parts or any(not len(d) for d, _, _ in parts):
         return 0.0
     half = [max(0.5 * depth_area - reach, 0.0) for _, _, reach in parts]
+    slack = TOL.length * depth_area  # a sample on the window's edge, as the moves put it
     moves = np.concatenate(
         [[0.0], *(np.concatenate([d - h, d + h]) for (d, _, _), h in zip(parts, half, strict=True))]
     )
     moves = moves[(moves >= limits[0]) & (moves <= limits[1])]
     share = np.min(
         [
-            ((np.abs(d[None, :] - moves[:, None]) <= h + TOL.fit_mm) * w).sum(axis=1) / w.sum()
+            ((np.abs(d[None, :] - moves[:, None]) <= h + slack) * w).sum(axis=1) / w.sum()
             for (d, w, _), h in zip(parts, half, strict=True)
         ],
         axis=0,

@@ -12,11 +12,12 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from apo_kb.contact.vectors import cross
 from apo_kb.models.sensor import Sensor
 from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface, centre_measured
 from apo_kb.primitives.fits import fit_circle
 from apo_kb.sensor_geometry.features import PlannedFeature
-from apo_kb.sensor_geometry.pose import Pose, max_incidence_deg, ray_step
+from apo_kb.sensor_geometry.pose import Pose, pixel_rays, ray_step, too_steep
 from apo_kb.sensor_geometry.samples import Samples, no_samples
 from apo_kb.tolerance import TOL
 
@@ -119,10 +120,9 @@ class CylindricalFace(Surface):
         if len(shifts) < 2 or f.normal is None or not len(passing.points):
             return None
         axis, spacing = f.normal, p.ray_spacing_mm
-        down = np.cross(p.view, p.slit)
-        down /= np.linalg.norm(down)
         lines = np.unique(passing.line)
-        rows = (p.scan[lines] - p.origin) @ down
+        down = cross(p.view, p.slit)
+        rows = (p.scan[lines] - p.origin) @ (down / np.linalg.norm(down))
         # the pixels about the passing samples' extent along each row, a step beyond
         rel = passing.points - p.origin
         at = (rel @ p.slit) * p.standoff_mm / (rel @ p.view) / spacing
@@ -133,32 +133,19 @@ class CylindricalFace(Surface):
         along = pixel[near] * spacing
         if not len(along):
             return None
-        limit = math.cos(math.radians(max_incidence_deg(sensor)))
         centres = (np.arange(PIXEL_PHASES) + 0.5) / PIXEL_PHASES - 0.5
         errors = np.zeros((len(passing.points), PIXEL_PHASES))
-
-        def rays(offset: float) -> FloatArray:
-            plane = (
-                p.standoff_mm * p.view[None, None, :]
-                + (along + offset * spacing)[None, :, None] * p.slit[None, None, :]
-                + rows[:, None, None] * down[None, None, :]
-            ).reshape(-1, 3)
-            return np.asarray(plane / np.linalg.norm(plane, axis=1)[:, None])
-
-        centre_ray = rays(0.0)
-        subs = [rays(offset) for offset in shifts]
+        centre_ray = pixel_rays(p, along, rows)
+        subs = [pixel_rays(p, along + offset * spacing, rows) for offset in shifts]
         for m, phase in enumerate(centres):
             # the image moved by the phase is the cylinder moved the other way
             c = f.centre - phase * spacing * p.slit
             depths, lit = [], []
             for d in subs:
                 hit, point, normal = _cylinder_hits(p.origin, d, c, axis, f.size)
-                facing = np.einsum("ij,ij->i", d, normal)
                 light = point - p.camera
                 light /= np.maximum(np.linalg.norm(light, axis=1), TOL.length)[:, None]
-                lit_facing = np.einsum("ij,ij->i", light, normal)
-                ok = hit & (np.abs(facing) >= limit) & (np.abs(lit_facing) >= limit)
-                ok &= np.sign(lit_facing) == np.sign(facing)
+                ok = hit & ~too_steep(sensor, d, normal, light)
                 depths.append(np.where(ok, (point - p.origin) @ p.view, 0.0))
                 lit.append(np.where(hit, ok, np.nan))
             valid = np.array(lit)
@@ -172,7 +159,7 @@ class CylindricalFace(Surface):
             height = np.abs(off @ axis)
             used = whole & (height <= HEIGHT * f.size)
             row = np.repeat(lines, len(along))
-            pick = np.flatnonzero(used & (np.abs(radial) > TOL.fit_mm))
+            pick = np.flatnonzero(used)
             if not len(pick):
                 continue
             moved = passing.points - (f.centre - c)

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from apo_kb.contact.vectors import cross
 from apo_kb.models.sensor import DepthCamera
 from apo_kb.sensing.bodies import ScanLine, SimulatedSensor
-from apo_kb.sensor_geometry.pose import Pose
+from apo_kb.sensor_geometry.pose import Pose, pixel_rays
 from apo_kb.tolerance import TOL
 
 __all__ = ["SimulatedCamera"]
@@ -58,12 +58,12 @@ class SimulatedCamera(SimulatedSensor):
         shifts = cam.subrays()
         depth = np.zeros((len(shifts), len(rows) * n))
         valid = np.zeros((len(shifts), len(rows) * n), dtype=bool)
-        centre = self._directions(pose, along, rows, down)
+        centre = pixel_rays(pose, along, rows)
         for k, shift in enumerate(shifts):
             rays = (
                 centre
                 if shift == 0.0
-                else self._directions(pose, along + shift * pose.ray_spacing_mm, rows, down)
+                else pixel_rays(pose, along + shift * pose.ray_spacing_mm, rows)
             )
             depth[k], valid[k] = self._depths(pose, rays, offsets)
         count = valid.sum(axis=0)
@@ -82,19 +82,6 @@ class SimulatedCamera(SimulatedSensor):
             )
             for k in range(len(rows))
         ]
-
-    @staticmethod
-    def _directions(
-        pose: Pose, along: FloatArray, rows: FloatArray, down: FloatArray
-    ) -> FloatArray:
-        """Unit rays from the centre through the pixels (row by row) on the image plane at
-        the standoff."""
-        plane = (
-            pose.standoff_mm * pose.view[None, None, :]
-            + along[None, :, None] * pose.slit[None, None, :]
-            + rows[:, None, None] * down[None, None, :]
-        ).reshape(-1, 3)
-        return np.asarray(plane / np.linalg.norm(plane, axis=1)[:, None])
 
     def _depths(
         self,

@@ -36,10 +36,12 @@ __all__ = [
     "Pose",
     "in_view",
     "max_incidence_deg",
+    "pixel_rays",
     "pose",
     "ray_step",
     "scan_lines",
     "swept_size",
+    "too_steep",
     "working_area",
 ]
 
@@ -197,6 +199,37 @@ def max_incidence_deg(sensor: Sensor) -> float:
     if isinstance(sensor, SlitLaser):
         return float(sensor.range.max_incidence_deg)
     return float(sensor.max_incidence_deg)
+
+
+def too_steep(
+    sensor: Sensor, unit: FloatArray, normals: FloatArray, lit: FloatArray | None = None
+) -> NDArray[np.bool_]:
+    """Which surface points (rows) the sensor gives none of, for meeting them more steeply
+    than :func:`max_incidence_deg`: its rays (``unit``, from the sensor) against the
+    surface's ``normals``, and a depth camera's projector's (``lit``, unit rays from it),
+    which must also light the side the camera sees."""
+    limit = max_incidence_deg(sensor) + TOL.angle_deg
+    facing = np.einsum("ij,ij->i", unit, normals)
+    steep = np.degrees(np.arccos(np.clip(np.abs(facing), 0, 1))) > limit
+    if lit is not None:
+        lit_facing = np.einsum("ij,ij->i", lit, normals)
+        steep |= np.degrees(np.arccos(np.clip(np.abs(lit_facing), 0, 1))) > limit
+        steep |= np.sign(lit_facing) != np.sign(facing)  # lit from the other side
+    return np.asarray(steep)
+
+
+def pixel_rays(p: Pose, along: FloatArray, rows: FloatArray) -> FloatArray:
+    """Unit rays from a depth camera's centre through the pixels at ``along`` (mm along
+    each row, at the standoff) of the rows ``rows`` (mm below the optical axis), row by
+    row."""
+    down = cross(p.view, p.slit)
+    down = down / np.linalg.norm(down)
+    plane = (
+        p.standoff_mm * p.view[None, None, :]
+        + along[None, :, None] * p.slit[None, None, :]
+        + rows[:, None, None] * down[None, None, :]
+    ).reshape(-1, 3)
+    return np.asarray(plane / np.linalg.norm(plane, axis=1)[:, None])
 
 
 def swept_size(sensor: Sensor, scan_length: float, p: Pose) -> list[float]:
