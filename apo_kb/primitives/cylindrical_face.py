@@ -59,6 +59,14 @@ def _cylinder_hits(
     return hit, points, normals
 
 
+def _round_angle(offsets: FloatArray, axis: FloatArray, zero: FloatArray) -> FloatArray:
+    """The angle (rad, in ``(-π, π]``) of each offset (rows) round ``axis``, from the
+    direction ``zero`` (perpendicular to the axis, not necessarily unit)."""
+    u0 = zero / np.linalg.norm(zero)
+    u1 = cross(axis, u0)
+    return np.asarray(np.arctan2(offsets @ u1, offsets @ u0))
+
+
 class CylindricalFace(Surface):
     """A cylindrical face (``cylindrical_face``) of radius ``size`` about its axis."""
 
@@ -115,7 +123,7 @@ class CylindricalFace(Surface):
         radius such a column of points lay 0.05-0.06 mm off the side and moved its fitted
         centre by 0.015 mm over the phase, twice the noise's share.  Worked out on the
         nominal cylinder (its shadows by other objects left out), each pixel's error is
-        given to the nearest passing sample of its row."""
+        given to the passing sample of its row nearest it round the axis."""
         shifts = sensor.subrays()
         if len(shifts) < 2 or f.normal is None or not len(passing.points):
             return None
@@ -137,6 +145,15 @@ class CylindricalFace(Surface):
         errors = np.zeros((len(passing.points), PIXEL_PHASES))
         centre_ray = pixel_rays(p, along, rows)
         subs = [pixel_rays(p, along + offset * spacing, rows) for offset in shifts]
+        # the passing samples by row and angle round the axis, from the side facing the
+        # camera (the lit side: no angle there wraps round), for the pixels to be given to
+        facing_you = -(p.view - (p.view @ axis) * axis)
+        rank = np.searchsorted(lines, passing.line)
+        sample_keys = rank * 10.0 + _round_angle(passing.points - f.centre, axis, facing_you)
+        order = np.argsort(sample_keys, kind="stable")
+        keys = np.concatenate([sample_keys[order], [np.inf]])
+        order = np.concatenate([order, order[-1:]])
+        row = np.repeat(np.arange(len(lines)), len(along))
         for m, phase in enumerate(centres):
             # the image moved by the phase is the cylinder moved the other way
             c = f.centre - phase * spacing * p.slit
@@ -158,18 +175,15 @@ class CylindricalFace(Surface):
             radial = np.linalg.norm(off - np.outer(off @ axis, axis), axis=1) - f.size
             height = np.abs(off @ axis)
             used = whole & (height <= HEIGHT * f.size)
-            row = np.repeat(lines, len(along))
             pick = np.flatnonzero(used)
             if not len(pick):
                 continue
-            moved = passing.points - (f.centre - c)
-            apart = np.linalg.norm(points[pick][:, None, :] - moved[None, :, :], axis=2)
-            apart[row[pick][:, None] != passing.line[None, :]] = np.inf
-            nearest = np.argmin(apart, axis=1)
-            mine = np.isfinite(apart[np.arange(len(pick)), nearest])
-            np.add.at(
-                errors[:, m], nearest[mine], radial[pick][mine] / passing.weight[nearest[mine]]
-            )
+            # each pixel to its row's passing sample nearest round the axis
+            key = row[pick] * 10.0 + _round_angle(points[pick] - c, axis, facing_you)
+            at_sample = np.clip(np.searchsorted(keys, key), 1, len(keys) - 1)
+            nearer = np.abs(keys[at_sample] - key) > np.abs(keys[at_sample - 1] - key)
+            nearest = order[at_sample - nearer]
+            np.add.at(errors[:, m], nearest, radial[pick] / passing.weight[nearest])
         return errors
 
     def measure(self, f: PlannedFeature, seen: Seen, q: FloatArray, rotation: bool) -> Measured:
