@@ -1,7 +1,10 @@
-"""The cost of a template plan in two checkouts of apo_kb, measured alternately.
+"""The cost of a template plan, or of a simulated trial, in two checkouts of apo_kb,
+measured alternately.
 
 Each checkout plans every bundled operation of its own catalogue (scene geometry built
-once, one warm-up pass), five passes; the median per plan is printed.  Run the two
+once, one warm-up pass), five passes; the median per plan is printed.  With ``--trials``,
+it simulates the bundled peg's chosen pose instead, 60 trials after a warm-up of 5 (its
+plan included, as ``simulate`` makes it), and prints trials per second.  Run the two
 checkouts alternately several times, because the machines here are noisy:
 
     git worktree add /tmp/base 25696b9
@@ -9,6 +12,7 @@ checkouts alternately several times, because the machines here are noisy:
       python benchmarks/bench_plan_versions.py /tmp/base
       python benchmarks/bench_plan_versions.py .
     done
+    python benchmarks/bench_plan_versions.py --trials /tmp/base    # and so on
 """
 
 from __future__ import annotations
@@ -20,12 +24,15 @@ from pathlib import Path
 
 
 def main() -> None:
-    root = Path(sys.argv[1]).resolve()
+    args = sys.argv[1:]
+    trials = "--trials" in args
+    root = Path(next(a for a in args if a != "--trials")).resolve()
     sys.path.insert(0, str(root))  # the checkout's own apo_kb, not the installed one
     import importlib
 
     from apo_kb import kb as catalogue
     from apo_kb.planning.strategy import plan
+    from apo_kb.sensing import simulate as simulation
 
     # the scene geometry moved from planning/ to sensor_geometry/ on 2026-12-16
     try:
@@ -37,6 +44,12 @@ def main() -> None:
     # read_catalog since the public API took the name load_catalog
     read = getattr(catalogue, "read_catalog", None) or catalogue.load_catalog
     kb = read(root / "catalog")
+    if trials:
+        simulation.simulate(kb, "peg_in_hole_r5", trials=5, seed=0, candidates=1)
+        start = time.perf_counter()
+        simulation.simulate(kb, "peg_in_hole_r5", trials=60, seed=0, candidates=1)
+        print(f"{root}: {60 / (time.perf_counter() - start):.1f} trials/s")
+        return
     operations = sorted(kb.instances)
     geometry = {op: scene_geometry(kb, kb.instances[op].value.scene) for op in operations}
     for op in operations:
