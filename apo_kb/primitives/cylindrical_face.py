@@ -131,12 +131,13 @@ class CylindricalFace(Surface):
         lines = np.unique(passing.line)
         down = cross(p.view, p.slit)
         rows = (p.scan[lines] - p.origin) @ (down / np.linalg.norm(down))
-        # the pixels about the passing samples' extent along each row, a step beyond
+        # the pixels about the passing samples' extent along each row, beyond it by a
+        # sample's arc (where the lit side ends between two samples) and two pixels
         rel = passing.points - p.origin
         at = (rel @ p.slit) * p.standoff_mm / (rel @ p.view) / spacing
         n = p.rays_per_line
         pixel = np.arange(n) - 0.5 * (n - 1)
-        reach = 0.3 * f.size / spacing + 2
+        reach = 2 * math.pi * f.size / CYLINDER_ANGLES / spacing + 2
         near = (pixel >= at.min() - reach) & (pixel <= at.max() + reach)
         along = pixel[near] * spacing
         if not len(along):
