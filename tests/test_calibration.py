@@ -849,3 +849,93 @@ def test_a_hole_edges_points_near_its_corner_err_as_the_trials_say(
     observed = np.array(errors)
     standard_error = observed.std(axis=0) / np.sqrt(len(observed))
     assert (np.abs(observed.mean(axis=0) - mean) <= 3 * standard_error).all()
+
+
+def _sampled_face_counts(
+    s: Any, c: Candidate, face: str, sensor: Any, draws: int = 250
+) -> NDArray[Any]:
+    """How many points the simulated sensor's scans at ``c`` give the planar face ``face``
+    on its patch: the noise-free scan at 16 phases of the rays, then each point's error
+    drawn as the simulated sensor draws it (a laser's along its ray and along the slit, a
+    depth camera's depth along its pixel's ray)."""
+    from apo_kb.models.sensor import DepthCamera
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import rigid_bodies
+
+    f = next(f for f in s.features if f.id == face)
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    axes = np.linalg.svd(f.normal[None, :])[2][1:]  # the face's in-plane axes
+    half, noise = c.passing[f.id].patch_mm / 2, sensor.noise_at(c.pose.standoff_mm)
+    rng, counts = np.random.default_rng(5), []
+    for phase in np.arange(16) / 16 - 0.5:
+        pose = c.pose.phased(phase)
+        lines = sim.scan(pose)
+        points = np.concatenate([line.points[line.valid] for line in lines])
+        rays = np.concatenate(
+            [np.broadcast_to(line.directions, line.points.shape)[line.valid] for line in lines]
+        )
+        on = np.abs((points - f.centre) @ f.normal) <= 1e-3
+        points, rays = points[on], rays[on]
+        for _ in range(draws):
+            if isinstance(sensor, DepthCamera):
+                sigma = sensor.sigma_range_mm((points - pose.origin) @ pose.view)
+                error = rng.normal(0.0, 1.0, len(points)) * sigma
+                measured = points + rays * (error / (rays @ pose.view))[:, None]
+            else:
+                measured = (
+                    points
+                    + rays * rng.normal(0.0, noise.sigma_range_mm, (len(points), 1))
+                    + pose.slit * rng.normal(0.0, noise.sigma_lateral_mm, (len(points), 1))
+                )
+            square = np.abs((measured - f.centre) @ axes.T).max(axis=1)
+            counts.append(int((square <= half).sum()))
+    return np.array(counts)
+
+
+def _face_count_law(kb: Any, operation: str, pose: tuple[float, float], face: str) -> None:
+    """The plan's law of ``face``'s count at ``pose`` (azimuth, elevation) against
+    :func:`_sampled_face_counts`, for as many points as the fit needs and three more."""
+    from dataclasses import replace
+
+    from apo_kb.primitives.planar_face import patch_counts
+
+    s = plan(kb, operation)
+    assert s.geometry is not None
+    c = next(c for c in s.candidates if (c.pose.theta_deg, c.pose.elevation_deg) == pose)
+    f = next(f for f in s.features if f.id == face)
+    sensor = kb.sensors[s.instance.sensor].value
+    sampled = _sampled_face_counts(s, c, face, sensor)
+    noise = sensor.noise_at(c.pose.standoff_mm)
+    for needed in range(f.min_points, f.min_points + 4):
+        model = patch_counts(replace(f, min_points=needed), c.passing[face], c.pose, noise)
+        assert model == pytest.approx(float((sampled >= needed).mean()), abs=0.03), needed
+
+
+def test_a_small_faces_count_takes_its_points_error_across_their_line() -> None:
+    """Cause 36, found by the camera's study (seed 2, operation 23: a 6.47 mm pin, sensor
+    noise x2.4): the pin's 2.16 mm face keeps a patch of 0.73 mm; a depth camera's row
+    runs along the slit, across the view, and a pixel's depth error (0.24 mm) moves its
+    point along its ray, across the row, off the patch or onto it from the next row.  The
+    plan counted the error along the rows only (none) and predicted 0.995 at 165°, 50°;
+    3 of 60 fits got 2 points, the study observed 0.945.  The count's law now against the
+    simulated camera's own pixels."""
+    from apo_kb.primitives.counts import at_least
+
+    kb, operation = bench.build(bench.spec(2, 23), "depth_camera")
+    _face_count_law(kb, operation, (165.0, 50.0), "f2")
+    # counted along the rows only, the fit could not fail
+    c = next(c for c in plan(kb, operation).candidates if c.pose.theta_deg == 165.0)
+    rows = np.unique(c.passing["f2"].line, return_inverse=True)[1]
+    assert at_least(np.bincount(rows, weights=c.passing["f2"].weight), 3) == 1.0
+
+
+def test_the_bundled_pins_face_count_against_the_laser() -> None:
+    """The same law for the slit laser on the bundled pin's face (one line across it, its
+    points' lateral error along the line and their range error across it)."""
+    from apo_kb.kb import read_catalog
+
+    kb = read_catalog(ROOT / "catalog")
+    s = plan(kb, "pin_into_groove_s6")
+    assert s.chosen is not None
+    pose = (s.chosen.pose.theta_deg, s.chosen.pose.elevation_deg)
+    _face_count_law(kb, "pin_into_groove_s6", pose, "f2")

@@ -7,9 +7,9 @@ simulated execution draws them (``sensing/simulate.py``):
 
 * **the ray phase**, where the rays fall along the slit
   (:mod:`apo_kb.primitives.counts`);
-* **the points' own error** along their laser line, which decides whether a point near
-  a planar face's patch's end counts
-  (:meth:`~apo_kb.primitives.planar_face.PlanarFace.point_noise`);
+* **the points' own error**, which moves a point within a planar face along its laser
+  line and across it, and so decides whether a point near its patch's boundary counts
+  (:func:`~apo_kb.primitives.planar_face.patch_counts`);
 * **the object's displacement**, which moves where the planes cross a straight edge and
   so whether a crossing near its end stays on it
   (:meth:`~apo_kb.primitives.straight_edge.StraightEdge.shift_sigma`).
@@ -47,6 +47,4 @@ def enough_points(
     points, from its passing samples, when its object is off by ``errors`` and each point
     by the sensor's ``noise``."""
     kind = kind_of(f)
-    shift = kind.shift_sigma(f, p, errors)
-    along = kind.point_noise(f, p, noise.sigma_range_mm, noise.sigma_lateral_mm)
-    return kind.enough(f, passing, shift, along)
+    return kind.enough(f, passing, p, kind.shift_sigma(f, p, errors), noise)

@@ -157,13 +157,6 @@ class Primitive:
         its object's ``errors`` (0: the count of points does not depend on them)."""
         return 0.0
 
-    def point_noise(
-        self, f: PlannedFeature, p: Pose, sigma_range_mm: float, sigma_lateral_mm: float
-    ) -> float:
-        """The deviation of a measured point along its laser line, in ray spacings, where
-        it decides whether the point counts (0: it does not decide)."""
-        return 0.0
-
     def phase_errors(
         self, f: PlannedFeature, p: Pose, sensor: Sensor, passing: Samples
     ) -> FloatArray | None:
@@ -180,11 +173,11 @@ class Primitive:
         return np.ones(len(passing.points))
 
     def enough(
-        self, f: PlannedFeature, passing: Samples, shift_sigma: float, noise: float
+        self, f: PlannedFeature, passing: Samples, p: Pose, shift_sigma: float, noise: Noise
     ) -> float:
-        """The probability that one scan gives ``f`` at least its ``min_points`` points,
-        from its passing samples (``shift_sigma``, ``noise``: :meth:`shift_sigma`,
-        :meth:`point_noise`)."""
+        """The probability that the scan at ``p`` gives ``f`` at least its ``min_points``
+        points, from its passing samples (``shift_sigma``: :meth:`shift_sigma`; ``noise``:
+        each point's, where it decides whether the point counts)."""
         return 1.0 if len(passing.points) >= f.min_points else 0.0
 
     def rows(
@@ -230,16 +223,16 @@ class Surface(Primitive):
     """A kind measured from the range points on a surface (a face)."""
 
     def enough(
-        self, f: PlannedFeature, passing: Samples, shift_sigma: float, noise: float
+        self, f: PlannedFeature, passing: Samples, p: Pose, shift_sigma: float, noise: Noise
     ) -> float:
-        """The rays of each laser line on the surface, counted with their phase and their
-        points' error (:func:`~apo_kb.primitives.counts.at_least`)."""
+        """The rays of each laser line on the surface, counted with their phase
+        (:func:`~apo_kb.primitives.counts.at_least`)."""
         if not len(passing.points):
             return 0.0
         lines, index = np.unique(passing.line, return_inverse=True)
         rays: FloatArray = np.zeros(len(lines))
         np.add.at(rays, index.ravel(), passing.weight)
-        return at_least(rays, f.min_points, noise)
+        return at_least(rays, f.min_points)
 
 
 class Edge(Primitive):

@@ -4,27 +4,32 @@ Each laser plane crosses the face's patch in a segment; its fit is a plane throu
 range points on the patch, whose offset gives the displacement along the face's normal.
 The patch is a square inside the face
 (:func:`~apo_kb.sensor_geometry.features.face_patch`), so the count of points does not
-depend on the displacement; it does depend on each point's own error along its line
-(:meth:`PlanarFace.point_noise`).
+depend on the displacement; it does depend on each point's own error, which moves it
+within the face along its line and across it (:func:`patch_counts`).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+from scipy.special import ndtr
 
 from apo_kb.contact.subspace import complement_basis
 from apo_kb.contact.vectors import cross
+from apo_kb.models.sensor import Noise
 from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface
+from apo_kb.primitives.counts import PHASES, SURE_SIGMAS, phase_counts
 from apo_kb.primitives.fits import fit_plane
 from apo_kb.sensor_geometry.features import PlannedFeature, face_patch
 from apo_kb.sensor_geometry.pose import Pose, ray_step
 from apo_kb.sensor_geometry.samples import Samples, no_samples, with_normal
 from apo_kb.tolerance import TOL
 
-__all__ = ["FACE_SAMPLES_PER_LINE", "PlanarFace"]
+__all__ = ["FACE_SAMPLES_PER_LINE", "LATERAL_NODES", "PlanarFace", "patch_counts"]
 
 FloatArray = NDArray[np.float64]
 
@@ -44,74 +49,21 @@ class PlanarFace(Surface):
         """A square patch of side :func:`~apo_kb.sensor_geometry.features.face_patch` about
         the face's centre: where each laser plane crosses it, a segment, sampled evenly,
         each sample standing for its share of the segment's rays."""
-        f, normal, u = frame.feature, frame.normal, frame.across
-        side = face_patch(f.size, window, margin)
-        if side <= 0:
-            return no_samples()
-        along = cross(frame.plane, normal)
-        if float(np.linalg.norm(along)) <= TOL.planarity:
-            return no_samples()
-        along = along / np.linalg.norm(along)
-        slope = u @ frame.plane  # the laser planes' normal, within the face
-        # each plane's foot in the face (from its centre), then the part of its line in the
-        # square
-        foot = (frame.offset / float(slope @ slope))[:, None] * (slope @ u)[None, :]
-        start, direction = foot @ u.T, u @ along  # in the face's axes
-        half = side / 2
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t1 = (-half - start) / direction
-            t2 = (half - start) / direction
-        inside = np.abs(start) <= half  # lines parallel to an axis: inside its band, or not
-        low = np.where(
-            np.isnan(t1) | np.isinf(t1), np.where(inside, -np.inf, np.inf), np.minimum(t1, t2)
-        )
-        high = np.where(
-            np.isnan(t2) | np.isinf(t2), np.where(inside, np.inf, -np.inf), np.maximum(t1, t2)
-        )
-        low, high = low.max(axis=1), high.min(axis=1)
-        crossed = high - low > TOL.length
-        share = (high - low)[crossed] / FACE_SAMPLES_PER_LINE
-        steps = (np.arange(FACE_SAMPLES_PER_LINE) + 0.5)[None, :]
-        t = low[crossed, None] + steps * share[:, None]
-        points = (f.centre + foot[crossed])[:, None, :] + t[..., None] * along
-        count = FACE_SAMPLES_PER_LINE
-        lines = np.repeat(np.flatnonzero(crossed), count)
-        flat = points.reshape(-1, 3)
-        # the rays a sample's share of the segment holds: its length over the rays' step
-        # where they meet the face (longer than their spacing at the standoff where the
-        # face is farther or slants along the line)
-        step = np.linalg.norm(
-            ray_step(flat, p.rays_from[lines], np.tile(normal, (len(flat), 1)), p), axis=1
-        )
-        return with_normal(
-            flat,
-            np.tile(f.directions[0], (len(share) * count, 1)),
-            lines,
-            p.rays_from,
-            normal,
-            np.repeat(share, count) / np.maximum(step, TOL.length),
-        )
+        return _patch_samples(frame, p, face_patch(frame.feature.size, window, margin))
 
-    def point_noise(
-        self, f: PlannedFeature, p: Pose, sigma_range_mm: float, sigma_lateral_mm: float
+    def enough(
+        self, f: PlannedFeature, passing: Samples, p: Pose, shift_sigma: float, noise: Noise
     ) -> float:
-        """The deviation of a measured point along its laser line, in ray steps: the
-        range error along the view and the lateral error along the slit, each projected on
-        the line's direction in the face, over the rays' step where the ray to the face's
-        centre meets it (:func:`~apo_kb.sensor_geometry.pose.ray_step`)."""
-        if f.normal is None:
-            return 0.0
-        plane = np.cross(p.view, p.slit)
-        along = np.cross(plane, f.normal)
-        length = float(np.linalg.norm(along))
-        if length <= 0.0:
-            return 0.0
-        along = along / length
-        sigma = math.hypot(
-            sigma_range_mm * float(p.view @ along), sigma_lateral_mm * float(p.slit @ along)
-        )
-        step = ray_step(f.centre[None, :], p.origin[None, :], f.normal[None, :], p)
-        return sigma / max(float(np.linalg.norm(step)), TOL.length)
+        """The rays of every laser line near the face's patch, each counted with the
+        chance that its measured point lands on the patch, which its error along the ray
+        and along the slit moves within the face both along its line and across it
+        (:func:`patch_counts`).  Before 2026-12-18 only the part along the line was
+        counted: a point's range error moves it across its line wherever the line runs
+        along the slit, as on a level face, and a depth camera's pixels that way drop off
+        a small patch or fall into it from the next row."""
+        if passing.patch_mm <= 0.0:
+            return super().enough(f, passing, p, shift_sigma, noise)
+        return patch_counts(f, passing, p, noise)
 
     def measure(self, f: PlannedFeature, seen: Seen, q: FloatArray, rotation: bool) -> Measured:
         """A plane through the points on the patch, shrunk by the window so that no
@@ -133,3 +85,190 @@ class PlanarFace(Surface):
             np.array([float(f.directions[0] @ (at - c))]),  # the row's direction, not n's sign
             np.array([[max(plane.sigma_offset**2, TOL.round_off)]]),
         )
+
+
+def _segments(
+    frame: ScanFrame, side: float
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray] | None:
+    """Where each laser plane's line runs in the face, and where it crosses the square of
+    ``side`` about the face's centre: the lines' direction (3-D), each line's foot (the
+    point nearest the centre, from it, 3-D), and the distances along the line from the
+    foot at which it enters and leaves the square (``low > high``: it misses it); with the
+    face's in-plane axes.  None: the planes run along the face."""
+    normal, u = frame.normal, frame.across
+    along = cross(frame.plane, normal)
+    if float(np.linalg.norm(along)) <= TOL.planarity:
+        return None
+    along = along / np.linalg.norm(along)
+    slope = u @ frame.plane  # the laser planes' normal, within the face
+    # each plane's foot in the face (from its centre), then the part of its line in the
+    # square
+    foot = (frame.offset / float(slope @ slope))[:, None] * (slope @ u)[None, :]
+    start, direction = foot @ u.T, u @ along  # in the face's axes
+    half = side / 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = (-half - start) / direction
+        t2 = (half - start) / direction
+    inside = np.abs(start) <= half  # lines parallel to an axis: inside its band, or not
+    low = np.where(
+        np.isnan(t1) | np.isinf(t1), np.where(inside, -np.inf, np.inf), np.minimum(t1, t2)
+    )
+    high = np.where(
+        np.isnan(t2) | np.isinf(t2), np.where(inside, np.inf, -np.inf), np.maximum(t1, t2)
+    )
+    return along, foot, low.max(axis=1), high.min(axis=1), u
+
+
+def _patch_samples(frame: ScanFrame, p: Pose, side: float) -> Samples:
+    """:meth:`PlanarFace.samples` on the square of ``side``."""
+    f, normal = frame.feature, frame.normal
+    lines_in = _segments(frame, side) if side > 0 else None
+    if lines_in is None:
+        return no_samples()
+    along, foot, low, high, _ = lines_in
+    crossed = high - low > TOL.length
+    share = (high - low)[crossed] / FACE_SAMPLES_PER_LINE
+    steps = (np.arange(FACE_SAMPLES_PER_LINE) + 0.5)[None, :]
+    t = low[crossed, None] + steps * share[:, None]
+    points = (f.centre + foot[crossed])[:, None, :] + t[..., None] * along
+    count = FACE_SAMPLES_PER_LINE
+    lines = np.repeat(np.flatnonzero(crossed), count)
+    flat = points.reshape(-1, 3)
+    # the rays a sample's share of the segment holds: its length over the rays' step
+    # where they meet the face (longer than their spacing at the standoff where the
+    # face is farther or slants along the line)
+    step = np.linalg.norm(
+        ray_step(flat, p.rays_from[lines], np.tile(normal, (len(flat), 1)), p), axis=1
+    )
+    return replace(
+        with_normal(
+            flat,
+            np.tile(f.directions[0], (len(share) * count, 1)),
+            lines,
+            p.rays_from,
+            normal,
+            np.repeat(share, count) / np.maximum(step, TOL.length),
+        ),
+        patch_mm=side,
+    )
+
+
+LATERAL_NODES = 9
+"""Gauss-Hermite nodes over a point's lateral error, where :func:`patch_counts` counts
+it (its range error is integrated exactly)."""
+
+
+def patch_counts(f: PlannedFeature, passing: Samples, p: Pose, noise: Noise) -> float:
+    """The probability that the scan at ``p`` gives the face ``f`` at least its
+    ``min_points`` points on its patch, from the rays of every line that comes within
+    :data:`~apo_kb.primitives.counts.SURE_SIGMAS` deviations of it.
+
+    A ray of a line at a uniform phase of the rays' step hits the face at ``x``; its
+    measured point is ``x + e d + l s`` in the face's plane, ``e`` and ``l`` the range and
+    lateral errors, ``d`` the ray's direction and ``s`` the slit, both projected on the
+    face (a depth camera's depth error is along its optical axis, taken along the pixel's
+    ray: within the cosine of its angle from the axis).  It counts when that lies on the
+    square patch: for each lateral node, an interval of ``e``, whose normal mass is
+    exact.  A ray counts only where the planner's checks passed the sample nearest it
+    (at the middle of its phases; on a line beyond the patch, the nearest one on it).
+    The rays are independent and so are the lines
+    (:func:`~apo_kb.primitives.counts.phase_counts`).
+    """
+    frame = ScanFrame.of(f, p)
+    side, needed = passing.patch_mm, f.min_points
+    lines_in = _segments(frame, side)
+    every = _patch_samples(frame, p, side)
+    if lines_in is None or not len(every.points):
+        return 0.0
+    along, foot, _, _, u = lines_in
+    half = side / 2
+    sigma_r, sigma_l = noise.sigma_range_mm, noise.sigma_lateral_mm
+    reach = SURE_SIGMAS * (sigma_r + sigma_l) + TOL.length
+    radius = half * math.sqrt(2.0) + reach
+    if _sure_rays(frame, passing, p, side, reach) >= needed:
+        return 1.0
+    a2, feet = u @ along, foot @ u.T  # in the face's axes
+    across = np.abs(feet @ np.array([-a2[1], a2[0]]))
+    near = np.flatnonzero(across <= radius)
+    if not len(near):
+        return 0.0
+    # which of every sample passed the checks (the passing ones are some of them)
+    rel_every = (every.points - f.centre) @ u.T
+    rel_pass = (passing.points - f.centre) @ u.T
+    tree = cKDTree(rel_every)
+    passed = np.zeros(len(rel_every), dtype=bool)
+    passed[tree.query(rel_pass)[1]] = True
+    step = np.linalg.norm(
+        ray_step(
+            f.centre + foot[near],
+            p.rays_from[near],
+            np.tile(frame.normal, (len(near), 1)),
+            p,
+        ),
+        axis=1,
+    )
+    phases = (np.arange(PHASES) + 0.5) / PHASES
+    slit = u @ p.slit
+    nodes, weights = np.polynomial.hermite_e.hermegauss(LATERAL_NODES if sigma_l > 0 else 1)
+    weights = weights / weights.sum()
+    total = np.array([1.0])
+    sure = 0
+    for line, h in zip(near, np.maximum(step, TOL.length), strict=True):
+        k = np.arange(math.floor(-radius / h) - 1, math.ceil(radius / h) + 1)
+        t = (k[None, :] + phases[:, None]) * h  # (phases, rays) along the line
+        x = feet[line] + t[..., None] * a2  # in the face's axes
+        # each ray's own check: the sample's nearest it (at the middle phase)
+        checked = passed[tree.query(feet[line] + (k + 0.5)[:, None] * h * a2)[1]]
+        d = f.centre + x @ u - p.rays_from[line]
+        d /= np.linalg.norm(d, axis=-1, keepdims=True)
+        v = sigma_r * (d @ u.T)  # a unit range error's move in the face's axes
+        inside = np.zeros(x.shape[:2])
+        for z, w in zip(nodes, weights, strict=True):
+            inside += w * _on_square(x + sigma_l * z * slit, v, half)
+        inside *= checked
+        certain = (inside >= 1.0 - 1e-12).all(axis=0)
+        sure += int(certain.sum())
+        uncertain = inside[:, ~certain & (inside > 1e-12).any(axis=0)]
+        if uncertain.shape[1]:
+            total = np.convolve(total, phase_counts(uncertain))
+    missing = needed - sure
+    return 1.0 if missing <= 0 else float(total[missing:].sum())
+
+
+def _sure_rays(frame: ScanFrame, passing: Samples, p: Pose, side: float, reach: float) -> int:
+    """A lower bound of the passing rays that land on the patch whatever their error: per
+    line, its passing rays less those of its segment beyond the patch shrunk by ``reach``
+    (the most a point's error moves it, :data:`~apo_kb.primitives.counts.SURE_SIGMAS`
+    deviations), less one for the phase."""
+    if side - 2 * reach <= 0.0:
+        return 0
+    full, shrunk = _segments(frame, side), _segments(frame, side - 2 * reach)
+    if full is None or shrunk is None:
+        return 0
+    lines, index = np.unique(passing.line, return_inverse=True)
+    rays, most = np.zeros(len(lines)), np.zeros(len(lines))
+    np.add.at(rays, index.ravel(), passing.weight)
+    np.maximum.at(most, index.ravel(), passing.weight)
+    length = np.maximum(full[3] - full[2], 0.0)[lines]
+    kept = np.maximum(shrunk[3] - shrunk[2], 0.0)[lines]
+    # the most rays per length on a line: a sample stands for a fifth of its segment
+    density = most * FACE_SAMPLES_PER_LINE / np.maximum(length, TOL.length)
+    sure = np.floor(rays - (length - kept) * density) - 1
+    return int(np.maximum(sure, 0.0).sum())
+
+
+def _on_square(x: FloatArray, v: FloatArray, half: float) -> FloatArray:
+    """The probability that ``x + e v`` lies in the square ``|·| <= half`` (the face's
+    axes; last axis), ``e`` a standard normal error."""
+    low = np.full(x.shape[:-1], -np.inf)
+    high = np.full(x.shape[:-1], np.inf)
+    for axis in range(2):
+        xa, va = x[..., axis], v[..., axis]
+        moving = np.abs(va) > TOL.length
+        with np.errstate(divide="ignore", invalid="ignore"):
+            e1 = (-half - xa) / va
+            e2 = (half - xa) / va
+        low = np.where(moving, np.maximum(low, np.minimum(e1, e2)), low)
+        high = np.where(moving, np.minimum(high, np.maximum(e1, e2)), high)
+        low = np.where(~moving & (np.abs(xa) > half), np.inf, low)
+    return np.asarray(np.maximum(ndtr(high) - ndtr(low), 0.0))

@@ -24,6 +24,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from apo_kb.models.sensor import Noise
 from apo_kb.primitives.base import Edge, Errors, Measured, ScanFrame, Seen, inliers
 from apo_kb.primitives.counts import normal_cdf
 from apo_kb.primitives.fits import fit_line
@@ -110,13 +111,13 @@ class StraightEdge(Edge):
         return math.sqrt(variance) / abs(along)
 
     def enough(
-        self, f: PlannedFeature, passing: Samples, shift_sigma: float, noise: float
+        self, f: PlannedFeature, passing: Samples, p: Pose, shift_sigma: float, noise: Noise
     ) -> float:
         """The Gaussian shift's mass over the stretches where enough crossings stay on the
         edge."""
         needed = f.min_points
         if f.direction is None:
-            return super().enough(f, passing, shift_sigma, noise)
+            return super().enough(f, passing, p, shift_sigma, noise)
         t = (passing.points - f.centre) @ f.direction
         if shift_sigma <= 0.0 or len(t) < needed:
             return 1.0 if len(t) >= needed else 0.0

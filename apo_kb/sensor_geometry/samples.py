@@ -45,6 +45,10 @@ class Samples:
     """Index of the scan line (a depth image's row) that measures each sample
     (:attr:`~apo_kb.sensor_geometry.pose.Pose.scan`)."""
 
+    patch_mm: float = 0.0
+    """The side of the square a planar face's samples lie on
+    (:func:`~apo_kb.sensor_geometry.features.face_patch`; 0: not a face's patch)."""
+
     def subset(self, keep: NDArray[np.bool_]) -> Samples:
         """The samples where ``keep`` holds."""
         return Samples(
@@ -54,6 +58,7 @@ class Samples:
             self.origins[keep],
             self.weight[keep],
             self.line[keep],
+            self.patch_mm,
         )
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from apo_kb.models.sensor import Noise
 from apo_kb.primitives import kind_of
 from apo_kb.primitives.counts import at_least
 from apo_kb.sensor_geometry.features import PlannedFeature
@@ -18,6 +19,14 @@ def _edge(size: float) -> PlannedFeature:
         np.array([[0.0, 1.0, 0.0]]), True, np.zeros(3), size,
         np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), 3,
     )  # fmt: skip
+
+
+QUIET = Noise(sigma_range_mm=0.0, sigma_lateral_mm=0.0)
+
+
+def _enough(f: PlannedFeature, passing: Samples, shift_sigma: float) -> float:
+    """``f``'s kind's ``enough`` where neither the pose nor the points' error decides."""
+    return kind_of(f).enough(f, passing, None, shift_sigma, QUIET)  # type: ignore[arg-type]
 
 
 def _crossings(t: list[float], origins: list[list[float]] | None = None) -> Samples:
@@ -40,8 +49,8 @@ def test_at_least_against_enumeration() -> None:
 
 def test_an_edge_with_just_enough_crossings_can_lose_one() -> None:
     edge, crossings = _edge(0.76), _crossings([-0.28, 0.0, 0.28])
-    assert kind_of(edge).enough(edge, crossings, 0.0, 0.0) == 1.0
-    values = [kind_of(edge).enough(edge, crossings, s, 0.0) for s in (0.02, 0.05, 0.1, 0.2, 0.4)]
+    assert _enough(edge, crossings, 0.0) == 1.0
+    values = [_enough(edge, crossings, s) for s in (0.02, 0.05, 0.1, 0.2, 0.4)]
     assert values == sorted(values, reverse=True)  # more shift, less chance
     assert 0.0 < values[2] < 1.0
     # the Gaussian integral against sampled shifts: a crossing counts while on the edge
@@ -49,8 +58,8 @@ def test_an_edge_with_just_enough_crossings_can_lose_one() -> None:
     on = np.abs(np.array([-0.28, 0.0, 0.28])[None, :] - shifts[:, None]) <= 0.38
     assert values[2] == pytest.approx(float((on.sum(axis=1) >= 3).mean()), abs=0.01)
     # a long edge keeps its crossings whatever the shift
-    assert kind_of(_edge(20.0)).enough(_edge(20.0), crossings, 0.1, 0.0) == 1.0
-    assert kind_of(edge).enough(edge, _crossings([0.0, 0.1]), 0.0, 0.0) == 0.0
+    assert _enough(_edge(20.0), crossings, 0.1) == 1.0
+    assert _enough(edge, _crossings([0.0, 0.1]), 0.0) == 0.0
 
 
 def test_a_face_counts_rays_not_samples() -> None:
@@ -63,41 +72,11 @@ def test_a_face_counts_rays_not_samples() -> None:
         np.zeros((5, 3)), np.tile([0.0, 0.0, 1.0], (5, 1)), np.tile([0.0, 0.0, 1.0], (5, 1)),
         np.zeros((5, 3)), np.full(5, 0.24), np.zeros(5, dtype=np.intp),
     )  # fmt: skip
-    assert kind_of(face).enough(face, line, 0.0, 0.0) == 0.0
+    assert _enough(face, line, 0.0) == 0.0
     # two lines of 1.5 rays: three points when both get their second ray
     two = Samples(
         np.zeros((10, 3)), np.tile([0.0, 0.0, 1.0], (10, 1)), np.tile([0.0, 0.0, 1.0], (10, 1)),
         np.repeat([[0.0, 0.0, 0.0], [0.0, 0.0, 2.0]], 5, axis=0), np.full(10, 0.3),
         np.repeat([0, 1], 5),
     )  # fmt: skip
-    assert kind_of(face).enough(face, two, 0.0, 0.0) == pytest.approx(0.75)
-
-
-def test_line_counts_against_sampled_phases_and_errors() -> None:
-    """A line over a patch ``e`` ray spacings long, rays at a uniform phase, each measured
-    position off by a Gaussian error: the count's distribution against sampling."""
-    from apo_kb.primitives.counts import line_counts
-
-    rng = np.random.default_rng(2)
-    for e, noise in ((3.1, 0.25), (1.4, 0.6), (5.0, 1.0), (0.7, 0.1)):
-        phase = rng.uniform(0.0, 1.0, 40_000)
-        rays = np.arange(-10, int(e) + 12)
-        measured = rays[None, :] + phase[:, None] + rng.normal(0.0, noise, (len(phase), len(rays)))
-        counts = ((measured >= 0.0) & (measured <= e)).sum(axis=1)
-        sampled = np.bincount(counts, minlength=len(rays) + 2) / len(phase)
-        model = line_counts(e, noise)
-        size = max(len(model), len(sampled))
-        model, sampled = (
-            np.pad(model, (0, size - len(model))),
-            np.pad(sampled, (0, size - len(sampled))),
-        )
-        assert np.abs(model - sampled).max() < 0.01, (e, noise)
-
-
-def test_a_faces_points_error_can_cost_a_line_its_third_point() -> None:
-    """The bundled pin's face: one line of 3.1 rays, a fit that needs 3.  Without the
-    points' error it never fails; with 0.25 ray spacings of it, about one scan in ten."""
-    assert at_least(np.array([3.1]), 3) == 1.0
-    assert 0.85 < at_least(np.array([3.1]), 3, 0.25) < 0.95
-    values = [at_least(np.array([3.1]), 3, s) for s in (0.1, 0.25, 0.5, 1.0)]
-    assert values == sorted(values, reverse=True)
+    assert _enough(face, two, 0.0) == pytest.approx(0.75)
