@@ -307,7 +307,7 @@ def test_a_face_within_its_objects_turn_of_the_incidence_limit_is_not_counted(
             trial.observe(c, expected)
             fitted.append(True)
         except FittingError as error:
-            assert "plane fit needs at least 3 points, got 0" in str(error)
+            assert "plane fit needs at least 4 points, got 0" in str(error)
             fitted.append(False)
     assert fitted == [True, False]
 
@@ -916,17 +916,28 @@ def test_a_small_faces_count_takes_its_points_error_across_their_line() -> None:
     noise x2.4): the pin's 2.16 mm face keeps a patch of 0.73 mm; a depth camera's row
     runs along the slit, across the view, and a pixel's depth error (0.24 mm) moves its
     point along its ray, across the row, off the patch or onto it from the next row.  The
-    plan counted the error along the rows only (none) and predicted 0.995 at 165°, 50°;
-    3 of 60 fits got 2 points, the study observed 0.945.  The count's law now against the
-    simulated camera's own pixels."""
+    plan counted the error along the rows only (none there): two rows of 2.36 pixels,
+    never fewer than the 4 points the camera's plane asks.  The count's law now against
+    the simulated camera's own pixels (P of 4 or more about 0.71)."""
     from apo_kb.primitives.counts import at_least
 
     kb, operation = bench.build(bench.spec(2, 23), "depth_camera")
     _face_count_law(kb, operation, (165.0, 50.0), "f2")
     # counted along the rows only, the fit could not fail
-    c = next(c for c in plan(kb, operation).candidates if c.pose.theta_deg == 165.0)
+    s = plan(kb, operation)
+    c = next(c for c in s.candidates if (c.pose.theta_deg, c.pose.elevation_deg) == (165, 50))
+    needed = next(f.min_points for f in s.features if f.id == "f2")
     rows = np.unique(c.passing["f2"].line, return_inverse=True)[1]
-    assert at_least(np.bincount(rows, weights=c.passing["f2"].weight), 3) == 1.0
+    assert at_least(np.bincount(rows, weights=c.passing["f2"].weight), needed) == 1.0
+
+
+def test_a_face_count_takes_the_scans_one_phase_for_all_its_lines() -> None:
+    """Seed 3, operation 17 (a 3.75 mm pin): its 1.25 mm face's patch of 0.46 mm lies
+    across two or three of a camera's rows of one or two pixels.  The rays of every row
+    shift together with the scan's phase, so the rows' counts rise and fall together;
+    taken as independent, the chance of 4 points was 0.091 against 0.196 sampled."""
+    kb, operation = bench.build(bench.spec(3, 17), "depth_camera")
+    _face_count_law(kb, operation, (180.0, 60.0), "f2")
 
 
 def test_the_bundled_pins_face_count_against_the_laser() -> None:

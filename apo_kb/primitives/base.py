@@ -28,7 +28,7 @@ from apo_kb.contact.subspace import complement_basis
 from apo_kb.contact.vectors import cross, unit_rows
 from apo_kb.models.sensor import Noise, Sensor
 from apo_kb.primitives.counts import at_least
-from apo_kb.primitives.fits import CircleFit, point_sigma
+from apo_kb.primitives.fits import CircleFit, FittingError, point_sigma
 from apo_kb.primitives.rows import direction_rows
 from apo_kb.sensor_geometry.features import VERTICAL, Errors, PlannedFeature, own_reach
 from apo_kb.sensor_geometry.pose import Pose
@@ -239,6 +239,21 @@ class Edge(Primitive):
     """A kind measured from the steps of the scan's lines (an edge)."""
 
     is_edge = True
+
+
+def enough_for(f: PlannedFeature, points: FloatArray, fit: str) -> FloatArray:
+    """``points``, when there are at least the ``min_points`` that ``f``'s sensing
+    primitive asks of its fit (a catalogue may ask more than the fit's own least, as a
+    depth camera's plane does: 3 parameters and one for the residual).  Before
+    2026-12-18 the simulated fits took their own least: a camera's plane was fitted
+    through 3 points where the plan counted 4.
+
+    Raises:
+        FittingError: fewer.
+    """
+    if len(points) < f.min_points:
+        raise FittingError(f"a {fit} fit needs at least {f.min_points} points, got {len(points)}")
+    return points
 
 
 def inliers(points: FloatArray, residual: FloatArray, limit: float) -> FloatArray | None:

@@ -23,6 +23,7 @@ from apo_kb.primitives.base import (
     ScanFrame,
     Seen,
     centre_measured,
+    enough_for,
     inliers,
 )
 from apo_kb.primitives.fits import fit_circle
@@ -120,7 +121,7 @@ class CircularEdge(Edge):
         (and again through those within ``edge_outlier_mm`` of the first circle)."""
         c, edges = f.centre, seen.edges
         chosen = edges[self.edge_distance(f, edges) <= seen.window]
-        circle = fit_circle(chosen, f.size, c, seen.floor)
+        circle = fit_circle(enough_for(f, chosen, "circle"), f.size, c, seen.floor)
         radial = np.linalg.norm(chosen[:, :2] - circle.centre, axis=1)
         kept = inliers(chosen, np.abs(radial - f.size), seen.edge_outlier_mm)
         circle = circle if kept is None else fit_circle(kept, f.size, c, seen.floor)

@@ -8,9 +8,8 @@ enough.
   (:func:`at_least`).
 * **The points' own error.**  A face's point counts when its *measured* position lies
   on the face's patch; a line's count is then the Poisson-binomial sum over its rays of
-  the probability that each lands on the patch, averaged over the ray phase
-  (:func:`phase_counts`; a planar face works the probabilities out,
-  :func:`~apo_kb.primitives.planar_face.patch_counts`).  Before 2026-12-16 this was left
+  the probability that each lands on the patch, averaged over the ray phase (a planar
+  face's, :func:`~apo_kb.primitives.planar_face.patch_counts`).  Before 2026-12-16 this was left
   out: the bundled pin's face, crossed by one line of 3.1 rays for a fit that needs 3,
   was predicted never to fail, while 23 of 200 simulated scans gave it two points.
   Until 2026-12-18 only the error along the line was counted (``line_counts``).
@@ -23,7 +22,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["PHASES", "SURE_SIGMAS", "at_least", "normal_cdf", "phase_counts"]
+__all__ = ["PHASES", "SURE_SIGMAS", "at_least", "normal_cdf"]
 
 FloatArray = NDArray[np.float64]
 
@@ -34,30 +33,11 @@ def normal_cdf(x: float) -> float:
 
 
 PHASES = 64
-"""Ray phases a line's count is averaged over when its points' error is counted."""
+"""Ray phases a face's count is averaged over when its points' error is counted."""
 
 SURE_SIGMAS = 7.0
 """A ray this many deviations of its point's error inside a patch is taken to land on
 it, and one this many outside it not to (the chance otherwise is below 1e-11)."""
-
-
-def phase_counts(inside: FloatArray) -> FloatArray:
-    """The distribution of how many of a line's rays land on a patch (entry ``k``: the
-    probability of ``k``), averaged over the ray phases: ``inside`` holds each ray's
-    probability of landing (columns) at each phase (rows), the rays independent.
-
-    Example:
-        >>> [round(float(v), 3) for v in phase_counts(np.array([[0.5, 1.0], [0.5, 0.0]]))]
-        [0.25, 0.5, 0.25]
-    """
-    # the Poisson-binomial count of every phase at once, one ray at a time
-    counts = np.zeros((inside.shape[0], inside.shape[1] + 1))
-    counts[:, 0] = 1.0
-    for k in range(inside.shape[1]):
-        p = inside[:, k : k + 1]
-        counts[:, 1:] = counts[:, 1:] * (1 - p) + counts[:, :-1] * p
-        counts[:, 0] *= 1 - p[:, 0]
-    return np.asarray(counts.mean(axis=0))
 
 
 def at_least(expected: FloatArray, needed: int) -> float:

@@ -14,7 +14,14 @@ from numpy.typing import NDArray
 
 from apo_kb.contact.vectors import cross
 from apo_kb.models.sensor import Sensor
-from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface, centre_measured
+from apo_kb.primitives.base import (
+    Measured,
+    ScanFrame,
+    Seen,
+    Surface,
+    centre_measured,
+    enough_for,
+)
 from apo_kb.primitives.fits import fit_circle
 from apo_kb.sensor_geometry.features import PlannedFeature
 from apo_kb.sensor_geometry.pose import Pose, pixel_rays, ray_step, too_steep
@@ -194,4 +201,5 @@ class CylindricalFace(Surface):
         radial = np.linalg.norm(points[:, :2] - c[:2], axis=1)
         band = np.abs(points[:, 2] - c[2]) <= HEIGHT * f.size
         chosen = points[(np.abs(radial - f.size) <= seen.window) & band]
-        return centre_measured(self, fit_circle(chosen, f.size, c, seen.floor), f, q, rotation)
+        circle = fit_circle(enough_for(f, chosen, "circle"), f.size, c, seen.floor)
+        return centre_measured(self, circle, f, q, rotation)

@@ -10,7 +10,6 @@ within the face along its line and across it (:func:`patch_counts`).
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
 import numpy as np
@@ -21,8 +20,8 @@ from scipy.special import ndtr
 from apo_kb.contact.subspace import complement_basis
 from apo_kb.contact.vectors import cross
 from apo_kb.models.sensor import Noise
-from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface
-from apo_kb.primitives.counts import PHASES, SURE_SIGMAS, phase_counts
+from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface, enough_for
+from apo_kb.primitives.counts import PHASES, SURE_SIGMAS
 from apo_kb.primitives.fits import fit_plane
 from apo_kb.sensor_geometry.features import PlannedFeature, face_patch
 from apo_kb.sensor_geometry.pose import Pose, ray_step
@@ -78,7 +77,7 @@ class PlanarFace(Surface):
         level = (chosen - c) @ n
         if len(level):
             chosen = chosen[np.abs(level - np.median(level)) <= seen.outlier_mm]
-        plane = fit_plane(chosen, seen.floor)
+        plane = fit_plane(enough_for(f, chosen, "plane"), seen.floor)
         at = chosen.mean(axis=0)  # on the fitted plane: its displacement along the normal
         return (
             self.rows(f, q, rotation, at),
@@ -160,79 +159,101 @@ it (its range error is integrated exactly)."""
 
 def patch_counts(f: PlannedFeature, passing: Samples, p: Pose, noise: Noise) -> float:
     """The probability that the scan at ``p`` gives the face ``f`` at least its
-    ``min_points`` points on its patch, from the rays of every line that comes within
+    ``min_points`` points on its patch, from every ray of the scan that comes within
     :data:`~apo_kb.primitives.counts.SURE_SIGMAS` deviations of it.
 
-    A ray of a line at a uniform phase of the rays' step hits the face at ``x``; its
+    The scan's rays fall along the slit at a phase of their spacing that is the same for
+    all its lines and uniform (the simulated scan shifts the sensor by it,
+    :meth:`~apo_kb.sensor_geometry.pose.Pose.phased`).  A ray hits the face at ``x``; its
     measured point is ``x + e d + l s`` in the face's plane, ``e`` and ``l`` the range and
     lateral errors, ``d`` the ray's direction and ``s`` the slit, both projected on the
     face (a depth camera's depth error is along its optical axis, taken along the pixel's
     ray: within the cosine of its angle from the axis).  It counts when that lies on the
-    square patch: for each lateral node, an interval of ``e``, whose normal mass is
-    exact.  A ray counts only where the planner's checks passed the sample nearest it
-    (at the middle of its phases; on a line beyond the patch, the nearest one on it).
-    The rays are independent and so are the lines
-    (:func:`~apo_kb.primitives.counts.phase_counts`).
+    square patch: for each lateral node, an interval of ``e``, whose normal mass is exact.
+    A ray counts only where the planner's checks passed the sample nearest it (on a line
+    beyond the patch, the nearest one on it).  At each phase the rays are independent;
+    the probability is averaged over the phases.
     """
     frame = ScanFrame.of(f, p)
     side, needed = passing.patch_mm, f.min_points
-    lines_in = _segments(frame, side)
     every = _patch_samples(frame, p, side)
-    if lines_in is None or not len(every.points):
+    if not len(every.points):
         return 0.0
-    along, foot, _, _, u = lines_in
-    half = side / 2
+    u, half = frame.across, side / 2
     sigma_r, sigma_l = noise.sigma_range_mm, noise.sigma_lateral_mm
     reach = SURE_SIGMAS * (sigma_r + sigma_l) + TOL.length
-    radius = half * math.sqrt(2.0) + reach
     if _sure_rays(frame, passing, p, side, reach) >= needed:
         return 1.0
-    a2, feet = u @ along, foot @ u.T  # in the face's axes
-    across = np.abs(feet @ np.array([-a2[1], a2[0]]))
-    near = np.flatnonzero(across <= radius)
-    if not len(near):
-        return 0.0
     # which of every sample passed the checks (the passing ones are some of them)
     rel_every = (every.points - f.centre) @ u.T
-    rel_pass = (passing.points - f.centre) @ u.T
     tree = cKDTree(rel_every)
     passed = np.zeros(len(rel_every), dtype=bool)
-    passed[tree.query(rel_pass)[1]] = True
-    step = np.linalg.norm(
-        ray_step(
-            f.centre + foot[near],
-            p.rays_from[near],
-            np.tile(frame.normal, (len(near), 1)),
-            p,
-        ),
-        axis=1,
-    )
-    phases = (np.arange(PHASES) + 0.5) / PHASES
-    slit = u @ p.slit
+    passed[tree.query((passing.points - f.centre) @ u.T)[1]] = True
+    # every ray of the scan, where it meets the face's plane at the middle phase and half a
+    # spacing either way
+    origins, directions = _scan_rays(p)
+    phases = (np.arange(PHASES) + 0.5) / PHASES - 0.5
+    ends = [_hits(f, origins + t * p.ray_spacing_mm * p.slit, directions) for t in (-0.5, 0.5)]
+    middle = _hits(f, origins, directions)
+    sweep = np.linalg.norm(ends[1] - ends[0], axis=1)
+    near = np.abs((middle - f.centre) @ u.T).max(axis=1) <= half + reach + sweep / 2
+    near &= np.isfinite(sweep)
+    if not near.any():
+        return 0.0
+    origins, directions = origins[near], directions[near]
+    checked = passed[tree.query((middle[near] - f.centre) @ u.T)[1]]
+    at = np.stack(
+        [_hits(f, origins + t * p.ray_spacing_mm * p.slit, directions) for t in phases]
+    )  # (phases, rays, 3)
+    x = (at - f.centre) @ u.T
+    v = sigma_r * (directions @ u.T)  # a unit range error's move in the face's axes
     nodes, weights = np.polynomial.hermite_e.hermegauss(LATERAL_NODES if sigma_l > 0 else 1)
-    weights = weights / weights.sum()
-    total = np.array([1.0])
-    sure = 0
-    for line, h in zip(near, np.maximum(step, TOL.length), strict=True):
-        k = np.arange(math.floor(-radius / h) - 1, math.ceil(radius / h) + 1)
-        t = (k[None, :] + phases[:, None]) * h  # (phases, rays) along the line
-        x = feet[line] + t[..., None] * a2  # in the face's axes
-        # each ray's own check: the sample's nearest it (at the middle phase)
-        checked = passed[tree.query(feet[line] + (k + 0.5)[:, None] * h * a2)[1]]
-        d = f.centre + x @ u - p.rays_from[line]
-        d /= np.linalg.norm(d, axis=-1, keepdims=True)
-        v = sigma_r * (d @ u.T)  # a unit range error's move in the face's axes
-        inside = np.zeros(x.shape[:2])
-        for z, w in zip(nodes, weights, strict=True):
-            inside += w * _on_square(x + sigma_l * z * slit, v, half)
-        inside *= checked
-        certain = (inside >= 1.0 - 1e-12).all(axis=0)
-        sure += int(certain.sum())
-        uncertain = inside[:, ~certain & (inside > 1e-12).any(axis=0)]
-        if uncertain.shape[1]:
-            total = np.convolve(total, phase_counts(uncertain))
-    missing = needed - sure
-    return 1.0 if missing <= 0 else float(total[missing:].sum())
+    inside = np.zeros(x.shape[:2])
+    for z, w in zip(nodes, weights / weights.sum(), strict=True):
+        inside += w * _on_square(x + sigma_l * z * (u @ p.slit), v[None], half)
+    inside *= checked[None, :]
+    certain = (inside >= 1.0 - 1e-12).all(axis=0)
+    if int(certain.sum()) >= needed:
+        return 1.0
+    # the count at each phase, capped at what the fit needs, one uncertain ray at a time
+    counts = np.zeros((len(phases), needed + 1))
+    counts[:, int(certain.sum())] = 1.0
+    for k in np.flatnonzero(~certain & (inside > 1e-12).any(axis=0)):
+        q = inside[:, k : k + 1]
+        moved = counts * q
+        counts *= 1 - q
+        counts[:, 1:] += moved[:, :-1]
+        counts[:, needed] += moved[:, needed]
+    return float(counts[:, needed].mean())
+
+
+def _scan_rays(p: Pose) -> tuple[FloatArray, FloatArray]:
+    """Every ray of the scan at ``p``: where it starts and its unit direction (rows; line by
+    line).  A laser line's rays fan from its origin along the slit; a depth camera's row's
+    run from its centre through the row's pixels (:func:`~apo_kb.sensor_geometry.pose.
+    pixel_rays`)."""
+    n = p.rays_per_line
+    along = (np.arange(n) - 0.5 * (n - 1)) * p.ray_spacing_mm
+    down = cross(p.view, p.slit)
+    down = down / np.linalg.norm(down)
+    rows = (p.scan - p.rays_from) @ down  # 0 for a laser, the row's offset for a camera
+    directions = (
+        p.standoff_mm * p.view[None, None, :]
+        + along[None, :, None] * p.slit[None, None, :]
+        + rows[:, None, None] * down[None, None, :]
+    ).reshape(-1, 3)
+    directions /= np.linalg.norm(directions, axis=1)[:, None]
+    return np.repeat(p.rays_from, n, axis=0), directions
+
+
+def _hits(f: PlannedFeature, origins: FloatArray, directions: FloatArray) -> FloatArray:
+    """Where rays meet the face's plane (rows; NaN for a ray that runs along it or away)."""
+    assert f.normal is not None
+    facing = directions @ f.normal
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = ((f.centre - origins) @ f.normal) / facing
+    s = np.where((np.abs(facing) > TOL.zero) & (s > 0), s, np.nan)
+    return np.asarray(origins + s[:, None] * directions)
 
 
 def _sure_rays(frame: ScanFrame, passing: Samples, p: Pose, side: float, reach: float) -> int:

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from apo_kb.models.sensor import Noise
-from apo_kb.primitives.base import Edge, Errors, Measured, ScanFrame, Seen, inliers
+from apo_kb.primitives.base import Edge, Errors, Measured, ScanFrame, Seen, enough_for, inliers
 from apo_kb.primitives.counts import normal_cdf
 from apo_kb.primitives.fits import fit_line
 from apo_kb.sensor_geometry.features import PlannedFeature, edge_span
@@ -157,7 +157,7 @@ class StraightEdge(Edge):
         c = f.centre
         edges = seen.edges
         chosen = edges[self.edge_distance(f, edges) <= seen.window]
-        line = fit_line(chosen, seen.floor)
+        line = fit_line(enough_for(f, chosen, "line"), seen.floor)
         residual = np.abs((chosen[:, :2] - line.point) @ line.normal)
         kept = inliers(chosen, residual, seen.edge_outlier_mm)
         line = line if kept is None else fit_line(kept, seen.floor)

@@ -133,6 +133,31 @@ def test_an_edge_point_of_the_other_slot_edge_does_not_pull_the_fit() -> None:
     assert abs(float(pulled[0])) > 0.05
 
 
+def test_a_fit_takes_as_many_points_as_its_primitive_asks() -> None:
+    """A depth camera's plane asks 4 points (3 parameters and one for the residual); the
+    plane fit's own least is 3.  The simulated fit fails with 3 where the plan counts 4,
+    and fits with 4; the same with a primitive that asks 3."""
+    from dataclasses import replace
+
+    from apo_kb.primitives import kind_of
+    from apo_kb.primitives.base import Seen
+    from apo_kb.primitives.fits import FittingError
+    from apo_kb.sensor_geometry.features import PlannedFeature
+
+    face = PlannedFeature(
+        "f", "shaft", "planar_face", "planar_face", np.array([[0.0, 0.0, 1.0]]), False,
+        np.zeros(3), 4.0, None, np.array([0.0, 0.0, 1.0]), 4,
+    )  # fmt: skip
+    square = np.array([[0.1, 0.1, 0.0], [-0.1, 0.1, 0.01], [0.1, -0.1, -0.01], [-0.1, -0.1, 0.0]])
+    q = np.array([[0.0, 0.0, 1.0]])
+    none = np.zeros((0, 3))
+    kind_of(face).measure(face, Seen(none, square, 1.0, 0.0, 0.3, 0.4), q, False)
+    with pytest.raises(FittingError, match="a plane fit needs at least 4 points, got 3"):
+        kind_of(face).measure(face, Seen(none, square[:3], 1.0, 0.0, 0.3, 0.4), q, False)
+    three = replace(face, min_points=3)
+    kind_of(three).measure(three, Seen(none, square[:3], 1.0, 0.0, 0.3, 0.4), q, False)
+
+
 def test_with_one_observation_the_loop_is_the_single_shot(kb: KnowledgeBase) -> None:
     for instance in sorted(kb.instances):
         outcome = simulate(
