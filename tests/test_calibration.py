@@ -935,7 +935,7 @@ def test_a_face_count_takes_the_scans_one_phase_for_all_its_lines() -> None:
     """Seed 3, operation 17 (a 3.75 mm pin): its 1.25 mm face's patch of 0.46 mm lies
     across two or three of a camera's rows of one or two pixels.  The rays of every row
     shift together with the scan's phase, so the rows' counts rise and fall together;
-    taken as independent, the chance of 4 points was 0.091 against 0.196 sampled."""
+    taken as independent, the chance of 4 points was 0.091 against 0.21 sampled."""
     kb, operation = bench.build(bench.spec(3, 17), "depth_camera")
     _face_count_law(kb, operation, (180.0, 60.0), "f2")
 

@@ -53,13 +53,14 @@ class PlanarFace(Surface):
     def enough(
         self, f: PlannedFeature, passing: Samples, p: Pose, shift_sigma: float, noise: Noise
     ) -> float:
-        """The rays of every laser line near the face's patch, each counted with the
-        chance that its measured point lands on the patch, which its error along the ray
-        and along the slit moves within the face both along its line and across it
-        (:func:`patch_counts`).  Before 2026-12-18 only the part along the line was
-        counted: a point's range error moves it across its line wherever the line runs
-        along the slit, as on a level face, and a depth camera's pixels that way drop off
-        a small patch or fall into it from the next row."""
+        """The rays of the scan near the face's patch at a phase common to all its lines,
+        each counted with the chance that its measured point lands on the patch, which its
+        error along the ray and along the slit moves within the face both along its line
+        and across it (:func:`patch_counts`).  Before 2026-12-18 only the part along the
+        line was counted, and each line at a phase of its own: a point's range error moves
+        it across its line wherever the line runs along the slit, as on a level face, and
+        a depth camera's pixels that way drop off a small patch or fall into it from the
+        next row (samples without a patch: :meth:`Surface.enough`)."""
         if passing.patch_mm <= 0.0:
             return super().enough(f, passing, p, shift_sigma, noise)
         return patch_counts(f, passing, p, noise)
@@ -88,12 +89,12 @@ class PlanarFace(Surface):
 
 def _segments(
     frame: ScanFrame, side: float
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray] | None:
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None:
     """Where each laser plane's line runs in the face, and where it crosses the square of
     ``side`` about the face's centre: the lines' direction (3-D), each line's foot (the
     point nearest the centre, from it, 3-D), and the distances along the line from the
-    foot at which it enters and leaves the square (``low > high``: it misses it); with the
-    face's in-plane axes.  None: the planes run along the face."""
+    foot at which it enters and leaves the square (``low > high``: it misses it).  None:
+    the planes run along the face."""
     normal, u = frame.normal, frame.across
     along = cross(frame.plane, normal)
     if float(np.linalg.norm(along)) <= TOL.planarity:
@@ -115,7 +116,7 @@ def _segments(
     high = np.where(
         np.isnan(t2) | np.isinf(t2), np.where(inside, np.inf, -np.inf), np.maximum(t1, t2)
     )
-    return along, foot, low.max(axis=1), high.min(axis=1), u
+    return along, foot, low.max(axis=1), high.min(axis=1)
 
 
 def _patch_samples(frame: ScanFrame, p: Pose, side: float) -> Samples:
@@ -124,7 +125,7 @@ def _patch_samples(frame: ScanFrame, p: Pose, side: float) -> Samples:
     lines_in = _segments(frame, side) if side > 0 else None
     if lines_in is None:
         return no_samples()
-    along, foot, low, high, _ = lines_in
+    along, foot, low, high = lines_in
     crossed = high - low > TOL.length
     share = (high - low)[crossed] / FACE_SAMPLES_PER_LINE
     steps = (np.arange(FACE_SAMPLES_PER_LINE) + 0.5)[None, :]
