@@ -190,29 +190,24 @@ def patch_counts(f: PlannedFeature, passing: Samples, p: Pose, noise: Noise) -> 
     tree = cKDTree(rel_every)
     passed = np.zeros(len(rel_every), dtype=bool)
     passed[tree.query((passing.points - f.centre) @ u.T)[1]] = True
-    # every ray of the scan, where it meets the face's plane at the middle phase and half a
-    # spacing either way
+    # every ray of the scan, where it meets the face's plane at the middle phase, and how
+    # far it moves there over one spacing of phase (the sensor's shift along the slit)
     origins, directions = _scan_rays(p)
-    phases = (np.arange(PHASES) + 0.5) / PHASES - 0.5
-    ends = [_hits(f, origins + t * p.ray_spacing_mm * p.slit, directions) for t in (-0.5, 0.5)]
-    middle = _hits(f, origins, directions)
-    sweep = np.linalg.norm(ends[1] - ends[0], axis=1)
-    near = np.abs((middle - f.centre) @ u.T).max(axis=1) <= half + reach + sweep / 2
-    near &= np.isfinite(sweep)
+    middle, sweep = _hits(f, origins, directions, p.ray_spacing_mm * p.slit)
+    near = np.abs((middle - f.centre) @ u.T).max(axis=1) <= (
+        half + reach + np.linalg.norm(sweep, axis=1) / 2
+    )
+    near &= np.isfinite(middle[:, 0])
     if not near.any():
         return 0.0
-    origins, directions = origins[near], directions[near]
     checked = passed[tree.query((middle[near] - f.centre) @ u.T)[1]]
-    at = np.stack(
-        [_hits(f, origins + t * p.ray_spacing_mm * p.slit, directions) for t in phases]
-    )  # (phases, rays, 3)
-    x = (at - f.centre) @ u.T
-    v = sigma_r * (directions @ u.T)  # a unit range error's move in the face's axes
+    phases = (np.arange(PHASES) + 0.5) / PHASES - 0.5
+    x = ((middle[near] - f.centre) @ u.T)[None] + phases[:, None, None] * (sweep[near] @ u.T)
+    v = sigma_r * (directions[near] @ u.T)  # a unit range error's move in the face's axes
     nodes, weights = np.polynomial.hermite_e.hermegauss(LATERAL_NODES if sigma_l > 0 else 1)
-    inside = np.zeros(x.shape[:2])
-    for z, w in zip(nodes, weights / weights.sum(), strict=True):
-        inside += w * _on_square(x + sigma_l * z * (u @ p.slit), v[None], half)
-    inside *= checked[None, :]
+    lateral = sigma_l * nodes[:, None, None, None] * (u @ p.slit)  # (nodes, 1, 1, 2)
+    on = _on_square(x[None] + lateral, v[None, None], half)  # (nodes, phases, rays)
+    inside = np.einsum("n,npr->pr", weights / weights.sum(), on) * checked[None, :]
     certain = (inside >= 1.0 - 1e-12).all(axis=0)
     if int(certain.sum()) >= needed:
         return 1.0
@@ -247,14 +242,20 @@ def _scan_rays(p: Pose) -> tuple[FloatArray, FloatArray]:
     return np.repeat(p.rays_from, n, axis=0), directions
 
 
-def _hits(f: PlannedFeature, origins: FloatArray, directions: FloatArray) -> FloatArray:
-    """Where rays meet the face's plane (rows; NaN for a ray that runs along it or away)."""
+def _hits(
+    f: PlannedFeature, origins: FloatArray, directions: FloatArray, shift: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Where rays meet the face's plane (rows; NaN for a ray that runs along it or away),
+    and how far each hit moves when its ray's origin moves by ``shift`` (a translation: the
+    hit moves by ``shift`` less its part along the ray that keeps it on the plane)."""
     assert f.normal is not None
     facing = directions @ f.normal
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = ((f.centre - origins) @ f.normal) / facing
-    s = np.where((np.abs(facing) > TOL.zero) & (s > 0), s, np.nan)
-    return np.asarray(origins + s[:, None] * directions)
+    ok = np.abs(facing) > TOL.zero
+    safe = np.where(ok, facing, 1.0)
+    s = ((f.centre - origins) @ f.normal) / safe
+    s = np.where(ok & (s > 0), s, np.nan)
+    moved = shift[None, :] - directions * (float(shift @ f.normal) / safe)[:, None]
+    return np.asarray(origins + s[:, None] * directions), np.asarray(moved)
 
 
 def _sure_rays(frame: ScanFrame, passing: Samples, p: Pose, side: float, reach: float) -> int:
