@@ -852,12 +852,13 @@ def test_a_hole_edges_points_near_its_corner_err_as_the_trials_say(
 
 
 def _sampled_face_counts(
-    s: Any, c: Candidate, face: str, sensor: Any, draws: int = 250
+    s: Any, c: Candidate, face: str, sensor: Any, draws: int = 250, lift: float = 0.0
 ) -> NDArray[Any]:
     """How many points the simulated sensor's scans at ``c`` give the planar face ``face``
     on its patch: the noise-free scan at 16 phases of the rays, then each point's error
     drawn as the simulated sensor draws it (a laser's along its ray and along the slit, a
-    depth camera's depth along its pixel's ray)."""
+    depth camera's depth along its pixel's ray), after moving the face along its normal
+    by a Gaussian of ``lift`` (each point along its ray)."""
     from apo_kb.models.sensor import DepthCamera
     from apo_kb.sensing.simulate import simulated_sensor
     from apo_kb.sensing.trial import rigid_bodies
@@ -877,13 +878,14 @@ def _sampled_face_counts(
         on = np.abs((points - f.centre) @ f.normal) <= 1e-3
         points, rays = points[on], rays[on]
         for _ in range(draws):
+            moved = points + rays * (rng.normal(0.0, lift) / (rays @ f.normal))[:, None]
             if isinstance(sensor, DepthCamera):
                 sigma = sensor.sigma_range_mm((points - pose.origin) @ pose.view)
                 error = rng.normal(0.0, 1.0, len(points)) * sigma
-                measured = points + rays * (error / (rays @ pose.view))[:, None]
+                measured = moved + rays * (error / (rays @ pose.view))[:, None]
             else:
                 measured = (
-                    points
+                    moved
                     + rays * rng.normal(0.0, noise.sigma_range_mm, (len(points), 1))
                     + pose.slit * rng.normal(0.0, noise.sigma_lateral_mm, (len(points), 1))
                 )
@@ -892,7 +894,9 @@ def _sampled_face_counts(
     return np.array(counts)
 
 
-def _face_count_law(kb: Any, operation: str, pose: tuple[float, float], face: str) -> None:
+def _face_count_law(
+    kb: Any, operation: str, pose: tuple[float, float], face: str, lift: float = 0.0
+) -> None:
     """The plan's law of ``face``'s count at ``pose`` (azimuth, elevation) against
     :func:`_sampled_face_counts`, for as many points as the fit needs and three more."""
     from dataclasses import replace
@@ -904,10 +908,11 @@ def _face_count_law(kb: Any, operation: str, pose: tuple[float, float], face: st
     c = next(c for c in s.candidates if (c.pose.theta_deg, c.pose.elevation_deg) == pose)
     f = next(f for f in s.features if f.id == face)
     sensor = kb.sensors[s.instance.sensor].value
-    sampled = _sampled_face_counts(s, c, face, sensor)
+    sampled = _sampled_face_counts(s, c, face, sensor, lift=lift)
     noise = sensor.noise_at(c.pose.standoff_mm)
     for needed in range(f.min_points, f.min_points + 4):
-        model = patch_counts(replace(f, min_points=needed), c.passing[face], c.pose, noise)
+        law = replace(f, min_points=needed)
+        model = patch_counts(law, c.passing[face], c.pose, noise, lift)
         assert model == pytest.approx(float((sampled >= needed).mean()), abs=0.03), needed
 
 
@@ -938,6 +943,30 @@ def test_a_face_count_takes_the_scans_one_phase_for_all_its_lines() -> None:
     taken as independent, the chance of 4 points was 0.091 against 0.21 sampled."""
     kb, operation = bench.build(bench.spec(3, 17), "depth_camera")
     _face_count_law(kb, operation, (180.0, 60.0), "f2")
+
+
+def test_a_face_count_takes_its_objects_move_along_its_normal() -> None:
+    """The same pin: its shaft is off by the robot's error (0.066 mm), which raises or
+    lowers the face and so moves where every pixel's ray meets it.  In 100 trials of that
+    pose the face got 4 points or more 15 times, 21 times with the objects' errors set to
+    nought; the count with the face's move along its normal drawn (plan: 0.147)."""
+    from apo_kb.planning.evaluation import _enough
+    from apo_kb.planning.strategy import context
+    from apo_kb.primitives.planar_face import patch_counts
+
+    spec = bench.spec(3, 17)
+    kb, operation = bench.build(spec, "depth_camera")
+    _face_count_law(kb, operation, (180.0, 60.0), "f2", lift=spec.robot_sigma_mm)
+    # the plan counts the shaft's vertical error, the robot's
+    s = plan(kb, operation)
+    c = next(c for c in s.candidates if (c.pose.theta_deg, c.pose.elevation_deg) == (180, 60))
+    f = next(f for f in s.features if f.id == "f2")
+    sensor = kb.sensors[s.instance.sensor].value
+    noise = sensor.noise_at(c.pose.standoff_mm)
+    planned = _enough(f, c, context(s, sensor))
+    lifted = patch_counts(f, c.passing["f2"], c.pose, noise, spec.robot_sigma_mm)
+    assert planned == pytest.approx(lifted, rel=1e-9)
+    assert planned < patch_counts(f, c.passing["f2"], c.pose, noise) - 0.03
 
 
 def test_the_bundled_pins_face_count_against_the_laser() -> None:

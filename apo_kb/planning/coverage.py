@@ -46,5 +46,4 @@ def enough_points(
     """The probability that the scan at ``p`` gives ``f`` at least its ``min_points``
     points, from its passing samples, when its object is off by ``errors`` and each point
     by the sensor's ``noise``."""
-    kind = kind_of(f)
-    return kind.enough(f, passing, p, kind.shift_sigma(f, p, errors), noise)
+    return kind_of(f).enough(f, passing, p, errors, noise)

@@ -173,11 +173,12 @@ class Primitive:
         return np.ones(len(passing.points))
 
     def enough(
-        self, f: PlannedFeature, passing: Samples, p: Pose, shift_sigma: float, noise: Noise
+        self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors, noise: Noise
     ) -> float:
         """The probability that the scan at ``p`` gives ``f`` at least its ``min_points``
-        points, from its passing samples (``shift_sigma``: :meth:`shift_sigma`; ``noise``:
-        each point's, where it decides whether the point counts)."""
+        points, from its passing samples, when its object is off by ``errors``
+        (:func:`~apo_kb.sensor_geometry.features.object_errors`) and each point by the
+        sensor's ``noise``, where they decide whether a point counts."""
         return 1.0 if len(passing.points) >= f.min_points else 0.0
 
     def rows(
@@ -223,7 +224,7 @@ class Surface(Primitive):
     """A kind measured from the range points on a surface (a face)."""
 
     def enough(
-        self, f: PlannedFeature, passing: Samples, p: Pose, shift_sigma: float, noise: Noise
+        self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors, noise: Noise
     ) -> float:
         """The rays of each laser line on the surface, counted with their phase
         (:func:`~apo_kb.primitives.counts.at_least`)."""

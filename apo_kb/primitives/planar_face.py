@@ -10,6 +10,7 @@ within the face along its line and across it (:func:`patch_counts`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -23,12 +24,19 @@ from apo_kb.models.sensor import Noise
 from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface, enough_for
 from apo_kb.primitives.counts import PHASES, SURE_SIGMAS
 from apo_kb.primitives.fits import fit_plane
-from apo_kb.sensor_geometry.features import PlannedFeature, face_patch
+from apo_kb.sensor_geometry.features import Errors, PlannedFeature, face_patch
 from apo_kb.sensor_geometry.pose import Pose, ray_step
 from apo_kb.sensor_geometry.samples import Samples, no_samples, with_normal
 from apo_kb.tolerance import TOL
 
-__all__ = ["FACE_SAMPLES_PER_LINE", "LATERAL_NODES", "PlanarFace", "patch_counts"]
+__all__ = [
+    "FACE_SAMPLES_PER_LINE",
+    "LATERAL_NODES",
+    "NORMAL_NODES",
+    "PlanarFace",
+    "normal_sigma",
+    "patch_counts",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -51,7 +59,7 @@ class PlanarFace(Surface):
         return _patch_samples(frame, p, face_patch(frame.feature.size, window, margin))
 
     def enough(
-        self, f: PlannedFeature, passing: Samples, p: Pose, shift_sigma: float, noise: Noise
+        self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors, noise: Noise
     ) -> float:
         """The rays of the scan near the face's patch at a phase common to all its lines,
         each counted with the chance that its measured point lands on the patch, which its
@@ -60,10 +68,11 @@ class PlanarFace(Surface):
         line was counted, and each line at a phase of its own: a point's range error moves
         it across its line wherever the line runs along the slit, as on a level face, and
         a depth camera's pixels that way drop off a small patch or fall into it from the
-        next row (samples without a patch: :meth:`Surface.enough`)."""
+        next row (samples without a patch: :meth:`Surface.enough`); and so does its
+        object's displacement along its normal, which moves where every ray meets it."""
         if passing.patch_mm <= 0.0:
-            return super().enough(f, passing, p, shift_sigma, noise)
-        return patch_counts(f, passing, p, noise)
+            return super().enough(f, passing, p, errors, noise)
+        return patch_counts(f, passing, p, noise, normal_sigma(f, errors))
 
     def measure(self, f: PlannedFeature, seen: Seen, q: FloatArray, rotation: bool) -> Measured:
         """A plane through the points on the patch, shrunk by the window so that no
@@ -157,24 +166,47 @@ LATERAL_NODES = 9
 """Gauss-Hermite nodes over a point's lateral error, where :func:`patch_counts` counts
 it (its range error is integrated exactly)."""
 
+NORMAL_NODES = 7
+"""Gauss-Hermite nodes over the face's displacement along its normal, where
+:func:`patch_counts` counts it."""
 
-def patch_counts(f: PlannedFeature, passing: Samples, p: Pose, noise: Noise) -> float:
+
+def normal_sigma(f: PlannedFeature, errors: Errors) -> float:
+    """The deviation of the face's displacement along its normal at its centre, when its
+    object is off by ``errors`` (:func:`~apo_kb.sensor_geometry.features.object_errors`:
+    per horizontal axis, vertical, and about the vertical)."""
+    if f.normal is None:
+        return 0.0
+    sigma_xy, sigma_z, sigma_turn_rad = errors
+    n = f.normal
+    turn = -f.centre[1] * n[0] + f.centre[0] * n[1]  # n · (z × c)
+    horizontal = sigma_xy**2 * (n[0] ** 2 + n[1] ** 2)
+    return math.sqrt(horizontal + sigma_z**2 * n[2] ** 2 + (sigma_turn_rad * turn) ** 2)
+
+
+def patch_counts(
+    f: PlannedFeature, passing: Samples, p: Pose, noise: Noise, sigma_normal: float = 0.0
+) -> float:
     """The probability that the scan at ``p`` gives the face ``f`` at least its
     ``min_points`` points on its patch, from every ray of the scan that comes within
-    :data:`~apo_kb.primitives.counts.SURE_SIGMAS` deviations of it.
+    :data:`~apo_kb.primitives.counts.SURE_SIGMAS` deviations of it, when its object moves
+    it along its normal by a Gaussian of ``sigma_normal`` (:func:`normal_sigma`).
 
     The scan's rays fall along the slit at a phase of their spacing that is the same for
     all its lines and uniform (the simulated scan shifts the sensor by it,
-    :meth:`~apo_kb.sensor_geometry.pose.Pose.phased`).  A ray hits the face at ``x``; its
-    measured point is ``x + e d + l s`` in the face's plane, ``e`` and ``l`` the range and
-    lateral errors, ``d`` the ray's direction and ``s`` the slit, both projected on the
-    face (a depth camera's depth error is along its optical axis, taken along the pixel's
-    ray: within the cosine of its angle from the axis).  It counts when that lies on the
-    square patch: for each lateral node, an interval of ``e``, whose normal mass is exact.
-    A ray counts only where the planner's checks passed the sample nearest it (on a line
-    beyond the patch, the nearest one on it).  At each phase the rays are independent;
-    the probability is averaged over the phases.
+    :meth:`~apo_kb.sensor_geometry.pose.Pose.phased`).  A ray hits the face at ``x``,
+    which the face's displacement along its normal moves along the ray (the patch stays
+    where the face is expected); its measured point is ``x + e d + l s`` in the face's
+    plane, ``e`` and ``l`` the range and lateral errors, ``d`` the ray's direction and
+    ``s`` the slit, both projected on the face (a depth camera's depth error is along its
+    optical axis, taken along the pixel's ray: within the cosine of its angle from the
+    axis).  It counts when that lies on the square patch: for each lateral node, an
+    interval of ``e``, whose normal mass is exact.  A ray counts only where the planner's
+    checks passed the sample nearest it (on a line beyond the patch, the nearest one on
+    it).  At each phase and displacement the rays are independent; the probability is
+    averaged over the phases and over Gauss-Hermite nodes of the displacement.
     """
+    assert f.normal is not None
     frame = ScanFrame.of(f, p)
     side, needed = passing.patch_mm, f.min_points
     every = _patch_samples(frame, p, side)
@@ -183,7 +215,8 @@ def patch_counts(f: PlannedFeature, passing: Samples, p: Pose, noise: Noise) -> 
     u, half = frame.across, side / 2
     sigma_r, sigma_l = noise.sigma_range_mm, noise.sigma_lateral_mm
     reach = SURE_SIGMAS * (sigma_r + sigma_l) + TOL.length
-    if _sure_rays(frame, passing, p, side, reach) >= needed:
+    central = float(np.linalg.norm(_lift(p.view[None, :], u, f.normal)[0]))
+    if _sure_rays(frame, passing, p, side, reach + SURE_SIGMAS * sigma_normal * central) >= needed:
         return 1.0
     # which of every sample passed the checks (the passing ones are some of them)
     rel_every = (every.points - f.centre) @ u.T
@@ -194,25 +227,35 @@ def patch_counts(f: PlannedFeature, passing: Samples, p: Pose, noise: Noise) -> 
     # far it moves there over one spacing of phase (the sensor's shift along the slit)
     origins, directions = _scan_rays(p)
     middle, sweep = _hits(f, origins, directions, p.ray_spacing_mm * p.slit)
+    moves = _lift(directions, u, f.normal)
     near = np.abs((middle - f.centre) @ u.T).max(axis=1) <= (
-        half + reach + np.linalg.norm(sweep, axis=1) / 2
+        half
+        + reach
+        + np.linalg.norm(sweep, axis=1) / 2
+        + SURE_SIGMAS * sigma_normal * np.linalg.norm(moves, axis=1)
     )
     near &= np.isfinite(middle[:, 0])
     if not near.any():
         return 0.0
     checked = passed[tree.query((middle[near] - f.centre) @ u.T)[1]]
     phases = (np.arange(PHASES) + 0.5) / PHASES - 0.5
-    x = ((middle[near] - f.centre) @ u.T)[None] + phases[:, None, None] * (sweep[near] @ u.T)
+    lifts, lift_weights = _nodes(NORMAL_NODES if sigma_normal > TOL.length else 1)
+    x = (
+        ((middle[near] - f.centre) @ u.T)[None, None]
+        + phases[None, :, None, None] * (sweep[near] @ u.T)[None, None]
+        + (sigma_normal * lifts)[:, None, None, None] * moves[near][None, None]
+    )  # (displacements, phases, rays, 2)
     v = sigma_r * (directions[near] @ u.T)  # a unit range error's move in the face's axes
-    nodes, weights = np.polynomial.hermite_e.hermegauss(LATERAL_NODES if sigma_l > 0 else 1)
-    lateral = sigma_l * nodes[:, None, None, None] * (u @ p.slit)  # (nodes, 1, 1, 2)
-    on = _on_square(x[None] + lateral, v[None, None], half)  # (nodes, phases, rays)
-    inside = np.einsum("n,npr->pr", weights / weights.sum(), on) * checked[None, :]
+    nodes, weights = _nodes(LATERAL_NODES if sigma_l > 0 else 1)
+    lateral = sigma_l * nodes[:, None, None, None, None] * (u @ p.slit)
+    on = _on_square(x[None] + lateral, v[None, None, None], half)
+    inside = np.einsum("n,ndpr->dpr", weights, on) * checked  # (displacements, phases, rays)
+    inside = inside.reshape(-1, inside.shape[-1])
     certain = (inside >= 1.0 - 1e-12).all(axis=0)
     if int(certain.sum()) >= needed:
         return 1.0
-    # the count at each phase, capped at what the fit needs, one uncertain ray at a time
-    counts = np.zeros((len(phases), needed + 1))
+    # the count in each case, capped at what the fit needs, one uncertain ray at a time
+    counts = np.zeros((len(inside), needed + 1))
     counts[:, int(certain.sum())] = 1.0
     for k in np.flatnonzero(~certain & (inside > 1e-12).any(axis=0)):
         q = inside[:, k : k + 1]
@@ -220,7 +263,22 @@ def patch_counts(f: PlannedFeature, passing: Samples, p: Pose, noise: Noise) -> 
         counts *= 1 - q
         counts[:, 1:] += moved[:, :-1]
         counts[:, needed] += moved[:, needed]
-    return float(counts[:, needed].mean())
+    enough = counts[:, needed].reshape(len(lifts), len(phases)).mean(axis=1)
+    return float(lift_weights @ enough)
+
+
+def _lift(directions: FloatArray, u: FloatArray, normal: FloatArray) -> FloatArray:
+    """Per ray (unit ``directions``, rows): how far its hit moves in the face's axes ``u``
+    when the face moves by one along its ``normal`` (along the ray, ``1 / (d · n)``)."""
+    facing = directions @ normal
+    safe = np.where(np.abs(facing) > TOL.zero, facing, np.inf)
+    return np.asarray((directions @ u.T) / safe[:, None])
+
+
+def _nodes(count: int) -> tuple[FloatArray, FloatArray]:
+    """Gauss-Hermite nodes of a standard normal and their weights (summing to one)."""
+    nodes, weights = np.polynomial.hermite_e.hermegauss(count)
+    return nodes, weights / weights.sum()
 
 
 def _scan_rays(p: Pose) -> tuple[FloatArray, FloatArray]:

@@ -111,13 +111,19 @@ class StraightEdge(Edge):
         return math.sqrt(variance) / abs(along)
 
     def enough(
-        self, f: PlannedFeature, passing: Samples, p: Pose, shift_sigma: float, noise: Noise
+        self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors, noise: Noise
     ) -> float:
-        """The Gaussian shift's mass over the stretches where enough crossings stay on the
-        edge."""
-        needed = f.min_points
+        """:meth:`enough_shifted` by :meth:`shift_sigma`."""
         if f.direction is None:
-            return super().enough(f, passing, p, shift_sigma, noise)
+            return super().enough(f, passing, p, errors, noise)
+        return self.enough_shifted(f, passing, self.shift_sigma(f, p, errors))
+
+    def enough_shifted(self, f: PlannedFeature, passing: Samples, shift_sigma: float) -> float:
+        """The probability of ``f``'s ``min_points`` crossings when they move along it by a
+        Gaussian shift of ``shift_sigma``: its mass over the stretches where enough stay on
+        the edge."""
+        needed = f.min_points
+        assert f.direction is not None
         t = (passing.points - f.centre) @ f.direction
         if shift_sigma <= 0.0 or len(t) < needed:
             return 1.0 if len(t) >= needed else 0.0

@@ -26,7 +26,10 @@ QUIET = Noise(sigma_range_mm=0.0, sigma_lateral_mm=0.0)
 
 def _enough(f: PlannedFeature, passing: Samples, shift_sigma: float) -> float:
     """``f``'s kind's ``enough`` where neither the pose nor the points' error decides."""
-    return kind_of(f).enough(f, passing, None, shift_sigma, QUIET)  # type: ignore[arg-type]
+    kind = kind_of(f)
+    if f.kind == "straight_edge":
+        return kind.enough_shifted(f, passing, shift_sigma)  # type: ignore[attr-defined]
+    return kind.enough(f, passing, None, (0.0, 0.0, 0.0), QUIET)  # type: ignore[arg-type]
 
 
 def _crossings(t: list[float], origins: list[list[float]] | None = None) -> Samples:
