@@ -25,7 +25,7 @@ from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface, enough_fo
 from apo_kb.primitives.counts import PHASES, SURE_SIGMAS
 from apo_kb.primitives.fits import fit_plane
 from apo_kb.sensor_geometry.features import Errors, PlannedFeature, face_patch
-from apo_kb.sensor_geometry.pose import Pose, ray_step
+from apo_kb.sensor_geometry.pose import Pose, pixel_rays, ray_step
 from apo_kb.sensor_geometry.samples import Samples, no_samples, with_normal
 from apo_kb.tolerance import TOL
 
@@ -283,21 +283,14 @@ def _nodes(count: int) -> tuple[FloatArray, FloatArray]:
 
 def _scan_rays(p: Pose) -> tuple[FloatArray, FloatArray]:
     """Every ray of the scan at ``p``: where it starts and its unit direction (rows; line by
-    line).  A laser line's rays fan from its origin along the slit; a depth camera's row's
-    run from its centre through the row's pixels (:func:`~apo_kb.sensor_geometry.pose.
-    pixel_rays`)."""
+    line).  A depth camera's row's rays run from its centre through the row's pixels
+    (:func:`~apo_kb.sensor_geometry.pose.pixel_rays`); a laser line's fan the same way
+    from its own origin, in its own plane (a row of offset 0)."""
     n = p.rays_per_line
-    along = (np.arange(n) - 0.5 * (n - 1)) * p.ray_spacing_mm
+    along = np.asarray((np.arange(n) - 0.5 * (n - 1)) * p.ray_spacing_mm, dtype=np.float64)
     down = cross(p.view, p.slit)
-    down = down / np.linalg.norm(down)
-    rows = (p.scan - p.rays_from) @ down  # 0 for a laser, the row's offset for a camera
-    directions = (
-        p.standoff_mm * p.view[None, None, :]
-        + along[None, :, None] * p.slit[None, None, :]
-        + rows[:, None, None] * down[None, None, :]
-    ).reshape(-1, 3)
-    directions /= np.linalg.norm(directions, axis=1)[:, None]
-    return np.repeat(p.rays_from, n, axis=0), directions
+    rows = (p.scan - p.rays_from) @ (down / np.linalg.norm(down))  # 0 for a laser
+    return np.repeat(p.rays_from, n, axis=0), pixel_rays(p, along, rows)
 
 
 def _hits(
