@@ -10,7 +10,6 @@ within the face along its line and across it (:func:`patch_counts`).
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
 import numpy as np
@@ -24,7 +23,7 @@ from apo_kb.models.sensor import Noise
 from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface, enough_for
 from apo_kb.primitives.counts import PHASES, SURE_SIGMAS
 from apo_kb.primitives.fits import fit_plane
-from apo_kb.sensor_geometry.features import Errors, PlannedFeature, face_patch
+from apo_kb.sensor_geometry.features import Errors, PlannedFeature, face_patch, relative_shift
 from apo_kb.sensor_geometry.pose import Pose, pixel_rays, ray_step
 from apo_kb.sensor_geometry.samples import Samples, no_samples, with_normal
 from apo_kb.tolerance import TOL
@@ -177,11 +176,8 @@ def normal_sigma(f: PlannedFeature, errors: Errors) -> float:
     per horizontal axis, vertical, and about the vertical)."""
     if f.normal is None:
         return 0.0
-    sigma_xy, sigma_z, sigma_turn_rad = errors
-    n = f.normal
-    turn = -f.centre[1] * n[0] + f.centre[0] * n[1]  # n · (z × c)
-    horizontal = sigma_xy**2 * (n[0] ** 2 + n[1] ** 2)
-    return math.sqrt(horizontal + sigma_z**2 * n[2] ** 2 + (sigma_turn_rad * turn) ** 2)
+    still = (0.0, 0.0, 0.0)  # nothing to move it against
+    return float(relative_shift(f.centre[None, :], f.normal[None, :], (errors, still))[0])
 
 
 def patch_counts(
@@ -209,15 +205,15 @@ def patch_counts(
     assert f.normal is not None
     frame = ScanFrame.of(f, p)
     side, needed = passing.patch_mm, f.min_points
-    every = _patch_samples(frame, p, side)
-    if not len(every.points):
-        return 0.0
     u, half = frame.across, side / 2
     sigma_r, sigma_l = noise.sigma_range_mm, noise.sigma_lateral_mm
     reach = SURE_SIGMAS * (sigma_r + sigma_l) + TOL.length
     central = float(np.linalg.norm(_lift(p.view[None, :], u, f.normal)[0]))
     if _sure_rays(frame, passing, p, side, reach + SURE_SIGMAS * sigma_normal * central) >= needed:
         return 1.0
+    every = _patch_samples(frame, p, side)
+    if not len(every.points):
+        return 0.0
     # which of every sample passed the checks (the passing ones are some of them)
     rel_every = (every.points - f.centre) @ u.T
     tree = cKDTree(rel_every)
