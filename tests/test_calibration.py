@@ -859,13 +859,14 @@ def _sampled_face_counts(
     drawn as the simulated sensor draws it (a laser's along its ray and along the slit, a
     depth camera's depth along its pixel's ray), after moving the face along its normal
     by a Gaussian of ``lift`` (each point along its ray)."""
+    from apo_kb.contact.subspace import complement_basis
     from apo_kb.models.sensor import DepthCamera
     from apo_kb.sensing.simulate import simulated_sensor
     from apo_kb.sensing.trial import rigid_bodies
 
     f = next(f for f in s.features if f.id == face)
     sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    axes = np.linalg.svd(f.normal[None, :])[2][1:]  # the face's in-plane axes
+    axes = complement_basis(2, f.normal[None, :])  # the patch's axes, as the fit takes them
     half, noise = c.passing[f.id].patch_mm / 2, sensor.noise_at(c.pose.standoff_mm)
     rng, counts = np.random.default_rng(5), []
     for phase in np.arange(16) / 16 - 0.5:
