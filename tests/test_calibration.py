@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import importlib.util
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -807,11 +808,9 @@ def test_a_hole_edges_points_near_its_corner_err_as_the_trials_say(
     standard errors; the line's angle erred by -0.010 rad in the trials, +0.002 planned)."""
     from apo_kb.planning.evaluation import feature_errors
     from apo_kb.planning.strategy import context
-    from apo_kb.primitives import kind_of
-    from apo_kb.sensing import trial as trial_module
     from apo_kb.sensing.association import expected_events, face_tolerances
     from apo_kb.sensing.simulate import simulated_sensor
-    from apo_kb.sensing.trial import Trial, rigid_bodies
+    from apo_kb.sensing.trial import rigid_bodies
 
     kb, operation = bench.build(bench.spec(1, 25), "depth_camera")
     s = plan(kb, operation)
@@ -823,10 +822,26 @@ def test_a_hole_edges_points_near_its_corner_err_as_the_trials_say(
     expected = expected_events(sim, c, s.features, tolerances)
     assert len(expected["e1"]) == len(c.passing["e1"].points) == 15
     mean, _ = feature_errors(c, context(s, sensor))["e1"]
+    observed = _recorded_fit_errors(monkeypatch, s, sensor, c, "e1", 60)
+    standard_error = observed.std(axis=0) / np.sqrt(len(observed))
+    assert (np.abs(observed.mean(axis=0) - mean) <= 3 * standard_error).all()
+
+
+def _recorded_fit_errors(
+    monkeypatch: pytest.MonkeyPatch, s: Any, sensor: Any, c: Candidate, feature: str, trials: int
+) -> FloatArray:
+    """The errors of ``feature``'s fit against each trial's truth, in the first scan of
+    ``trials`` simulated trials at ``c`` with ``sensor`` (rows)."""
+    from apo_kb.primitives import kind_of
+    from apo_kb.sensing import trial as trial_module
+    from apo_kb.sensing.association import expected_events, face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import Trial, rigid_bodies
+
     errors: list[FloatArray] = []
 
     class Recorded:
-        """The edge's kind, recording its fit's error against the trial's truth."""
+        """The feature's kind, recording its fit's error against the trial's truth."""
 
         def __init__(self, kind: Any, trial: Trial) -> None:
             self.kind, self.trial = kind, trial
@@ -836,70 +851,58 @@ def test_a_hole_edges_points_near_its_corner_err_as_the_trials_say(
 
         def measure(self, f: Any, seen: Any, q: FloatArray, rotation: bool) -> Any:
             rows, values, noise = self.kind.measure(f, seen, q, rotation)
-            if f.id == "e1":  # the hole's edge: its object is the environment's
+            if f.id == feature:
                 t = self.trial
-                truth = np.array([*(t.state @ t.t_env), t.r_env])[: rows.shape[1]]
+                moved = (t.t_manip, t.r_manip) if f.slot == t.manip_slot else (t.t_env, t.r_env)
+                truth = np.array([*(t.state @ moved[0]), moved[1]])[: rows.shape[1]]
                 errors.append(values - rows @ truth)
             return rows, values, noise
 
-    for k in range(60):
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    expected = expected_events(sim, c, s.features, tolerances)
+    for k in range(trials):
         t = Trial(s, sim, np.random.default_rng([1, 0, k]), tolerances, True)
         monkeypatch.setattr(trial_module, "kind_of", lambda f, t=t: Recorded(kind_of(f), t))
         t.observe(c, expected)
-    observed = np.array(errors)
-    standard_error = observed.std(axis=0) / np.sqrt(len(observed))
-    assert (np.abs(observed.mean(axis=0) - mean) <= 3 * standard_error).all()
+    return np.array(errors)
 
 
-def _sampled_face_counts(
-    s: Any, c: Candidate, face: str, sensor: Any, draws: int = 250, lift: float = 0.0
-) -> NDArray[Any]:
-    """How many points the simulated sensor's scans at ``c`` give the planar face ``face``
-    on its patch: the noise-free scan at 16 phases of the rays, then each point's error
-    drawn as the simulated sensor draws it (a laser's along its ray and along the slit, a
-    depth camera's depth along its pixel's ray), after moving the face along its normal
-    by a Gaussian of ``lift`` (each point along its ray)."""
-    from apo_kb.contact.subspace import complement_basis
-    from apo_kb.models.sensor import DepthCamera
+def _sampled_face_counts(s: Any, c: Candidate, face: str, sensor: Any, phases: int = 32) -> Any:
+    """How many points the fit of the planar face ``face`` takes from the simulated
+    sensor's scans at ``c`` (:func:`~apo_kb.primitives.planar_face.patch_points`, as a
+    trial's scan gives them): one trial per phase of the rays, its objects' errors and its
+    points' drawn as the trials draw them; and what the same selection takes from the
+    noise-free scan of the objects where they are expected."""
+    from apo_kb.primitives.base import Seen
+    from apo_kb.primitives.planar_face import patch_points
+    from apo_kb.sensing.association import face_tolerances
+    from apo_kb.sensing.bodies import scan_rays
     from apo_kb.sensing.simulate import simulated_sensor
-    from apo_kb.sensing.trial import rigid_bodies
+    from apo_kb.sensing.trial import Trial, rigid_bodies
 
     f = next(f for f in s.features if f.id == face)
     sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    axes = complement_basis(2, f.normal[None, :])  # the patch's axes, as the fit takes them
-    half, noise = c.passing[f.id].patch_mm / 2, sensor.noise_at(c.pose.standoff_mm)
-    rng, counts = np.random.default_rng(5), []
-    for phase in np.arange(16) / 16 - 0.5:
-        pose = c.pose.phased(phase)
-        lines = sim.scan(pose)
-        points = np.concatenate([line.points[line.valid] for line in lines])
-        rays = np.concatenate(
-            [np.broadcast_to(line.directions, line.points.shape)[line.valid] for line in lines]
-        )
-        on = np.abs((points - f.centre) @ f.normal) <= 1e-3
-        points, rays = points[on], rays[on]
-        for _ in range(draws):
-            moved = points + rays * (rng.normal(0.0, lift) / (rays @ f.normal))[:, None]
-            if isinstance(sensor, DepthCamera):
-                sigma = sensor.sigma_range_mm((points - pose.origin) @ pose.view)
-                error = rng.normal(0.0, 1.0, len(points)) * sigma
-                measured = moved + rays * (error / (rays @ pose.view))[:, None]
-            else:
-                measured = (
-                    moved
-                    + rays * rng.normal(0.0, noise.sigma_range_mm, (len(points), 1))
-                    + pose.slit * rng.normal(0.0, noise.sigma_lateral_mm, (len(points), 1))
-                )
-            square = np.abs((measured - f.centre) @ axes.T).max(axis=1)
-            counts.append(int((square <= half).sum()))
-    return np.array(counts)
+    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    noisy, quiet = [], []
+    for k, phase in enumerate((np.arange(phases) + 0.25) / phases - 0.5):
+        t = Trial(s, sim, np.random.default_rng([5, k]), tolerances, True)
+        t.phase = float(phase)
+        for lines, counts in ((t.scan(c), noisy), (sim.scan(c.pose.phased(phase)), quiet)):
+            points = np.concatenate([line.points[line.valid] for line in lines])
+            seen = Seen(
+                np.zeros((0, 3)), points, t.window, t.margins[face], t.outlier_mm, 0.0, 0.0,
+                *scan_rays(lines),
+            )  # fmt: skip
+            counts.append(len(patch_points(f, seen)))
+    return np.array(noisy), np.array(quiet)
 
 
-def _face_count_law(
-    kb: Any, operation: str, pose: tuple[float, float], face: str, lift: float = 0.0
-) -> None:
+def _face_count_law(kb: Any, operation: str, pose: tuple[float, float], face: str) -> Any:
     """The plan's law of ``face``'s count at ``pose`` (azimuth, elevation) against
-    :func:`_sampled_face_counts`, for as many points as the fit needs and three more."""
+    :func:`_sampled_face_counts`, for as many points as the fit needs and three more: the
+    noisy trials' counts are the noise-free scan's, and the share of phases with enough
+    is the plan's within two of the 32 phases.  Returns the noisy counts."""
     from dataclasses import replace
 
     from apo_kb.primitives.planar_face import patch_counts
@@ -909,32 +912,26 @@ def _face_count_law(
     c = next(c for c in s.candidates if (c.pose.theta_deg, c.pose.elevation_deg) == pose)
     f = next(f for f in s.features if f.id == face)
     sensor = kb.sensors[s.instance.sensor].value
-    sampled = _sampled_face_counts(s, c, face, sensor, lift=lift)
-    noise = sensor.noise_at(c.pose.standoff_mm)
+    noisy, quiet = _sampled_face_counts(s, c, face, sensor)
+    assert (noisy == quiet).all()
     for needed in range(f.min_points, f.min_points + 4):
-        law = replace(f, min_points=needed)
-        model = patch_counts(law, c.passing[face], c.pose, noise, lift)
-        assert model == pytest.approx(float((sampled >= needed).mean()), abs=0.03), needed
+        model = patch_counts(replace(f, min_points=needed), c.passing[face], c.pose)
+        assert model == pytest.approx(float((noisy >= needed).mean()), abs=2 / 32), needed
+    return noisy
 
 
-def test_a_small_faces_count_takes_its_points_error_across_their_line() -> None:
+def test_a_small_faces_count_depends_on_where_the_rays_fall_only() -> None:
     """Cause 36, found by the camera's study (seed 2, operation 23: a 6.47 mm pin, sensor
-    noise x2.4): the pin's 2.16 mm face keeps a patch of 0.73 mm; a depth camera's row
-    runs along the slit, across the view, and a pixel's depth error (0.24 mm) moves its
-    point along its ray, across the row, off the patch or onto it from the next row.  The
-    plan counted the error along the rows only (none there): two rows of 2.36 pixels,
-    never fewer than the 4 points the camera's plane asks.  The count's law now against
-    the simulated camera's own pixels (P of 4 or more about 0.71)."""
-    from apo_kb.primitives.counts import at_least
-
+    noise x2.4): the pin's 2.16 mm face keeps a patch of 0.73 mm, and two rows of 2.36
+    pixels cross it; the plan counted 4 to 6 points, the trials gave 2 to 6.  The count is
+    decided by where the rays fall (one phase for all rows) and, until cause 37, by each
+    point's error along its ray and the face's move along its normal, which moved the
+    points chosen where they lay on or off the patch.  Chosen by their rays, the trials'
+    counts are the noise-free scan's at the same phase, and the plan's law is theirs: here
+    4 or 5 at every phase, so the fit never lacks its 4."""
     kb, operation = bench.build(bench.spec(2, 23), "depth_camera")
-    _face_count_law(kb, operation, (165.0, 50.0), "f2")
-    # counted along the rows only, the fit could not fail
-    s = plan(kb, operation)
-    c = next(c for c in s.candidates if (c.pose.theta_deg, c.pose.elevation_deg) == (165, 50))
-    needed = next(f.min_points for f in s.features if f.id == "f2")
-    rows = np.unique(c.passing["f2"].line, return_inverse=True)[1]
-    assert at_least(np.bincount(rows, weights=c.passing["f2"].weight), needed) == 1.0
+    counts = _face_count_law(kb, operation, (165.0, 50.0), "f2")
+    assert counts.min() >= 4 and counts.max() > 4  # the phase decides between 4 and 5
 
 
 def test_a_face_count_takes_the_scans_one_phase_for_all_its_lines() -> None:
@@ -946,28 +943,54 @@ def test_a_face_count_takes_the_scans_one_phase_for_all_its_lines() -> None:
     _face_count_law(kb, operation, (180.0, 60.0), "f2")
 
 
-def test_a_face_count_takes_its_objects_move_along_its_normal() -> None:
-    """The same pin: its shaft is off by the robot's error (0.066 mm), which raises or
-    lowers the face and so moves where every pixel's ray meets it.  In 100 trials of that
-    pose the face got 4 points or more 15 times, 21 times with the objects' errors set to
-    nought; the count with the face's move along its normal drawn (plan: 0.147)."""
-    from apo_kb.planning.evaluation import _enough
-    from apo_kb.planning.strategy import context
+def test_a_face_whose_top_is_hidden_is_fitted_where_it_is(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Cause 37, found with the depth camera (seed 3, operation 7: a 15 mm block, the
+    camera's noise x2.9): the gripper hides the top of the block's face f1 from the pose at
+    55 degrees, so its patch's only boundary in view is its bottom.  A point's depth error
+    moves it along its pixel's ray, down the face as it moves away from the camera: chosen
+    where they lay, the points that came onto the patch across that boundary erred towards
+    the camera and those that left it away, and the plane came out 0.012 mm in front of the
+    face, which the plan does not expect.  Chosen by their rays, its fit errs by nothing on
+    average (60 trials: within three standard errors of nought; chosen where they lie, more
+    than six from it)."""
+    from apo_kb.primitives import planar_face
+
+    kb, operation = bench.build(bench.spec(3, 7), "depth_camera")
+    s = plan(kb, operation)
+    assert s.geometry is not None
+    c = next(c for c in s.candidates if (c.pose.theta_deg, c.pose.elevation_deg) == (55, 50))
+    sensor = kb.sensors[s.instance.sensor].value
+    errors = _recorded_fit_errors(monkeypatch, s, sensor, c, "f1", 60)[:, 0]
+    assert abs(errors.mean()) <= 3 * errors.std() / np.sqrt(len(errors))
+    chosen = planar_face.patch_points
+    monkeypatch.setattr(  # the points chosen where they lie
+        planar_face,
+        "patch_points",
+        lambda f, seen: chosen(f, replace(seen, origins=None, directions=None)),
+    )
+    where = _recorded_fit_errors(monkeypatch, s, sensor, c, "f1", 60)[:, 0]
+    assert abs(where.mean()) > 6 * where.std() / np.sqrt(len(where))
+
+
+def test_a_face_partly_hidden_is_counted_ray_by_ray() -> None:
+    """Cause 37 (seed 3, operation 37: a 7.7 mm block, the depth camera at 45 degrees, 50
+    elevation): the gripper hides most of the block's face f1, and 16 of its patch's 95
+    samples pass.  Counted by the sample nearest each pixel's ray, 4 or 5 pixels met the
+    patch at every phase (predicted 1.000); the image gave 2 to 5, some of the counted
+    rays meeting the gripper, and 0.34 of the scans fitted 3.  Each ray is now cast
+    against the scene, and a pixel counts only where its rays meet the face first."""
     from apo_kb.primitives.planar_face import patch_counts
 
-    spec = bench.spec(3, 17)
-    kb, operation = bench.build(spec, "depth_camera")
-    _face_count_law(kb, operation, (180.0, 60.0), "f2", lift=spec.robot_sigma_mm)
-    # the plan counts the shaft's vertical error, the robot's
+    kb, operation = bench.build(bench.spec(3, 37), "depth_camera")
+    counts = _face_count_law(kb, operation, (45.0, 50.0), "f1")
+    assert 0.3 < float((counts >= 4).mean()) < 0.9
     s = plan(kb, operation)
-    c = next(c for c in s.candidates if (c.pose.theta_deg, c.pose.elevation_deg) == (180, 60))
-    f = next(f for f in s.features if f.id == "f2")
-    sensor = kb.sensors[s.instance.sensor].value
-    noise = sensor.noise_at(c.pose.standoff_mm)
-    planned = _enough(f, c, context(s, sensor))
-    lifted = patch_counts(f, c.passing["f2"], c.pose, noise, spec.robot_sigma_mm)
-    assert planned == pytest.approx(lifted, rel=1e-9)
-    assert planned < patch_counts(f, c.passing["f2"], c.pose, noise) - 0.03
+    c = next(c for c in s.candidates if (c.pose.theta_deg, c.pose.elevation_deg) == (45, 50))
+    f = next(f for f in s.features if f.id == "f1")
+    by_samples = replace(c.passing["f1"], ray_counts=None)  # the nearest samples only
+    assert patch_counts(f, by_samples, c.pose) > 0.95
 
 
 def test_the_bundled_pins_face_count_against_the_laser() -> None:

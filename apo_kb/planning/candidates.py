@@ -26,7 +26,7 @@ import itertools
 import math
 from collections import Counter
 from collections.abc import Mapping, Set
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -36,6 +36,7 @@ from apo_kb.contact.vectors import cross
 from apo_kb.models.sensor import DepthCamera, Sensor
 from apo_kb.planning.instantiate import Feasible
 from apo_kb.primitives import kind_of, samples
+from apo_kb.primitives.planar_face import PlanarFace, patch_rays, plane_hits, sure_enough
 from apo_kb.sensor_geometry.features import (
     Errors,
     PlannedFeature,
@@ -815,13 +816,10 @@ def _lines_of_sight(checks: list[_Check], geometry: SceneGeometry, who: str) -> 
         ]
     )
     t = np.concatenate([check.samples.points[idx] for check, idx in parts])
-    length = np.linalg.norm(t - o, axis=1)
-    hits, objects = geometry.first_hits(o, (t - o) / length[:, None])
-    blocked = hits < length - sight_slack(length)
     # a face's sample must lie on a surface: the laser ray must end there, not pass through
     # (a feature placed where its object is not, e.g. a template's fixed coordinate on a
     # larger part); an edge's sample lies on a boundary that a ray may graze past
-    missing = hits > length + sight_slack(length)
+    blocked, missing, objects = _sight(geometry, o, t)
     start = 0
     for check, idx in parts:
         mine = blocked[start : start + len(idx)]
@@ -835,6 +833,63 @@ def _lines_of_sight(checks: list[_Check], geometry: SceneGeometry, who: str) -> 
                     "no surface at the feature's point: the laser passes through it"
                 )
         start += len(idx)
+
+
+def _sight(
+    geometry: SceneGeometry, origins: FloatArray, targets: FloatArray
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_], list[str | None]]:
+    """Rays from ``origins`` to ``targets`` (rows) against the scene: whether something
+    blocks each before its target, whether nothing is there (it passes through), and what
+    each meets first."""
+    length = np.linalg.norm(targets - origins, axis=1)
+    hits, objects = geometry.first_hits(origins, (targets - origins) / length[:, None])
+    slack = sight_slack(length)
+    return hits < length - slack, hits > length + slack, list(objects)
+
+
+def _patch_sight(checks: list[_Check], geometry: SceneGeometry, subrays: tuple[float, ...]) -> None:
+    """A small planar face's count, ray by ray against the scene (``Samples.ray_counts``,
+    :func:`~apo_kb.primitives.planar_face.patch_rays`): at each phase, the rays that meet
+    its patch where its nearest sample passed, and that the scene lets give the face's
+    point.  A point is the face's where each of its rays (``subrays``: a depth camera's
+    pixel's, each a fraction of a step along the slit) that meets something meets the face
+    first, from the sensor, and at least one of them is seen from the sensor's second
+    viewpoint (the laser's camera, the depth camera's projector); a pixel one of whose
+    rays meets another object first mixes the two depths, and its point lies off the face.
+
+    The samples' checks decide at the samples' spacing (five a line): where another
+    object hides part of the patch, as a gripper hides a block's face under it, a ray
+    between a passing sample and a hidden one was counted by the nearest sample (cause 37
+    in docs/calibration.md: a 7.7 mm block's face at 45 degrees, planned 4 or 5 pixels at
+    every phase, and 0.34 of the scans gave it 3).  Where the passing samples bound enough
+    rays at every phase, nothing is cast."""
+    for check in checks:
+        c, f = check.candidate, check.feature
+        passing = c.passing[f.id]
+        if c.rejected or not isinstance(kind_of(f), PlanarFace) or passing.patch_mm <= 0.0:
+            continue
+        if sure_enough(f, passing, c.pose):
+            continue
+        rays = patch_rays(f, passing, c.pose)
+        phase, ray = np.nonzero(rays.counted)
+        seen = np.zeros(rays.counted.shape, dtype=bool)
+        if len(ray):
+            mixed = np.zeros(len(ray), dtype=bool)
+            lit = np.zeros(len(ray), dtype=bool)
+            for sub in subrays:
+                start = (
+                    rays.origins[ray]
+                    + rays.shifts[phase]
+                    + sub * c.pose.ray_spacing_mm * c.pose.slit
+                )
+                target = plane_hits(f, start, rays.directions[ray])
+                blocked, missing, _ = _sight(geometry, start, target)
+                hidden, _, _ = _sight(geometry, start + (c.pose.camera - c.pose.origin), target)
+                mixed |= blocked | missing
+                lit |= ~hidden
+            ok = ~mixed & lit
+            seen[phase[ok], ray[ok]] = True
+        c.passing[f.id] = replace(passing, ray_counts=seen.sum(axis=1))
 
 
 def azimuths(low: float, high: float, step: float) -> FloatArray:
@@ -962,6 +1017,7 @@ def candidates(
             c.rejected = f"feature {f.id}: {count} of its points pass (needs {f.min_points})" + (
                 f"; {failure}" if failure else ""
             )
+    _patch_sight(checks, geometry, sensor.subrays())
     for check in checks:
         c, f = check.candidate, check.feature
         if not c.rejected:

@@ -7,8 +7,9 @@ simulated execution draws them (``sensing/simulate.py``):
 
 * **the ray phase**, where the rays fall along the slit
   (:mod:`apo_kb.primitives.counts`);
-* **the points' own error**, which moves a point within a planar face along its laser
-  line and across it, and so decides whether a point near its patch's boundary counts
+* **where the rays fall** on a small planar face's patch, at one phase for all the
+  scan's lines: its points are those whose rays meet the patch, so neither their own
+  errors nor the face's displacement move the count
   (:func:`~apo_kb.primitives.planar_face.patch_counts`);
 * **the object's displacement**, which moves where the planes cross a straight edge and
   so whether a crossing near its end stays on it

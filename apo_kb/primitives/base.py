@@ -109,6 +109,14 @@ class Seen:
     floor: float = 0.0
     """The least variance of a point's error the fit claims (:meth:`Primitive.floor`)."""
 
+    origins: FloatArray | None = None
+    """Where each point's ray starts (rows, one per point), with :attr:`directions`: a
+    face's points are chosen by where their rays meet its expected plane, which their
+    errors do not move.  None for points without rays: chosen where they lie."""
+
+    directions: FloatArray | None = None
+    """Each point's ray's unit direction (rows, one per point; see :attr:`origins`)."""
+
 
 class Primitive:
     """One kind of feature: the defaults, which each kind overrides where it differs."""

@@ -3,38 +3,40 @@
 Each laser plane crosses the face's patch in a segment; its fit is a plane through the
 range points on the patch, whose offset gives the displacement along the face's normal.
 The patch is a square inside the face
-(:func:`~apo_kb.sensor_geometry.features.face_patch`), so the count of points does not
-depend on the displacement; it does depend on each point's own error, which moves it
-within the face along its line and across it (:func:`patch_counts`).
+(:func:`~apo_kb.sensor_geometry.features.face_patch`), and the points are those whose rays
+meet the face's expected plane on it (:func:`patch_points`), so the count of points
+depends neither on the displacement nor on the points' own errors, only on where the rays
+fall (:func:`patch_counts`).
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
-from scipy.special import ndtr
 
 from apo_kb.contact.subspace import complement_basis
 from apo_kb.contact.vectors import cross
 from apo_kb.models.sensor import Noise
 from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface, enough_for
-from apo_kb.primitives.counts import PHASES, SURE_SIGMAS
+from apo_kb.primitives.counts import PHASES
 from apo_kb.primitives.fits import fit_plane
-from apo_kb.sensor_geometry.features import Errors, PlannedFeature, face_patch, relative_shift
+from apo_kb.sensor_geometry.features import Errors, PlannedFeature, face_patch
 from apo_kb.sensor_geometry.pose import Pose, pixel_rays, ray_step
 from apo_kb.sensor_geometry.samples import Samples, no_samples, with_normal
 from apo_kb.tolerance import TOL
 
 __all__ = [
     "FACE_SAMPLES_PER_LINE",
-    "LATERAL_NODES",
-    "NORMAL_NODES",
+    "PatchRays",
     "PlanarFace",
-    "normal_sigma",
     "patch_counts",
+    "patch_points",
+    "patch_rays",
+    "plane_hits",
+    "sure_enough",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -60,39 +62,58 @@ class PlanarFace(Surface):
     def enough(
         self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors, noise: Noise
     ) -> float:
-        """The rays of the scan near the face's patch at a phase common to all its lines,
-        each counted with the chance that its measured point lands on the patch, which its
-        error along the ray and along the slit moves within the face both along its line
-        and across it (:func:`patch_counts`).  Before 2026-12-18 only the part along the
-        line was counted, and each line at a phase of its own: a point's range error moves
-        it across its line wherever the line runs along the slit, as on a level face, and
-        a depth camera's pixels that way drop off a small patch or fall into it from the
-        next row (samples without a patch: :meth:`Surface.enough`); and so does its
-        object's displacement along its normal, which moves where every ray meets it."""
+        """The rays of the scan that meet the face's patch, at a phase common to all its
+        lines (:func:`patch_counts`); samples without a patch: :meth:`Surface.enough`."""
         if passing.patch_mm <= 0.0:
             return super().enough(f, passing, p, errors, noise)
-        return patch_counts(f, passing, p, noise, normal_sigma(f, errors))
+        return patch_counts(f, passing, p)
 
     def measure(self, f: PlannedFeature, seen: Seen, q: FloatArray, rotation: bool) -> Measured:
-        """A plane through the points on the patch, shrunk by the window so that no
-        neighbouring surface of a displaced object falls in it, without those off the
-        points' median level (a neighbouring face's, as long as most are the face's)."""
-        assert f.normal is not None
-        n, c, points = f.normal, f.centre, seen.points
-        rel = points - c
-        half = face_patch(f.size, seen.window, seen.margin) / 2
-        in_plane = np.abs(rel @ complement_basis(2, n[None, :]).T).max(axis=1)
-        chosen = points[(np.abs(rel @ n) <= seen.window) & (in_plane <= half)]
-        level = (chosen - c) @ n
-        if len(level):
-            chosen = chosen[np.abs(level - np.median(level)) <= seen.outlier_mm]
+        """A plane through the points on the patch (:func:`patch_points`)."""
+        chosen = patch_points(f, seen)
         plane = fit_plane(enough_for(f, chosen, "plane"), seen.floor)
         at = chosen.mean(axis=0)  # on the fitted plane: its displacement along the normal
         return (
             self.rows(f, q, rotation, at),
-            np.array([float(f.directions[0] @ (at - c))]),  # the row's direction, not n's sign
+            # along the row's direction, not n's sign
+            np.array([float(f.directions[0] @ (at - f.centre))]),
             np.array([[max(plane.sigma_offset**2, TOL.round_off)]]),
         )
+
+
+def patch_points(f: PlannedFeature, seen: Seen) -> FloatArray:
+    """The points of a scan that face ``f``'s fit takes: those whose rays meet its
+    expected plane on its patch, shrunk by the window so that no neighbouring surface of a
+    displaced object falls in it, within the window of the plane, and without those off
+    the points' median level (a neighbouring face's, as long as most are the face's).
+
+    A point's own error moves it along its ray (and a laser's along the slit), which has a
+    part within the face: chosen where it lies, a point near the patch's boundary counts
+    or not by its error, and where only one side of the patch is seen (a block's face
+    whose top the gripper hides) the points that come in err towards the sensor and those
+    that go out away from it, so the plane came out in front of the face (cause 37 in
+    docs/calibration.md: 0.012 mm on a 15 mm block's face, a depth camera's noise x2.9).
+    Chosen by their rays, as a camera's pixels in the image, they are not; a point must
+    still lie within the window of the patch (a pixel whose ray crosses the patch but whose
+    depth is another surface's, as a flying pixel beside a face the camera cannot see, lies
+    beyond it).  Points without rays (``seen.origins`` None) are chosen where they lie."""
+    assert f.normal is not None
+    n, c, points = f.normal, f.centre, seen.points
+    axes = complement_basis(2, n[None, :])
+    rel = points - c
+    half = face_patch(f.size, seen.window, seen.margin) / 2
+    lies = np.abs(rel @ axes.T).max(axis=1)
+    on = lies <= half
+    if seen.origins is not None and seen.directions is not None:
+        crossing = plane_hits(f, seen.origins, seen.directions) - c
+        with np.errstate(invalid="ignore"):  # a ray along the plane meets it nowhere (NaN)
+            on = np.abs(crossing @ axes.T).max(axis=1) <= half
+        on &= lies <= half + seen.window  # not a point beyond the face (a flying pixel's)
+    chosen = points[(np.abs(rel @ n) <= seen.window) & on]
+    level = (chosen - c) @ n
+    if len(level):
+        chosen = chosen[np.abs(level - np.median(level)) <= seen.outlier_mm]
+    return np.asarray(chosen)
 
 
 def _segments(
@@ -161,120 +182,89 @@ def _patch_samples(frame: ScanFrame, p: Pose, side: float) -> Samples:
     )
 
 
-LATERAL_NODES = 9
-"""Gauss-Hermite nodes over a point's lateral error, where :func:`patch_counts` counts
-it (its range error is integrated exactly)."""
-
-NORMAL_NODES = 7
-"""Gauss-Hermite nodes over the face's displacement along its normal, where
-:func:`patch_counts` counts it."""
-
-
-def normal_sigma(f: PlannedFeature, errors: Errors) -> float:
-    """The deviation of the face's displacement along its normal at its centre, when its
-    object is off by ``errors`` (:func:`~apo_kb.sensor_geometry.features.object_errors`:
-    per horizontal axis, vertical, and about the vertical)."""
-    if f.normal is None:
-        return 0.0
-    still = (0.0, 0.0, 0.0)  # nothing to move it against
-    return float(relative_shift(f.centre[None, :], f.normal[None, :], (errors, still))[0])
-
-
-def patch_counts(
-    f: PlannedFeature, passing: Samples, p: Pose, noise: Noise, sigma_normal: float = 0.0
-) -> float:
+def patch_counts(f: PlannedFeature, passing: Samples, p: Pose) -> float:
     """The probability that the scan at ``p`` gives the face ``f`` at least its
-    ``min_points`` points on its patch, from every ray of the scan that comes within
-    :data:`~apo_kb.primitives.counts.SURE_SIGMAS` deviations of it, when its object moves
-    it along its normal by a Gaussian of ``sigma_normal`` (:func:`normal_sigma`).
+    ``min_points`` points on its patch.
 
-    The scan's rays fall along the slit at a phase of their spacing that is the same for
-    all its lines and uniform (the simulated scan shifts the sensor by it,
-    :meth:`~apo_kb.sensor_geometry.pose.Pose.phased`).  A ray hits the face at ``x``,
-    which the face's displacement along its normal moves along the ray (the patch stays
-    where the face is expected); its measured point is ``x + e d + l s`` in the face's
-    plane, ``e`` and ``l`` the range and lateral errors, ``d`` the ray's direction and
-    ``s`` the slit, both projected on the face (a depth camera's depth error is along its
-    optical axis, taken along the pixel's ray: within the cosine of its angle from the
-    axis).  It counts when that lies on the square patch: for each lateral node, an
-    interval of ``e``, whose normal mass is exact.  A ray counts only where the planner's
-    checks passed the sample nearest it (on a line beyond the patch, the nearest one on
-    it).  At each phase and displacement the rays are independent; the probability is
-    averaged over the phases and over Gauss-Hermite nodes of the displacement.
-    """
+    The fit takes the points whose rays meet the face's expected plane on the patch
+    (:func:`patch_points`), so neither the points' errors nor the face's displacement
+    (within the margins that keep the patch on the face) moves the count; what does is
+    where the rays fall along the slit, at a phase of their spacing that is the same for
+    all the scan's lines and uniform (the simulated scan shifts the sensor by it,
+    :meth:`~apo_kb.sensor_geometry.pose.Pose.phased`).  The probability is the share of
+    the phases of :func:`patch_rays` whose rays give enough: ``passing.ray_counts``
+    where the planner has cast them against the scene, else the rays that
+    :func:`patch_rays` counts; 1 where the passing samples bound enough rays at every
+    phase (:func:`sure_enough`).  (Before 2026-12-18, late, the points were chosen where
+    they lay, and the count followed each point's error and the face's move along its
+    normal: causes 36 and 37.)"""
+    if passing.ray_counts is not None:
+        return float((passing.ray_counts >= f.min_points).mean())
+    if sure_enough(f, passing, p):
+        return 1.0
+    rays = patch_rays(f, passing, p)
+    return float((rays.counted.sum(axis=1) >= f.min_points).mean())
+
+
+def sure_enough(f: PlannedFeature, passing: Samples, p: Pose) -> bool:
+    """Whether the passing samples of the face ``f``'s patch bound at least its
+    ``min_points`` rays at every phase: per line, its passing rays less one for the
+    phase."""
+    frame = ScanFrame.of(f, p)
+    if passing.patch_mm <= 0.0 or _segments(frame, passing.patch_mm) is None:
+        return False
+    lines, index = np.unique(passing.line, return_inverse=True)
+    rays = np.zeros(len(lines))
+    np.add.at(rays, index.ravel(), passing.weight)
+    return int(np.maximum(np.floor(rays) - 1, 0.0).sum()) >= f.min_points
+
+
+@dataclass(frozen=True)
+class PatchRays:
+    """The rays of a scan near a face's patch, at each of
+    :data:`~apo_kb.primitives.counts.PHASES` phases of the rays along the slit (the whole
+    sensor shifted by the phase times the ray spacing)."""
+
+    shifts: FloatArray
+    """How far the sensor is shifted at each phase (rows, 3-D)."""
+
+    origins: FloatArray
+    """Where each ray starts unshifted (rows)."""
+
+    directions: FloatArray
+    """Each ray's unit direction (rows)."""
+
+    counted: NDArray[np.bool_]
+    """Whether the ray meets the patch at each phase and the planner's checks passed the
+    sample nearest that point (phases, rays)."""
+
+
+def patch_rays(f: PlannedFeature, passing: Samples, p: Pose) -> PatchRays:
+    """Every ray of the scan at ``p`` that comes near the face ``f``'s patch, and whether
+    it counts at each phase (a ray's hit on the face's plane moves linearly with the
+    phase)."""
     assert f.normal is not None
     frame = ScanFrame.of(f, p)
-    side, needed = passing.patch_mm, f.min_points
-    u, half = frame.across, side / 2
-    sigma_r, sigma_l = noise.sigma_range_mm, noise.sigma_lateral_mm
-    reach = SURE_SIGMAS * (sigma_r + sigma_l) + TOL.length
-    central = float(np.linalg.norm(_lift(p.view[None, :], u, f.normal)[0]))
-    if _sure_rays(frame, passing, p, side, reach + SURE_SIGMAS * sigma_normal * central) >= needed:
-        return 1.0
-    every = _patch_samples(frame, p, side)
-    if not len(every.points):
-        return 0.0
-    # which of every sample passed the checks (the passing ones are some of them)
-    rel_every = (every.points - f.centre) @ u.T
-    tree = cKDTree(rel_every)
-    passed = np.zeros(len(rel_every), dtype=bool)
-    passed[tree.query((passing.points - f.centre) @ u.T)[1]] = True
-    # every ray of the scan, where it meets the face's plane at the middle phase, and how
-    # far it moves there over one spacing of phase (the sensor's shift along the slit)
+    u, half = frame.across, passing.patch_mm / 2
+    phases = (np.arange(PHASES) + 0.5) / PHASES - 0.5
+    shifts = phases[:, None] * (p.ray_spacing_mm * p.slit)[None, :]
+    every = _patch_samples(frame, p, passing.patch_mm)
     origins, directions = _scan_rays(p)
     middle, sweep = _hits(f, origins, directions, p.ray_spacing_mm * p.slit)
-    moves = _lift(directions, u, f.normal)
-    near = np.abs((middle - f.centre) @ u.T).max(axis=1) <= (
-        half
-        + reach
-        + np.linalg.norm(sweep, axis=1) / 2
-        + SURE_SIGMAS * sigma_normal * np.linalg.norm(moves, axis=1)
-    )
-    near &= np.isfinite(middle[:, 0])
-    if not near.any():
-        return 0.0
-    checked = passed[tree.query((middle[near] - f.centre) @ u.T)[1]]
-    phases = (np.arange(PHASES) + 0.5) / PHASES - 0.5
-    lifts, lift_weights = _nodes(NORMAL_NODES if sigma_normal > TOL.length else 1)
-    x = (
-        ((middle[near] - f.centre) @ u.T)[None, None]
-        + phases[None, :, None, None] * (sweep[near] @ u.T)[None, None]
-        + (sigma_normal * lifts)[:, None, None, None] * moves[near][None, None]
-    )  # (displacements, phases, rays, 2)
-    v = sigma_r * (directions[near] @ u.T)  # a unit range error's move in the face's axes
-    nodes, weights = _nodes(LATERAL_NODES if sigma_l > 0 else 1)
-    lateral = sigma_l * nodes[:, None, None, None, None] * (u @ p.slit)
-    on = _on_square(x[None] + lateral, v[None, None, None], half)
-    inside = np.einsum("n,ndpr->dpr", weights, on) * checked  # (displacements, phases, rays)
-    inside = inside.reshape(-1, inside.shape[-1])
-    certain = (inside >= 1.0 - 1e-12).all(axis=0)
-    if int(certain.sum()) >= needed:
-        return 1.0
-    # the count in each case, capped at what the fit needs, one uncertain ray at a time
-    counts = np.zeros((len(inside), needed + 1))
-    counts[:, int(certain.sum())] = 1.0
-    for k in np.flatnonzero(~certain & (inside > 1e-12).any(axis=0)):
-        q = inside[:, k : k + 1]
-        moved = counts * q
-        counts *= 1 - q
-        counts[:, 1:] += moved[:, :-1]
-        counts[:, needed] += moved[:, needed]
-    enough = counts[:, needed].reshape(len(lifts), len(phases)).mean(axis=1)
-    return float(lift_weights @ enough)
-
-
-def _lift(directions: FloatArray, u: FloatArray, normal: FloatArray) -> FloatArray:
-    """Per ray (unit ``directions``, rows): how far its hit moves in the face's axes ``u``
-    when the face moves by one along its ``normal`` (along the ray, ``1 / (d · n)``)."""
-    facing = directions @ normal
-    safe = np.where(np.abs(facing) > TOL.zero, facing, np.inf)
-    return np.asarray((directions @ u.T) / safe[:, None])
-
-
-def _nodes(count: int) -> tuple[FloatArray, FloatArray]:
-    """Gauss-Hermite nodes of a standard normal and their weights (summing to one)."""
-    nodes, weights = np.polynomial.hermite_e.hermegauss(count)
-    return nodes, weights / weights.sum()
+    at, moves = (middle - f.centre) @ u.T, sweep @ u.T
+    with np.errstate(invalid="ignore"):  # NaN: a ray that does not meet the plane
+        near = np.abs(at).max(axis=1) <= half + np.linalg.norm(moves, axis=1) / 2
+    if not len(every.points) or not near.any():
+        none = np.zeros((0, 3))
+        return PatchRays(shifts, none, none, np.zeros((PHASES, 0), dtype=bool))
+    # which of every sample passed the checks (the passing ones are some of them)
+    tree = cKDTree((every.points - f.centre) @ u.T)
+    passed = np.zeros(len(every.points), dtype=bool)
+    passed[tree.query((passing.points - f.centre) @ u.T)[1]] = True
+    x = at[near][None] + phases[:, None, None] * moves[near][None]  # (phases, rays, 2)
+    checked = passed[tree.query(x.reshape(-1, 2))[1]].reshape(x.shape[:2])
+    counted = (np.abs(x).max(axis=2) <= half) & checked
+    return PatchRays(shifts, origins[near], directions[near], counted)
 
 
 def _scan_rays(p: Pose) -> tuple[FloatArray, FloatArray]:
@@ -289,56 +279,25 @@ def _scan_rays(p: Pose) -> tuple[FloatArray, FloatArray]:
     return np.repeat(p.rays_from, n, axis=0), pixel_rays(p, along, rows)
 
 
-def _hits(
-    f: PlannedFeature, origins: FloatArray, directions: FloatArray, shift: FloatArray
-) -> tuple[FloatArray, FloatArray]:
-    """Where rays meet the face's plane (rows; NaN for a ray that runs along it or away),
-    and how far each hit moves when its ray's origin moves by ``shift`` (a translation: the
-    hit moves by ``shift`` less its part along the ray that keeps it on the plane)."""
+def plane_hits(f: PlannedFeature, origins: FloatArray, directions: FloatArray) -> FloatArray:
+    """Where rays (``origins``, unit ``directions``, rows) meet the face's expected plane
+    (rows; NaN for a ray that runs along it or away from it)."""
     assert f.normal is not None
     facing = directions @ f.normal
     ok = np.abs(facing) > TOL.zero
-    safe = np.where(ok, facing, 1.0)
-    s = ((f.centre - origins) @ f.normal) / safe
+    s = ((f.centre - origins) @ f.normal) / np.where(ok, facing, 1.0)
     s = np.where(ok & (s > 0), s, np.nan)
+    return np.asarray(origins + s[:, None] * directions)
+
+
+def _hits(
+    f: PlannedFeature, origins: FloatArray, directions: FloatArray, shift: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`plane_hits`, and how far each hit moves when its ray's origin moves by
+    ``shift`` (a translation: the hit moves by ``shift`` less its part along the ray that
+    keeps it on the plane)."""
+    assert f.normal is not None
+    facing = directions @ f.normal
+    safe = np.where(np.abs(facing) > TOL.zero, facing, 1.0)
     moved = shift[None, :] - directions * (float(shift @ f.normal) / safe)[:, None]
-    return np.asarray(origins + s[:, None] * directions), np.asarray(moved)
-
-
-def _sure_rays(frame: ScanFrame, passing: Samples, p: Pose, side: float, reach: float) -> int:
-    """A lower bound of the passing rays that land on the patch whatever their error: per
-    line, its passing rays less those of its segment beyond the patch shrunk by ``reach``
-    (the most a point's error moves it, :data:`~apo_kb.primitives.counts.SURE_SIGMAS`
-    deviations), less one for the phase."""
-    if side - 2 * reach <= 0.0:
-        return 0
-    full, shrunk = _segments(frame, side), _segments(frame, side - 2 * reach)
-    if full is None or shrunk is None:
-        return 0
-    lines, index = np.unique(passing.line, return_inverse=True)
-    rays, most = np.zeros(len(lines)), np.zeros(len(lines))
-    np.add.at(rays, index.ravel(), passing.weight)
-    np.maximum.at(most, index.ravel(), passing.weight)
-    length = np.maximum(full[3] - full[2], 0.0)[lines]
-    kept = np.maximum(shrunk[3] - shrunk[2], 0.0)[lines]
-    # the most rays per length on a line: a sample stands for a fifth of its segment
-    density = most * FACE_SAMPLES_PER_LINE / np.maximum(length, TOL.length)
-    sure = np.floor(rays - (length - kept) * density) - 1
-    return int(np.maximum(sure, 0.0).sum())
-
-
-def _on_square(x: FloatArray, v: FloatArray, half: float) -> FloatArray:
-    """The probability that ``x + e v`` lies in the square ``|·| <= half`` (the face's
-    axes; last axis), ``e`` a standard normal error."""
-    low = np.full(x.shape[:-1], -np.inf)
-    high = np.full(x.shape[:-1], np.inf)
-    for axis in range(2):
-        xa, va = x[..., axis], v[..., axis]
-        moving = np.abs(va) > TOL.length
-        with np.errstate(divide="ignore", invalid="ignore"):
-            e1 = (-half - xa) / va
-            e2 = (half - xa) / va
-        low = np.where(moving, np.maximum(low, np.minimum(e1, e2)), low)
-        high = np.where(moving, np.minimum(high, np.maximum(e1, e2)), high)
-        low = np.where(~moving & (np.abs(xa) > half), np.inf, low)
-    return np.asarray(np.maximum(ndtr(high) - ndtr(low), 0.0))
+    return plane_hits(f, origins, directions), np.asarray(moved)

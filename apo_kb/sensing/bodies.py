@@ -8,7 +8,7 @@ best concatenated into one: each body costs one ray-casting call per query.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -25,7 +25,7 @@ from apo_kb.sensor_geometry.scene import (
     sight_slack,
 )
 
-__all__ = ["ScanLine", "SimulatedSensor"]
+__all__ = ["ScanLine", "SimulatedSensor", "scan_rays"]
 
 FloatArray = NDArray[np.float64]
 
@@ -51,6 +51,16 @@ class ScanLine:
     def valid(self) -> NDArray[np.bool_]:
         """Rays that gave a point."""
         return np.asarray(~np.isnan(self.points[:, 0]))
+
+
+def scan_rays(lines: Sequence[ScanLine]) -> tuple[FloatArray, FloatArray]:
+    """The rays of a scan's valid points, in the order of their points (line by line):
+    where each starts and its unit direction (rows)."""
+    if not lines:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    origins = [np.broadcast_to(line.origin, line.points.shape)[line.valid] for line in lines]
+    directions = [line.directions[line.valid] for line in lines]
+    return np.concatenate(origins).reshape(-1, 3), np.concatenate(directions).reshape(-1, 3)
 
 
 @dataclass

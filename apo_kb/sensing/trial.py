@@ -24,7 +24,7 @@ from apo_kb.primitives import feature_reaches, kind_of
 from apo_kb.primitives.base import Seen
 from apo_kb.primitives.fits import point_sigma
 from apo_kb.sensing.association import Expected, feature_events, match_events
-from apo_kb.sensing.bodies import ScanLine, SimulatedSensor
+from apo_kb.sensing.bodies import ScanLine, SimulatedSensor, scan_rays
 from apo_kb.sensing.measurement import OUTLIER_SIGMAS
 from apo_kb.sensor_geometry.features import (
     PlannedFeature,
@@ -199,6 +199,7 @@ class Trial:
         sensed = self.sensor.sensor.noise_at(p.standoff_mm)
         edge_outlier_mm = OUTLIER_SIGMAS * point_sigma(sensed, p.ray_spacing_mm)
         points = np.concatenate([line.points[line.valid] for line in lines]).reshape(-1, 3)
+        origins, directions = scan_rays(lines)
         forecast = dict(self.errors)  # each belief's error after one more such scan
         for slot in sorted({f.slot for f in self.s.features}):
             mine = [f for f in features if f.slot == slot]
@@ -213,6 +214,8 @@ class Trial:
                         self.outlier_mm,
                         edge_outlier_mm,
                         kind_of(f).floor(sensed, p.ray_spacing_mm),
+                        origins,
+                        directions,
                     ),
                     self.state,
                     self.rotation,

@@ -49,6 +49,11 @@ class Samples:
     """The side of the square a planar face's samples lie on
     (:func:`~apo_kb.sensor_geometry.features.face_patch`; 0: not a face's patch)."""
 
+    ray_counts: NDArray[np.intp] | None = None
+    """For a planar face's patch: how many of the scan's rays meet it at each of the
+    phases of :func:`~apo_kb.primitives.planar_face.patch_rays` and reach it from the
+    sensor's two viewpoints (None: not worked out)."""
+
     def subset(self, keep: NDArray[np.bool_]) -> Samples:
         """The samples where ``keep`` holds."""
         return Samples(
@@ -59,6 +64,7 @@ class Samples:
             self.weight[keep],
             self.line[keep],
             self.patch_mm,
+            self.ray_counts,
         )
 
 
