@@ -993,6 +993,17 @@ def test_a_face_partly_hidden_is_counted_ray_by_ray() -> None:
     assert patch_counts(f, by_samples, c.pose) > 0.95
 
 
+def test_a_predicted_probability_is_never_above_one() -> None:
+    """Seed 3, operation 42 with the depth camera (a 13.1 mm peg): its chosen pose's
+    prediction, a mixture over the ways its lines may meet its features, came out
+    1.0000000000000002 by round-off, and the study counted it outside the interval of its
+    200 successes in 200 trials ([0.981, 1.000])."""
+    kb, operation = bench.build(bench.spec(3, 42), "depth_camera")
+    predicted = [c.probability for c in plan(kb, operation).candidates if c.feasible]
+    assert all(p is not None and 0.0 <= p <= 1.0 for p in predicted)
+    assert max(p or 0.0 for p in predicted) == 1.0
+
+
 def test_the_bundled_pins_face_count_against_the_laser() -> None:
     """The same law for the slit laser on the bundled pin's face (one line across it, its
     points' lateral error along the line and their range error across it)."""

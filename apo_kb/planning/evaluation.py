@@ -769,7 +769,7 @@ def _mixture(found: list[tuple[float, Prediction]], k: int) -> Prediction:
         [math.sqrt(max(float(covariance[j, j]), 0.0)) for j in range(k)],
         rotation,
         np.asarray(covariance, dtype=np.float64),
-        float(weights @ [p.probability for _, p in found]),
+        min(1.0, float(weights @ [p.probability for _, p in found])),  # (round-off above 1)
         float(weights @ [p.enough_points for _, p in found]),
         float(weights @ [p.uncovered for _, p in found]),
         mean,
@@ -829,7 +829,7 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
     relative = _Relative(total, bias, follows[:, seen], env + robot)
     shadowed = _shadowed(relative, exposed, k, ctx.clearance_mm, ctx.lever_mm, inside)
     uncovered_ = shadowed / inside if inside > 0 else 1.0
-    probability = shadowed * enough
+    probability = min(1.0, shadowed * enough)  # (round-off may take it above 1)
     sigma_rot = math.sqrt(max(float(mixture[k, k]), 0.0)) if ctx.rotation else None
     return Prediction(
         sigma,

@@ -6,13 +6,15 @@ enough.
   gives ``⌊e⌋`` or ``⌈e⌉`` points, the latter with probability ``e − ⌊e⌋``.  The lines
   are taken as independent, and the total is their Poisson-binomial sum
   (:func:`at_least`).
-* **The points' own error.**  A face's point counts when its *measured* position lies
-  on the face's patch; a line's count is then the Poisson-binomial sum over its rays of
-  the probability that each lands on the patch, averaged over the ray phase (a planar
-  face's, :func:`~apo_kb.primitives.planar_face.patch_counts`).  Before 2026-12-16 this was left
-  out: the bundled pin's face, crossed by one line of 3.1 rays for a fit that needs 3,
-  was predicted never to fail, while 23 of 200 simulated scans gave it two points.
-  Until 2026-12-18 only the error along the line was counted (``line_counts``).
+* **Where a small face's rays fall.**  A planar face's points are those whose rays meet
+  its patch (:func:`~apo_kb.primitives.planar_face.patch_points`), so its count is that of
+  the scan's rays that meet the patch at a phase common to all its lines, followed over
+  :data:`PHASES` phases (:func:`~apo_kb.primitives.planar_face.patch_counts`).  Before
+  2026-12-16 the count was the lines' as above: the bundled pin's face, crossed by one
+  line of 3.1 rays for a fit that needs 3, was predicted never to fail, while 23 of 200
+  simulated scans gave it two points.  From then until late on 2026-12-18 a point counted
+  where its *measured* position lay on the patch, so its own error entered the count
+  (causes 36 and 37 in docs/calibration.md).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["PHASES", "SURE_SIGMAS", "at_least", "normal_cdf"]
+__all__ = ["PHASES", "at_least", "normal_cdf"]
 
 FloatArray = NDArray[np.float64]
 
@@ -33,11 +35,7 @@ def normal_cdf(x: float) -> float:
 
 
 PHASES = 64
-"""Ray phases a face's count is averaged over when its points' error is counted."""
-
-SURE_SIGMAS = 7.0
-"""A ray this many deviations of its point's error inside a patch is taken to land on
-it, and one this many outside it not to (the chance otherwise is below 1e-11)."""
+"""Ray phases a small planar face's count is followed over."""
 
 
 def at_least(expected: FloatArray, needed: int) -> float:
