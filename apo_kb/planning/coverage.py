@@ -31,7 +31,6 @@ exactly its ``min_points`` was predicted as if the fit could not fail.
 
 from __future__ import annotations
 
-from apo_kb.models.sensor import Noise
 from apo_kb.primitives import kind_of
 from apo_kb.primitives.base import Errors
 from apo_kb.sensor_geometry.features import PlannedFeature
@@ -41,10 +40,7 @@ from apo_kb.sensor_geometry.samples import Samples
 __all__ = ["enough_points"]
 
 
-def enough_points(
-    f: PlannedFeature, passing: Samples, p: Pose, errors: Errors, noise: Noise
-) -> float:
+def enough_points(f: PlannedFeature, passing: Samples, p: Pose, errors: Errors) -> float:
     """The probability that the scan at ``p`` gives ``f`` at least its ``min_points``
-    points, from its passing samples, when its object is off by ``errors`` and each point
-    by the sensor's ``noise``."""
-    return kind_of(f).enough(f, passing, p, errors, noise)
+    points, from its passing samples, when its object is off by ``errors``."""
+    return kind_of(f).enough(f, passing, p, errors)

@@ -1041,8 +1041,7 @@ def _enough(f: PlannedFeature, c: Candidate, ctx: Context) -> float:
     """:func:`~apo_kb.planning.coverage.enough_points` with the errors of ``f``'s object."""
     manipulated = f.slot == ctx.manipulated
     errors = object_errors(manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)
-    noise = ctx.sensor.noise_at(c.pose.standoff_mm)
-    return enough_points(f, c.passing[f.id], c.pose, errors, noise)
+    return enough_points(f, c.passing[f.id], c.pose, errors)
 
 
 def success_probability(

@@ -180,13 +180,11 @@ class Primitive:
         take the feature off a line that crosses it)."""
         return np.ones(len(passing.points))
 
-    def enough(
-        self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors, noise: Noise
-    ) -> float:
+    def enough(self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors) -> float:
         """The probability that the scan at ``p`` gives ``f`` at least its ``min_points``
         points, from its passing samples, when its object is off by ``errors``
-        (:func:`~apo_kb.sensor_geometry.features.object_errors`) and each point by the
-        sensor's ``noise``, where they decide whether a point counts."""
+        (:func:`~apo_kb.sensor_geometry.features.object_errors`), where they decide whether
+        a point counts."""
         return 1.0 if len(passing.points) >= f.min_points else 0.0
 
     def rows(
@@ -231,9 +229,7 @@ class Primitive:
 class Surface(Primitive):
     """A kind measured from the range points on a surface (a face)."""
 
-    def enough(
-        self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors, noise: Noise
-    ) -> float:
+    def enough(self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors) -> float:
         """The rays of each laser line on the surface, counted with their phase
         (:func:`~apo_kb.primitives.counts.at_least`)."""
         if not len(passing.points):

@@ -19,7 +19,6 @@ from scipy.spatial import cKDTree
 
 from apo_kb.contact.subspace import complement_basis
 from apo_kb.contact.vectors import cross
-from apo_kb.models.sensor import Noise
 from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface, enough_for
 from apo_kb.primitives.counts import PHASES
 from apo_kb.primitives.fits import fit_plane
@@ -59,13 +58,11 @@ class PlanarFace(Surface):
         each sample standing for its share of the segment's rays."""
         return _patch_samples(frame, p, face_patch(frame.feature.size, window, margin))
 
-    def enough(
-        self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors, noise: Noise
-    ) -> float:
+    def enough(self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors) -> float:
         """The rays of the scan that meet the face's patch, at a phase common to all its
         lines (:func:`patch_counts`); samples without a patch: :meth:`Surface.enough`."""
         if passing.patch_mm <= 0.0:
-            return super().enough(f, passing, p, errors, noise)
+            return super().enough(f, passing, p, errors)
         return patch_counts(f, passing, p)
 
     def measure(self, f: PlannedFeature, seen: Seen, q: FloatArray, rotation: bool) -> Measured:

@@ -24,7 +24,6 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from apo_kb.models.sensor import Noise
 from apo_kb.primitives.base import Edge, Errors, Measured, ScanFrame, Seen, enough_for, inliers
 from apo_kb.primitives.counts import normal_cdf
 from apo_kb.primitives.fits import fit_line
@@ -110,12 +109,10 @@ class StraightEdge(Edge):
         )
         return math.sqrt(variance) / abs(along)
 
-    def enough(
-        self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors, noise: Noise
-    ) -> float:
+    def enough(self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors) -> float:
         """:meth:`enough_shifted` by :meth:`shift_sigma`."""
         if f.direction is None:
-            return super().enough(f, passing, p, errors, noise)
+            return super().enough(f, passing, p, errors)
         return self.enough_shifted(f, passing, self.shift_sigma(f, p, errors))
 
     def enough_shifted(self, f: PlannedFeature, passing: Samples, shift_sigma: float) -> float:

@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from apo_kb.models.sensor import Noise
 from apo_kb.primitives import kind_of
 from apo_kb.primitives.counts import at_least
 from apo_kb.sensor_geometry.features import PlannedFeature
@@ -21,15 +20,12 @@ def _edge(size: float) -> PlannedFeature:
     )  # fmt: skip
 
 
-QUIET = Noise(sigma_range_mm=0.0, sigma_lateral_mm=0.0)
-
-
 def _enough(f: PlannedFeature, passing: Samples, shift_sigma: float) -> float:
     """``f``'s kind's ``enough`` where neither the pose nor the points' error decides."""
     kind = kind_of(f)
     if f.kind == "straight_edge":
         return kind.enough_shifted(f, passing, shift_sigma)  # type: ignore[attr-defined]
-    return kind.enough(f, passing, None, (0.0, 0.0, 0.0), QUIET)  # type: ignore[arg-type]
+    return kind.enough(f, passing, None, (0.0, 0.0, 0.0))  # type: ignore[arg-type]
 
 
 def _crossings(t: list[float], origins: list[list[float]] | None = None) -> Samples:
