@@ -252,7 +252,7 @@ def _cones(
     products = w @ rays.transpose(0, 2, 1)
     feasible = (products >= -eps[:, None, None]).all(axis=1) & valid
     on_boundary = np.abs(products) <= eps[:, None, None]
-    implicit = (on_boundary | ~feasible[:, None, :]).all(axis=2)
+    implicit: BoolArray = np.asarray((on_boundary | ~feasible[:, None, :]).all(axis=2))
     dim_k = _rank_and_crosses(w, eps, implicit if rows is None else implicit & rows)[0]
     triplets = np.stack([3 - rank, rank - dim_k, dim_k], axis=1)
     return triplets, implicit, rays, feasible

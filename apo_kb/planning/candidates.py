@@ -911,7 +911,8 @@ def azimuths(low: float, high: float, step: float) -> FloatArray:
     values = values[keep]
     if values[-1] - values[-2] <= TOL.round_off * step:  # high on the grid: once
         values = values[:-1]
-    return np.asarray(values, dtype=float) + 0.0
+    unsigned: FloatArray = np.asarray(values, dtype=np.float64) + 0.0  # no -0.0
+    return unsigned
 
 
 def candidates(
