@@ -1014,3 +1014,32 @@ def test_the_bundled_pins_face_count_against_the_laser() -> None:
     assert s.chosen is not None
     pose = (s.chosen.pose.theta_deg, s.chosen.pose.elevation_deg)
     _face_count_law(kb, "pin_into_groove_s6", pose, "f2")
+
+
+def test_a_face_with_just_its_points_keeps_the_one_its_noise_puts_far() -> None:
+    """Cause 38, found with cause 39: a face's point off its points' median level by more
+    than three deviations is left out as another surface's, which the noise alone does to
+    one of four points in about one scan of a hundred; where the face had just the points
+    its fit needs, that failed the fit (2 of 200 scans of the 3.07 mm pin's face at 165
+    and 60 degrees, predicted never to fail).  It is now left out only while enough stay,
+    as an edge's point is."""
+    from apo_kb.primitives.base import Seen
+    from apo_kb.primitives.planar_face import patch_points
+
+    kb, operation = bench.build(bench.spec(3, 41), "depth_camera")
+    f = next(f for f in plan(kb, operation).features if f.id == "f2")
+    assert f.normal is not None
+    outlier = 0.18
+    across = np.cross(f.normal, [1.0, 0.0, 0.0] if abs(f.normal[0]) < 0.9 else [0.0, 1.0, 0.0])
+    across = across / np.linalg.norm(across)
+    n = f.min_points + 1
+    spots = f.centre + np.outer(np.linspace(-0.05, 0.05, n), across)
+    levels = np.zeros(n)
+    levels[0] = 1.05 * outlier  # beyond the limit from the others' median (nought)
+
+    def chosen(k: int) -> int:
+        points = spots[:k] + np.outer(levels[:k], f.normal)
+        return len(patch_points(f, Seen(np.zeros((0, 3)), points, 1.0, 0.0, outlier, 0.0)))
+
+    assert chosen(n) == n - 1  # one to spare: the far one is left out
+    assert chosen(n - 1) == n - 1  # just enough: it stays
