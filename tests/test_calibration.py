@@ -1016,6 +1016,27 @@ def test_the_bundled_pins_face_count_against_the_laser() -> None:
     _face_count_law(kb, "pin_into_groove_s6", pose, "f2")
 
 
+def test_a_narrow_run_of_phases_that_loses_a_faces_point_is_counted() -> None:
+    """Cause 39, found by the camera's study (seed 3, operation 41: a 3.07 mm pin, the
+    camera's noise x0.6): at 175 and 60 degrees the rays meet the pin's face f2's patch 4
+    times at every one of 64 even phases, and 3 times in two narrow runs between them (5
+    of 512 phases); the plan said 1.000, and 3 of 200 simulated scans gave the face 3
+    points, too few for its plane.  Cut where a ray crosses the patch's sides, the phases
+    miss no run: the plan's law is the noise-free scans' at 256 even phases, within one
+    of them, and below 1."""
+    from apo_kb.primitives.planar_face import patch_counts
+
+    kb, operation = bench.build(bench.spec(3, 41), "depth_camera")
+    s = plan(kb, operation)
+    c = next(c for c in s.candidates if (c.pose.theta_deg, c.pose.elevation_deg) == (175.0, 60.0))
+    f = next(f for f in s.features if f.id == "f2")
+    noisy, quiet = _sampled_face_counts(s, c, "f2", kb.sensors[s.instance.sensor].value, 256)
+    assert (noisy == quiet).all()
+    law = patch_counts(f, c.passing["f2"], c.pose)
+    assert law < 1.0
+    assert law == pytest.approx(float((quiet >= f.min_points).mean()), abs=1 / 256)
+
+
 def test_a_face_with_just_its_points_keeps_the_one_its_noise_puts_far() -> None:
     """Cause 38, found with cause 39: a face's point off its points' median level by more
     than three deviations is left out as another surface's, which the noise alone does to

@@ -889,7 +889,7 @@ def _patch_sight(checks: list[_Check], geometry: SceneGeometry, subrays: tuple[f
                 lit |= ~hidden
             ok = ~mixed & lit
             seen[phase[ok], ray[ok]] = True
-        c.passing[f.id] = replace(passing, ray_counts=seen.sum(axis=1))
+        c.passing[f.id] = replace(passing, ray_counts=seen.sum(axis=1), ray_phases=rays.weights)
 
 
 def azimuths(low: float, high: float, step: float) -> FloatArray:

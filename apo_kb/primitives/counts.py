@@ -9,7 +9,9 @@ enough.
 * **Where a small face's rays fall.**  A planar face's points are those whose rays meet
   its patch (:func:`~apo_kb.primitives.planar_face.patch_points`), so its count is that of
   the scan's rays that meet the patch at a phase common to all its lines, followed over
-  :data:`PHASES` phases (:func:`~apo_kb.primitives.planar_face.patch_counts`).  Before
+  :data:`PHASES` even parts of the spacing, cut wherever a ray crosses the patch's sides
+  (:func:`~apo_kb.primitives.planar_face.patch_counts`,
+  :func:`~apo_kb.primitives.planar_face.phase_cuts`).  Before
   2026-12-16 the count was the lines' as above: the bundled pin's face, crossed by one
   line of 3.1 rays for a fit that needs 3, was predicted never to fail, while 23 of 200
   simulated scans gave it two points.  From then until late on 2026-12-18 a point counted
@@ -35,7 +37,8 @@ def normal_cdf(x: float) -> float:
 
 
 PHASES = 64
-"""Ray phases a small planar face's count is followed over."""
+"""Even parts of the rays' spacing a small planar face's count is followed over (each
+cut further where a ray crosses the face's patch's sides)."""
 
 
 def at_least(expected: FloatArray, needed: int) -> float:

@@ -34,6 +34,7 @@ __all__ = [
     "patch_counts",
     "patch_points",
     "patch_rays",
+    "phase_cuts",
     "plane_hits",
     "sure_enough",
 ]
@@ -192,18 +193,19 @@ def patch_counts(f: PlannedFeature, passing: Samples, p: Pose) -> float:
     where the rays fall along the slit, at a phase of their spacing that is the same for
     all the scan's lines and uniform (the simulated scan shifts the sensor by it,
     :meth:`~apo_kb.sensor_geometry.pose.Pose.phased`).  The probability is the share of
-    the phases of :func:`patch_rays` whose rays give enough: ``passing.ray_counts``
-    where the planner has cast them against the scene, else the rays that
-    :func:`patch_rays` counts; 1 where the passing samples bound enough rays at every
-    phase (:func:`sure_enough`).  (Before 2026-12-18, late, the points were chosen where
-    they lay, and the count followed each point's error and the face's move along its
-    normal: causes 36 and 37.)"""
-    if passing.ray_counts is not None:
-        return float((passing.ray_counts >= f.min_points).mean())
+    the phases of :func:`patch_rays`, by the part of the spacing each stands for, whose
+    rays give enough: ``passing.ray_counts`` where the planner has cast them against the
+    scene, else the rays that :func:`patch_rays` counts; 1 where the passing samples bound
+    enough rays at every phase (:func:`sure_enough`).  (Before 2026-12-18, late, the
+    points were chosen where they lay, and the count followed each point's error and the
+    face's move along its normal: causes 36 and 37; until 2026-12-24 the phases were 64
+    even ones, which missed narrow runs of too few rays: cause 39.)"""
+    if passing.ray_counts is not None and passing.ray_phases is not None:
+        return float(passing.ray_phases @ (passing.ray_counts >= f.min_points))
     if sure_enough(f, passing, p):
         return 1.0
     rays = patch_rays(f, passing, p)
-    return float((rays.counted.sum(axis=1) >= f.min_points).mean())
+    return float(rays.weights @ (rays.counted.sum(axis=1) >= f.min_points))
 
 
 def sure_enough(f: PlannedFeature, passing: Samples, p: Pose) -> bool:
@@ -221,12 +223,17 @@ def sure_enough(f: PlannedFeature, passing: Samples, p: Pose) -> bool:
 
 @dataclass(frozen=True)
 class PatchRays:
-    """The rays of a scan near a face's patch, at each of
-    :data:`~apo_kb.primitives.counts.PHASES` phases of the rays along the slit (the whole
-    sensor shifted by the phase times the ray spacing)."""
+    """The rays of a scan near a face's patch, at phases of the rays along the slit (the
+    whole sensor shifted by the phase times the ray spacing): the middles of the
+    :data:`~apo_kb.primitives.counts.PHASES` even parts of the spacing, each cut where a
+    ray meets the patch's boundary (:func:`phase_cuts`)."""
 
     shifts: FloatArray
     """How far the sensor is shifted at each phase (rows, 3-D)."""
+
+    weights: FloatArray
+    """The share of all phases that each phase stands for (the length of its part; they
+    sum to 1)."""
 
     origins: FloatArray
     """Where each ray starts unshifted (rows)."""
@@ -246,17 +253,18 @@ def patch_rays(f: PlannedFeature, passing: Samples, p: Pose) -> PatchRays:
     assert f.normal is not None
     frame = ScanFrame.of(f, p)
     u, half = frame.across, passing.patch_mm / 2
-    phases = (np.arange(PHASES) + 0.5) / PHASES - 0.5
-    shifts = phases[:, None] * (p.ray_spacing_mm * p.slit)[None, :]
     every = _patch_samples(frame, p, passing.patch_mm)
     origins, directions = _scan_rays(p)
     middle, sweep = _hits(f, origins, directions, p.ray_spacing_mm * p.slit)
     at, moves = (middle - f.centre) @ u.T, sweep @ u.T
     with np.errstate(invalid="ignore"):  # NaN: a ray that does not meet the plane
         near = np.abs(at).max(axis=1) <= half + np.linalg.norm(moves, axis=1) / 2
+    cuts = phase_cuts(at[near], moves[near], half)
+    phases, weights = (cuts[:-1] + cuts[1:]) / 2, np.diff(cuts)
+    shifts = phases[:, None] * (p.ray_spacing_mm * p.slit)[None, :]
     if not len(every.points) or not near.any():
         none = np.zeros((0, 3))
-        return PatchRays(shifts, none, none, np.zeros((PHASES, 0), dtype=bool))
+        return PatchRays(shifts, weights, none, none, np.zeros((len(phases), 0), dtype=bool))
     # which of every sample passed the checks (the passing ones are some of them)
     tree = cKDTree((every.points - f.centre) @ u.T)
     passed = np.zeros(len(every.points), dtype=bool)
@@ -264,7 +272,21 @@ def patch_rays(f: PlannedFeature, passing: Samples, p: Pose) -> PatchRays:
     x = at[near][None] + phases[:, None, None] * moves[near][None]  # (phases, rays, 2)
     checked = passed[tree.query(x.reshape(-1, 2))[1]].reshape(x.shape[:2])
     counted = (np.abs(x).max(axis=2) <= half) & checked
-    return PatchRays(shifts, origins[near], directions[near], counted)
+    return PatchRays(shifts, weights, origins[near], directions[near], counted)
+
+
+def phase_cuts(at: FloatArray, moves: FloatArray, half: float) -> FloatArray:
+    """Where the phase's range ``[-1/2, 1/2]`` is cut: at every
+    :data:`~apo_kb.primitives.counts.PHASES`-th of it, and wherever a ray's hit on the
+    plane (``at + phase * moves``, in the face's axes; rows) crosses a side of the square
+    of ``half``-side about the centre.  Between two cuts the rays that meet the square are
+    the same ones, so a count followed at the parts' middles misses no phase at which it
+    drops, however narrow (cause 39 in docs/calibration.md: a 3.1 mm pin's face, 4 rays at
+    all of 64 even phases, 3 at 5 of 512, and 3 of 200 simulated scans gave it 3)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ends = np.concatenate([(half - at) / moves, (-half - at) / moves]).ravel()
+    ends = ends[np.isfinite(ends) & (np.abs(ends) < 0.5)]
+    return np.unique(np.concatenate([np.linspace(-0.5, 0.5, PHASES + 1), ends]))
 
 
 def _scan_rays(p: Pose) -> tuple[FloatArray, FloatArray]:

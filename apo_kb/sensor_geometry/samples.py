@@ -54,6 +54,10 @@ class Samples:
     phases of :func:`~apo_kb.primitives.planar_face.patch_rays` and reach it from the
     sensor's two viewpoints (None: not worked out)."""
 
+    ray_phases: FloatArray | None = None
+    """The share of all phases that each phase of :attr:`ray_counts` stands for
+    (:attr:`~apo_kb.primitives.planar_face.PatchRays.weights`)."""
+
     def subset(self, keep: NDArray[np.bool_]) -> Samples:
         """The samples where ``keep`` holds."""
         return Samples(
@@ -65,6 +69,7 @@ class Samples:
             self.line[keep],
             self.patch_mm,
             self.ray_counts,
+            self.ray_phases,
         )
 
 
