@@ -261,15 +261,11 @@ def enough_for(f: PlannedFeature, points: FloatArray, fit: str) -> FloatArray:
     return points
 
 
-def inliers(
-    points: FloatArray, residual: FloatArray, limit: float, least: int = 3
-) -> FloatArray | None:
-    """The points within ``limit`` of a first fit or level, for the fit (the others are
-    another edge's or face's); None when there is nothing to leave out or fewer than
-    ``least`` would stay (the noise alone puts a point beyond three deviations in about one
-    scan of a hundred with four points: leaving it out would fail a fit that has its points)."""
+def inliers(points: FloatArray, residual: FloatArray, limit: float) -> FloatArray | None:
+    """The edge points within ``limit`` of a first fit, for a second one (the others are
+    another edge's); None when there is nothing to leave out or too little would stay."""
     keep = residual <= limit
-    return points[keep] if least <= int(keep.sum()) < len(points) else None
+    return points[keep] if 3 <= int(keep.sum()) < len(points) else None
 
 
 def centre_measured(

@@ -19,7 +19,7 @@ from scipy.spatial import cKDTree
 
 from apo_kb.contact.subspace import complement_basis
 from apo_kb.contact.vectors import cross
-from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface, enough_for, inliers
+from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface, enough_for
 from apo_kb.primitives.counts import PHASES
 from apo_kb.primitives.fits import fit_plane
 from apo_kb.sensor_geometry.features import Errors, PlannedFeature, face_patch
@@ -83,9 +83,7 @@ def patch_points(f: PlannedFeature, seen: Seen) -> FloatArray:
     """The points of a scan that face ``f``'s fit takes: those whose rays meet its
     expected plane on its patch, shrunk by the window so that no neighbouring surface of a
     displaced object falls in it, within the window of the plane, and without those off
-    the points' median level (a neighbouring face's, as long as most are the face's) while
-    at least its ``min_points`` stay (:func:`~apo_kb.primitives.base.inliers`, as an
-    edge's: cause 38 in docs/calibration.md).
+    the points' median level (a neighbouring face's, as long as most are the face's).
 
     A point's own error moves it along its ray (and a laser's along the slit), which has a
     part within the face: chosen where it lies, a point near the patch's boundary counts
@@ -110,10 +108,9 @@ def patch_points(f: PlannedFeature, seen: Seen) -> FloatArray:
             on = np.abs(crossing @ axes.T).max(axis=1) <= half
         on &= lies <= half + seen.window  # not a point beyond the face (a flying pixel's)
     chosen = points[(np.abs(rel @ n) <= seen.window) & on]
-    if len(chosen):
-        level = (chosen - c) @ n
-        kept = inliers(chosen, np.abs(level - np.median(level)), seen.outlier_mm, f.min_points)
-        chosen = chosen if kept is None else kept
+    level = (chosen - c) @ n
+    if len(level):
+        chosen = chosen[np.abs(level - np.median(level)) <= seen.outlier_mm]
     return np.asarray(chosen)
 
 
