@@ -1024,8 +1024,8 @@ def test_a_narrow_run_of_phases_that_loses_a_faces_point_is_counted() -> None:
     points, too few for its plane.  Cut where a ray crosses the patch's sides, the phases
     miss no run: the plan's law is the noise-free scans' at 256 even phases, within one
     of them, and below 1.  (The noisy scans' counts are the same but where the fit leaves
-    out one of the face's own points as another surface's: docs/calibration.md, open
-    observations.)"""
+    out one of the face's own points as another surface's: cause 38 in
+    docs/calibration.md, found and not fixed.)"""
     from apo_kb.primitives.planar_face import patch_counts
 
     kb, operation = bench.build(bench.spec(3, 41), "depth_camera")
