@@ -43,3 +43,50 @@ def test_the_scaling_benchmark_widens_the_template_and_counts_the_rays(tmp_path:
     assert len(s.candidates) == 21
     count, seconds = bench.bound(rays)
     assert count > 0 and seconds > 0
+
+
+def test_the_predictions_benchmark_tells_a_moved_prediction_from_a_moved_choice() -> None:
+    """bench_predictions.py's comparison: a prediction that moves on the same candidates
+    counts its change; another order of the candidates, or an operation planned on one
+    side only, counts as reordered; two checkouts generating different operations are an
+    error, not a silent comparison."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import bench_predictions as bench
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    base = [
+        {"index": 0, "archetype": "peg", "candidates": [[40.0, 0.50], [50.0, 0.40]]},
+        {"index": 1, "archetype": "peg", "candidates": [[40.0, 0.50], [50.0, 0.40]]},
+        {"index": 2, "archetype": "wall", "candidates": [[30.0, 0.80]]},
+        {"index": 3, "archetype": "wall", "unplanned": "no feasible pose"},
+    ]
+    head = [
+        {"index": 0, "archetype": "peg", "candidates": [[40.0, 0.47], [50.0, 0.41]]},
+        {"index": 1, "archetype": "peg", "candidates": [[50.0, 0.52], [40.0, 0.50]]},
+        {"index": 2, "archetype": "wall", "candidates": [[30.0, 0.80]]},
+        {"index": 3, "archetype": "wall", "candidates": [[30.0, 0.10]]},
+    ]
+    table = bench.differences(base, head)
+    assert (table["peg"].operations, table["peg"].differ, table["peg"].reordered) == (2, [0, 1], 1)
+    assert table["peg"].largest == pytest.approx(0.03)
+    assert (table["wall"].differ, table["wall"].reordered, table["wall"].largest) == ([3], 1, 0.0)
+    with pytest.raises(ValueError, match="different operations"):
+        bench.differences(base[:1], [{**head[0], "archetype": "wall"}])
+
+
+def test_the_predictions_benchmark_finds_a_checkout_equal_to_itself(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """bench_predictions.py end to end, this checkout against itself on the first two
+    generated operations: both children plan them, and the plans agree (planning is
+    deterministic)."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import bench_predictions as bench
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    assert bench.main([str(ROOT), str(ROOT), "--seed", "1", "--operations", "2"]) == 0
+    rows = capsys.readouterr().out.splitlines()[2:]
+    assert len(rows) == 2  # operations 0 and 1 are of two task models
+    assert all(row.split()[1:4] == ["1", "0", "0"] for row in rows), rows
