@@ -134,6 +134,12 @@ class Tolerance:
     this (as a sine) and its vertices lie on one circle about it within this fraction of
     the radius (float32 STL coordinates are good to about 1e-7)."""
 
+    sure_count: float = 1e-4
+    """A small face whose least count at any phase leaves its fit enough points through the
+    median-level rule with a probability within this of 1 is given that probability without
+    following its count phase by phase (:func:`~apo_kb.primitives.planar_face.patch_counts`,
+    a lower bound)."""
+
 
 TOL = Tolerance()
 """The tolerances in force.  Nothing else in apo_kb spells a threshold."""

@@ -8,6 +8,7 @@ and the statistics are checked on hand-built records.
 from __future__ import annotations
 
 import importlib.util
+import math
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -868,12 +869,15 @@ def _recorded_fit_errors(
     return np.array(errors)
 
 
-def _sampled_face_counts(s: Any, c: Candidate, face: str, sensor: Any, phases: int = 32) -> Any:
+def _sampled_face_counts(
+    s: Any, c: Candidate, face: str, sensor: Any, phases: int = 32, levels: list[Any] | None = None
+) -> Any:
     """How many points the fit of the planar face ``face`` takes from the simulated
     sensor's scans at ``c`` (:func:`~apo_kb.primitives.planar_face.patch_points`, as a
     trial's scan gives them): one trial per phase of the rays, its objects' errors and its
     points' drawn as the trials draw them; and what the same selection takes from the
-    noise-free scan of the objects where they are expected."""
+    noise-free scan of the objects where they are expected.  ``levels``, when given,
+    gets each noisy scan's chosen points' levels along the face's normal."""
     from apo_kb.primitives.base import Seen
     from apo_kb.primitives.planar_face import patch_points
     from apo_kb.sensing.association import face_tolerances
@@ -894,7 +898,11 @@ def _sampled_face_counts(s: Any, c: Candidate, face: str, sensor: Any, phases: i
                 np.zeros((0, 3)), points, t.window, t.margins[face], t.outlier_mm, 0.0, 0.0,
                 *scan_rays(lines),
             )  # fmt: skip
-            counts.append(len(patch_points(f, seen)))
+            chosen = patch_points(f, seen)
+            counts.append(len(chosen))
+            if levels is not None and counts is noisy:
+                assert f.normal is not None
+                levels.append((chosen - f.centre) @ f.normal)
     return np.array(noisy), np.array(quiet)
 
 
@@ -1025,7 +1033,7 @@ def test_a_narrow_run_of_phases_that_loses_a_faces_point_is_counted() -> None:
     miss no run: the plan's law is the noise-free scans' at 256 even phases, within one
     of them, and below 1.  (The noisy scans' counts are the same but where the fit leaves
     out one of the face's own points as another surface's: cause 38 in
-    docs/calibration.md, found and not fixed.)"""
+    docs/calibration.md, whose chance the plan follows too; the law here is without it.)"""
     from apo_kb.primitives.planar_face import patch_counts
 
     kb, operation = bench.build(bench.spec(3, 41), "depth_camera")
@@ -1036,3 +1044,43 @@ def test_a_narrow_run_of_phases_that_loses_a_faces_point_is_counted() -> None:
     law = patch_counts(f, c.passing["f2"], c.pose)
     assert law < 1.0
     assert law == pytest.approx(float((quiet >= f.min_points).mean()), abs=1 / 256)
+
+
+def test_the_median_level_rule_that_leaves_out_a_faces_own_point_is_predicted() -> None:
+    """Cause 38, found by the camera's study (seed 3, operation 41): at 165 and 60 degrees
+    the pin's face f2 has the 4 points its plane needs at most phases, and the fit leaves
+    out a point farther than three deviations of the noise at the middle standoff
+    (0.18 mm) from the points' median level; the noise alone put one of the four there in
+    2 of 198 simulated scans, which then failed, and the plan said 1.000.  The plan now
+    follows the rule (:mod:`~apo_kb.primitives.level_rule`): the level deviation it takes
+    is that of the simulated scans' points about their scan's mean (pooled over 64 scans,
+    within 15 %), and the probability is below 1 by the rule's chance of leaving out one
+    of 4 at that ratio on the phases with 4."""
+    from apo_kb.planning.evaluation import point_variances
+    from apo_kb.planning.strategy import context
+    from apo_kb.primitives.level_rule import kept_enough
+    from apo_kb.primitives.planar_face import patch_counts
+
+    kb, operation = bench.build(bench.spec(3, 41), "depth_camera")
+    s = plan(kb, operation)
+    c = next(c for c in s.candidates if (c.pose.theta_deg, c.pose.elevation_deg) == (165.0, 60.0))
+    f = next(f for f in s.features if f.id == "f2")
+    sensor = kb.sensors[s.instance.sensor].value
+    levels: list[Any] = []
+    _sampled_face_counts(s, c, "f2", sensor, 64, levels)
+    spread = sum(float(((x - x.mean()) ** 2).sum()) for x in levels if len(x) > 1)
+    freedom = sum(len(x) - 1 for x in levels if len(x) > 1)
+    sampled = math.sqrt(spread / freedom)
+    planned = math.sqrt(float(point_variances(c.passing["f2"], c.pose, sensor).mean()))
+    assert planned == pytest.approx(sampled, rel=0.15)
+    limit = context(s, sensor).face_outlier_mm
+    ratio = limit / planned
+    assert 2.5 < ratio < 4.5  # the rule's limit is near the points' own scatter
+    without = patch_counts(f, c.passing["f2"], c.pose)
+    assert without == 1.0
+    assert c.probability is not None and c.probability < 1.0
+    counts = c.passing["f2"].ray_counts
+    assert counts is not None and c.passing["f2"].ray_phases is not None
+    four = float(c.passing["f2"].ray_phases @ (counts == f.min_points))
+    lost = four * (1 - kept_enough(f.min_points, f.min_points, ratio))
+    assert 1 - c.probability == pytest.approx(lost, rel=0.05)

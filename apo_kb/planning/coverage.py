@@ -15,6 +15,10 @@ simulated execution draws them (``sensing/simulate.py``):
   so whether a crossing near its end stays on it
   (:meth:`~apo_kb.primitives.straight_edge.StraightEdge.shift_sigma`).
 
+A small planar face's fit then leaves out its points off their median level
+(:mod:`~apo_kb.primitives.level_rule`), and its own points' noise puts some there; the
+count is followed through that rule too.
+
 A circle's crossings stay on it, and a face's points are taken from a patch inside the
 face whatever its displacement (:func:`~apo_kb.sensor_geometry.features.face_patch`), so
 neither count depends on the displacement; what does is whether a plane near a circle's
@@ -33,6 +37,7 @@ from __future__ import annotations
 
 from apo_kb.primitives import kind_of
 from apo_kb.primitives.base import Errors
+from apo_kb.primitives.level_rule import LevelRule
 from apo_kb.sensor_geometry.features import PlannedFeature
 from apo_kb.sensor_geometry.pose import Pose
 from apo_kb.sensor_geometry.samples import Samples
@@ -40,7 +45,10 @@ from apo_kb.sensor_geometry.samples import Samples
 __all__ = ["enough_points"]
 
 
-def enough_points(f: PlannedFeature, passing: Samples, p: Pose, errors: Errors) -> float:
+def enough_points(
+    f: PlannedFeature, passing: Samples, p: Pose, errors: Errors, rule: LevelRule | None = None
+) -> float:
     """The probability that the scan at ``p`` gives ``f`` at least its ``min_points``
-    points, from its passing samples, when its object is off by ``errors``."""
-    return kind_of(f).enough(f, passing, p, errors)
+    points, from its passing samples, when its object is off by ``errors``, and that the
+    median-level ``rule`` of a face's fit leaves them (None: it leaves every point)."""
+    return kind_of(f).enough(f, passing, p, errors, rule)

@@ -83,9 +83,10 @@ from apo_kb.planning.candidates import MISREAD_COLUMNS, Candidate
 from apo_kb.planning.coverage import enough_points
 from apo_kb.primitives import kind_of
 from apo_kb.primitives.fits import pooled_variance
+from apo_kb.primitives.level_rule import LevelRule
 from apo_kb.primitives.rows import direction_rows
 from apo_kb.sensor_geometry.features import PlannedFeature, object_errors
-from apo_kb.sensor_geometry.pose import ray_step
+from apo_kb.sensor_geometry.pose import Pose, ray_step
 from apo_kb.sensor_geometry.samples import Samples
 from apo_kb.tolerance import TOL
 
@@ -99,6 +100,7 @@ __all__ = [
     "feature_errors",
     "fitted",
     "fuse",
+    "point_variances",
     "predict",
     "priors",
     "ray_grid_covariance",
@@ -159,6 +161,11 @@ class Context:
     manipulated: str
     """The manipulated slot."""
 
+    face_outlier_mm: float = math.inf
+    """The limit of the median-level rule of a face's fit
+    (:func:`~apo_kb.primitives.level_rule.face_outlier_mm`; inf: the rule leaves every
+    point)."""
+
     @functools.cached_property
     def state(self) -> FloatArray:
         """The directions of translation each object's estimate solves for (rows): the
@@ -213,13 +220,9 @@ def sample_rows(
     s = c.passing.get(f.id)
     if s is None or not len(s.points):
         return np.zeros((0, 4)), np.zeros(0), np.zeros(0), np.zeros(0)
-    p, noise = c.pose, ctx.sensor.noise_at(c.pose.standoff_mm)
+    p = c.pose
     rays = s.points - s.origins
-    unit = rays / np.linalg.norm(rays, axis=1)[:, None]
-    along = s.measures @ p.slit
-    sigma_range = ctx.sensor.sigma_range_mm(rays @ p.view)
-    var = (sigma_range * np.einsum("ij,ij->i", unit, s.measures)) ** 2
-    var = np.maximum(var + (along * noise.sigma_lateral_mm) ** 2, TOL.round_off) / s.weight
+    var = point_variances(s, p, ctx.sensor) / s.weight
     rows = direction_rows(s.measures, s.points, np.eye(3), True)
     if not kind_of(f).is_edge:
         extra = c.phase_errors.get(f.id)
@@ -250,6 +253,19 @@ def sample_rows(
     spacing = p.ray_spacing_mm / p.standoff_mm
     grid = ray_grid_covariance(rays, step, p.slit, p.view, spacing, profile, phases)
     return rows, np.diag(var / 4 + spread) + grid, chance * shift + sunk, s.weight
+
+
+def point_variances(s: Samples, p: Pose, sensor: Sensor) -> FloatArray:
+    """The variance of one measured point's error along each sample's measured direction,
+    from the scan at ``p``: the sensor's range noise along the sample's ray and its lateral
+    noise along the slit."""
+    noise = sensor.noise_at(p.standoff_mm)
+    rays = s.points - s.origins
+    unit = rays / np.linalg.norm(rays, axis=1)[:, None]
+    along = s.measures @ p.slit
+    sigma_range = sensor.sigma_range_mm(rays @ p.view)
+    var = (sigma_range * np.einsum("ij,ij->i", unit, s.measures)) ** 2
+    return np.asarray(np.maximum(var + (along * noise.sigma_lateral_mm) ** 2, TOL.round_off))
 
 
 def ray_grid_covariance(
@@ -1038,10 +1054,18 @@ def _tails(covered: FloatArray, clearance_mm: float) -> FloatArray:
 
 
 def _enough(f: PlannedFeature, c: Candidate, ctx: Context) -> float:
-    """:func:`~apo_kb.planning.coverage.enough_points` with the errors of ``f``'s object."""
+    """:func:`~apo_kb.planning.coverage.enough_points` with the errors of ``f``'s object,
+    and the median-level rule as its passing samples' points meet it: the rule's limit
+    against the deviation of a point's error along the measured direction (the normal, for
+    a face), on average over the samples."""
     manipulated = f.slot == ctx.manipulated
     errors = object_errors(manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)
-    return enough_points(f, c.passing[f.id], c.pose, errors)
+    passing = c.passing[f.id]
+    rule = None
+    if len(passing.points) and math.isfinite(ctx.face_outlier_mm):
+        sigma = math.sqrt(float(point_variances(passing, c.pose, ctx.sensor).mean()))
+        rule = LevelRule(ctx.face_outlier_mm, sigma)
+    return enough_points(f, passing, c.pose, errors, rule)
 
 
 def success_probability(

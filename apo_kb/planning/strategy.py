@@ -18,17 +18,18 @@ import numpy as np
 from apo_kb.diagnostics import did_you_mean
 from apo_kb.instance import Instance, PlanningError, resolve_instance
 from apo_kb.kb import KnowledgeBase
-from apo_kb.models.sensor import DepthCamera, Sensor
+from apo_kb.models.sensor import DepthCamera, Noise, Sensor
 from apo_kb.planning.candidates import Candidate, candidates
 from apo_kb.planning.evaluation import EVALUATORS, Context, observe_basis, predict
 from apo_kb.planning.instantiate import Feasible, bind_templates
 from apo_kb.planning.scratch import scratch_feasible, select
 from apo_kb.primitives import face_tolerances, feature_reaches
+from apo_kb.primitives.level_rule import face_outlier_mm
 from apo_kb.sensor_geometry.features import PlannedFeature, displacement_reach, object_errors
 from apo_kb.sensor_geometry.scene import SceneGeometry, SceneGeometryError, scene_geometry
 from apo_kb.tolerance import TOL
 
-__all__ = ["ANY_SENSOR", "Strategy", "context", "plan", "theta_intervals"]
+__all__ = ["ANY_SENSOR", "Strategy", "context", "middle_noise", "plan", "theta_intervals"]
 
 ANY_SENSOR = "any"
 """The ``sensor`` that plans with every sensor of the catalogue and keeps the best."""
@@ -342,7 +343,7 @@ def _evaluate(strategy: Strategy, sensor: Sensor, geometry: SceneGeometry) -> St
                 u,
                 op.need.observe_rotation,
                 strategy.lever_mm,
-                sensor.noise_at(0.5 * sum(strategy.feasible.standoff_mm)),
+                middle_noise(strategy, sensor),
             ),
             manipulated=op.manipulated,
         )
@@ -390,7 +391,15 @@ def context(strategy: Strategy, sensor: Sensor) -> Context:
         op.entry.clearance_mm,
         op.entry.uncertainty,
         op.manipulated,
+        face_outlier_mm(middle_noise(strategy, sensor)),
     )
+
+
+def middle_noise(strategy: Strategy, sensor: Sensor) -> Noise:
+    """The sensor's noise at the middle of the strategy's standoff range, where the
+    simulated trial sets its limits (the faces' tolerances, their patches' margins and the
+    median-level rule's limit) and the prediction takes the rule's."""
+    return sensor.noise_at(0.5 * sum(strategy.feasible.standoff_mm))
 
 
 def theta_intervals(strategy: Strategy, step: float) -> list[tuple[float, float]]:

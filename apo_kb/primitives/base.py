@@ -29,6 +29,7 @@ from apo_kb.contact.vectors import cross, unit_rows
 from apo_kb.models.sensor import Noise, Sensor
 from apo_kb.primitives.counts import at_least
 from apo_kb.primitives.fits import CircleFit, FittingError, point_sigma
+from apo_kb.primitives.level_rule import LevelRule
 from apo_kb.primitives.rows import direction_rows
 from apo_kb.sensor_geometry.features import VERTICAL, Errors, PlannedFeature, own_reach
 from apo_kb.sensor_geometry.pose import Pose
@@ -180,11 +181,19 @@ class Primitive:
         take the feature off a line that crosses it)."""
         return np.ones(len(passing.points))
 
-    def enough(self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors) -> float:
+    def enough(
+        self,
+        f: PlannedFeature,
+        passing: Samples,
+        p: Pose,
+        errors: Errors,
+        rule: LevelRule | None = None,
+    ) -> float:
         """The probability that the scan at ``p`` gives ``f`` at least its ``min_points``
         points, from its passing samples, when its object is off by ``errors``
         (:func:`~apo_kb.sensor_geometry.features.object_errors`), where they decide whether
-        a point counts."""
+        a point counts, and the median-level ``rule`` leaves them where the kind's fit
+        applies it (a small planar face's; None: it leaves every point)."""
         return 1.0 if len(passing.points) >= f.min_points else 0.0
 
     def rows(
@@ -229,9 +238,17 @@ class Primitive:
 class Surface(Primitive):
     """A kind measured from the range points on a surface (a face)."""
 
-    def enough(self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors) -> float:
+    def enough(
+        self,
+        f: PlannedFeature,
+        passing: Samples,
+        p: Pose,
+        errors: Errors,
+        rule: LevelRule | None = None,
+    ) -> float:
         """The rays of each laser line on the surface, counted with their phase
-        (:func:`~apo_kb.primitives.counts.at_least`)."""
+        (:func:`~apo_kb.primitives.counts.at_least`); a surface's points are many, and the
+        median-level rule is not followed here."""
         if not len(passing.points):
             return 0.0
         lines, index = np.unique(passing.line, return_inverse=True)

@@ -11,6 +11,7 @@ fall (:func:`patch_counts`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -22,6 +23,7 @@ from apo_kb.contact.vectors import cross
 from apo_kb.primitives.base import Measured, ScanFrame, Seen, Surface, enough_for
 from apo_kb.primitives.counts import PHASES
 from apo_kb.primitives.fits import fit_plane
+from apo_kb.primitives.level_rule import LevelRule, kept_enough
 from apo_kb.sensor_geometry.features import Errors, PlannedFeature, face_patch
 from apo_kb.sensor_geometry.pose import Pose, pixel_rays, ray_step
 from apo_kb.sensor_geometry.samples import Samples, no_samples, with_normal
@@ -36,6 +38,7 @@ __all__ = [
     "patch_rays",
     "phase_cuts",
     "plane_hits",
+    "sure_bound",
     "sure_enough",
 ]
 
@@ -59,12 +62,20 @@ class PlanarFace(Surface):
         each sample standing for its share of the segment's rays."""
         return _patch_samples(frame, p, face_patch(frame.feature.size, window, margin))
 
-    def enough(self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors) -> float:
+    def enough(
+        self,
+        f: PlannedFeature,
+        passing: Samples,
+        p: Pose,
+        errors: Errors,
+        rule: LevelRule | None = None,
+    ) -> float:
         """The rays of the scan that meet the face's patch, at a phase common to all its
-        lines (:func:`patch_counts`); samples without a patch: :meth:`Surface.enough`."""
+        lines, through the median-level ``rule`` (:func:`patch_counts`); samples without a
+        patch: :meth:`Surface.enough`."""
         if passing.patch_mm <= 0.0:
-            return super().enough(f, passing, p, errors)
-        return patch_counts(f, passing, p)
+            return super().enough(f, passing, p, errors, rule)
+        return patch_counts(f, passing, p, rule)
 
     def measure(self, f: PlannedFeature, seen: Seen, q: FloatArray, rotation: bool) -> Measured:
         """A plane through the points on the patch (:func:`patch_points`)."""
@@ -180,9 +191,12 @@ def _patch_samples(frame: ScanFrame, p: Pose, side: float) -> Samples:
     )
 
 
-def patch_counts(f: PlannedFeature, passing: Samples, p: Pose) -> float:
+def patch_counts(
+    f: PlannedFeature, passing: Samples, p: Pose, rule: LevelRule | None = None
+) -> float:
     """The probability that the scan at ``p`` gives the face ``f`` at least its
-    ``min_points`` points on its patch.
+    ``min_points`` points on its patch, and that the median-level ``rule`` leaves them
+    (None: it leaves every point).
 
     The fit takes the points whose rays meet the face's expected plane on the patch
     (:func:`patch_points`), so neither the points' errors nor the face's displacement
@@ -192,30 +206,50 @@ def patch_counts(f: PlannedFeature, passing: Samples, p: Pose) -> float:
     :meth:`~apo_kb.sensor_geometry.pose.Pose.phased`).  The probability is the share of
     the phases of :func:`patch_rays`, by the part of the spacing each stands for, whose
     rays give enough: ``passing.ray_counts`` where the planner has cast them against the
-    scene, else the rays that :func:`patch_rays` counts; 1 where the passing samples bound
-    enough rays at every phase (:func:`sure_enough`).  (Before 2026-12-18, late, the
-    points were chosen where they lay, and the count followed each point's error and the
-    face's move along its normal: causes 36 and 37; until 2026-12-24 the phases were 64
-    even ones, which missed narrow runs of too few rays: cause 39.)"""
+    scene, else the rays that :func:`patch_rays` counts.  Each phase's count gives
+    enough with the chance that the rule leaves ``min_points`` of them
+    (:func:`~apo_kb.primitives.level_rule.kept_enough`).  Where the passing samples bound
+    enough rays at every phase (:func:`sure_enough`) and the rule leaves enough of the
+    bound within :attr:`~apo_kb.tolerance.Tolerance.sure_count` of certainty, that chance
+    is the answer.  (Before 2026-12-18, late, the points were chosen where they lay, and
+    the count followed each point's error and the face's move along its normal: causes
+    36 and 37; until 2026-12-24 the phases were 64 even ones, which missed narrow runs of
+    too few rays: cause 39; and the rule was taken to leave every point: cause 38.)"""
+    ratio = math.inf if rule is None else rule.ratio
     if passing.ray_counts is not None and passing.ray_phases is not None:
-        return float(passing.ray_phases @ (passing.ray_counts >= f.min_points))
-    if sure_enough(f, passing, p):
-        return 1.0
+        return float(passing.ray_phases @ _kept(passing.ray_counts, f.min_points, ratio))
+    bound = sure_bound(f, passing, p)
+    if bound >= f.min_points:
+        least = kept_enough(bound, f.min_points, ratio)
+        if least >= 1.0 - TOL.sure_count:
+            return least
     rays = patch_rays(f, passing, p)
-    return float(rays.weights @ (rays.counted.sum(axis=1) >= f.min_points))
+    return float(rays.weights @ _kept(rays.counted.sum(axis=1), f.min_points, ratio))
+
+
+def _kept(counts: NDArray[np.intp], needed: int, ratio: float) -> FloatArray:
+    """:func:`~apo_kb.primitives.level_rule.kept_enough` of each count."""
+    values, index = np.unique(counts, return_inverse=True)
+    kept = np.array([kept_enough(int(k), needed, ratio) for k in values])
+    return np.asarray(kept[index.ravel()])
 
 
 def sure_enough(f: PlannedFeature, passing: Samples, p: Pose) -> bool:
     """Whether the passing samples of the face ``f``'s patch bound at least its
-    ``min_points`` rays at every phase: per line, its passing rays less one for the
-    phase."""
+    ``min_points`` rays at every phase (:func:`sure_bound`)."""
+    return sure_bound(f, passing, p) >= f.min_points
+
+
+def sure_bound(f: PlannedFeature, passing: Samples, p: Pose) -> int:
+    """The fewest rays the passing samples of the face ``f``'s patch bound at any phase:
+    per line, its passing rays less one for the phase (0: no bound)."""
     frame = ScanFrame.of(f, p)
     if passing.patch_mm <= 0.0 or _segments(frame, passing.patch_mm) is None:
-        return False
+        return 0
     lines, index = np.unique(passing.line, return_inverse=True)
     rays = np.zeros(len(lines))
     np.add.at(rays, index.ravel(), passing.weight)
-    return int(np.maximum(np.floor(rays) - 1, 0.0).sum()) >= f.min_points
+    return int(np.maximum(np.floor(rays) - 1, 0.0).sum())
 
 
 @dataclass(frozen=True)

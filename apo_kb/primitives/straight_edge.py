@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 from apo_kb.primitives.base import Edge, Errors, Measured, ScanFrame, Seen, enough_for, inliers
 from apo_kb.primitives.counts import normal_cdf
 from apo_kb.primitives.fits import fit_line
+from apo_kb.primitives.level_rule import LevelRule
 from apo_kb.sensor_geometry.features import PlannedFeature, edge_span
 from apo_kb.sensor_geometry.pose import Pose
 from apo_kb.sensor_geometry.samples import Samples, no_samples, with_normal
@@ -109,10 +110,18 @@ class StraightEdge(Edge):
         )
         return math.sqrt(variance) / abs(along)
 
-    def enough(self, f: PlannedFeature, passing: Samples, p: Pose, errors: Errors) -> float:
-        """:meth:`enough_shifted` by :meth:`shift_sigma`."""
+    def enough(
+        self,
+        f: PlannedFeature,
+        passing: Samples,
+        p: Pose,
+        errors: Errors,
+        rule: LevelRule | None = None,
+    ) -> float:
+        """:meth:`enough_shifted` by :meth:`shift_sigma` (an edge's points meet no
+        median-level rule)."""
         if f.direction is None:
-            return super().enough(f, passing, p, errors)
+            return super().enough(f, passing, p, errors, rule)
         return self.enough_shifted(f, passing, self.shift_sigma(f, p, errors))
 
     def enough_shifted(self, f: PlannedFeature, passing: Samples, shift_sigma: float) -> float:

@@ -38,8 +38,8 @@ the trial with its reason, counted in the report.
 This module is the driver; the jobs are in their own modules: running one trial and
 sharing many among worker processes (:mod:`~apo_kb.sensing.trials`), the trial's truth,
 bodies and beliefs (:mod:`~apo_kb.sensing.trial`), which edge events are a feature's
-(:mod:`~apo_kb.sensing.association`), each feature's fit as a measurement
-(:mod:`~apo_kb.sensing.measurement`), and the report (:mod:`~apo_kb.sensing.outcome`).
+(:mod:`~apo_kb.sensing.association`), and the report (:mod:`~apo_kb.sensing.outcome`);
+each kind of feature fits itself (:meth:`~apo_kb.primitives.base.Primitive.measure`).
 """
 
 from __future__ import annotations
@@ -53,7 +53,7 @@ from apo_kb.instance import PlanningError
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.sensor import DepthCamera, Sensor
 from apo_kb.planning.evaluation import feature_errors
-from apo_kb.planning.strategy import Strategy, context, plan
+from apo_kb.planning.strategy import Strategy, context, middle_noise, plan
 from apo_kb.sensing.association import expected_events, face_tolerances
 from apo_kb.sensing.bodies import SimulatedSensor
 from apo_kb.sensing.depth_camera import SimulatedCamera
@@ -117,7 +117,7 @@ def simulate(
     sensor = kb.sensors[s.instance.sensor].value
     simulated = simulated_sensor(sensor, rigid_bodies(s), engine or s.geometry.engine)
     feasible = [c for c in s.candidates if c.feasible][:candidates]
-    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    tolerances = face_tolerances(s, middle_noise(s, sensor))
     outcomes = []
     total, done = trials * len(feasible), 0
     numbers = range(first_trial, first_trial + trials)

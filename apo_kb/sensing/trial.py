@@ -19,13 +19,13 @@ from apo_kb.planning.evaluation import (
     priors,
     state_basis,
 )
-from apo_kb.planning.strategy import Strategy
+from apo_kb.planning.strategy import Strategy, middle_noise
 from apo_kb.primitives import feature_reaches, kind_of
 from apo_kb.primitives.base import Seen
 from apo_kb.primitives.fits import point_sigma
+from apo_kb.primitives.level_rule import OUTLIER_SIGMAS, face_outlier_mm
 from apo_kb.sensing.association import Expected, feature_events, match_events
 from apo_kb.sensing.bodies import ScanLine, SimulatedSensor, scan_rays
-from apo_kb.sensing.measurement import OUTLIER_SIGMAS
 from apo_kb.sensor_geometry.features import (
     PlannedFeature,
     displacement_reach,
@@ -109,7 +109,7 @@ class Trial:
         op = s.instance
         u = op.entry.uncertainty
         self.s, self.sensor, self.rng = s, sensor, rng
-        noise = sensor.sensor.noise_at(0.5 * sum(s.feasible.standoff_mm))
+        noise = middle_noise(s, sensor.sensor)
         self.q = observe_basis(op.need.observe_translation)
         self.rotation = op.need.observe_rotation
         # each object's estimate solves for every direction, the unobserved ones too, and
@@ -152,7 +152,7 @@ class Trial:
         # and the sensor's may move them
         own = feature_reaches(s.features, self.manip_slot, u, self.rotation, s.lever_mm)
         self.margins = {k: patch_margin(v, noise) for k, v in own.items()}
-        self.outlier_mm = OUTLIER_SIGMAS * point_sigma(noise, 0.0)
+        self.outlier_mm = face_outlier_mm(noise)
         self.face_tolerances = face_tolerances
         # where the rays fall along the slit, as a fraction of their spacing: the sensor's
         # arm does not place the rays to a fraction of their spacing, so each scan draws it
