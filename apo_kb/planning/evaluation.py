@@ -1055,14 +1055,14 @@ def _tails(covered: FloatArray, clearance_mm: float) -> FloatArray:
 
 def _enough(f: PlannedFeature, c: Candidate, ctx: Context) -> float:
     """:func:`~apo_kb.planning.coverage.enough_points` with the errors of ``f``'s object,
-    and the median-level rule as its passing samples' points meet it: the rule's limit
-    against the deviation of a point's error along the measured direction (the normal, for
-    a face), on average over the samples."""
+    and, for samples on a face's patch, the median-level rule as their points meet it: the
+    rule's limit against the deviation of a point's error along the face's normal, on
+    average over the samples."""
     manipulated = f.slot == ctx.manipulated
     errors = object_errors(manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)
     passing = c.passing[f.id]
     rule = None
-    if len(passing.points) and math.isfinite(ctx.face_outlier_mm):
+    if passing.patch_mm > 0.0 and len(passing.points) and math.isfinite(ctx.face_outlier_mm):
         sigma = math.sqrt(float(point_variances(passing, c.pose, ctx.sensor).mean()))
         rule = LevelRule(ctx.face_outlier_mm, sigma)
     return enough_points(f, passing, c.pose, errors, rule)
