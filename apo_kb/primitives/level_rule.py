@@ -61,8 +61,9 @@ NODES = 96
 range, at most ±:data:`_REACH` deviations, and the two middle deviates' half-gap)."""
 
 _REACH = 9.0
-"""How many deviations either side of 0 the median's density is integrated over (beyond,
-it is below 1e-17 of its peak for every count)."""
+"""How many deviations either side of 0 the median's density is integrated over at most
+(beyond, it is below 1e-17 of its peak for every count); for many points, ten of the
+median's own deviations, about ``sqrt(pi / 2 count)``, where fewer reach."""
 
 _RATIO_DIGITS = 3
 """The ratio is rounded to this many decimals before the (cached) integral."""
