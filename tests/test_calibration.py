@@ -19,7 +19,7 @@ import pytest
 from numpy.typing import NDArray
 
 from apo_kb.planning.candidates import Candidate
-from apo_kb.planning.strategy import plan
+from apo_kb.planning.strategy import middle_noise, plan
 from apo_kb.rules import check
 from tests.conftest import ROOT, with_laser_limit
 
@@ -268,7 +268,7 @@ def _scanned(seed: int, index: int, theta_deg: float) -> tuple[Any, Any, Any, An
     assert s.geometry is not None
     sensor = kb.sensors[s.instance.sensor].value
     sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    tolerances = face_tolerances(s, middle_noise(s, sensor))
     c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == theta_deg)
     return kb, s, sim, tolerances, c, expected_events(sim, c, s.features, tolerances)
 
@@ -299,7 +299,7 @@ def test_a_face_within_its_objects_turn_of_the_incidence_limit_is_not_counted(
     assert s.geometry is not None and c.pose.elevation_deg == 35.0
     sensor = kb.sensors[s.instance.sensor].value
     sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    tolerances = face_tolerances(s, middle_noise(s, sensor))
     expected = expected_events(sim, c, s.features, tolerances)
     fitted = []
     for turn_deg in (0.5, -0.5):
@@ -337,7 +337,7 @@ def test_a_cameras_pixels_on_a_pegs_side_err_with_where_the_image_falls() -> Non
     sensor = kb.sensors[s.instance.sensor].value
     f = next(f for f in s.features if f.kind == "cylindrical_face")
     sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    tolerances = face_tolerances(s, middle_noise(s, sensor))
     window = Trial(s, sim, np.random.default_rng(0), tolerances).window
     centres = []
     for phase in np.arange(16) / 16 - 0.5:
@@ -819,7 +819,7 @@ def test_a_hole_edges_points_near_its_corner_err_as_the_trials_say(
     c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == 35.0)
     sensor = kb.sensors[s.instance.sensor].value
     sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    tolerances = face_tolerances(s, middle_noise(s, sensor))
     expected = expected_events(sim, c, s.features, tolerances)
     assert len(expected["e1"]) == len(c.passing["e1"].points) == 15
     mean, _ = feature_errors(c, context(s, sensor))["e1"]
@@ -860,7 +860,7 @@ def _recorded_fit_errors(
             return rows, values, noise
 
     sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    tolerances = face_tolerances(s, middle_noise(s, sensor))
     expected = expected_events(sim, c, s.features, tolerances)
     for k in range(trials):
         t = Trial(s, sim, np.random.default_rng([1, 0, k]), tolerances, True)
@@ -887,7 +887,7 @@ def _sampled_face_counts(
 
     f = next(f for f in s.features if f.id == face)
     sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    tolerances = face_tolerances(s, middle_noise(s, sensor))
     noisy, quiet = [], []
     for k, phase in enumerate((np.arange(phases) + 0.25) / phases - 0.5):
         t = Trial(s, sim, np.random.default_rng([5, k]), tolerances, True)

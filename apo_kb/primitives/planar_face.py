@@ -217,17 +217,17 @@ def patch_counts(
     too few rays: cause 39; and the rule was taken to leave every point: cause 38.)"""
     ratio = math.inf if rule is None else rule.ratio
     if passing.ray_counts is not None and passing.ray_phases is not None:
-        return float(passing.ray_phases @ _kept(passing.ray_counts, f.min_points, ratio))
+        return float(passing.ray_phases @ _kept_each(passing.ray_counts, f.min_points, ratio))
     bound = sure_bound(f, passing, p)
     if bound >= f.min_points:
         least = kept_enough(bound, f.min_points, ratio)
         if least >= 1.0 - TOL.sure_count:
             return least
     rays = patch_rays(f, passing, p)
-    return float(rays.weights @ _kept(rays.counted.sum(axis=1), f.min_points, ratio))
+    return float(rays.weights @ _kept_each(rays.counted.sum(axis=1), f.min_points, ratio))
 
 
-def _kept(counts: NDArray[np.intp], needed: int, ratio: float) -> FloatArray:
+def _kept_each(counts: NDArray[np.intp], needed: int, ratio: float) -> FloatArray:
     """:func:`~apo_kb.primitives.level_rule.kept_enough` of each count."""
     values, index = np.unique(counts, return_inverse=True)
     kept = np.array([kept_enough(int(k), needed, ratio) for k in values])

@@ -13,7 +13,7 @@ from apo_kb.kb import KnowledgeBase, read_catalog
 from apo_kb.models.task_instance import Uncertainty
 from apo_kb.planning.candidates import Candidate
 from apo_kb.planning.evaluation import Context, predict
-from apo_kb.planning.strategy import Strategy, plan
+from apo_kb.planning.strategy import Strategy, middle_noise, plan
 from apo_kb.primitives import samples
 from apo_kb.sensor_geometry.features import PlannedFeature, measured, smallest_spanning
 from apo_kb.sensor_geometry.pose import pose
@@ -421,7 +421,7 @@ def test_a_faces_samples_stand_for_the_rays_that_meet_it(
     assert c is not None and s.geometry is not None
     sensor = kb.sensors[s.instance.sensor].value
     sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    noise = sensor.noise_at(0.5 * sum(s.feasible.standoff_mm))
+    noise = middle_noise(s, sensor)
     # the measurement's search window and patch margins, which the plan's samples share
     trial = Trial(s, sim, np.random.default_rng(0), face_tolerances(s, noise))
     faces = [f for f in s.features if f.kind == "planar_face"]

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from apo_kb.kb import KnowledgeBase, read_catalog
+from apo_kb.planning.strategy import middle_noise
 from apo_kb.sensing.outcome import wilson_interval
 from apo_kb.sensing.simulate import simulate
 from tests.conftest import CATALOG, run_cli
@@ -335,6 +336,6 @@ def _planned_scan(kb: KnowledgeBase, instance: str) -> tuple[Any, Any, Any, dict
     assert s.geometry is not None and s.chosen is not None
     sensor = kb.sensors[s.instance.sensor].value
     sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    tolerances = face_tolerances(s, sensor.noise_at(0.5 * sum(s.feasible.standoff_mm)))
+    tolerances = face_tolerances(s, middle_noise(s, sensor))
     expected = expected_events(sim, s.chosen, s.features, tolerances)
     return s, sensor, sim, tolerances, expected
