@@ -99,6 +99,8 @@ CODES: Final[dict[str, str]] = {
     "sensing/template-mismatch": "the template an instance names does not match its operation",
     "sensing/out-of-range": "an instance's dimension is outside its template's parameter range",
     "sensing/group-mismatch": "a template's group is not the derived group of its task models",
+    "sensing/scan-pitch-unused": "a depth camera's template gives scan_pitch_mm, which only "
+    "a slit laser's scan uses",
     "scene/unknown-object": "a binding names an object the scene does not have",
     "scene/mesh-units": "a mesh matches the instance's dimensions only in other units (metres, "
     "inches)",

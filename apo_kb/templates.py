@@ -98,6 +98,9 @@ class CompiledTemplate:
     rotation_lever_mm: CompiledExpression | None
     """The rotation's lever (None when the rotation is not observed)."""
 
+    scan_pitch_mm: CompiledExpression | None = None
+    """The largest step between the scan's lines the features need (None: not given)."""
+
     def bind(self, values: Mapping[str, float]) -> BoundTemplate | list[BindingProblem]:
         """The template's values at the parameter ``values``, or every problem found: an
         expression without a value there (``expr/domain``), a value beyond its physical
@@ -140,10 +143,11 @@ class CompiledTemplate:
                 ranges[name] = (low, high)
         scan = value(self.scan_length_mm)
         lever = None if self.rotation_lever_mm is None else value(self.rotation_lever_mm)
+        pitch = None if self.scan_pitch_mm is None else value(self.scan_pitch_mm)
         if problems:
             return problems
         assert scan is not None
-        return BoundTemplate(features, ranges, scan, lever)
+        return BoundTemplate(features, ranges, scan, lever, pitch)
 
 
 @dataclass(frozen=True)
@@ -191,6 +195,9 @@ class BoundTemplate:
     rotation_lever_mm: float | None
     """The rotation's lever (None when the rotation is not observed)."""
 
+    scan_pitch_mm: float | None = None
+    """The largest step between the scan's lines the features need (None: not given)."""
+
 
 def compile_template(
     template: SensingTaskModel, expressions: Mapping[str, Compiled | None]
@@ -226,10 +233,12 @@ def compile_template(
     scan = at("/feasible_positions/scan_length_mm")
     has_lever = template.observe.rotation_lever_mm is not None
     lever = at("/observe/rotation_lever_mm") if has_lever else None
+    has_pitch = template.feasible_positions.scan_pitch_mm is not None
+    pitch = at("/feasible_positions/scan_pitch_mm") if has_pitch else None
     assert read == set(expressions), f"not read: {sorted(set(expressions) - read)}"
     complete = {name: r for name, r in ranges.items() if r is not None}
     if len(features) < len(template.features) or len(complete) < len(RANGES) or scan is None:
         return None
-    if has_lever and lever is None:
+    if (has_lever and lever is None) or (has_pitch and pitch is None):
         return None
-    return CompiledTemplate(template, tuple(features), complete, scan, lever)
+    return CompiledTemplate(template, tuple(features), complete, scan, lever, pitch)

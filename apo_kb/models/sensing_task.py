@@ -118,6 +118,12 @@ class FeasiblePositions(Model):
     scan_length_mm: Expression
     """How far the sensor moves, parallel to the insertion direction, while it measures."""
 
+    scan_pitch_mm: Expression | None = None
+    """The largest step between two laser lines of the scan that the features need (a
+    slit laser only): the scan steps the smaller of this and the sensor's own
+    ``scan_pitch_mm``, and takes at least 11 lines.  Tie it to the smallest feature, so
+    that a smaller part is crossed by as many lines as a larger one."""
+
 
 class SensingTaskModel(Entry):
     """An abstract sensing task model: what to observe, with what, from where."""
@@ -183,7 +189,9 @@ class SensingTaskModels(Model):
     """The templates."""
 
 
-_LENGTH_FIELDS = frozenset({"standoff_mm", "scan_length_mm", "size_mm", "rotation_lever_mm"})
+_LENGTH_FIELDS = frozenset(
+    {"standoff_mm", "scan_length_mm", "scan_pitch_mm", "size_mm", "rotation_lever_mm"}
+)
 """Fields of a template whose expressions give a length in millimetres."""
 
 

@@ -968,7 +968,15 @@ def candidates(
         ]
 
     for theta, elevation in itertools.product(thetas, elevations):
-        p = pose(target, float(theta), elevation, standoff, sensor, feasible.scan_length_mm)
+        p = pose(
+            target,
+            float(theta),
+            elevation,
+            standoff,
+            sensor,
+            feasible.scan_length_mm,
+            feasible.scan_pitch_mm,
+        )
         c = Candidate(p)
         c.rejected = collides(p)
         if not c.rejected:
@@ -982,6 +990,7 @@ def candidates(
                     standoff,
                     sensor,
                     feasible.scan_length_mm,
+                    feasible.scan_pitch_mm,
                 )
                 if not collides(aimed):
                     c = Candidate(aimed)

@@ -40,6 +40,10 @@ class Feasible:
     scan_length_mm: float
     """Length of the scan parallel to the insertion direction."""
 
+    scan_pitch_mm: float | None = None
+    """The largest step between the scan's laser lines that the features need (None: the
+    sensor's own step decides)."""
+
 
 @dataclass
 class TemplateMatch:
@@ -169,6 +173,6 @@ def _bind(
         reasons,
         values,
         features,
-        Feasible(theta, standoff, elevation, bound.scan_length_mm),
+        Feasible(theta, standoff, elevation, bound.scan_length_mm, bound.scan_pitch_mm),
         bound.rotation_lever_mm,
     )

@@ -310,3 +310,26 @@ def feasible_sets_nonempty(kb: KnowledgeBase) -> list[Diagnostic]:
                     found.append(located.diagnostic(problem.code, message, problem.pointer))
                     reported.add(problem.pointer)
     return found
+
+
+@rule("scan-pitch-for-laser", "sensing/scan-pitch-unused")
+def scan_pitch_for_laser(kb: KnowledgeBase) -> list[Diagnostic]:
+    """Only a template for a slit laser gives ``scan_pitch_mm``: a depth camera reads its
+    region of interest in one image, so it has no lines to step and would ignore it."""
+    found = []
+    for located in kb.sensing_tasks.values():
+        template = located.value
+        if template.feasible_positions.scan_pitch_mm is None:
+            continue
+        named = kb.sensors.get(template.sensor or "")
+        kind = template.sensor_type or (named.value.type if named is not None else None)
+        if kind == "depth-camera":
+            found.append(
+                located.diagnostic(
+                    "sensing/scan-pitch-unused",
+                    f"a template for {template.sensor_text()} gives scan_pitch_mm, which only "
+                    "a slit laser's scan uses: a depth camera reads one image",
+                    "/feasible_positions/scan_pitch_mm",
+                )
+            )
+    return found

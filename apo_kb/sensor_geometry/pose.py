@@ -113,20 +113,23 @@ class Pose:
         )
 
 
-def scan_lines(sensor: SlitLaser, scan_length: float) -> int:
+def scan_lines(sensor: SlitLaser, scan_length: float, pitch: float | None = None) -> int:
     """How many laser lines a scan of ``scan_length`` takes: :data:`SCAN_POSITIONS`, or as
-    many as keep them ``scan_pitch_mm`` apart when the sensor gives one.
+    many as keep them ``scan_pitch_mm`` apart when the sensor gives one, or ``pitch``
+    apart (the template's step, for its features) where that is smaller.
 
     Example:
         >>> from types import SimpleNamespace as S
         >>> lrf = S(range=S(scan_pitch_mm=2.0))
         >>> scan_lines(lrf, 20.0), scan_lines(lrf, 20.2), scan_lines(lrf, 40.0)
         (11, 12, 21)
+        >>> scan_lines(lrf, 20.0, pitch=0.5), scan_lines(lrf, 20.0, pitch=3.0)
+        (41, 11)
     """
-    pitch = sensor.range.scan_pitch_mm
-    if pitch is None:
+    given = [s for s in (sensor.range.scan_pitch_mm, pitch) if s is not None]
+    if not given:
         return SCAN_POSITIONS
-    steps = math.ceil(scan_length / pitch - TOL.round_off)
+    steps = math.ceil(scan_length / min(given) - TOL.round_off)
     return max(SCAN_POSITIONS, steps + 1)
 
 
@@ -137,10 +140,12 @@ def pose(
     standoff: float,
     sensor: Sensor,
     scan_length: float,
+    scan_pitch: float | None = None,
 ) -> Pose:
     """The pose looking at ``target`` from ``theta``/``elevation`` at ``standoff``; a laser
-    scans ``scan_length`` along the insertion direction, a camera reads a square region of
-    interest of that side at the standoff."""
+    scans ``scan_length`` along the insertion direction, its lines at most ``scan_pitch``
+    apart where given (:func:`scan_lines`), a camera reads a square region of interest of
+    that side at the standoff."""
     t, e = np.radians(theta), np.radians(elevation)
     view = np.array([np.cos(e) * np.cos(t), np.cos(e) * np.sin(t), -np.sin(e)])
     slit = np.array([-np.sin(t), np.cos(t), 0.0])
@@ -157,7 +162,7 @@ def pose(
         # The camera sits off the laser plane, on its lower side: it looks at the features
         # at a shallower angle than the laser, under whatever holds the manipulated object.
         second = origin - (sensor.baseline_mm or 0.0) * off_plane / np.linalg.norm(off_plane)
-        lines = scan_lines(sensor, scan_length)
+        lines = scan_lines(sensor, scan_length, scan_pitch)
         scan = origin + np.linspace(-0.5, 0.5, lines)[:, None] * scan_length * VERTICAL
         width = sensor.range.slit_width_mm or 2 * standoff * math.tan(
             math.radians(sensor.range.fov_deg / 2)

@@ -1,0 +1,51 @@
+"""A template's scan pitch: the lines its features need."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from apo_kb.kb import read_catalog
+from apo_kb.planning.strategy import plan
+from tests.conftest import CATALOG
+
+GEAR_SCAN = '      scan_length_mm: "p"\n'
+
+
+def _gear_catalog(tmp_path: Path, pitch: str) -> Path:
+    catalog = tmp_path / "catalog"
+    shutil.copytree(CATALOG, catalog)
+    templates = catalog / "sensing-tasks" / "lrf-templates.yaml"
+    text = templates.read_text()
+    assert text.count(GEAR_SCAN) == 1
+    templates.write_text(text.replace(GEAR_SCAN, GEAR_SCAN + f'      scan_pitch_mm: "{pitch}"\n'))
+    return catalog
+
+
+def test_the_templates_pitch_sets_the_lines_of_the_scan(tmp_path: Path) -> None:
+    """The bundled gear (p = 20 mm, m = 1 mm) scans 20 mm in 11 lines 2 mm apart (the
+    sensor's step); with ``scan_pitch_mm: "m / 2"`` its lines are 0.5 mm apart, 41 of
+    them, over the same length, and a pitch wider than the sensor's changes nothing."""
+    bundled = plan(read_catalog(CATALOG), "gear_mating_m1")
+    denser = plan(read_catalog(_gear_catalog(tmp_path / "a", "m / 2")), "gear_mating_m1")
+    wider = plan(read_catalog(_gear_catalog(tmp_path / "b", "5 * m")), "gear_mating_m1")
+    for s, lines in ((bundled, 11), (denser, 41), (wider, 11)):
+        assert s.chosen is not None
+        scan = s.chosen.pose.scan
+        assert len(scan) == lines
+        assert float(abs(scan[-1] - scan[0]).max()) == pytest.approx(20.0)
+    assert denser.feasible.scan_pitch_mm == pytest.approx(0.5)
+    assert bundled.feasible.scan_pitch_mm is None
+
+
+def test_a_pitch_that_is_no_length_is_a_diagnostic(tmp_path: Path) -> None:
+    """The pitch is checked as the other lengths are, across the parameters' ranges."""
+    from apo_kb.rules import check
+
+    kb = read_catalog(_gear_catalog(tmp_path, "m - 1"))
+    found = [d for d in check(kb) if d.code == "sensing/bound-range"]
+    assert len(found) == 1
+    assert found[0].pointer.endswith("/feasible_positions/scan_pitch_mm")
+    assert "a length of" in found[0].message
