@@ -462,7 +462,10 @@ def test_a_face_too_small_for_its_margin_gives_no_points() -> None:
     plane fit came out 0.15 mm low on average.  A small face's points are now taken only
     as far from its boundary as its object's errors and the sensor's may move them; this
     face has no room left (nor, from most poses, the 2.3 mm housing face beside the
-    groove, whose object is off by 0.2 mm), so no pose can measure it."""
+    groove, whose object is off by 0.2 mm), so no pose can measure it.  Where the pin's face
+    is the reason, the plan says that it is too narrow for its margin (before 2026-12-25:
+    "no laser line of the scan crosses it", as for the housing's face, whose small patch
+    the scan's lines miss)."""
     from apo_kb.primitives import samples
     from apo_kb.sensor_geometry.features import face_patch, patch_margin
 
@@ -470,10 +473,13 @@ def test_a_face_too_small_for_its_margin_gives_no_points() -> None:
     strategy = plan(kb, operation)
     assert strategy.chosen is None
     rejected = [c for c in strategy.candidates if not c.rejected.startswith("sensor body")]
-    assert rejected and all(
-        "0 of its points pass (needs 3); no laser line of the scan crosses it" in c.rejected
-        for c in rejected
+    narrow = (
+        "feature f2: 0 of its points pass (needs 3); the face (0.769 mm) is no wider than "
+        "twice the margin its points keep from its boundary"
     )
+    missed = "feature f1: 0 of its points pass (needs 3); no laser line of the scan crosses it"
+    assert rejected and all(c.rejected.startswith((narrow, missed)) for c in rejected)
+    assert any(c.rejected.startswith(narrow) for c in rejected)
     pin = next(f for f in strategy.features if f.id == "f2")
     margin = patch_margin(0.0, kb.sensors["lrf"].value.noise)  # the sensor's error alone
     assert face_patch(pin.size, 10.0, margin) <= 0

@@ -235,7 +235,8 @@ def _local_checks(
     ``turn``: the deviation of its object's turn about the vertical (rad), within
     :data:`TURN_SIGMAS` of which a sample must stay no steeper than the sensor's limit."""
     p, rng = c.pose, sensor.range
-    s = samples(feature, p, window, own, patch_margin(own, sensor.noise_at(p.standoff_mm)))
+    margin = patch_margin(own, sensor.noise_at(p.standoff_mm))
+    s = samples(feature, p, window, own, margin)
     rays = s.points - s.origins
     dist = np.linalg.norm(rays, axis=1)
     unit = rays / np.maximum(dist, TOL.length)[:, None]
@@ -272,7 +273,8 @@ def _local_checks(
         failures += ["incidence too steep once its object turns"] * int((ok & tilted).sum())
         steep |= tilted
     if not len(s.points):
-        failures.append("no laser line of the scan crosses it")
+        why = kind.unmeasurable(feature, window, margin)
+        failures.append(why or "no laser line of the scan crosses it")
     check = _Check(c, feature, s, ok & ~steep, failures)
     check.depth_mm, check.but_depth = depth - p.standoff_mm, before_area & ~steep
     return check

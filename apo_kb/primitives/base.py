@@ -156,6 +156,11 @@ class Primitive:
         as :func:`apo_kb.primitives.samples` takes them)."""
         raise NotImplementedError
 
+    def unmeasurable(self, f: PlannedFeature, window: float, margin: float) -> str:
+        """Why no scan, from any pose, can give ``f`` a point that is surely its own
+        (``window`` and ``margin`` as :meth:`samples` takes them; "": a scan can)."""
+        return ""
+
     def reach(self, f: PlannedFeature, errors: Errors) -> float:
         """How far its object's ``errors`` may move the feature where its points are taken:
         three deviations of its farthest point's displacement."""

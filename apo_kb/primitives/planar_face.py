@@ -62,6 +62,17 @@ class PlanarFace(Surface):
         each sample standing for its share of the segment's rays."""
         return _patch_samples(frame, p, face_patch(frame.feature.size, window, margin))
 
+    def unmeasurable(self, f: PlannedFeature, window: float, margin: float) -> str:
+        """The face is no wider than twice its margin (:func:`face_patch`), so that none
+        of its points can be told from a neighbouring surface's."""
+        if face_patch(f.size, window, margin) > 0.0:
+            return ""
+        return (
+            f"the face ({f.size:.3g} mm) is no wider than twice the margin its points keep "
+            f"from its boundary ({margin:.3g} mm: its object's errors and the sensor's, "
+            "three deviations each), so none can be told from a neighbouring surface's"
+        )
+
     def enough(
         self,
         f: PlannedFeature,

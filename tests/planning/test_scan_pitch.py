@@ -1,4 +1,4 @@
-"""A template's scan pitch: the lines its features need."""
+"""A template's scan pitch: the lines its features need, and the faces no scan can measure."""
 
 from __future__ import annotations
 
@@ -9,6 +9,8 @@ import pytest
 
 from apo_kb.kb import read_catalog
 from apo_kb.planning.strategy import plan
+from apo_kb.primitives import kind_of
+from apo_kb.sensor_geometry.features import PlannedFeature
 from tests.conftest import CATALOG
 
 GEAR_SCAN = '      scan_length_mm: "p"\n'
@@ -49,3 +51,31 @@ def test_a_pitch_that_is_no_length_is_a_diagnostic(tmp_path: Path) -> None:
     assert len(found) == 1
     assert found[0].pointer.endswith("/feasible_positions/scan_pitch_mm")
     assert "a length of" in found[0].message
+
+
+def _face(size: float) -> PlannedFeature:
+    import numpy as np
+
+    return PlannedFeature(
+        "f2",
+        "shaft",
+        "planar_face",
+        "planar_face",
+        np.array([[0.0, 0.0, 1.0]]),
+        False,
+        np.zeros(3),
+        size,
+        None,
+        np.array([0.0, 0.0, 1.0]),
+    )
+
+
+def test_a_face_no_wider_than_twice_its_margin_says_so() -> None:
+    """A generated pin's top face of 1.1 mm, with a search window of 1.3 mm and a
+    margin of 0.6 mm, leaves no patch: the plan says why instead of "no laser line of
+    the scan crosses it"; a 2 mm face keeps a patch and has nothing to say."""
+    narrow = _face(1.1)
+    why = kind_of(narrow).unmeasurable(narrow, 1.3, 0.6)
+    assert "no wider than twice the margin" in why and "(1.1 mm)" in why
+    wide = _face(2.0)
+    assert kind_of(wide).unmeasurable(wide, 1.3, 0.6) == ""
