@@ -46,6 +46,7 @@ __all__ = [
     "fit_circle",
     "fit_line",
     "fit_plane",
+    "line_residuals",
     "point_sigma",
     "pooled_variance",
 ]
@@ -171,6 +172,39 @@ def fit_line(points: FloatArray, floor: float = 0.0) -> LineFit:
         math.sqrt(var / max(float(along @ along), TOL.round_off)),
         n,
     )
+
+
+def line_residuals(points: FloatArray, direction: FloatArray) -> FloatArray:
+    """Each 2-D point's distance from Siegel's repeated-median line through them, in the
+    frame of ``direction`` (the edge's expected direction): the slope across it is the
+    median over the points of each one's median slope to the others, the offset the median
+    of what the slope leaves.  The line stays the majority's while up to half the points
+    are another edge's; a least-squares first fit does not (on a short edge, one point of
+    another edge far off its end turns the fitted line towards it, and every point then
+    lies near it).
+
+    Example:
+        >>> pts = np.array([[0.0, 0.0], [1, 0.01], [2, -0.01], [3, 0.0], [3.2, 1.5]])
+        >>> line_residuals(pts, np.array([1.0, 0.0])).round(3).tolist()
+        [0.0, 0.005, 0.02, 0.015, 1.484]
+    """
+    xy = np.asarray(points, dtype=np.float64)[:, :2]
+    d = np.asarray(direction, dtype=np.float64)[:2]
+    d = d / np.linalg.norm(d)
+    u, v = xy @ d, xy @ np.array([-d[1], d[0]])
+    du, dv = u[None, :] - u[:, None], v[None, :] - v[:, None]
+    apart = np.abs(du) > TOL.length
+    slopes = np.where(apart, dv / np.where(apart, du, 1.0), np.nan)
+    count = apart.sum(axis=1)
+    has = count > 0
+    if has.any():  # each point's median slope: its row sorted, the NaNs last
+        ranked, k = np.sort(slopes[has], axis=1), count[has][:, None]
+        middle = np.take_along_axis(ranked, np.hstack([(k - 1) // 2, k // 2]), axis=1)
+        slope = float(np.median(middle.mean(axis=1)))
+    else:
+        slope = 0.0
+    offset = float(np.median(v - slope * u))
+    return np.asarray(np.abs(v - slope * u - offset) / math.hypot(1.0, slope))
 
 
 def fit_circle(

@@ -24,9 +24,9 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from apo_kb.primitives.base import Edge, Errors, Measured, ScanFrame, Seen, enough_for, inliers
+from apo_kb.primitives.base import Edge, Errors, Measured, ScanFrame, Seen, enough_for
 from apo_kb.primitives.counts import normal_cdf
-from apo_kb.primitives.fits import fit_line
+from apo_kb.primitives.fits import fit_line, line_residuals
 from apo_kb.primitives.level_rule import LevelRule
 from apo_kb.sensor_geometry.features import PlannedFeature, edge_span
 from apo_kb.sensor_geometry.pose import Pose
@@ -162,17 +162,19 @@ class StraightEdge(Edge):
         return np.asarray(np.hypot(np.hypot(across, beyond), height))
 
     def measure(self, f: PlannedFeature, seen: Seen, q: FloatArray, rotation: bool) -> Measured:
-        """A line through the edge points within the search window (and again through those
-        within ``edge_outlier_mm`` of the first line): its offset along each measured
-        direction and, where rows ask for it, its angle."""
+        """A line through the edge points within the search window that lie within
+        ``edge_outlier_mm`` of their repeated-median line (:func:`line_residuals`; the
+        others are another edge's, and with fewer than ``min_points`` left the edge is not
+        found): its offset along each measured direction and, where rows ask for it, its
+        angle.  Until 2026-12-25 the points were chosen by their distance from a first
+        least-squares line through all of them, which a point of another edge beyond a
+        short edge's end turns towards itself (cause 40 in docs/calibration.md)."""
         assert f.direction is not None
         c = f.centre
         edges = seen.edges
-        chosen = edges[self.edge_distance(f, edges) <= seen.window]
-        line = fit_line(enough_for(f, chosen, "line"), seen.floor)
-        residual = np.abs((chosen[:, :2] - line.point) @ line.normal)
-        kept = inliers(chosen, residual, seen.edge_outlier_mm)
-        line = line if kept is None else fit_line(kept, seen.floor)
+        chosen = enough_for(f, edges[self.edge_distance(f, edges) <= seen.window], "line")
+        near = line_residuals(chosen, f.direction) <= seen.edge_outlier_mm
+        line = fit_line(enough_for(f, chosen[near], "line"), seen.floor)
         d = line.direction if line.direction @ f.direction[:2] >= 0 else -line.direction
         at = np.array([*line.point, c[2]])  # the fit's centroid: offset and angle independent
         values = [float(m[:2] @ (line.point - c[:2])) for m in f.directions]

@@ -134,6 +134,103 @@ def test_an_edge_point_of_the_other_slot_edge_does_not_pull_the_fit() -> None:
     assert abs(float(pulled[0])) > 0.05
 
 
+def _short_flank() -> Any:
+    from apo_kb.sensor_geometry.features import PlannedFeature
+
+    return PlannedFeature(
+        "e1",
+        "gear",
+        "straight_edge",
+        "straight_edge",
+        np.array([[0.0, 1.0, 0.0]]),
+        True,
+        np.zeros(3),
+        0.815,
+        np.array([1.0, 0.0, 0.0]),
+        np.array([0.0, 0.0, 1.0]),
+    )
+
+
+def test_a_point_of_another_edge_beyond_a_short_edges_end_is_left_out() -> None:
+    """Cause 40 (docs/calibration.md): the points of a 0.8 mm gear flank scatter by
+    about 0.09 mm across it (where it falls between rays 0.33 mm apart), and the scan's
+    last line, past the flank's end, gives the neighbouring tooth's edge 1.07 mm away
+    (seed 4's operation 64, trial 0, as measured).  A first least-squares line through
+    all nine turned towards that point (its angle 1.39 rad) and kept it: the offset came
+    out 0.15 mm off.  The repeated-median line is the eight's, and the point is left
+    out."""
+    from apo_kb.primitives import kind_of
+    from apo_kb.primitives.base import Seen
+
+    edge = _short_flank()
+    flank = [
+        [0.196, -0.107],
+        [0.137, -0.086],
+        [0.034, -0.145],
+        [0.004, -0.093],
+        [-0.067, -0.061],
+        [-0.077, 0.051],
+        [-0.168, 0.034],
+        [-0.207, 0.087],
+    ]
+    points = np.array([[x, y, 0.0] for x, y in [*flank, [-0.257, -1.065]]])
+    q, none = np.zeros((0, 3)), np.zeros((0, 3))
+    seen = Seen(points, none, 1.403, 0.0, 0.3, 0.402)
+    _, values, _ = kind_of(edge).measure(edge, seen, q, True)
+    own = np.mean([y for _, y in flank])
+    assert len(values) == 2  # the offset across, and the angle
+    assert float(values[0]) == pytest.approx(own, abs=0.01)
+    assert abs(float(values[1])) < 0.6
+    # with the far point counted the offset is 0.15 mm off, as the first fit left it
+    assert abs(float(np.mean(points[:, 1])) - own) > 0.1
+
+
+def test_line_residuals_follow_siegels_repeated_median() -> None:
+    """The vectorised residuals are those of the repeated-median line written out point by
+    point (slopes between points at the same place along the edge left out), on 300
+    random sets of 3 to 30 points, a third of them with half their points at one place
+    along the edge."""
+    from apo_kb.primitives.fits import line_residuals
+
+    def written_out(points: Any, direction: Any) -> Any:
+        d = direction[:2] / np.linalg.norm(direction[:2])
+        u, v = points[:, :2] @ d, points[:, :2] @ np.array([-d[1], d[0]])
+        medians = []
+        for i in range(len(u)):
+            slopes = [(v[j] - v[i]) / (u[j] - u[i]) for j in range(len(u)) if u[j] != u[i]]
+            if slopes:
+                medians.append(np.median(slopes))
+        slope = np.median(medians) if medians else 0.0
+        return np.abs(v - slope * u - np.median(v - slope * u)) / np.hypot(1.0, slope)
+
+    rng = np.random.default_rng(7)
+    for case in range(300):
+        n = int(rng.integers(3, 31))
+        points = rng.normal(size=(n, 3))
+        direction = rng.normal(size=3)
+        if case % 3 == 0:  # along x, half the points at one x
+            points[: n // 2, 0] = points[0, 0]
+            direction = np.array([1.0, 0.0, 0.0])
+        assert np.allclose(line_residuals(points, direction), written_out(points, direction))
+
+
+def test_an_edge_with_too_few_points_of_its_own_is_not_found() -> None:
+    """Three points matched to a flank, two of them another edge's 0.8 and 1.1 mm off
+    (seed 4's operation 64, trial 5).  The repeated-median line of three is the
+    majority's, here the other edge's two, and two points are too few for a line: the
+    edge is not found, as the plan counts a flank without its points (before, the three
+    were fitted, 0.66 mm off)."""
+    from apo_kb.primitives import kind_of
+    from apo_kb.primitives.base import Seen
+    from apo_kb.primitives.fits import FittingError
+
+    edge = _short_flank()
+    points = np.array([[0.293, 0.073, 0.0], [0.433, 1.09, 0.0], [0.208, 0.823, 0.0]])
+    seen = Seen(points, np.zeros((0, 3)), 1.403, 0.0, 0.3, 0.402)
+    with pytest.raises(FittingError, match="at least 3 points, got 2"):
+        kind_of(edge).measure(edge, seen, np.zeros((0, 3)), True)
+
+
 def test_a_fit_takes_as_many_points_as_its_primitive_asks() -> None:
     """A depth camera's plane asks 4 points (3 parameters and one for the residual); the
     plane fit's own least is 3.  The simulated fit fails with 3 where the plan counts 4,
