@@ -187,10 +187,17 @@ def line_residuals(points: FloatArray, direction: FloatArray) -> FloatArray:
         >>> pts = np.array([[0.0, 0.0], [1, 0.01], [2, -0.01], [3, 0.0], [3.2, 1.5]])
         >>> line_residuals(pts, np.array([1.0, 0.0])).round(3).tolist()
         [0.0, 0.005, 0.02, 0.015, 1.484]
+
+    Raises:
+        FittingError: ``direction`` has no horizontal part (an upright edge, which a line
+            in the horizontal plane cannot follow).
     """
     xy = np.asarray(points, dtype=np.float64)[:, :2]
     d = np.asarray(direction, dtype=np.float64)[:2]
-    d = d / np.linalg.norm(d)
+    length = float(np.linalg.norm(d))
+    if not length > TOL.length:
+        raise FittingError("the edge is upright: its points give no line in the horizontal plane")
+    d = d / length
     u, v = xy @ d, xy @ np.array([-d[1], d[0]])
     du, dv = u[None, :] - u[:, None], v[None, :] - v[:, None]
     apart = np.abs(du) > TOL.length

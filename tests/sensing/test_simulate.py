@@ -214,6 +214,16 @@ def test_line_residuals_follow_siegels_repeated_median() -> None:
         assert np.allclose(line_residuals(points, direction), written_out(points, direction))
 
 
+def test_an_upright_edge_gets_no_repeated_median_line() -> None:
+    """An edge along the vertical has no direction in the horizontal plane that the
+    line fit works in: a fitting error, not a division by zero."""
+    from apo_kb.primitives.fits import FittingError, line_residuals
+
+    points = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.01, 0.0, 2.0]])
+    with pytest.raises(FittingError, match="upright"):
+        line_residuals(points, np.array([0.0, 0.0, 1.0]))
+
+
 def test_an_edge_with_too_few_points_of_its_own_is_not_found() -> None:
     """Three points matched to a flank, two of them another edge's 0.8 and 1.1 mm off
     (seed 4's operation 64, trial 5).  The repeated-median line of three is the
