@@ -157,8 +157,8 @@ def test_a_point_of_another_edge_beyond_a_short_edges_end_is_left_out() -> None:
     last line, past the flank's end, gives the neighbouring tooth's edge 1.07 mm away
     (seed 4's operation 64, trial 0, as measured).  A first least-squares line through
     all nine turned towards that point (its angle 1.39 rad) and kept it: the offset came
-    out 0.15 mm off.  The repeated-median line is the eight's, and the point is left
-    out."""
+    out at -0.154 mm, 0.11 mm off the eight's -0.040.  The repeated-median line is the
+    eight's, and the point is left out."""
     from apo_kb.primitives import kind_of
     from apo_kb.primitives.base import Seen
 
@@ -181,7 +181,7 @@ def test_a_point_of_another_edge_beyond_a_short_edges_end_is_left_out() -> None:
     assert len(values) == 2  # the offset across, and the angle
     assert float(values[0]) == pytest.approx(own, abs=0.01)
     assert abs(float(values[1])) < 0.6
-    # with the far point counted the offset is 0.15 mm off, as the first fit left it
+    # with the far point counted the mean is more than 0.1 mm off, as the first fit left it
     assert abs(float(np.mean(points[:, 1])) - own) > 0.1
 
 
