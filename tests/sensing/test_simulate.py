@@ -102,25 +102,32 @@ def test_fuse_is_the_scalar_kalman_update() -> None:
     assert gain[0, 0] == 0.0 and posterior[0, 0] == 0.0
 
 
-def test_an_edge_point_of_the_other_slot_edge_does_not_pull_the_fit() -> None:
-    """Eleven points on the edge y = 0 and one of the slot's other edge, 1.2 mm away: the
-    second fit leaves it out, so the measured offset is the edge's, not 0.1 mm off."""
-    from apo_kb.primitives import kind_of
-    from apo_kb.primitives.base import Seen
+def _edge_along_x(slot: str, size: float, fixes_rotation: bool) -> Any:
+    """A straight edge along x through the origin, on a horizontal face, measured across."""
     from apo_kb.sensor_geometry.features import PlannedFeature
 
-    edge = PlannedFeature(
+    return PlannedFeature(
         "e",
-        "bolt",
+        slot,
         "straight_edge",
         "straight_edge",
         np.array([[0.0, 1.0, 0.0]]),
-        False,
+        fixes_rotation,
         np.zeros(3),
-        12.0,
+        size,
         np.array([1.0, 0.0, 0.0]),
         np.array([0.0, 0.0, 1.0]),
     )
+
+
+def test_an_edge_point_of_the_other_slot_edge_does_not_pull_the_fit() -> None:
+    """Eleven points on the edge y = 0 and one of the slot's other edge, 1.2 mm away: the
+    fit leaves it out (it lies beyond the limit from the points' repeated-median line), so
+    the measured offset is the edge's, not 0.1 mm off."""
+    from apo_kb.primitives import kind_of
+    from apo_kb.primitives.base import Seen
+
+    edge = _edge_along_x("bolt", 12.0, False)
     rng = np.random.default_rng(0)
     x = np.linspace(-5, 5, 11)
     points = np.column_stack([x, rng.normal(0, 0.01, 11), np.zeros(11)])
@@ -134,23 +141,6 @@ def test_an_edge_point_of_the_other_slot_edge_does_not_pull_the_fit() -> None:
     assert abs(float(pulled[0])) > 0.05
 
 
-def _short_flank() -> Any:
-    from apo_kb.sensor_geometry.features import PlannedFeature
-
-    return PlannedFeature(
-        "e1",
-        "gear",
-        "straight_edge",
-        "straight_edge",
-        np.array([[0.0, 1.0, 0.0]]),
-        True,
-        np.zeros(3),
-        0.815,
-        np.array([1.0, 0.0, 0.0]),
-        np.array([0.0, 0.0, 1.0]),
-    )
-
-
 def test_a_point_of_another_edge_beyond_a_short_edges_end_is_left_out() -> None:
     """Cause 40 (docs/calibration.md): the points of a 0.8 mm gear flank scatter by
     about 0.09 mm across it (where it falls between rays 0.33 mm apart), and the scan's
@@ -162,7 +152,7 @@ def test_a_point_of_another_edge_beyond_a_short_edges_end_is_left_out() -> None:
     from apo_kb.primitives import kind_of
     from apo_kb.primitives.base import Seen
 
-    edge = _short_flank()
+    edge = _edge_along_x("gear", 0.815, True)
     flank = [
         [0.196, -0.107],
         [0.137, -0.086],
@@ -234,7 +224,7 @@ def test_an_edge_with_too_few_points_of_its_own_is_not_found() -> None:
     from apo_kb.primitives.base import Seen
     from apo_kb.primitives.fits import FittingError
 
-    edge = _short_flank()
+    edge = _edge_along_x("gear", 0.815, True)
     points = np.array([[0.293, 0.073, 0.0], [0.433, 1.09, 0.0], [0.208, 0.823, 0.0]])
     seen = Seen(points, np.zeros((0, 3)), 1.403, 0.0, 0.3, 0.402)
     with pytest.raises(FittingError, match="at least 3 points, got 2"):
