@@ -381,7 +381,7 @@ def test_a_shadow_boundary_beside_a_rim_is_not_taken_for_the_rim() -> None:
     tolerances = face_tolerances(s, lrf.sensor.noise)
     events = feature_events(lrf.scan(s.chosen.pose), s.features, tolerances)[rim.id]
     near = int((kind_of(rim).edge_distance(rim, events.points) <= EXPECTED_MM).sum())
-    expected = expected_events(lrf, s.chosen, s.features, tolerances)[rim.id]
+    expected = expected_events(lrf, s.chosen, s.features, tolerances).own[rim.id]
     passing = s.chosen.passing[rim.id].points
     assert 0 < len(expected) < near  # some steps near the rim are not the rim's
     for _, _, point in expected:  # each expected one lies beside a counted sample
@@ -704,7 +704,7 @@ def test_each_planned_edge_crossing_expects_one_event() -> None:
     −0.05 rad now).  A sample claims one event: the nearest on its line."""
     _, s, _, _, c, expected = _scanned(2, 76, 155.0)
     for f in s.features:
-        lines = [line for line, _, _ in expected[f.id]]
+        lines = [line for line, _, _ in expected.own[f.id]]
         assert len(lines) == len(c.passing[f.id].points) == len(set(lines)), (f.id, lines)
 
 
@@ -787,7 +787,7 @@ def test_a_flank_crossing_moved_towards_the_root_is_probed_there() -> None:
     _, s, sim, tolerances, c, expected = _scanned(1, 118, 160.0)
     rim = c.passing["e1p"]
     j = int(np.argmin(rim.points[:, 0]))  # the sample nearest the root
-    line, side, point = next(e for e in expected["e1p"] if e[0] == rim.line[j])
+    line, side, point = next(e for e in expected.own["e1p"] if e[0] == rim.line[j])
     found, scans = 0, 1000
     for k in range(scans):
         t = Trial(s, sim, np.random.default_rng([1, 7, k]), tolerances)
@@ -827,7 +827,7 @@ def test_a_hole_edges_points_near_its_corner_err_as_the_trials_say(
     sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
     tolerances = face_tolerances(s, middle_noise(s, sensor))
     expected = expected_events(sim, c, s.features, tolerances)
-    assert len(expected["e1"]) == len(c.passing["e1"].points) == 15
+    assert len(expected.own["e1"]) == len(c.passing["e1"].points) == 15
     mean, _ = feature_errors(c, context(s, sensor))["e1"]
     observed = _recorded_fit_errors(monkeypatch, s, sensor, c, "e1", 60)
     standard_error = observed.std(axis=0) / np.sqrt(len(observed))

@@ -4,6 +4,7 @@ noise-free scan of the nominal scene, and matching of the observed ones to them.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,6 +21,7 @@ from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature
 __all__ = [
     "EXPECTED_MM",
     "EXPECTED_PHASES",
+    "Events",
     "Expected",
     "expected_events",
     "face_tolerances",
@@ -33,8 +35,38 @@ EXPECTED_MM = 0.3
 """A nominal edge event belongs to a feature when it lies this close to the feature."""
 
 
-Expected = dict[str, list[tuple[int, int, FloatArray]]]
-"""Feature id → its edge events in the predicted scan, as (laser line, side, point)."""
+Events = dict[str, list[tuple[int, int, FloatArray]]]
+"""Feature id → edge events, as (laser line, side, point)."""
+
+
+@dataclass(frozen=True)
+class Expected:
+    """What the predicted scans show on each edge feature's face (:func:`expected_events`)."""
+
+    own: Events
+    """Feature id → its edge events in the predicted scan, one per passing sample."""
+
+    foreign: Events
+    """Feature id → the other events of its face in the predicted scans, on the laser
+    lines of its passing samples: those farther than ``EXPECTED_MM`` plus one ray
+    spacing from every passing sample on the line (another edge of the face, the far
+    boundary of another object's shadow on it).  An observed event nearer to one of
+    these than to the feature's expected event is not taken for it
+    (:func:`match_events`)."""
+
+    def moved(self, ids: set[str], r: FloatArray, t: FloatArray) -> Expected:
+        """The events of the features ``ids`` moved by the rotation ``r`` and the
+        translation ``t`` (the other features' as they are)."""
+
+        def move(events: Events) -> Events:
+            return {
+                fid: [(line, side, r @ point + t) for line, side, point in found]
+                if fid in ids
+                else found
+                for fid, found in events.items()
+            }
+
+        return Expected(move(self.own), move(self.foreign))
 
 
 def face_tolerances(s: Strategy, noise: Noise) -> dict[str, float]:
@@ -97,9 +129,14 @@ def expected_events(
     2026-12-18 such a sample had no event, so no trial used its crossing: on the camera's
     rectangular hole of the calibration study, seed 1's operation 25, the nominal scan
     misread the two crossings of the hole's edge nearest its corner by a step, 0.52 and
-    0.40 mm off the edge, and the trials fitted the edge from 13 of the plan's 15 points.)"""
-    scans = [feature_events(sensor.scan(c.pose), features, tolerances)]
-    out = {}
+    0.40 mm off the edge, and the trials fitted the edge from 13 of the plan's 15 points.)
+
+    The other events of the face in all these scans, on the lines of the feature's
+    passing samples and away from them, are its foreign events (:attr:`Expected.foreign`):
+    the matching passes over an observed event that lies nearer to one of them."""
+    poses = [c.pose, *(c.pose.phased(phase) for phase in EXPECTED_PHASES)]
+    scans = [feature_events(sensor.scan(p), features, tolerances) for p in poses]
+    own, foreign = {}, {}
     for f in features:
         events = scans[0].get(f.id)
         if events is None:
@@ -112,14 +149,28 @@ def expected_events(
         ]
         missing = np.flatnonzero(chosen < 0)
         if len(missing):
-            if len(scans) == 1:
-                scans += [
-                    feature_events(sensor.scan(c.pose.phased(phase)), features, tolerances)
-                    for phase in EXPECTED_PHASES
-                ]
             found += _elsewhere(scans[1:], f, c, missing)
-        out[f.id] = found
-    return out
+        own[f.id] = found
+        foreign[f.id] = [e for scan in scans for e in _foreign(scan[f.id], c, f.id)]
+    return Expected(own, foreign)
+
+
+def _foreign(
+    events: EdgeEvents, c: Candidate, feature_id: str
+) -> list[tuple[int, int, FloatArray]]:
+    """The events on the laser lines of the feature's passing samples that lie farther
+    than ``EXPECTED_MM`` plus one ray spacing from every passing sample on their line
+    (:attr:`Expected.foreign`)."""
+    s = c.passing.get(feature_id)
+    if s is None or not len(s.points) or not len(events.points):
+        return []
+    same = events.line[:, None] == s.line.ravel()[None, :]
+    distance = np.linalg.norm(events.points[:, None, :] - s.points[None, :, :], axis=2)
+    far = np.where(same, distance > EXPECTED_MM + c.pose.ray_spacing_mm, True).all(axis=1)
+    mine = far & same.any(axis=1)
+    return [
+        (int(events.line[i]), int(events.side[i]), events.points[i]) for i in np.flatnonzero(mine)
+    ]
 
 
 def _elsewhere(
@@ -168,17 +219,33 @@ def match_events(
 ) -> dict[str, FloatArray]:
     """For each expected event, the observed event of the same feature and line nearest to
     it (within ``reach_mm``) on the same side of its face: an event where the face ends
-    never matches one where it begins (the other edge of a narrow slot)."""
+    never matches one where it begins (the other edge of a narrow slot).  An observed
+    event nearer to one of the face's foreign events on that line and side
+    (:attr:`Expected.foreign`) than to the expected one is that event, not the feature's,
+    and is passed over: where a trial's scan has no point of the face next to the edge,
+    the nearest event within reach may be the far boundary of another object's shadow
+    (on a generated gear pair's fixed flank, seen under the upper gear, 1.0 to 1.1 mm
+    across the flank; the plan counts such a sample as lost, ``Candidate.detected``)."""
     out = {}
-    for fid, wanted in expected.items():
+    for fid, wanted in expected.own.items():
         events = observed[fid]
+        others = expected.foreign.get(fid, [])
+        kinds = np.array([(ln, sd) for ln, sd, _ in others], dtype=np.intp).reshape(-1, 2)
+        places = np.array([q for _, _, q in others], dtype=np.float64).reshape(-1, 3)
         chosen = []
         for line, side, point in wanted:
             same = np.flatnonzero((events.line == line) & (events.side == side))
-            if len(same):
-                distance = np.linalg.norm(events.points[same] - point, axis=1)
-                best = int(np.argmin(distance))
-                if distance[best] <= reach_mm:
-                    chosen.append(events.points[same[best]])
+            if not len(same):
+                continue
+            distance = np.linalg.norm(events.points[same] - point, axis=1)
+            rivals = places[(kinds[:, 0] == line) & (kinds[:, 1] == side)]
+            if len(rivals):
+                nearest = np.linalg.norm(
+                    events.points[same][:, None, :] - rivals[None, :, :], axis=2
+                ).min(axis=1)
+                distance = np.where(distance <= nearest, distance, np.inf)
+            best = int(np.argmin(distance))
+            if distance[best] <= reach_mm:
+                chosen.append(events.points[same[best]])
         out[fid] = np.array(chosen).reshape(-1, 3)
     return out

@@ -281,13 +281,7 @@ class Trial:
         move = pose_matrix(list(self.state.T @ self.commanded[:3]), [0.0, 0.0, turn])
         features = [f.moved(move) if f.slot == self.manip_slot else f for f in self.s.features]
         mine = {f.id for f in self.s.features if f.slot == self.manip_slot}
-        r, t = move[:3, :3], move[:3, 3]
-        shifted = {
-            fid: [(line, side, r @ point + t) for line, side, point in events]
-            if fid in mine
-            else events
-            for fid, events in expected.items()
-        }
+        shifted = expected.moved(mine, move[:3, :3], move[:3, 3])
         return features, shifted
 
     def observed(self, covariance: FloatArray) -> FloatArray:

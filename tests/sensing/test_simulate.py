@@ -214,6 +214,34 @@ def test_an_upright_edge_gets_no_repeated_median_line() -> None:
         line_residuals(points, np.array([0.0, 0.0, 1.0]))
 
 
+def test_an_event_nearer_another_expected_one_is_not_the_features() -> None:
+    """Cause 41 (docs/calibration.md): on a laser line whose expected flank event is
+    missing from a trial's scan, the nearest event within reach on the same side may be
+    one the predicted scans show elsewhere on that line (the far boundary of another
+    object's shadow on the face, 1.0 to 1.1 mm across a gear's flank).  It is passed
+    over; an event nearer the expected one than to any such is taken."""
+    from apo_kb.sensing.association import Expected, match_events
+    from apo_kb.sensing.events import EdgeEvents
+
+    expected = np.array([-0.243, -0.079, 0.0])
+    rival = np.array([0.425, 1.078, 0.0])
+    expect = Expected({"e1p": [(10, -1, expected)]}, {"e1p": [(10, -1, rival)]})
+
+    def observed(*points: list[float], line: int = 10, side: int = -1) -> dict[str, Any]:
+        n = len(points)
+        return {"e1p": EdgeEvents(np.array(points), np.full(n, line), np.full(n, side))}
+
+    assert len(match_events(observed([0.382, 1.016, 0.0]), expect, 1.403)["e1p"]) == 0
+    got = match_events(observed([0.382, 1.016, 0.0], [-0.2, -0.05, 0.0]), expect, 1.403)
+    assert np.allclose(got["e1p"], [[-0.2, -0.05, 0.0]])
+    # without the rival the shadow's boundary is within reach and taken
+    alone = Expected(expect.own, {})
+    assert len(match_events(observed([0.382, 1.016, 0.0]), alone, 1.403)["e1p"]) == 1
+    # a rival on another line, or on the other side, does not count
+    elsewhere = Expected(expect.own, {"e1p": [(11, -1, rival), (10, 1, rival)]})
+    assert len(match_events(observed([0.382, 1.016, 0.0]), elsewhere, 1.403)["e1p"]) == 1
+
+
 def test_an_edge_with_too_few_points_of_its_own_is_not_found() -> None:
     """Three points matched to a flank, two of them another edge's 0.8 and 1.1 mm off
     (seed 4's operation 64, trial 5).  The repeated-median line of three is the
@@ -359,9 +387,14 @@ def test_the_loop_looks_for_the_moved_object_where_it_was_sent(kb: KnowledgeBase
     for before, after in zip(s.features, features, strict=True):
         moved = before.slot == s.instance.manipulated
         assert np.allclose(after.centre - before.centre, step if moved else 0.0)
-        pairs = zip(expected.get(before.id, []), shifted.get(before.id, []), strict=True)
-        for (_, _, p), (_, _, q) in pairs:
-            assert np.allclose(q - p, step if moved else 0.0)
+        for kind in ("own", "foreign"):
+            pairs = zip(
+                getattr(expected, kind).get(before.id, []),
+                getattr(shifted, kind).get(before.id, []),
+                strict=True,
+            )
+            for (_, _, p), (_, _, q) in pairs:
+                assert np.allclose(q - p, step if moved else 0.0)
     assert any(f.slot == s.instance.manipulated for f in s.features)
 
 
