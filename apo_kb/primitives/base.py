@@ -17,6 +17,7 @@ and its name in ``models/features.py``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 from typing import ClassVar
@@ -117,6 +118,11 @@ class Seen:
 
     directions: FloatArray | None = None
     """Each point's ray's unit direction (rows, one per point; see :attr:`origins`)."""
+
+    turn: float = math.inf
+    """How far the feature's object may have turned about the vertical from where it is
+    expected (rad): an edge's first line turns no more than this from the edge's
+    expected direction (:func:`~apo_kb.primitives.fits.line_residuals`)."""
 
 
 class Primitive:

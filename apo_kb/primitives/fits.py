@@ -174,7 +174,9 @@ def fit_line(points: FloatArray, floor: float = 0.0) -> LineFit:
     )
 
 
-def line_residuals(points: FloatArray, direction: FloatArray) -> FloatArray:
+def line_residuals(
+    points: FloatArray, direction: FloatArray, max_turn: float = math.inf
+) -> FloatArray:
     """Each 2-D point's distance from Siegel's repeated-median line through them, in the
     frame of ``direction`` (the edge's expected direction): the slope across it is the
     median over the points of each one's median slope to the others, the offset the median
@@ -183,10 +185,21 @@ def line_residuals(points: FloatArray, direction: FloatArray) -> FloatArray:
     another edge far off its end turns the fitted line towards it, and every point then
     lies near it).
 
+    The line turns no more than ``max_turn`` (rad) from ``direction``: the edge's object
+    turns no more than that.  A few points give the slope no majority: of three, two of
+    the edge's and one of another's 1 mm across, each point's median slope is the mean
+    of its two, and the line passed within 0.14 mm of the third (cause 42 in
+    docs/calibration.md).
+
     Example:
         >>> pts = np.array([[0.0, 0.0], [1, 0.01], [2, -0.01], [3, 0.0], [3.2, 1.5]])
         >>> line_residuals(pts, np.array([1.0, 0.0])).round(3).tolist()
         [0.0, 0.005, 0.02, 0.015, 1.484]
+        >>> three = np.array([[0.257, -0.001], [0.19, 0.023], [0.456, 0.999]])
+        >>> line_residuals(three, np.array([1.0, 0.0])).round(3).tolist()
+        [0.071, 0.0, 0.14]
+        >>> line_residuals(three, np.array([1.0, 0.0]), max_turn=0.05).round(3).tolist()
+        [0.027, 0.0, 0.961]
 
     Raises:
         FittingError: ``direction`` has no horizontal part (an upright edge, which a line
@@ -210,6 +223,9 @@ def line_residuals(points: FloatArray, direction: FloatArray) -> FloatArray:
         slope = float(np.median(middle.mean(axis=1)))
     else:
         slope = 0.0
+    if max_turn < math.pi / 2:
+        steepest = math.tan(max(max_turn, 0.0))
+        slope = min(max(slope, -steepest), steepest)
     offset = float(np.median(v - slope * u))
     return np.asarray(np.abs(v - slope * u - offset) / math.hypot(1.0, slope))
 

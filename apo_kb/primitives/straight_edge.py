@@ -168,12 +168,14 @@ class StraightEdge(Edge):
         found): its offset along each measured direction and, where rows ask for it, its
         angle.  Until 2026-12-25 the points were chosen by their distance from a first
         least-squares line through all of them, which a point of another edge beyond a
-        short edge's end turns towards itself (cause 40 in docs/calibration.md)."""
+        short edge's end turns towards itself (cause 40 in docs/calibration.md).  Until
+        2026-12-25 that line could turn any way: on a short edge its slope was the
+        few points' (cause 42)."""
         assert f.direction is not None
         c = f.centre
         edges = seen.edges
         chosen = enough_for(f, edges[self.edge_distance(f, edges) <= seen.window], "line")
-        near = line_residuals(chosen, f.direction) <= seen.edge_outlier_mm
+        near = line_residuals(chosen, f.direction, seen.turn) <= seen.edge_outlier_mm
         line = fit_line(enough_for(f, chosen[near], "line"), seen.floor)
         d = line.direction if line.direction @ f.direction[:2] >= 0 else -line.direction
         at = np.array([*line.point, c[2]])  # the fit's centroid: offset and angle independent

@@ -29,6 +29,7 @@ from apo_kb.sensing.bodies import ScanLine, SimulatedSensor, scan_rays
 from apo_kb.sensor_geometry.features import (
     PlannedFeature,
     displacement_reach,
+    object_errors,
     patch_margin,
     search_window,
 )
@@ -152,6 +153,11 @@ class Trial:
         # and the sensor's may move them
         own = feature_reaches(s.features, self.manip_slot, u, self.rotation, s.lever_mm)
         self.margins = {k: patch_margin(v, noise) for k, v in own.items()}
+        # how far each object may have turned: three deviations of its rotation's error
+        self.turns = {
+            f.id: 3 * object_errors(f.slot == self.manip_slot, u, self.rotation, s.lever_mm)[2]
+            for f in s.features
+        }
         self.outlier_mm = face_outlier_mm(noise)
         self.face_tolerances = face_tolerances
         # where the rays fall along the slit, as a fraction of their spacing: the sensor's
@@ -216,6 +222,7 @@ class Trial:
                         kind_of(f).floor(sensed, p.ray_spacing_mm),
                         origins,
                         directions,
+                        self.turns[f.id],
                     ),
                     self.state,
                     self.rotation,

@@ -182,7 +182,7 @@ def test_line_residuals_follow_siegels_repeated_median() -> None:
     along the edge."""
     from apo_kb.primitives.fits import line_residuals
 
-    def written_out(points: Any, direction: Any) -> Any:
+    def written_out(points: Any, direction: Any, max_turn: float = np.inf) -> Any:
         d = direction[:2] / np.linalg.norm(direction[:2])
         u, v = points[:, :2] @ d, points[:, :2] @ np.array([-d[1], d[0]])
         medians = []
@@ -191,6 +191,8 @@ def test_line_residuals_follow_siegels_repeated_median() -> None:
             if slopes:
                 medians.append(np.median(slopes))
         slope = np.median(medians) if medians else 0.0
+        if np.isfinite(max_turn):
+            slope = np.clip(slope, -np.tan(max_turn), np.tan(max_turn))
         return np.abs(v - slope * u - np.median(v - slope * u)) / np.hypot(1.0, slope)
 
     rng = np.random.default_rng(7)
@@ -202,6 +204,9 @@ def test_line_residuals_follow_siegels_repeated_median() -> None:
             points[: n // 2, 0] = points[0, 0]
             direction = np.array([1.0, 0.0, 0.0])
         assert np.allclose(line_residuals(points, direction), written_out(points, direction))
+        turn = float(rng.uniform(0.0, 0.5))  # a line turned at most this far
+        bounded = line_residuals(points, direction, turn)
+        assert np.allclose(bounded, written_out(points, direction, turn))
 
 
 def test_an_upright_edge_gets_no_repeated_median_line() -> None:
@@ -212,6 +217,31 @@ def test_an_upright_edge_gets_no_repeated_median_line() -> None:
     points = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.01, 0.0, 2.0]])
     with pytest.raises(FittingError, match="upright"):
         line_residuals(points, np.array([0.0, 0.0, 1.0]))
+
+
+def test_a_short_edges_first_line_turns_no_further_than_its_object() -> None:
+    """Cause 42 (docs/calibration.md): three points matched to a gear's 0.8 mm flank, the
+    third the far boundary of the upper gear's shadow 1.0 mm across (seed 4's operation
+    64 with the template's scan pitch at ``m / 2``, trial 79, as measured).  Of three
+    points each one's median slope is the mean of its two, so the repeated-median line
+    turned towards the third and passed within 0.14 mm of it: the three were fitted and
+    the offset came out 0.33 mm off the two's.  The fixed gear turns by 1° (one
+    deviation), so the line may turn 3° from the flank's direction: the third lies
+    0.96 mm off that line, two points are left, and the flank is not found, as the plan
+    counts a flank with too few points of its own."""
+    from apo_kb.primitives import kind_of
+    from apo_kb.primitives.base import Seen
+    from apo_kb.primitives.fits import FittingError
+
+    edge = _edge_along_x("gear", 0.815, True)
+    points = np.array([[0.257, -0.001, 0.0], [0.19, 0.023, 0.0], [0.456, 0.999, 0.0]])
+    q, none = np.zeros((0, 3)), np.zeros((0, 3))
+    free = Seen(points, none, 1.403, 0.0, 0.3, 0.402)
+    _, values, _ = kind_of(edge).measure(edge, free, q, True)
+    assert float(values[0]) - 0.011 > 0.3  # the two's offset is 0.011
+    bounded = Seen(points, none, 1.403, 0.0, 0.3, 0.402, turn=3 * np.radians(1.0))
+    with pytest.raises(FittingError, match="at least 3 points, got 2"):
+        kind_of(edge).measure(edge, bounded, q, True)
 
 
 def test_an_event_nearer_another_expected_one_is_not_the_features() -> None:
