@@ -273,8 +273,7 @@ def _local_checks(
         failures += ["incidence too steep once its object turns"] * int((ok & tilted).sum())
         steep |= tilted
     if not len(s.points):
-        why = kind.unmeasurable(feature, window, margin)
-        failures.append(why or "no laser line of the scan crosses it")
+        failures.append(kind.uncrossed(feature, p, window, margin))
     check = _Check(c, feature, s, ok & ~steep, failures)
     check.depth_mm, check.but_depth = depth - p.standoff_mm, before_area & ~steep
     return check

@@ -73,6 +73,27 @@ class PlanarFace(Surface):
             "three deviations each), so none can be told from a neighbouring surface's"
         )
 
+    def uncrossed(self, f: PlannedFeature, p: Pose, window: float, margin: float) -> str:
+        """Too narrow for its margin (:meth:`unmeasurable`), or no laser plane meets its
+        patch: the patch lies between two of the scan's planes (narrower than their
+        spacing) or beyond the last; the message gives the patch's side and by how much
+        the planes miss it (along their normal)."""
+        if why := self.unmeasurable(f, window, margin):
+            return why
+        frame = ScanFrame.of(f, p)
+        side = face_patch(f.size, window, margin)
+        slope = frame.across @ frame.plane  # the planes' normal, within the face
+        reach = side / 2 * float(np.abs(slope).sum())  # the patch's half-extent along it
+        patch = f"its patch (the {side:.3g} mm square about its centre that the fit takes)"
+        if not len(frame.offset):
+            return f"the scan has no line to cross {patch}"
+        low, high = float(frame.offset.min()), float(frame.offset.max())
+        if low > reach or high < -reach:
+            miss = min(abs(low), abs(high)) - reach
+            return f"{patch} lies beyond the scan's last line, {miss:.3g} mm from it"
+        apart = float(np.linalg.norm(p.scan[1] - p.scan[0])) if len(p.scan) > 1 else 0.0
+        return f"{patch} lies between two of the scan's lines, {apart:.3g} mm apart"
+
     def enough(
         self,
         f: PlannedFeature,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from apo_kb.kb import read_catalog
@@ -54,8 +55,6 @@ def test_a_pitch_that_is_no_length_is_a_diagnostic(tmp_path: Path) -> None:
 
 
 def _face(size: float) -> PlannedFeature:
-    import numpy as np
-
     return PlannedFeature(
         "f2",
         "shaft",
@@ -79,3 +78,35 @@ def test_a_face_no_wider_than_twice_its_margin_says_so() -> None:
     assert "no wider than twice the margin" in why and "(1.1 mm)" in why
     wide = _face(2.0)
     assert kind_of(wide).unmeasurable(wide, 1.3, 0.6) == ""
+
+
+def test_a_face_no_line_crosses_says_where_its_patch_lies() -> None:
+    """The bundled pin's top face, at the azimuths where the template's scan gives it no
+    point: no laser plane meets its patch, which lies beyond the scan's last plane by the
+    distance the message gives (checked here on a grid of the patch's points against
+    every plane).  A 1 mm face with two planes set about it, 0.05 mm clear of its patch
+    on either side, is said to lie between them."""
+    from dataclasses import replace
+
+    from apo_kb.primitives import ScanFrame
+
+    s = plan(read_catalog(CATALOG), "pin_into_groove_s6")
+    rejected = [c for c in s.candidates if "lies beyond the scan's last line" in c.rejected]
+    assert rejected  # the template's scan stops short of the pin's top at some azimuths
+    c = rejected[0]
+    face = next(f for f in s.features if f.id == "f2")
+    frame = ScanFrame.of(face, c.pose)
+    side = float(c.rejected.split("(the ")[1].split(" mm")[0])
+    miss = float(c.rejected.split("last line, ")[1].split(" mm")[0])
+    grid = np.linspace(-side / 2, side / 2, 41)
+    square = [a * frame.across[0] + b * frame.across[1] for a in grid for b in grid]
+    points = face.centre + np.array(square)
+    distance = (points[:, None, :] - c.pose.scan[None, :, :]) @ frame.plane  # point, plane
+    assert not ((distance.min(axis=0) < 0) & (distance.max(axis=0) > 0)).any()  # none crossed
+    assert np.abs(distance).min() == pytest.approx(miss, rel=0.01, abs=0.002)
+    small = _face(1.0)
+    frame = ScanFrame.of(small, c.pose)
+    reach = 0.5 * float(np.abs(frame.across @ frame.plane).sum())  # the patch along the normal
+    scan = np.array([k * (reach + 0.05) * frame.plane for k in (-1.0, 1.0)])
+    why = kind_of(small).uncrossed(small, replace(c.pose, scan=scan, rays_from=scan), 0.0, 0.0)
+    assert f"lies between two of the scan's lines, {2 * (reach + 0.05):.3g} mm apart" in why
