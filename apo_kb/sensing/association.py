@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -67,6 +68,17 @@ class Expected:
             }
 
         return Expected(move(self.own), move(self.foreign))
+
+    @cached_property
+    def rivals(self) -> dict[str, dict[tuple[int, int], FloatArray]]:
+        """:attr:`foreign` by feature, then by (laser line, side): the events' points."""
+        out: dict[str, dict[tuple[int, int], FloatArray]] = {}
+        for fid, found in self.foreign.items():
+            groups: dict[tuple[int, int], list[FloatArray]] = {}
+            for line, side, point in found:
+                groups.setdefault((line, side), []).append(point)
+            out[fid] = {key: np.array(points) for key, points in groups.items()}
+        return out
 
 
 def face_tolerances(s: Strategy, noise: Noise) -> dict[str, float]:
@@ -229,17 +241,15 @@ def match_events(
     out = {}
     for fid, wanted in expected.own.items():
         events = observed[fid]
-        others = expected.foreign.get(fid, [])
-        kinds = np.array([(ln, sd) for ln, sd, _ in others], dtype=np.intp).reshape(-1, 2)
-        places = np.array([q for _, _, q in others], dtype=np.float64).reshape(-1, 3)
+        others = expected.rivals.get(fid, {})
         chosen = []
         for line, side, point in wanted:
             same = np.flatnonzero((events.line == line) & (events.side == side))
             if not len(same):
                 continue
             distance = np.linalg.norm(events.points[same] - point, axis=1)
-            rivals = places[(kinds[:, 0] == line) & (kinds[:, 1] == side)]
-            if len(rivals):
+            rivals = others.get((line, side))
+            if rivals is not None:
                 nearest = np.linalg.norm(
                     events.points[same][:, None, :] - rivals[None, :, :], axis=2
                 ).min(axis=1)
