@@ -82,6 +82,8 @@ class PlanarFace(Surface):
             return why
         frame = ScanFrame.of(f, p)
         side = face_patch(f.size, window, margin)
+        if _segments(frame, side) is None:
+            return "the scan's laser planes run along the face, not across it"
         slope = frame.across @ frame.plane  # the planes' normal, within the face
         reach = side / 2 * float(np.abs(slope).sum())  # the patch's half-extent along it
         patch = f"its patch (the {side:.3g} mm square about its centre that the fit takes)"

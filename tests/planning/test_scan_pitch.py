@@ -85,7 +85,8 @@ def test_a_face_no_line_crosses_says_where_its_patch_lies() -> None:
     point: no laser plane meets its patch, which lies beyond the scan's last plane by the
     distance the message gives (checked here on a grid of the patch's points against
     every plane).  A 1 mm face with two planes set about it, 0.05 mm clear of its patch
-    on either side, is said to lie between them."""
+    on either side, is said to lie between them; one parallel to the planes, to have
+    them run along it."""
     from dataclasses import replace
 
     from apo_kb.primitives import ScanFrame
@@ -110,3 +111,7 @@ def test_a_face_no_line_crosses_says_where_its_patch_lies() -> None:
     scan = np.array([k * (reach + 0.05) * frame.plane for k in (-1.0, 1.0)])
     why = kind_of(small).uncrossed(small, replace(c.pose, scan=scan, rays_from=scan), 0.0, 0.0)
     assert f"lies between two of the scan's lines, {2 * (reach + 0.05):.3g} mm apart" in why
+    # a face parallel to the laser planes: no plane runs across it
+    edge_on = replace(small, normal=frame.plane, directions=frame.plane[None, :])
+    why = kind_of(edge_on).uncrossed(edge_on, c.pose, 0.0, 0.0)
+    assert why == "the scan's laser planes run along the face, not across it"
