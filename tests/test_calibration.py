@@ -463,9 +463,9 @@ def test_a_face_too_small_for_its_margin_gives_no_points() -> None:
     as far from its boundary as its object's errors and the sensor's may move them; this
     face has no room left (nor, from most poses, the 2.3 mm housing face beside the
     groove, whose object is off by 0.2 mm), so no pose can measure it.  Where the pin's face
-    is the reason, the plan says that it is too narrow for its margin (before 2026-12-25:
-    "no laser line of the scan crosses it", as for the housing's face, whose small patch
-    the scan's lines miss)."""
+    is the reason, the plan says that it is too narrow for its margin; for the housing's
+    face, that its small patch (0.488 mm) lies beyond the scan's last line (before
+    2026-12-25 both said "no laser line of the scan crosses it")."""
     from apo_kb.primitives import samples
     from apo_kb.sensor_geometry.features import face_patch, patch_margin
 
@@ -477,7 +477,10 @@ def test_a_face_too_small_for_its_margin_gives_no_points() -> None:
         "feature f2: 0 of its points pass (needs 3); the face (0.769 mm) is no wider than "
         "twice the margin its points keep from its boundary"
     )
-    missed = "feature f1: 0 of its points pass (needs 3); no laser line of the scan crosses it"
+    missed = (
+        "feature f1: 0 of its points pass (needs 3); its patch (the 0.488 mm square about its "
+        "centre that the fit takes) lies beyond the scan's last line"
+    )
     assert rejected and all(c.rejected.startswith((narrow, missed)) for c in rejected)
     assert any(c.rejected.startswith(narrow) for c in rejected)
     pin = next(f for f in strategy.features if f.id == "f2")
