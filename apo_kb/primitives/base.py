@@ -162,15 +162,10 @@ class Primitive:
         as :func:`apo_kb.primitives.samples` takes them)."""
         raise NotImplementedError
 
-    def unmeasurable(self, f: PlannedFeature, window: float, margin: float) -> str:
-        """Why no scan, from any pose, can give ``f`` a point that is surely its own
-        (``window`` and ``margin`` as :meth:`samples` takes them; "": a scan can)."""
-        return ""
-
     def uncrossed(self, f: PlannedFeature, p: Pose, window: float, margin: float) -> str:
         """Why the scan at ``p`` gives ``f`` no sample at all (:meth:`samples` gave none;
         ``window`` and ``margin`` as it takes them)."""
-        return self.unmeasurable(f, window, margin) or "no laser line of the scan crosses it"
+        return "no laser line of the scan crosses it"
 
     def reach(self, f: PlannedFeature, errors: Errors) -> float:
         """How far its object's ``errors`` may move the feature where its points are taken:

@@ -63,8 +63,10 @@ class PlanarFace(Surface):
         return _patch_samples(frame, p, face_patch(frame.feature.size, window, margin))
 
     def unmeasurable(self, f: PlannedFeature, window: float, margin: float) -> str:
-        """The face is no wider than twice its margin (:func:`face_patch`), so that none
-        of its points can be told from a neighbouring surface's."""
+        """Why no scan, from any pose, can give the face a point that is surely its own
+        (``window`` and ``margin`` as :meth:`samples` takes them; "": a scan can): it is
+        no wider than twice its margin (:func:`face_patch`), so that none of its points
+        can be told from a neighbouring surface's."""
         if face_patch(f.size, window, margin) > 0.0:
             return ""
         return (
@@ -93,7 +95,10 @@ class PlanarFace(Surface):
         if low > reach or high < -reach:
             miss = min(abs(low), abs(high)) - reach
             return f"{patch} lies beyond the scan's last line, {miss:.3g} mm from it"
-        apart = float(np.linalg.norm(p.scan[1] - p.scan[0])) if len(p.scan) > 1 else 0.0
+        # the planes on either side of it (their spacing along their normal: the scan
+        # steps along the insertion direction, which the normal need not be)
+        above, below = frame.offset[frame.offset > reach], frame.offset[frame.offset < -reach]
+        apart = float(above.min() - below.max())
         return f"{patch} lies between two of the scan's lines, {apart:.3g} mm apart"
 
     def enough(

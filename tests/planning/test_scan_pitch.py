@@ -85,7 +85,9 @@ def test_a_face_no_line_crosses_says_where_its_patch_lies() -> None:
     point: no laser plane meets its patch, which lies beyond the scan's last plane by the
     distance the message gives (checked here on a grid of the patch's points against
     every plane).  A 1 mm face with two planes set about it, 0.05 mm clear of its patch
-    on either side, is said to lie between them; one parallel to the planes, to have
+    on either side (their points on the scan 0.6 mm apart along the planes too, as the
+    scan steps along the insertion direction, not the planes' normal), is said to lie
+    between them, as far apart as the planes are; one parallel to the planes, to have
     them run along it."""
     from dataclasses import replace
 
@@ -108,7 +110,9 @@ def test_a_face_no_line_crosses_says_where_its_patch_lies() -> None:
     small = _face(1.0)
     frame = ScanFrame.of(small, c.pose)
     reach = 0.5 * float(np.abs(frame.across @ frame.plane).sum())  # the patch along the normal
-    scan = np.array([k * (reach + 0.05) * frame.plane for k in (-1.0, 1.0)])
+    aside = np.cross(frame.plane, [0.0, 0.0, 1.0])  # the rows also step along the planes
+    aside = 0.3 * aside / np.linalg.norm(aside)
+    scan = np.array([k * ((reach + 0.05) * frame.plane + aside) for k in (-1.0, 1.0)])
     why = kind_of(small).uncrossed(small, replace(c.pose, scan=scan, rays_from=scan), 0.0, 0.0)
     assert f"lies between two of the scan's lines, {2 * (reach + 0.05):.3g} mm apart" in why
     # a face parallel to the laser planes: no plane runs across it
