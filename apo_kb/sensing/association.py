@@ -18,6 +18,7 @@ from apo_kb.primitives import kind_of
 from apo_kb.sensing.bodies import ScanLine, SimulatedSensor
 from apo_kb.sensing.events import EdgeEvents, face_events
 from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature
+from apo_kb.sensor_geometry.samples import Samples
 
 __all__ = [
     "EXPECTED_MM",
@@ -176,9 +177,8 @@ def _foreign(
     s = c.passing.get(feature_id)
     if s is None or not len(s.points) or not len(events.points):
         return []
-    same = events.line[:, None] == s.line.ravel()[None, :]
-    distance = np.linalg.norm(events.points[:, None, :] - s.points[None, :, :], axis=2)
-    far = np.where(same, distance > EXPECTED_MM + c.pose.ray_spacing_mm, True).all(axis=1)
+    same, distance = _to_samples(events, s)
+    far = np.where(same, distance > _beside_mm(c), True).all(axis=1)
     mine = far & same.any(axis=1)
     return [
         (int(events.line[i]), int(events.side[i]), events.points[i]) for i in np.flatnonzero(mine)
@@ -217,13 +217,25 @@ def _nearest_events(
         return np.zeros(0, np.intp), np.zeros(0)
     if not len(events.points):
         return np.full(len(s.points), -1, np.intp), np.full(len(s.points), np.inf)
-    same = (events.line[:, None] == s.line.ravel()[None, :]) & near[:, None]
-    distance = np.linalg.norm(events.points[:, None, :] - s.points[None, :, :], axis=2)
-    distance = np.where(same, distance, np.inf)
+    same, distance = _to_samples(events, s)
+    distance = np.where(same & near[:, None], distance, np.inf)
     nearest = np.argmin(distance, axis=0)
     gap = distance[nearest, np.arange(len(s.points))]
-    within = gap <= EXPECTED_MM + c.pose.ray_spacing_mm
+    within = gap <= _beside_mm(c)
     return np.where(within, nearest, -1).astype(np.intp), np.where(within, gap, np.inf)
+
+
+def _to_samples(events: EdgeEvents, s: Samples) -> tuple[NDArray[np.bool_], FloatArray]:
+    """Per event and passing sample (event rows, sample columns): whether they lie on the
+    same laser line, and how far apart they are."""
+    same = events.line[:, None] == s.line.ravel()[None, :]
+    return same, np.linalg.norm(events.points[:, None, :] - s.points[None, :, :], axis=2)
+
+
+def _beside_mm(c: Candidate) -> float:
+    """How far from a passing sample an event of its line may lie and still be the
+    sample's crossing: ``EXPECTED_MM`` plus one ray spacing (a misread by a step)."""
+    return EXPECTED_MM + c.pose.ray_spacing_mm
 
 
 def match_events(
