@@ -1093,3 +1093,43 @@ def test_the_median_level_rule_that_leaves_out_a_faces_own_point_is_predicted() 
     four = float(c.passing["f2"].ray_phases @ (counts == f.min_points))
     lost = four * (1 - kept_enough(f.min_points, f.min_points, ratio))
     assert 1 - c.probability == pytest.approx(lost, rel=0.05)
+
+
+def test_a_blade_on_the_turned_slots_centreline_is_inside_the_clearance() -> None:
+    """Cause 43, in the simulated insertion (seed 4, operation 9: a 4.9 mm bolt off by
+    0.43 mm, turned by 5°): the slot's walls were fitted as the plan says against the
+    slot as it lies, yet the trial counted the estimate 0.052 mm off where the plan said
+    0.035.  The test took the slot's offset along the nominal axes, and the bolt had moved
+    along its slot as well as turned: the centreline then crosses the blade's place
+    ``t_x tan r`` from where the bolt's origin went.  A blade put on the centreline, and
+    turned with it, now fits; by the old test it was that far outside."""
+    from apo_kb.sensing.association import face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import Trial, rigid_bodies
+
+    kb, operation = bench.build(bench.spec(4, 9))
+    s = plan(kb, operation)
+    assert s.geometry is not None and s.instance.need.observe_rotation
+    assert np.allclose(s.instance.need.observe_translation, [[0.0, 1.0, 0.0]])
+    slot = next(f for f in s.features if f.id == "e1p")
+    assert np.allclose(slot.direction, [1.0, 0.0, 0.0])  # the slot runs along x
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    trial = Trial(s, sim, np.random.default_rng(0), face_tolerances(s, middle_noise(s, sensor)))
+    along, across, turn = 0.5, 0.08, math.radians(6.0)
+    trial.t_env = np.array([along, across, 0.0])
+    trial.r_env = turn
+    # the centreline (through the bolt's axis, along x) after the move: R (u, 0) + t;
+    # where it passes x = 0 and its direction there
+    u = -along / math.cos(turn)
+    crossing = u * math.sin(turn) + across
+    trial.t_manip = np.array([0.0, crossing, 0.0])
+    trial.r_manip = turn
+    clearance = s.instance.entry.clearance_mm
+    assert trial.true_error() == pytest.approx([0.0, 0.0], abs=1e-12)
+    assert trial.within(trial.true_error())
+    assert abs(across - crossing) > clearance  # the old test's error: t_x tan r
+    # off the centreline by half the clearance, across the turned slot
+    normal = np.array([-math.sin(turn), math.cos(turn), 0.0])
+    trial.t_manip = np.array([0.0, crossing, 0.0]) + 0.5 * clearance * normal
+    assert trial.true_error()[0] == pytest.approx(-0.5 * clearance)

@@ -177,8 +177,21 @@ class Trial:
         }
 
     def true_error(self) -> FloatArray:
-        """Relative error in the observed DOFs (environment minus manipulated), then rotation."""
-        t = self.q @ (self.t_env - self.t_manip)
+        """Relative error in the observed DOFs (environment minus manipulated), then rotation.
+
+        The translation is the manipulated object's offset from the environment object
+        in the environment object's own, turned axes, ``Rᵀ(t_env − t_manip)``: the
+        clearance lies across the hole or the slot as it now is.  Until 2026-12-25 it was
+        taken along the nominal axes, ``t_env − t_manip``.  Where a direction is not
+        observed (along a screwdriver's slot), that is wrong by the turn times the
+        displacement along it: the slot's centreline, moved along itself by ``t_x`` and
+        turned by ``r``, crosses the blade's place ``r t_x`` from where the slot's origin
+        went.  The measurement finds the centreline where it crosses, and the old test
+        counted that as the estimate's error (cause 43 in docs/calibration.md)."""
+        turn = self.r_env
+        c, s = math.cos(turn), math.sin(turn)
+        back = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])  # Rᵀ about the vertical
+        t = self.q @ (back @ (self.t_env - self.t_manip))
         return np.array([*t, self.r_env - self.r_manip]) if self.rotation else t
 
     def within(self, error: FloatArray) -> bool:
