@@ -1133,3 +1133,68 @@ def test_a_blade_on_the_turned_slots_centreline_is_inside_the_clearance() -> Non
     normal = np.array([-math.sin(turn), math.cos(turn), 0.0])
     trial.t_manip = np.array([0.0, crossing, 0.0]) + 0.5 * clearance * normal
     assert trial.true_error()[0] == pytest.approx(-0.5 * clearance)
+
+
+def test_two_edges_in_one_scan_share_its_rays_grid(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Cause 44, in the prediction (seed 4, operation 9, the same bolt): the slot's two
+    walls are crossed by the same laser lines, whose rays the scan places at one phase, so
+    their fits' offsets err together.  In 400 simulated scans at each azimuth, against the
+    slot as it lies (not the linear rows, cause 43), the offsets' errors correlate by
+    −0.26 at −5° and +0.33 at −30°; the plan took the walls as independent (0) and so
+    predicted the two alike (0.237 and 0.231, observed 0.325 and 0.165 in 200 trials after
+    cause 43).  The plan's grid now gives −0.21 and +0.27, and 0.274 and 0.203."""
+    from apo_kb.planning import evaluation
+    from apo_kb.planning.strategy import context
+    from apo_kb.primitives.fits import FittingError
+    from apo_kb.primitives.straight_edge import StraightEdge
+    from apo_kb.sensing.association import expected_events, face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import Trial, rigid_bodies
+
+    kb, operation = bench.build(bench.spec(4, 9))
+    s = plan(kb, operation)
+    assert s.geometry is not None
+    sensor = kb.sensors[s.instance.sensor].value
+    ctx = context(s, sensor)
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, middle_noise(s, sensor))
+    walls = [f for f in s.features if f.kind == "straight_edge"]
+    assert [f.id for f in walls] == ["e1p", "e2p"]
+    assert all(np.allclose(f.direction, [1.0, 0.0, 0.0]) for f in walls)
+    feasible = {c.pose.theta_deg: c for c in s.candidates if c.feasible}
+    assert feasible[-5.0].probability > feasible[-30.0].probability + 0.05
+    measure = StraightEdge.measure
+    now: dict[str, Any] = {}
+
+    def spy(self: Any, f: Any, seen: Any, q: Any, rotation: bool) -> Any:
+        out = measure(self, f, seen, q, rotation)
+        rows, values, _ = out
+        x = float(rows[0][-1])  # the fit's centroid along the wall: its row's lever
+        turn, t = now["trial"].r_env, now["trial"].t_env
+        # the wall as it lies, R (u, y0) + t, where it passes the centroid's x
+        u = (x - t[0] + f.centre[1] * math.sin(turn)) / math.cos(turn)
+        lies = u * math.sin(turn) + f.centre[1] * math.cos(turn) + t[1]
+        now[f.id] = float(values[0]) - (lies - f.centre[1])
+        return out
+
+    monkeypatch.setattr(StraightEdge, "measure", spy)
+    for theta, sign in ((-5.0, -1.0), (-30.0, 1.0)):
+        c = feasible[theta]
+        fits = [evaluation._fitted(f, c, ctx) for f in walls]
+        grid = evaluation.grid_covariance([evaluation.edge_grid(f, c, ctx) for f in walls])
+        n = len(c.passing["e1p"].points)
+        cross = fits[0].sensitivity[0] @ grid[:n, n:] @ fits[1].sensitivity[0]
+        planned = cross / math.sqrt(fits[0].covariance[0, 0] * fits[1].covariance[0, 0])
+        expected = expected_events(sim, c, s.features, tolerances)
+        errors: dict[str, list[float]] = {"e1p": [], "e2p": []}
+        for k in range(400):
+            now["trial"] = Trial(s, sim, np.random.default_rng([4, 9, k]), tolerances)
+            try:
+                now["trial"].observe(c, expected)
+            except FittingError:
+                continue
+            for fid, found in errors.items():
+                found.append(now[fid])
+        simulated = float(np.corrcoef(errors["e1p"], errors["e2p"])[0, 1])
+        assert sign * simulated > 0.2  # where independent fits would give 0
+        assert planned == pytest.approx(simulated, abs=0.1)

@@ -215,14 +215,12 @@ def sample_rows(
     every displacement and the rotation about the vertical, where a fit's parameters
     are told apart: :func:`~apo_kb.primitives.rows.direction_rows` with ``q = I``), their
     errors' variances (a vector) or, for an edge, covariance (a matrix: its points share
-    the rays' grid, :func:`ray_grid_covariance`), their errors' means, and the measured
+    the rays' grid, :func:`grid_covariance`), their errors' means, and the measured
     points each stands for."""
     s = c.passing.get(f.id)
     if s is None or not len(s.points):
         return np.zeros((0, 4)), np.zeros(0), np.zeros(0), np.zeros(0)
-    p = c.pose
-    rays = s.points - s.origins
-    var = point_variances(s, p, ctx.sensor) / s.weight
+    var = point_variances(s, c.pose, ctx.sensor) / s.weight
     rows = direction_rows(s.measures, s.points, np.eye(3), True)
     if not kind_of(f).is_edge:
         extra = c.phase_errors.get(f.id)
@@ -236,9 +234,48 @@ def sample_rows(
     # plane: half the point's error, where the edge falls between the rays (on a grid the
     # scan's points share), and one step on where the next ray's point is taken for the
     # face's (a misread)
-    step = np.einsum("ij,ij->i", ray_step(s.points, s.origins, s.normals, p), s.measures)
     misread = c.misread.get(f.id, np.zeros((len(s.points), MISREAD_COLUMNS)))
     chance, shift, sunk, spread = misread[:, :4].T
+    grid = grid_covariance([edge_grid(f, c, ctx)])
+    return rows, np.diag(var / 4 + spread) + grid, chance * shift + sunk, s.weight
+
+
+@dataclass(frozen=True)
+class EdgeGrid:
+    """Where one edge feature's points fall on the scan's grid of rays: what
+    :func:`ray_grid_covariance` takes of them (:func:`edge_grid`)."""
+
+    pose: Pose
+    """The candidate's pose (its slit, view and ray spacing)."""
+
+    slot: str
+    """The feature's slot: points of one slot move with the same displacement."""
+
+    rays: FloatArray
+    """Per passing sample, from its laser line's origin to the crossing."""
+
+    steps: FloatArray
+    """Per sample, the rays' step along its measured direction."""
+
+    profile: FloatArray
+    """Per sample, the error its misreads add at each fraction of the step
+    (:attr:`~apo_kb.planning.candidates.Candidate.misread`, oriented along the fan)."""
+
+    moves: FloatArray
+    """Per sample (rows), the steps its point moves along the fan per unit of its
+    object's displacement in x, y, z and the rotation about the vertical."""
+
+    spread: FloatArray
+    """The variances of that displacement (x, y, z, rotation)."""
+
+
+def edge_grid(f: PlannedFeature, c: Candidate, ctx: Context) -> EdgeGrid:
+    """Edge feature ``f``'s passing samples at ``c`` on the scan's grid of rays."""
+    s = c.passing[f.id]
+    p = c.pose
+    step = np.einsum("ij,ij->i", ray_step(s.points, s.origins, s.normals, p), s.measures)
+    misread = c.misread.get(f.id, np.zeros((len(s.points), MISREAD_COLUMNS)))
+    shift = misread[:, 1]
     # the profile over where the first ray beyond falls past the edge, along the fan: the
     # other way round where the edge's beyond lies against the fan
     along_fan = misread[:, 4:]
@@ -248,11 +285,38 @@ def sample_rows(
     xy, z, turn = object_errors(
         f.slot == ctx.manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm
     )
+    rows = direction_rows(s.measures, s.points, np.eye(3), True)
     moves = rows / np.where(np.abs(step) > TOL.length, step, TOL.length)[:, None]
-    phases = moves @ np.diag([xy**2, xy**2, z**2, turn**2]) @ moves.T
+    return EdgeGrid(
+        p, f.slot, s.points - s.origins, step, profile, moves, np.array([xy, xy, z, turn]) ** 2
+    )
+
+
+def grid_covariance(grids: list[EdgeGrid]) -> FloatArray:
+    """The covariance of the edge points' errors from where they fall between the rays
+    (:func:`ray_grid_covariance`), over the samples of ``grids`` in order: the scan
+    places one grid for all its lines, so the points of different edges share it too.
+    The points of one slot's edges move with one displacement, of different slots'
+    independently."""
+    p = grids[0].pose
+    sizes = [len(g.rays) for g in grids]
+    phases = np.zeros((sum(sizes), sum(sizes)))
+    start = np.cumsum([0, *sizes])
+    for i, a in enumerate(grids):
+        for j, b in enumerate(grids):
+            if a.slot == b.slot:
+                block = a.moves @ np.diag(a.spread) @ b.moves.T
+                phases[start[i] : start[i + 1], start[j] : start[j + 1]] = block
     spacing = p.ray_spacing_mm / p.standoff_mm
-    grid = ray_grid_covariance(rays, step, p.slit, p.view, spacing, profile, phases)
-    return rows, np.diag(var / 4 + spread) + grid, chance * shift + sunk, s.weight
+    return ray_grid_covariance(
+        np.concatenate([g.rays for g in grids]),
+        np.concatenate([g.steps for g in grids]),
+        p.slit,
+        p.view,
+        spacing,
+        np.concatenate([g.profile for g in grids]),
+        phases,
+    )
 
 
 def point_variances(s: Samples, p: Pose, sensor: Sensor) -> FloatArray:
@@ -681,6 +745,10 @@ class _Part:
     """Per passing sample, how its point moves along its measured direction with its
     object's displacement (rows in the estimate's unknowns, :func:`direction_rows`)."""
 
+    grid: EdgeGrid | None = None
+    """An edge's passing samples on the scan's grid of rays (:func:`edge_grid`), whose
+    errors correlate with other edges' (None: a face, or no samples)."""
+
 
 Alternatives = list[tuple[float, _Part]]
 """A feature's part as alternatives with their probabilities (one, with probability one,
@@ -733,12 +801,14 @@ def _one_part(f: PlannedFeature, c: Candidate, ctx: Context) -> _Part:
         if s is None
         else direction_rows(s.measures, s.points, ctx.state, ctx.rotation)
     )
+    grid = edge_grid(f, c, ctx) if s is not None and len(s.points) and kind_of(f).is_edge else None
     return _Part(
         f.slot,
         _fitted(f, c, ctx),
         _enough(f, c, ctx),
         c.covered.get(f.id, np.zeros((0, 3))),
         moved_by,
+        grid,
     )
 
 
@@ -812,6 +882,8 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
     # per feature: its shadows, how its samples move the relative estimate and how they
     # follow the relative displacement (the environment object's less the manipulated's)
     exposed: list[tuple[FloatArray, FloatArray, FloatArray]] = []
+    # per edge: its samples on the rays' grid and how they move the relative estimate
+    edges: list[tuple[EdgeGrid, FloatArray]] = []
     # how the relative estimate's error follows the objects' own displacements: minus the
     # covariance of each object's error with its displacement (env, and manipulated)
     follows = np.broadcast_to(env + robot, total.shape).copy()
@@ -832,7 +904,10 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
             exposed.append(
                 (part.covered, sign * moved[:, :, start : start + size], sign * part.moved_by)
             )
+            if part.grid is not None and size:
+                edges.append((part.grid, exposed[-1][1]))
             start += size
+    total += _across_edges(edges)
     if ctx.manipulated not in slots:
         total += robot  # the manipulated object is where the robot thinks it is
     seen = ctx.observed  # the insertion needs the observed DOFs only
@@ -856,6 +931,26 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
         uncovered_,
         bias.mean(axis=0),
     )
+
+
+def _across_edges(edges: list[tuple[EdgeGrid, FloatArray]]) -> FloatArray | float:
+    """What the rays' grid adds to the relative estimate's covariance between different
+    edges' fits (per draw): ``Σ M_i C_ij M_jᵀ`` over pairs of edges ``i ≠ j``, ``C_ij``
+    their points' :func:`grid_covariance` and ``M_i`` how each edge's points move the
+    relative estimate (``edges``: draws, unknowns, samples; negated for the manipulated
+    object's).  Each fit's own points' share is in its covariance already.  Until
+    2026-12-25 the fits of different edges were taken as independent, where the scan's
+    one grid gives, for instance, a screwdriver slot's two walls offsets correlated by
+    −0.25 at one azimuth and +0.34 at another (cause 44 in docs/calibration.md)."""
+    if len(edges) < 2:
+        return 0.0
+    covariance = grid_covariance([grid for grid, _ in edges])
+    sizes = [len(grid.rays) for grid, _ in edges]
+    start = np.cumsum([0, *sizes])
+    for i in range(len(edges)):
+        covariance[start[i] : start[i + 1], start[i] : start[i + 1]] = 0.0
+    moves = np.concatenate([m for _, m in edges], axis=2)
+    return np.asarray(np.einsum("dus,st,dvt->duv", moves, covariance, moves))
 
 
 def estimate_errors(

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -14,11 +15,13 @@ from scipy.linalg import block_diag
 import apo_kb
 from apo_kb.planning.evaluation import (
     EVALUATORS,
+    EdgeGrid,
     Prediction,
     claim_scales,
     estimate_errors,
     fitted,
     fuse,
+    grid_covariance,
     ray_grid_covariance,
     success_probability,
 )
@@ -198,6 +201,40 @@ def test_the_ray_grids_covariance_is_the_edge_points_as_the_measurement_takes_th
     assert predicted[0, 2] < 0  # half a step off: opposite errors
     assert predicted[4, 4] == pytest.approx(0.09 / 12, rel=0.02)  # the misread: none added
     assert predicted[5, 5] > 1.5 * 0.31**2 / 12  # the mixed pixel: added
+
+
+def test_edges_of_one_scan_share_its_grid_as_one_edges_points_do() -> None:
+    """:func:`grid_covariance` over two edges is :func:`ray_grid_covariance` over all their
+    points: two points at the same place in their fans, one on each edge, have one error
+    (the step's ``h² / 12``) while their objects stand still; points of objects that move
+    independently by several steps err independently; and each edge's own block is what
+    it gets alone."""
+    pose: Any = SimpleNamespace(  # what grid_covariance reads of a pose
+        ray_spacing_mm=0.3,
+        standoff_mm=100.0,
+        slit=np.array([0.0, 1, 0]),
+        view=np.array([0.0, 0, -1]),
+    )
+    spacing = 0.003
+
+    def edge(slot: str, at: list[float], spread: float) -> EdgeGrid:
+        a = np.array(at)
+        rays = np.column_stack([np.zeros(len(a)), a * spacing * 100.0, np.full(len(a), -100.0)])
+        moves = np.tile([0.0, 1 / 0.3, 0.0, 0.0], (len(a), 1))  # steps per mm along y
+        spreads = np.array([0.0, spread**2, 0.0, 0.0])
+        return EdgeGrid(
+            pose, slot, rays, np.full(len(a), 0.3), np.zeros((len(a), 8)), moves, spreads
+        )
+
+    still = grid_covariance([edge("hole", [0.0, 1.5], 0.0), edge("hole", [3.0], 0.0)])
+    assert still[0, 2] == pytest.approx(0.09 / 12)  # the same place in the fan: one error
+    assert still[1, 2] < 0  # half a step apart
+    alone = grid_covariance([edge("hole", [0.0, 1.5], 0.0)])
+    assert np.allclose(still[:2, :2], alone)
+    apart = grid_covariance([edge("hole", [0.0], 1.0), edge("peg", [3.0], 1.0)])
+    assert abs(apart[0, 1]) < 1e-6 * apart[0, 0]  # independent moves of ~3 steps
+    together = grid_covariance([edge("hole", [0.0], 1.0), edge("hole", [3.0], 1.0)])
+    assert together[0, 1] == pytest.approx(0.09 / 12)  # one move for both: one error
 
 
 @pytest.mark.parametrize("dof", [1.0, 2.5, 8.0])
