@@ -941,7 +941,7 @@ def _across_edges(edges: list[tuple[EdgeGrid, FloatArray]]) -> FloatArray | floa
     object's).  Each fit's own points' share is in its covariance already.  Until
     2026-12-25 the fits of different edges were taken as independent, where the scan's
     one grid gives, for instance, a screwdriver slot's two walls offsets correlated by
-    −0.25 at one azimuth and +0.34 at another (cause 44 in docs/calibration.md)."""
+    −0.26 at one azimuth and +0.33 at another (cause 44 in docs/calibration.md)."""
     if len(edges) < 2:
         return 0.0
     covariance = grid_covariance([grid for grid, _ in edges])
