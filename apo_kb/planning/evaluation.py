@@ -209,14 +209,15 @@ class Prediction:
 
 
 def sample_rows(
-    f: PlannedFeature, c: Candidate, ctx: Context
+    f: PlannedFeature, c: Candidate, ctx: Context, grid: EdgeGrid | None = None
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """What the scan at ``c`` tells about ``f``'s object: rows (one per passing sample, in
     every displacement and the rotation about the vertical, where a fit's parameters
     are told apart: :func:`~apo_kb.primitives.rows.direction_rows` with ``q = I``), their
     errors' variances (a vector) or, for an edge, covariance (a matrix: its points share
     the rays' grid, :func:`grid_covariance`), their errors' means, and the measured
-    points each stands for."""
+    points each stands for.  An edge's ``grid`` is :func:`edge_grid`'s, worked out here
+    unless given."""
     s = c.passing.get(f.id)
     if s is None or not len(s.points):
         return np.zeros((0, 4)), np.zeros(0), np.zeros(0), np.zeros(0)
@@ -236,8 +237,8 @@ def sample_rows(
     # face's (a misread)
     misread = c.misread.get(f.id, np.zeros((len(s.points), MISREAD_COLUMNS)))
     chance, shift, sunk, spread = misread[:, :4].T
-    grid = grid_covariance([edge_grid(f, c, ctx)])
-    return rows, np.diag(var / 4 + spread) + grid, chance * shift + sunk, s.weight
+    shared = grid_covariance([grid or edge_grid(f, c, ctx)])
+    return rows, np.diag(var / 4 + spread) + shared, chance * shift + sunk, s.weight
 
 
 @dataclass(frozen=True)
@@ -541,13 +542,14 @@ def fitted(
     return Fitted(reported, covariance, bias, unit, keep, max(n - p, 0.0), residual, floor)
 
 
-def _fitted(f: PlannedFeature, c: Candidate, ctx: Context) -> Fitted:
+def _fitted(f: PlannedFeature, c: Candidate, ctx: Context, grid: EdgeGrid | None = None) -> Fitted:
     """:func:`fitted` for feature ``f`` at ``c``, reporting what its kind's fit reports.
 
     The fit's parameters are the feature's, whatever the unknowns (a line's offset and
     angle, which the rotation alone does not tell apart), so it is worked out in every
-    displacement and the rotation, then reported in the unknowns."""
-    rows, variances, means, weights = sample_rows(f, c, ctx)
+    displacement and the rotation, then reported in the unknowns.  An edge's ``grid``
+    (:func:`edge_grid`) is passed on to :func:`sample_rows` where it is already known."""
+    rows, variances, means, weights = sample_rows(f, c, ctx, grid)
     kind = kind_of(f)
     s = c.passing.get(f.id)
     if s is None or not len(s.points):
@@ -804,7 +806,7 @@ def _one_part(f: PlannedFeature, c: Candidate, ctx: Context) -> _Part:
     grid = edge_grid(f, c, ctx) if s is not None and len(s.points) and kind_of(f).is_edge else None
     return _Part(
         f.slot,
-        _fitted(f, c, ctx),
+        _fitted(f, c, ctx, grid),
         _enough(f, c, ctx),
         c.covered.get(f.id, np.zeros((0, 3))),
         moved_by,

@@ -188,10 +188,8 @@ class Trial:
         turned by ``r``, crosses the blade's place ``r t_x`` from where the slot's origin
         went.  The measurement finds the centreline where it crosses, and the old test
         counted that as the estimate's error (cause 43 in docs/calibration.md)."""
-        turn = self.r_env
-        c, s = math.cos(turn), math.sin(turn)
-        back = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])  # Rᵀ about the vertical
-        t = self.q @ (back @ (self.t_env - self.t_manip))
+        turned = self._offsets()[ENVIRONMENT][:3, :3]  # as the bodies are displaced
+        t = self.q @ (turned.T @ (self.t_env - self.t_manip))
         return np.array([*t, self.r_env - self.r_manip]) if self.rotation else t
 
     def within(self, error: FloatArray) -> bool:
