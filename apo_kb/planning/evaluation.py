@@ -952,7 +952,7 @@ def _across_edges(edges: list[tuple[EdgeGrid, FloatArray]]) -> FloatArray | floa
     for i in range(len(edges)):
         covariance[start[i] : start[i + 1], start[i] : start[i + 1]] = 0.0
     moves = np.concatenate([m for _, m in edges], axis=2)
-    return np.asarray(np.einsum("dus,st,dvt->duv", moves, covariance, moves))
+    return np.asarray(moves @ covariance @ moves.transpose(0, 2, 1))
 
 
 def estimate_errors(
