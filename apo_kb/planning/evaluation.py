@@ -95,6 +95,7 @@ __all__ = [
     "Context",
     "Fitted",
     "Prediction",
+    "between_features",
     "claim_scales",
     "estimate_errors",
     "feature_errors",
@@ -675,21 +676,63 @@ def feature_errors(c: Candidate, ctx: Context) -> dict[str, tuple[FloatArray, Fl
     misreads, the sensor's noise and the ray grid), the mixture over the ways its laser
     lines may meet it (:func:`_part`), with ``c``'s samples as :func:`predict` chose
     them: what the prediction expects of every scan like this one.  The loop's forecast
-    carries them through each update (:class:`~apo_kb.sensing.trial.Trial`).  The ways in
-    which a feature gets no points are left out of its mixture, and a feature that gets
-    none in every way is left out."""
+    carries them through each update (:class:`~apo_kb.sensing.trial.Trial`), with
+    :func:`between_features`.  The ways in which a feature gets no points are left out of
+    its mixture, and a feature that gets none in every way is left out."""
+    out = {}
+    for fid, found in _fitted_ways(c, ctx).items():
+        biases = np.array([p.fit.bias for _, p in found])
+        spreads = np.array([p.fit.covariance for _, p in found])
+        weights = np.array([w for w, _ in found])
+        mean = weights @ biases
+        second = np.einsum("a,amn->mn", weights, spreads + np.einsum("am,an->amn", biases, biases))
+        out[fid] = (mean, second - np.outer(mean, mean))
+    return out
+
+
+def between_features(c: Candidate, ctx: Context) -> dict[tuple[str, str], FloatArray]:
+    """``(i, j)`` → the covariance of edge ``i``'s fit errors with edge ``j``'s (rows:
+    ``i``'s reported parameters), for every pair of edges of one slot in
+    :func:`feature_errors`, ``i`` before ``j`` in the context's order: the scan's one grid
+    of rays that their points share, ``G_i C_ij G_jᵀ`` (:func:`grid_covariance`'s block
+    between them, ``G`` each fit's :attr:`Fitted.sensitivity`), averaged over both
+    features' ways of meeting the lines, taken as independent (the prediction's
+    combinations, :func:`_predict`; their mean errors then add nothing).  What the
+    prediction adds across features (:func:`_across_edges`), so that the loop's first
+    estimate is expected to err as the plan predicts.  Pairs on two objects are left out:
+    the loop keeps each object's error apart, and their points, moving independently,
+    correlate by less than 0.001 on the bundled operations (docs/calibration.md).  Until
+    2026-12-25 the loop took every pair as independent (cause 45)."""
+    ways = _fitted_ways(c, ctx)
+    ids = [f.id for f in ctx.features if f.id in ways]
+    slot = {f.id: f.slot for f in ctx.features}
+    out = {}
+    for n, i in enumerate(ids):
+        for j in ids[n + 1 :]:
+            if slot[i] != slot[j]:
+                continue
+            size = (len(ways[i][0][1].fit.bias), len(ways[j][0][1].fit.bias))
+            total = np.zeros(size)
+            for (wa, a), (wb, b) in itertools.product(ways[i], ways[j]):
+                if a.grid is None or b.grid is None:
+                    continue
+                shared = grid_covariance([a.grid, b.grid])[: len(a.grid.rays), len(a.grid.rays) :]
+                total += wa * wb * (a.fit.sensitivity @ shared @ b.fit.sensitivity.T)
+            if total.any():
+                out[(i, j)] = total
+    return out
+
+
+def _fitted_ways(c: Candidate, ctx: Context) -> dict[str, list[tuple[float, _Part]]]:
+    """Per feature, the ways of :func:`_part` in which its fit gets its points, their
+    probabilities normalised over them; a feature with none is left out."""
     out = {}
     for f in ctx.features:
         size = len(kind_of(f).rows(f, ctx.state, ctx.rotation, f.centre))
-        found = [(w, p.fit) for w, p in _part(f, c, ctx) if len(p.fit.bias) == size]
-        if not found:
-            continue
-        weights = np.array([w for w, _ in found]) / sum(w for w, _ in found)
-        biases = np.array([fit.bias for _, fit in found])
-        spreads = np.array([fit.covariance for _, fit in found])
-        mean = weights @ biases
-        second = np.einsum("a,amn->mn", weights, spreads + np.einsum("am,an->amn", biases, biases))
-        out[f.id] = (mean, second - np.outer(mean, mean))
+        found = [(w, p) for w, p in _part(f, c, ctx) if len(p.fit.bias) == size]
+        if found:
+            total = sum(w for w, _ in found)
+            out[f.id] = [(w / total, p) for w, p in found]
     return out
 
 

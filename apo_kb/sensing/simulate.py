@@ -52,7 +52,7 @@ import trimesh
 from apo_kb.instance import PlanningError
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.sensor import DepthCamera, Sensor
-from apo_kb.planning.evaluation import feature_errors
+from apo_kb.planning.evaluation import between_features, feature_errors
 from apo_kb.planning.strategy import Strategy, context, middle_noise, plan
 from apo_kb.sensing.association import expected_events, face_tolerances
 from apo_kb.sensing.bodies import SimulatedSensor
@@ -137,6 +137,7 @@ def simulate(
             ray_phase,
             tolerances,
             fit_errors,
+            between_features(c, evaluation),
         )
         for result in run_trials(work, numbers, jobs, dask):
             outcome.add(result)

@@ -3,6 +3,7 @@ by it, the beliefs about each object, and one observation that updates them."""
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import NamedTuple
 
@@ -106,6 +107,7 @@ class Trial:
         face_tolerances: dict[str, float],
         ray_phase: bool = True,
         fit_errors: dict[str, Expectation] | None = None,
+        fit_between: dict[tuple[str, str], FloatArray] | None = None,
     ) -> None:
         op = s.instance
         u = op.entry.uncertainty
@@ -142,6 +144,8 @@ class Trial:
         # the error the prediction expects of each feature's fit in every scan, and of each
         # belief's mean after the updates so far (at first the prior's: the displacement)
         self.fit_errors = fit_errors or {}
+        # and how the fits of one object's edges err together (they share the rays' grid)
+        self.fit_between = fit_between or {}
         self.errors: dict[str, Expectation] = {
             self.env_slot: (zero, self.env_prior),
             self.manip_slot: (zero, self.robot_prior),
@@ -242,14 +246,15 @@ class Trial:
             ]
             rows = np.concatenate([r for r, _, _ in parts])
             # (a fit the prediction does not expect: no mean error, the spread it claims)
-            fit = [
-                expected_fit
-                if (expected_fit := self.fit_errors.get(f.id)) is not None
-                and len(expected_fit[0]) == len(r)
-                else (np.zeros(len(r)), n)
-                for f, (r, _, n) in zip(mine, parts, strict=True)
+            expects = [
+                (e := self.fit_errors.get(f.id)) is not None and len(e[0]) == len(r)
+                for f, (r, _, _) in zip(mine, parts, strict=True)
             ]
-            fit_error = (np.concatenate([m for m, _ in fit]), block_diag(*[c for _, c in fit]))
+            fit = [
+                self.fit_errors[f.id] if known else (np.zeros(len(r)), n)
+                for f, known, (r, _, n) in zip(mine, expects, parts, strict=True)
+            ]
+            fit_error = (np.concatenate([m for m, _ in fit]), self._joint(mine, expects, fit))
             values = np.concatenate([v for _, v, _ in parts])
             if slot == self.manip_slot:  # measured from where the commands put it
                 values = values + rows @ self.commanded
@@ -275,6 +280,21 @@ class Trial:
             self._relative(self.errors),
             self._relative(forecast),
         )
+
+    def _joint(
+        self, features: list[PlannedFeature], expects: list[bool], fit: list[Expectation]
+    ) -> FloatArray:
+        """The covariance of one object's fits' errors together: each fit's own
+        (``fit``), and between two fits the prediction expects (``expects``) what
+        :attr:`fit_between` says of them."""
+        covariance = block_diag(*[c for _, c in fit])
+        start = np.cumsum([0, *(len(m) for m, _ in fit)])
+        for a, b in itertools.permutations(range(len(features)), 2):
+            block = self.fit_between.get((features[a].id, features[b].id))
+            if block is not None and expects[a] and expects[b]:
+                covariance[start[a] : start[a + 1], start[b] : start[b + 1]] = block
+                covariance[start[b] : start[b + 1], start[a] : start[a + 1]] = block.T
+        return np.asarray(covariance)
 
     def _relative(self, errors: dict[str, Expectation]) -> Expectation:
         """The relative estimate's error (the environment's less the manipulated's, the

@@ -72,6 +72,10 @@ class Work:
     in every scan (:func:`~apo_kb.planning.evaluation.feature_errors`), by which the loop
     decides whether to observe again."""
 
+    fit_between: dict[tuple[str, str], FloatArray] = field(default_factory=dict)
+    """Pairs of one object's edges → the covariance of their fits' errors together
+    (:func:`~apo_kb.planning.evaluation.between_features`)."""
+
 
 def run_trials(
     work: Work, numbers: Sequence[int], jobs: int = 1, dask: Dask | None = None
@@ -90,7 +94,13 @@ def run_trial(work: Work, number: int) -> TrialResult:
     first observation of the same truth."""
     rng = np.random.default_rng([work.seed, work.index, number])
     t = Trial(
-        work.strategy, work.sensor, rng, work.face_tolerances, work.ray_phase, work.fit_errors
+        work.strategy,
+        work.sensor,
+        rng,
+        work.face_tolerances,
+        work.ray_phase,
+        work.fit_errors,
+        work.fit_between,
     )
     c, expected, limit = work.candidate, work.expected, work.max_observations
     seen = _attempt(t, c, expected)

@@ -456,6 +456,36 @@ def test_the_loops_first_look_expects_what_the_plan_predicts(
     assert np.mean(means, axis=0)[:n] == pytest.approx(predicted.bias[:n], abs=0.1 * min(sigma))
 
 
+def test_the_loops_first_look_expects_the_plans_probability_where_edges_share_the_grid(
+    kb: KnowledgeBase,
+) -> None:
+    """The screwdriver's two slot walls share the rays' grid, and the plan counts their
+    fits' errors together (cause 44).  The loop's first look must expect of its estimate
+    what the plan predicts of the pose, so it expects the pair's covariance too
+    (:func:`~apo_kb.planning.evaluation.between_features`, cause 45): over trials, the
+    success it expects of inserting now is the plan's probability.  With the walls taken
+    as independent it expected 0.514 where the plan gives 0.5515."""
+    from apo_kb.planning.evaluation import between_features, feature_errors, success_probability
+    from apo_kb.planning.strategy import context
+    from apo_kb.sensing.trial import Trial
+
+    s, sensor, sim, tolerances, expected = _planned_scan(kb, "screwdriver_on_m8_bolt")
+    ctx = context(s, sensor)
+    fits, pairs = feature_errors(s.chosen, ctx), between_features(s.chosen, ctx)
+    assert set(pairs) == {("e1p", "e2p")}
+    chances = []
+    for k in range(30):
+        t = Trial(s, sim, np.random.default_rng([0, k]), tolerances, True, fits, pairs)
+        mean, spread = t.observe(s.chosen, expected).error
+        covariance = spread + t.observed(t.robot_prior)
+        chances.append(
+            success_probability(
+                covariance, len(t.q), s.instance.entry.clearance_mm, s.lever_mm, -mean
+            )
+        )
+    assert float(np.mean(chances)) == pytest.approx(s.chosen.probability, abs=0.01)
+
+
 def test_trying_the_single_shot_leaves_the_trial_as_it_was(kb: KnowledgeBase) -> None:
     """The single shot is tried on the loop's own trial: moving and inserting, then
     restoring everything the loop goes on from (the beliefs, the errors the plan expects
