@@ -96,6 +96,11 @@ class Tolerance:
     """The largest step of that probe, in millimetres: below half a narrow slot's width, so
     one probe of a slot's edge still lands on the face beside the slot."""
 
+    pass_through_mm: float = 1e-4
+    """How far past a surface a ray that passes through an object starts again
+    (:meth:`~apo_kb.sensor_geometry.scene.SceneGeometry.first_hits_past`): beyond the
+    round-off of where it met the surface, far below any feature's size."""
+
     search_margin_mm: float = 1.0
     """What a scan's search window adds to the three deviations of the displacement
     within which a feature's points are looked for (``sensor_geometry/features.search_window``)."""

@@ -783,25 +783,77 @@ def test_a_flank_crossing_moved_towards_the_root_is_probed_there() -> None:
     found (1.0); 1,500 scans found it in 85.3 % of trials (0.835–0.870), those lost being
     those where the gear turned towards the root; now 0.832.  The probes now start where
     the displacement moves the crossing along the edge too."""
-    from apo_kb.sensing.association import feature_events
     from apo_kb.sensing.outcome import wilson_interval
-    from apo_kb.sensing.trial import Trial
 
     _, s, sim, tolerances, c, expected = _scanned(1, 118, 160.0)
     rim = c.passing["e1p"]
     j = int(np.argmin(rim.points[:, 0]))  # the sample nearest the root
-    line, side, point = next(e for e in expected.own["e1p"] if e[0] == rim.line[j])
-    found, scans = 0, 1000
-    for k in range(scans):
-        t = Trial(s, sim, np.random.default_rng([1, 7, k]), tolerances)
-        events = feature_events(t.scan(c), s.features, tolerances)
-        mine = events["e1p"]
-        near = mine.points[(mine.line == line) & (mine.side == side)]
-        found += bool(len(near)) and float(np.linalg.norm(near - point, axis=1).min()) <= t.window
+    scans = 1000
+    found = _scans_finding(s, sim, tolerances, c, expected, "e1p", j, scans)
     low, high = wilson_interval(found, scans)
     assert high < 0.95  # the scans do lose it
     # five nodes of the turn for a run clipped at one step: 0.832 against 0.853 (2026-12-18)
     assert abs(float(c.detected["e1p"][j]) - found / scans) <= 0.03, (c.detected["e1p"][j], low)
+
+
+def test_a_crossing_moved_along_a_slot_leaves_the_screwdriver_where_it_is() -> None:
+    """Cause 46, found on the probe outside the study's design (``benchmarks/probe``: the
+    bundled screwdriver with the bolt turned by 2°, at −5°).  The bolt's displacement
+    moves each laser line's crossing along the slot's wall, and the plan probes the face
+    beside the wall from the moved crossings too (cause 28).  It probed them in the
+    nominal scene, so the screwdriver above the slot moved with the crossing: the line
+    2.9 mm from the slot's centre, next to the screwdriver's side at 3 mm, then ran into
+    it, and the plan lost that line's point in 0.23 of scans.  The line stays where it is,
+    and so does the screwdriver: the scans find the point every time."""
+    from apo_kb.api import load_catalog
+    from apo_kb.sensing.association import expected_events, face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import rigid_bodies
+
+    probe = ROOT / "benchmarks" / "probe"
+    kb = load_catalog(probe / "cells.yaml", probe / "operations.yaml")
+    s = plan(kb, "nu_screw_rot2")
+    assert s.geometry is not None
+    c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == -5.0)
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, middle_noise(s, sensor))
+    expected = expected_events(sim, c, s.features, tolerances)
+    for wall in ("e1p", "e2p"):
+        samples = c.passing[wall]
+        j = int(np.argmax(samples.points[:, 0]))  # the line nearest the screwdriver's side
+        assert 2.5 < samples.points[j, 0] < 3.0
+        scans = 200
+        found = _scans_finding(s, sim, tolerances, c, expected, wall, j, scans)
+        assert found / scans >= 0.98
+        assert abs(float(c.detected[wall][j]) - found / scans) <= 0.03
+
+
+def _scans_finding(
+    s: Any,
+    sim: Any,
+    tolerances: dict[str, float],
+    c: Candidate,
+    expected: Any,
+    feature: str,
+    sample: int,
+    scans: int,
+) -> int:
+    """In how many of ``scans`` simulated trials' first scans at ``c`` the line of
+    ``feature``'s passing ``sample`` shows the edge near where it is expected."""
+    from apo_kb.sensing.association import feature_events
+    from apo_kb.sensing.trial import Trial
+
+    samples = c.passing[feature]
+    line, side, point = next(e for e in expected.own[feature] if e[0] == samples.line[sample])
+    found = 0
+    for k in range(scans):
+        t = Trial(s, sim, np.random.default_rng([1, 7, k]), tolerances)
+        events = feature_events(t.scan(c), s.features, tolerances)
+        mine = events[feature]
+        near = mine.points[(mine.line == line) & (mine.side == side)]
+        found += bool(len(near)) and float(np.linalg.norm(near - point, axis=1).min()) <= t.window
+    return found
 
 
 def test_a_hole_edges_points_near_its_corner_err_as_the_trials_say(

@@ -386,8 +386,8 @@ def _edges_on_surfaces(
         faces.append(sides)
         start += 2 * n
     _shadows_beside(parts, faces, geometry, errors, bodies)
-    _misreads(parts, faces, geometry, tolerances, subrays, max_incidence, second_line)
-    _face_runs(parts, faces, geometry, tolerances)
+    _misreads(parts, faces, geometry, tolerances, bodies, subrays, max_incidence, second_line)
+    _face_runs(parts, faces, geometry, tolerances, bodies)
 
 
 COVER_STEPS = tuple(0.25 * k for k in range(1, 13))
@@ -514,6 +514,7 @@ def _step_probes(
     faces: list[NDArray[np.bool_]],
     geometry: SceneGeometry,
     tolerances: Mapping[str, float],
+    bodies: Mapping[str, Set[str]],
     into_face: bool,
     steps: int = 1,
     max_incidence_deg: float | None = None,
@@ -526,9 +527,23 @@ def _step_probes(
     ends: how far from the face's plane each ends (NaN where it meets nothing or is not
     seen, or, given ``max_incidence_deg``, where the ray meets the surface more steeply,
     or, with ``second_line``, the second line does: a depth camera's dropout; a laser's
-    limit is on its ray only)."""
-    origins, targets, cameras, owners = [], [], [], []
+    limit is on its ray only).
+
+    A start off the nominal crossing is where the laser line crosses the edge once the
+    edge's object has moved along the edge: the line stays where it is, and so do the
+    objects that do not move with the edge's (``bodies``: slot → the objects that move
+    with it).  So the probes from such a start go through those other objects and meet
+    only the edge's own; where a probe from the nominal crossing, at the same place on the
+    line, ends on another object or is hidden by one, the probes from every start end as
+    it does.  (Until 2026-12-25 the probes from the moved starts met every object where
+    it lies, as if the others had moved with the edge's: on a screwdriver's slot wall at
+    −5°, the probes of the line 2.9 mm from the slot's centre then ran into the
+    screwdriver above it, whose side is 3 mm from its axis, and the plan lost that line's
+    point in 0.23 of scans, where 400 scans lost it in none (cause 46 in
+    docs/calibration.md).)"""
+    origins, targets, cameras, owners, others = [], [], [], [], []
     fractions = (np.arange(MISREAD_PROBES) + 0.5) / MISREAD_PROBES
+    ids = geometry.object_ids
     for (check, idx), sides in zip(parts, faces, strict=True):
         tolerance = tolerances.get(check.feature.id)
         chosen = (sides[:, 0] != sides[:, 1]) & check.ok[idx]  # the face on one side only
@@ -551,21 +566,28 @@ def _step_probes(
         cameras.append(
             np.broadcast_to(s.origins[keep] + (p.camera - p.origin), shape).reshape(-1, 3)
         )
-        owners.append((check, keep, step, tolerance, weights))
+        own = bodies.get(check.feature.slot)  # (not known: every object taken as its own)
+        other = np.array([own is not None and name not in own for name in ids], dtype=bool)
+        moved = np.arange(len(starts)) != len(starts) // 2  # the nominal crossing: middle
+        through = moved[:, None, None] & other[None, None, :]
+        others.append(np.broadcast_to(through, (len(starts), shape[1] * shape[2], len(ids))))
+        owners.append((check, keep, step, tolerance, weights, other))
     if not origins:
         return []
     o, t = np.concatenate(origins), np.concatenate(targets)
+    passed = np.concatenate([a.reshape(-1, len(ids)) for a in others])
     direction = (t - o) / np.linalg.norm(t - o, axis=1)[:, None]
-    hits, _ = geometry.first_hits(o, direction)
+    hits, ended_on, surface = geometry.first_hits_past(o, direction, passed)
     found = np.isfinite(hits)
     ends = o + direction * np.where(found, hits, 0.0)[:, None]
     camera = np.concatenate(cameras)
     sight = ends - camera
     length = np.maximum(np.linalg.norm(sight, axis=1), TOL.length)
-    seen, _ = geometry.first_hits(camera, sight / length[:, None])
-    found &= seen >= length - sight_slack(length)
+    seen, hidden_by, _ = geometry.first_hits_past(camera, sight / length[:, None], passed)
+    visible = seen >= length - sight_slack(length)
+    found &= visible
     if max_incidence_deg is not None:
-        normals = geometry.hit_normals(o, direction)
+        normals = geometry.hit_normals(surface, direction)
         facing = np.einsum("ij,ij->i", direction, normals)
         limit = math.cos(math.radians(max_incidence_deg))
         found &= np.abs(facing) >= limit
@@ -573,25 +595,31 @@ def _step_probes(
             lit = np.einsum("ij,ij->i", sight / length[:, None], normals)
             found &= (np.abs(lit) >= limit) & (np.sign(facing) == np.sign(lit))
     out, start = [], 0
-    for check, keep, step, tolerance, weights in owners:
+    for check, keep, step, tolerance, weights, other in owners:
         n, per = len(keep), MISREAD_PROBES * steps * len(weights)  # weights: starts, samples
         count = n * per
         normal = np.tile(check.samples.normals[keep], (per, 1))
         span = slice(start, start + count)
         level = np.einsum("ij,ij->i", ends[span] - check.feature.centre, normal)
         level = np.where(found[span], level, np.nan)
-        out.append(
-            (
-                check,
-                keep,
-                step,
-                level.reshape(len(weights), steps, MISREAD_PROBES, n),
-                tolerance,
-                weights,
-            )
+        shape = (len(weights), steps, MISREAD_PROBES, n)
+        # another object that ends or hides a probe from the nominal crossing does so
+        # from every start: it stays where it is on the line
+        foreign = (found[span] & _among(ended_on[span], other)) | (
+            ~visible[span] & _among(hidden_by[span], other)
         )
+        level, foreign = level.reshape(shape), foreign.reshape(shape)
+        nominal = len(weights) // 2
+        level = np.where(foreign[nominal][None], level[nominal][None], level)
+        out.append((check, keep, step, level, tolerance, weights))
         start += count
     return out
+
+
+def _among(objects: NDArray[np.intp], chosen: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """Whether each object index (−1: none) is one of ``chosen`` (a mask of the scene's
+    objects)."""
+    return np.asarray((objects >= 0) & chosen[np.maximum(objects, 0)])
 
 
 class PixelMoves(NamedTuple):
@@ -691,6 +719,7 @@ def _misreads(
     faces: list[NDArray[np.bool_]],
     geometry: SceneGeometry,
     tolerances: Mapping[str, float],
+    bodies: Mapping[str, Set[str]],
     subrays: tuple[float, ...],
     max_incidence_deg: float | None,
     second_line: bool = True,
@@ -724,7 +753,15 @@ def _misreads(
     the predictions are the same with 2, 3 and 6 steps; with 1, the camera's peg changes
     from 0.6816 to 0.6735.)"""
     probed = _step_probes(
-        parts, faces, geometry, tolerances, False, MISREAD_STEPS, max_incidence_deg, second_line
+        parts,
+        faces,
+        geometry,
+        tolerances,
+        bodies,
+        False,
+        MISREAD_STEPS,
+        max_incidence_deg,
+        second_line,
     )
     for check, keep, step, level, tolerance, weights in probed:
         s = check.samples
@@ -771,6 +808,7 @@ def _face_runs(
     faces: list[NDArray[np.bool_]],
     geometry: SceneGeometry,
     tolerances: Mapping[str, float],
+    bodies: Mapping[str, Set[str]],
 ) -> None:
     """How likely the scan has a point of each edge sample's face on its laser line next
     to the edge (``check.detected``).
@@ -788,7 +826,7 @@ def _face_runs(
     its root at 160°, whose run to the root shortens as the gear turns towards it, the
     sample was taken as always found, where 1,500 scans found it in 85.3 % of trials;
     0.832 now.)"""
-    probed = _step_probes(parts, faces, geometry, tolerances, True)
+    probed = _step_probes(parts, faces, geometry, tolerances, bodies, True)
     for check, keep, _, level, tolerance, weights in probed:
         on = np.abs(np.nan_to_num(level[:, 0], nan=np.inf)) <= tolerance
         first_off = np.arange(MISREAD_PROBES)[None, :, None]

@@ -45,6 +45,10 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
+PASSES = 64
+"""The most surfaces a ray goes through in :meth:`SceneGeometry.first_hits_past` (an
+object in its way has two: in and out)."""
+
 
 class SceneGeometryError(ApoKbError, ValueError):
     """A scene object whose geometry cannot be built (unreadable or empty mesh file)."""
@@ -540,6 +544,31 @@ class SceneGeometry:
         owners = np.where(faces >= 0, self.combined[1][np.maximum(faces, 0)], -1)
         ids = self.object_ids
         return distances, [ids[o] if o >= 0 else None for o in owners.tolist()]
+
+    def first_hits_past(
+        self, origins: FloatArray, directions: FloatArray, passed: NDArray[np.bool_]
+    ) -> tuple[FloatArray, NDArray[np.intp], FloatArray]:
+        """Along each ray, the first hit on an object it does not pass through (``passed``:
+        rays × :attr:`object_ids`, the objects each ray goes through): its distance (inf:
+        none), the object's index in :attr:`object_ids` (−1: none), and where the ray last
+        started (on the last surface it went through, for :meth:`hit_normals`).  A ray
+        goes through at most :data:`PASSES` surfaces; past them it stops at the next."""
+        distance = np.zeros(len(origins))
+        owner = np.full(len(origins), -1, dtype=np.intp)
+        start = np.array(origins, dtype=np.float64, copy=True)
+        going = np.arange(len(origins))
+        for passes in range(PASSES + 1):
+            if not len(going):
+                break
+            hits, faces = self._caster.first(start[going], directions[going])
+            owners = np.where(faces >= 0, self.combined[1][np.maximum(faces, 0)], -1)
+            owner[going] = owners
+            through = (owners >= 0) & passed[going, np.maximum(owners, 0)] & (passes < PASSES)
+            distance[going] += np.where(through, hits + TOL.pass_through_mm, hits)
+            moved = going[through]
+            start[moved] += directions[moved] * (hits[through] + TOL.pass_through_mm)[:, None]
+            going = moved
+        return distance, owner, start
 
     def hit_normals(self, origins: FloatArray, directions: FloatArray) -> FloatArray:
         """The unit normal of the first surface each ray hits (rows; zero for none)."""

@@ -38,6 +38,25 @@ def test_a_ray_straight_down_hits_the_peg_first(scene: object) -> None:
     assert distances[0] == pytest.approx(220.0)
 
 
+def test_a_ray_goes_through_the_objects_it_passes(scene: object) -> None:
+    """Straight down the peg's axis: the gripper (top at 80), the peg (45 to 5), the
+    table under the hole (its top at -60).  Passing the gripper, the ray meets the peg;
+    passing both, the table; the ray that passes nothing meets the gripper as
+    :meth:`first_hits` does; one that passes everything meets nothing."""
+    g = SceneGeometry(scene)  # type: ignore[arg-type]
+    ids = g.object_ids
+    passes = [set(), {"gripper"}, {"gripper", "peg"}, set(ids)]
+    passed = np.array([[name in p for name in ids] for p in passes])
+    origins = np.tile([0.0, 0.0, 300.0], (len(passes), 1))
+    down = np.tile([0.0, 0.0, -1.0], (len(passes), 1))
+    distances, owners, starts = g.first_hits_past(origins, down, passed)
+    assert [ids[k] if k >= 0 else None for k in owners] == ["gripper", "peg", "table", None]
+    assert distances[:3] == pytest.approx([220.0, 255.0, 360.0], abs=1e-3)
+    assert np.isinf(distances[3])
+    assert starts[0].tolist() == [0.0, 0.0, 300.0]  # started where it was: passed nothing
+    assert starts[2][2] == pytest.approx(5.0, abs=1e-3)  # just out of the peg's bottom
+
+
 def test_collision_of_a_box(scene: object) -> None:
     g = SceneGeometry(scene)  # type: ignore[arg-type]
     assert g.collides([10, 10, 10], pose_matrix([-250, 0, 100], [0, 0, 0])) == ["second_robot"]
