@@ -605,7 +605,9 @@ def _step_probes(
         shape = (len(weights), steps, MISREAD_PROBES, n)
         # another object that ends or hides a probe from the nominal crossing does so
         # from every start: it stays where it is on the line
-        foreign = (found[span] & _among(ended_on[span], other)) | (
+        # (whether the probe then counts or not: one that meets another object too
+        # steeply from the nominal crossing meets it so from every start)
+        foreign = (np.isfinite(hits[span]) & _among(ended_on[span], other)) | (
             ~visible[span] & _among(hidden_by[span], other)
         )
         level, foreign = level.reshape(shape), foreign.reshape(shape)
