@@ -551,11 +551,17 @@ class SceneGeometry:
         """Along each ray, the first hit on an object it does not pass through (``passed``:
         rays × :attr:`object_ids`, the objects each ray goes through): its distance (inf:
         none), the object's index in :attr:`object_ids` (−1: none), and where the ray last
-        started (on the last surface it went through, for :meth:`hit_normals`).  A ray
-        goes through at most :data:`PASSES` surfaces; past them it stops at the next."""
+        started (just past the last surface it went through, for :meth:`hit_normals`).
+
+        A ray goes on from just past each surface it goes through
+        (:attr:`~apo_kb.tolerance.Tolerance.pass_through_mm` on).  The single-precision
+        caster may meet that surface again, a little behind the new start: then the ray
+        starts ten times farther on.  It goes through at most :data:`PASSES` surfaces;
+        past them it stops at the next."""
         distance = np.zeros(len(origins))
         owner = np.full(len(origins), -1, dtype=np.intp)
         start = np.array(origins, dtype=np.float64, copy=True)
+        step = np.full(len(origins), TOL.pass_through_mm)
         going = np.arange(len(origins))
         for passes in range(PASSES + 1):
             if not len(going):
@@ -564,9 +570,12 @@ class SceneGeometry:
             owners = np.where(faces >= 0, self.combined[1][np.maximum(faces, 0)], -1)
             owner[going] = owners
             through = (owners >= 0) & passed[going, np.maximum(owners, 0)] & (passes < PASSES)
-            distance[going] += np.where(through, hits + TOL.pass_through_mm, hits)
+            again = through & (hits <= 0.0)  # the surface just gone through, met again
+            step[going[again]] *= 10.0
+            advance = np.where(through, np.maximum(hits, 0.0) + step[going], hits)
+            distance[going] += advance
             moved = going[through]
-            start[moved] += directions[moved] * (hits[through] + TOL.pass_through_mm)[:, None]
+            start[moved] += directions[moved] * advance[through][:, None]
             going = moved
         return distance, owner, start
 

@@ -57,6 +57,24 @@ def test_a_ray_goes_through_the_objects_it_passes(scene: object) -> None:
     assert starts[2][2] == pytest.approx(5.0, abs=1e-3)  # just out of the peg's bottom
 
 
+def test_a_ray_through_an_object_does_not_meet_it_again() -> None:
+    """A laser probe of the bundled wall cell that goes through the block: the
+    single-precision caster met the block's face again 1e-4 mm behind each new start, and
+    the ray stopped on the block after :data:`PASSES` passes, as if it had not passed
+    through (found on the ray below, 2026-12-25).  It now goes on to what lies beyond."""
+    g = SceneGeometry(read_catalog(CATALOG).scenes["wall_cell"].value)
+    ids = g.object_ids
+    origin = np.array([[-194.45436483, -10.1, 190.45436483]])
+    direction = np.array([[7.05510272e-01, 3.79641127e-04, -7.08699592e-01]])
+    direction /= np.linalg.norm(direction)
+    passed = np.array([[name == "block" for name in ids]])
+    _, first = g.first_hits(origin, direction)
+    assert first == ["block"]
+    distance, owner, _ = g.first_hits_past(origin, direction, passed)
+    assert owner[0] == -1 or ids[owner[0]] != "block"
+    assert distance[0] > 263.4 + 1.0  # beyond the block's near face
+
+
 def test_collision_of_a_box(scene: object) -> None:
     g = SceneGeometry(scene)  # type: ignore[arg-type]
     assert g.collides([10, 10, 10], pose_matrix([-250, 0, 100], [0, 0, 0])) == ["second_robot"]
