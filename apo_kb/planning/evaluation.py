@@ -99,6 +99,7 @@ __all__ = [
     "claim_scales",
     "estimate_errors",
     "feature_errors",
+    "fit_errors",
     "fitted",
     "fuse",
     "point_variances",
@@ -677,17 +678,10 @@ def feature_errors(c: Candidate, ctx: Context) -> dict[str, tuple[FloatArray, Fl
     lines may meet it (:func:`_part`), with ``c``'s samples as :func:`predict` chose
     them: what the prediction expects of every scan like this one.  The loop's forecast
     carries them through each update (:class:`~apo_kb.sensing.trial.Trial`), with
-    :func:`between_features`.  The ways in which a feature gets no points are left out of
-    its mixture, and a feature that gets none in every way is left out."""
-    out = {}
-    for fid, found in _fitted_ways(c, ctx).items():
-        biases = np.array([p.fit.bias for _, p in found])
-        spreads = np.array([p.fit.covariance for _, p in found])
-        weights = np.array([w for w, _ in found])
-        mean = weights @ biases
-        second = np.einsum("a,amn->mn", weights, spreads + np.einsum("am,an->amn", biases, biases))
-        out[fid] = (mean, second - np.outer(mean, mean))
-    return out
+    :func:`between_features` (both at once: :func:`fit_errors`).  The ways in which a
+    feature gets no points are left out of its mixture, and a feature that gets none in
+    every way is left out."""
+    return _own_errors(_fitted_ways(c, ctx))
 
 
 def between_features(c: Candidate, ctx: Context) -> dict[tuple[str, str], FloatArray]:
@@ -703,7 +697,37 @@ def between_features(c: Candidate, ctx: Context) -> dict[tuple[str, str], FloatA
     the loop keeps each object's error apart, and their points, moving independently,
     correlate by less than 0.001 on the bundled operations (docs/calibration.md).  Until
     2026-12-25 the loop took every pair as independent (cause 45)."""
+    return _between(_fitted_ways(c, ctx), ctx)
+
+
+def fit_errors(
+    c: Candidate, ctx: Context
+) -> tuple[dict[str, tuple[FloatArray, FloatArray]], dict[tuple[str, str], FloatArray]]:
+    """:func:`feature_errors` and :func:`between_features` at ``c``, the features' parts
+    worked out once for both."""
     ways = _fitted_ways(c, ctx)
+    return _own_errors(ways), _between(ways, ctx)
+
+
+def _own_errors(
+    ways: dict[str, list[tuple[float, _Part]]],
+) -> dict[str, tuple[FloatArray, FloatArray]]:
+    """Each feature's mixture of its ways' errors (:func:`feature_errors`)."""
+    out = {}
+    for fid, found in ways.items():
+        biases = np.array([p.fit.bias for _, p in found])
+        spreads = np.array([p.fit.covariance for _, p in found])
+        weights = np.array([w for w, _ in found])
+        mean = weights @ biases
+        second = np.einsum("a,amn->mn", weights, spreads + np.einsum("am,an->amn", biases, biases))
+        out[fid] = (mean, second - np.outer(mean, mean))
+    return out
+
+
+def _between(
+    ways: dict[str, list[tuple[float, _Part]]], ctx: Context
+) -> dict[tuple[str, str], FloatArray]:
+    """The pairs of one slot's edges and their fits' covariance (:func:`between_features`)."""
     ids = [f.id for f in ctx.features if f.id in ways]
     slot = {f.id: f.slot for f in ctx.features}
     out = {}

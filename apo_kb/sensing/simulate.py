@@ -52,7 +52,7 @@ import trimesh
 from apo_kb.instance import PlanningError
 from apo_kb.kb import KnowledgeBase
 from apo_kb.models.sensor import DepthCamera, Sensor
-from apo_kb.planning.evaluation import between_features, feature_errors
+from apo_kb.planning.evaluation import fit_errors
 from apo_kb.planning.strategy import Strategy, context, middle_noise, plan
 from apo_kb.sensing.association import expected_events, face_tolerances
 from apo_kb.sensing.bodies import SimulatedSensor
@@ -125,7 +125,7 @@ def simulate(
     for index, c in enumerate(feasible):
         outcome = CandidateOutcome(c.pose.theta_deg, c.pose.elevation_deg, c.probability or 0.0)
         expected = expected_events(simulated, c, s.features, tolerances)
-        fit_errors = feature_errors(c, evaluation)
+        errors, between = fit_errors(c, evaluation)
         work = Work(
             s,
             simulated,
@@ -136,8 +136,8 @@ def simulate(
             max_observations,
             ray_phase,
             tolerances,
-            fit_errors,
-            between_features(c, evaluation),
+            errors,
+            between,
         )
         for result in run_trials(work, numbers, jobs, dask):
             outcome.add(result)
