@@ -416,7 +416,8 @@ def test_a_hole_edge_moving_under_the_block_is_covered_where_the_geometry_says()
     geometry: the block's side is the clearance inside the edge, and the line of sight to
     the face passes under the block's bottom (its height ``h`` over the face) ``h`` times
     the view's slope towards the block before it reaches the face; the plan's figure is
-    that, to within its steps (a quarter deviation) and the spread of the scan's rays."""
+    that, to within a thirty-second of a deviation (the plan cuts its quarter-deviation
+    steps into sixteen parts; until cause 47 it was placed to within a quarter)."""
     kb, operation = bench.build(bench.spec(1, 116))
     strategy = plan(kb, operation)
     chosen = strategy.chosen
@@ -432,7 +433,7 @@ def test_a_hole_edge_moving_under_the_block_is_covered_where_the_geometry_says()
     covered = chosen.covered[edge.id]
     sigma = covered[0, 2]
     assert np.isfinite(covered[:, 1]).all() and np.isinf(covered[:, 0]).all()
-    assert abs(covered[:, 1].min() - expected) <= 0.25 * sigma
+    assert abs(covered[:, 1].min() - expected) <= sigma / 32
     assert chosen.probability is not None and chosen.probability < 0.999
 
 
@@ -827,6 +828,59 @@ def test_a_crossing_moved_along_a_slot_leaves_the_screwdriver_where_it_is() -> N
         found = _scans_finding(s, sim, tolerances, c, expected, wall, j, scans)
         assert found / scans >= 0.98
         assert abs(float(c.detected[wall][j]) - found / scans) <= 0.03
+
+
+def test_a_shadow_covers_an_edge_where_the_scans_find_it_start_to_lag() -> None:
+    """Cause 47, found on the probe (``benchmarks/probe``: the bundled gears with the fixed
+    gear's rotation error at 2.5°, pose 175°).  Turned towards the upper gear's tooth,
+    the fixed gear's flank goes under that tooth's shadow, and from there the scan shows
+    the shadow's boundary, which stays, for the flank.  The plan placed the boundary
+    midway in the first quarter deviation found covered, 0.109 mm from the flank, where
+    the deviation is 0.87 mm and the clearance 0.05 mm; the scans' points start to lag
+    at about 0.065.  With the fixed gear turned so that the flank has moved 0.08 mm past
+    the plan's boundary, the points lag by what the plan says: 0.074 and 0.072 mm in
+    1,000 scans against 0.083 and 0.080 planned (the old plan: 0.035 and 0.038)."""
+    from apo_kb.api import load_catalog
+    from apo_kb.sensing.association import expected_events, face_tolerances, feature_events
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import Trial, rigid_bodies
+
+    probe = ROOT / "benchmarks" / "probe"
+    kb = load_catalog(probe / "cells.yaml", probe / "operations.yaml")
+    s = plan(kb, "gm_r25")
+    assert s.geometry is not None
+    c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == 175.0)
+    covered, samples = c.covered["e1p"], c.passing["e1p"]
+    lagging = np.flatnonzero(np.isfinite(covered[:, 1]))
+    assert len(lagging) == 2
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, middle_noise(s, sensor))
+    expected = expected_events(sim, c, s.features, tolerances)
+    # the fixed gear turns about the vertical through the origin; its flank, along x at
+    # y = 0, moves towards the upper gear's tooth (+y) by x tan(turn)
+    x = samples.points[lagging, 0]
+    turn = math.atan((float(covered[lagging, 1].max()) + 0.08) / float(x.mean()))
+    moved = x * math.tan(turn)
+
+    def offsets(angle: float, scans: int = 400) -> NDArray[np.float64]:
+        """Each lagging line's mean event across the flank, less where the flank is."""
+        total = np.zeros(len(lagging))
+        for k in range(scans):
+            t = Trial(s, sim, np.random.default_rng([47, k]), tolerances)
+            t.t_env[:], t.t_manip[:], t.r_env, t.r_manip = 0.0, 0.0, angle, 0.0
+            events = feature_events(t.scan(c), s.features, tolerances)["e1p"]
+            for n, j in enumerate(lagging):
+                line, side, point = next(e for e in expected.own["e1p"] if e[0] == samples.line[j])
+                near = events.points[(events.line == line) & (events.side == side)]
+                q = near[int(np.argmin(np.linalg.norm(near - point, axis=1)))]
+                total[n] += q[1] - q[0] * math.tan(angle)
+        return total / scans
+
+    lag = offsets(0.0) - offsets(turn)
+    planned = np.maximum(moved - covered[lagging, 1], 0.0)
+    assert planned.min() > 0.06
+    assert np.abs(lag - planned).max() <= 0.02
 
 
 def _scans_finding(

@@ -396,6 +396,62 @@ shadow, in deviations of the objects' relative displacement there
 (:func:`~apo_kb.sensor_geometry.features.relative_shift`): every quarter deviation out
 to three."""
 
+COVER_PARTS = 16
+"""Into how many parts :func:`_shadows_beside` cuts the step of :data:`COVER_STEPS` in
+which a shadow first covers an edge's point, to place where it does within a
+sixty-fourth of a deviation."""
+
+
+class _Reach(NamedTuple):
+    """The edge samples of one check whose face lies on one side, as
+    :func:`_shadows_beside` moves them towards other objects' shadows."""
+
+    check: _Check
+    keep: NDArray[np.intp]
+    """The samples."""
+    sigma: FloatArray
+    """The deviation of each one's relative displacement."""
+    way: FloatArray
+    """Per sample: where its line's crossing goes per unit of that displacement
+    (:func:`_crossing_shift`)."""
+    towards: FloatArray
+    """The signs of the two ways moved: towards the face, then the other way."""
+
+
+def _covered_at(
+    reaches: list[_Reach],
+    moves: list[tuple[NDArray[np.intp], NDArray[np.intp], FloatArray]],
+    geometry: SceneGeometry,
+    bodies: Mapping[str, Set[str]],
+) -> list[NDArray[np.bool_]]:
+    """Per reach, per move (flat arrays: the way, 0 towards the face and 1 the other; the
+    sample, an index into ``keep``; how many deviations): whether the laser's ray or the
+    camera's sight to where the line then crosses the edge meets an object that does
+    not move with the edge's (``bodies``: slot → the objects that move with it) short of
+    it."""
+    origins, targets = [], []
+    for r, (way, sample, deviations) in zip(reaches, moves, strict=True):
+        s, p, keep = r.check.samples, r.check.candidate.pose, r.keep[sample]
+        across = r.towards[way] * deviations * r.sigma[sample]
+        point = s.points[keep] + across[:, None] * r.way[sample]
+        origins += [s.origins[keep], s.origins[keep] + (p.camera - p.origin)]
+        targets += [point, point]
+    if not sum(len(way) for way, _, _ in moves):
+        return [np.zeros(len(way), dtype=bool) for way, _, _ in moves]
+    o, t = np.concatenate(origins), np.concatenate(targets)
+    length = np.linalg.norm(t - o, axis=1)
+    hits, objects = geometry.first_hits(o, (t - o) / length[:, None])
+    blocked = hits < length - sight_slack(length)
+    out, first = [], 0
+    for r, (way, _, _) in zip(reaches, moves, strict=True):
+        n = len(way)
+        own = bodies.get(r.check.feature.slot, frozenset())
+        names = objects[first : first + 2 * n]
+        other = np.array([name is not None and name not in own for name in names], dtype=bool)
+        out.append((blocked[first : first + 2 * n] & other).reshape(2, n).any(axis=0))
+        first += 2 * n
+    return out
+
 
 def _shadows_beside(
     parts: list[tuple[_Check, NDArray[np.intp]]],
@@ -415,17 +471,22 @@ def _shadows_beside(
     line then crosses the edge (:func:`_crossing_shift`): on the face (where a displaced
     object's shadow on the face beside the edge reaches the edge) and off it (where the
     edge itself is when its object has moved that far the other way: under a block beside
-    a hole's edge, say).  The first step blocked on a side gives that side's distance,
-    taken midway to the step before it.  Shadows of the edge's own object (``bodies``)
-    move with it and do not count.  (Until 2026-12-18 the point was moved straight across
-    the edge, which is where the line crosses it only when the line runs across it: on a
-    gear's flank that its line meets at 60°, the point checked lay beside the line, and a
-    sample taken as covered at 0.25 mm of the gears' displacement is clear within three
-    deviations along the line.)"""
+    a hole's edge, say).  The step in which a side is first blocked is cut into
+    :data:`COVER_PARTS` parts, cast again, and the side's distance is taken midway
+    between the last part clear and the first blocked.  Shadows of the edge's own object
+    (``bodies``) move with it and do not count.  (Until 2026-12-18 the point was moved
+    straight across the edge, which is where the line crosses it only when the line runs
+    across it: on a gear's flank that its line meets at 60°, the point checked lay beside
+    the line, and a sample taken as covered at 0.25 mm of the gears' displacement is
+    clear within three deviations along the line.  Until 2026-12-25 the distance was
+    taken midway in the first blocked step itself, an eighth of a deviation from either
+    end: on a gear's flank beside the other gear's tooth, whose relative displacement
+    has a deviation of 0.87 mm, that placed the shadow 0.109 mm from the edge, where the
+    scans find it at 0.065 and the clearance is 0.05 mm (cause 47 in
+    docs/calibration.md).)"""
     steps = np.array(COVER_STEPS)
-    origins, targets, owners = [], [], []
+    reaches: list[_Reach] = []
     for (check, idx), sides in zip(parts, faces, strict=True):
-        p = check.candidate.pose
         for column, sign in enumerate((1.0, -1.0)):
             keep = idx[np.flatnonzero(sides[:, column] & check.ok[idx])]
             moving = relative_shift(
@@ -435,34 +496,43 @@ def _shadows_beside(
             if not len(keep):
                 continue
             check.shift_mm[keep] = sigma
-            way = _crossing_shift(check.samples, keep, p)
-            # rays (side: the face, then the edge's way; step; laser, camera; sample)
-            towards = np.array([sign, -sign])[:, None, None, None]
-            across = towards * steps[None, :, None, None] * sigma
-            point = check.samples.points[keep] + across[..., None] * way
-            start = check.samples.origins[keep] + np.array([0.0, 1.0])[:, None, None] * (
-                p.camera - p.origin
+            crossing = _crossing_shift(check.samples, keep, check.candidate.pose)
+            reaches.append(_Reach(check, keep, sigma, crossing, np.array([sign, -sign])))
+    # every step, both ways (way, step, sample)
+    coarse = []
+    for r in reaches:
+        n = len(r.keep)
+        ways = np.repeat(np.arange(2), len(steps) * n)
+        index = np.tile(np.arange(n), 2 * len(steps))
+        coarse.append((ways, index, np.tile(np.repeat(steps, n), 2)))
+    blocked = _covered_at(reaches, coarse, geometry, bodies)
+    # the first blocked step of each way and sample, cut into parts
+    fine, firsts = [], []
+    parts_of = np.arange(1, COVER_PARTS) / COVER_PARTS
+    for r, hit in zip(reaches, blocked, strict=True):
+        hit = hit.reshape(2, len(steps), len(r.keep))
+        first = np.where(hit.any(axis=1), hit.argmax(axis=1), -1).astype(np.intp)  # way, sample
+        way, sample = np.nonzero(first >= 0)
+        step = first[way, sample]
+        high = steps[step]
+        low = np.where(step > 0, steps[np.maximum(step - 1, 0)], 0.0)
+        at = low[:, None] + (high - low)[:, None] * parts_of[None, :]  # found, parts
+        fine.append(
+            (
+                np.repeat(way, len(parts_of)),
+                np.repeat(sample, len(parts_of)),
+                at.ravel(),
             )
-            grid = (2, len(steps), 2, len(keep))
-            origins.append(np.broadcast_to(start[None, None], (*grid, 3)).reshape(-1, 3))
-            targets.append(np.broadcast_to(point, (*grid, 3)).reshape(-1, 3))
-            owners.append((check, keep, grid))
-    if not origins:
-        return
-    o, t = np.concatenate(origins), np.concatenate(targets)
-    length = np.linalg.norm(t - o, axis=1)
-    hits, objects = geometry.first_hits(o, (t - o) / length[:, None])
-    blocked = hits < length - sight_slack(length)
-    first = 0
-    for check, keep, grid in owners:
-        count = int(np.prod(grid))
-        own = bodies.get(check.feature.slot, frozenset())
-        other = [name is not None and name not in own for name in objects[first : first + count]]
-        covered = (blocked[first : first + count] & np.array(other)).reshape(grid).any(axis=2)
-        first += count
-        # the first blocked step on each side, midway to the step before it
-        k = np.where(covered, steps[None, :, None], np.inf).min(axis=1) - 0.5 * steps[0]
-        check.shadow_mm[keep] = np.minimum(check.shadow_mm[keep], (k * check.shift_mm[keep]).T)
+        )
+        firsts.append((way, sample, low, high))
+    refined = _covered_at(reaches, fine, geometry, bodies)
+    for r, hit, (way, sample, low, high) in zip(reaches, refined, firsts, strict=True):
+        # the parts blocked, the step's end (blocked) last: the first one, midway back
+        hit = np.column_stack([hit.reshape(len(way), len(parts_of)), np.ones(len(way), bool)])
+        part = (hit.argmax(axis=1) + 0.5) / COVER_PARTS
+        reach = np.full((len(r.keep), 2), math.inf)
+        reach[sample, way] = (low + (high - low) * part) * r.sigma[sample]
+        r.check.shadow_mm[r.keep] = np.minimum(r.check.shadow_mm[r.keep], reach)
 
 
 def _crossing_shift(s: Samples, keep: NDArray[np.intp], p: Pose) -> FloatArray:
