@@ -411,7 +411,7 @@ class _Reach(NamedTuple):
     """The samples."""
     sigma: FloatArray
     """The deviation of each one's relative displacement."""
-    way: FloatArray
+    crossing: FloatArray
     """Per sample: where its line's crossing goes per unit of that displacement
     (:func:`_crossing_shift`)."""
     towards: FloatArray
@@ -433,7 +433,7 @@ def _covered_at(
     for r, (way, sample, deviations) in zip(reaches, moves, strict=True):
         s, p, keep = r.check.samples, r.check.candidate.pose, r.keep[sample]
         across = r.towards[way] * deviations * r.sigma[sample]
-        point = s.points[keep] + across[:, None] * r.way[sample]
+        point = s.points[keep] + across[:, None] * r.crossing[sample]
         origins += [s.origins[keep], s.origins[keep] + (p.camera - p.origin)]
         targets += [point, point]
     if not sum(len(way) for way, _, _ in moves):
