@@ -883,6 +883,86 @@ def test_a_shadow_covers_an_edge_where_the_scans_find_it_start_to_lag() -> None:
     assert np.abs(lag - planned).max() <= 0.02
 
 
+def test_a_turned_edges_fit_finds_it_as_far_out_as_the_turns_second_order_says() -> None:
+    """Cause 48, found on the probe (``benchmarks/probe``: the bundled rectangular hole
+    with its rotation error at 2.5°).  A line fitted through a turned edge's points, read
+    at their centroid with its rows there, finds the edge ``(m · p) / 2`` per squared
+    radian farther along its measured direction than the rows' linear term says: 10.1
+    mm from the axis, −0.0246 mm at 4°.  With only the hole turned (by ±4°, 200 scans
+    each, less the same scans unturned) the fits of both its edges exceed their rows by
+    that, and the plan's ``turn_curvature`` says so (before cause 48 the plan had no
+    such term)."""
+    from apo_kb.api import load_catalog
+    from apo_kb.primitives import kind_of
+    from apo_kb.primitives.base import Seen
+    from apo_kb.primitives.fits import point_sigma
+    from apo_kb.primitives.level_rule import OUTLIER_SIGMAS
+    from apo_kb.sensing.association import (
+        expected_events,
+        face_tolerances,
+        feature_events,
+        match_events,
+    )
+    from apo_kb.sensing.bodies import scan_rays
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import Trial, rigid_bodies
+
+    probe = ROOT / "benchmarks" / "probe"
+    kb = load_catalog(probe / "cells.yaml", probe / "operations.yaml")
+    s = plan(kb, "rh_r25")
+    assert s.geometry is not None
+    c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == 50.0)
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, middle_noise(s, sensor))
+    expected = expected_events(sim, c, s.features, tolerances)
+    edges = [f for f in s.features if f.id in ("e1", "e2")]
+
+    def excess_at(degrees: float, scans: int = 200) -> dict[str, float]:
+        """Each edge's fitted offset less what its rows give for the turn, on average."""
+        turn = math.radians(degrees)
+        excess = {f.id: 0.0 for f in edges}
+        for k in range(scans):
+            t = Trial(s, sim, np.random.default_rng([48, k]), tolerances)
+            t.t_env[:], t.t_manip[:], t.r_env, t.r_manip = 0.0, 0.0, turn, 0.0
+            lines = t.scan(c)
+            events = feature_events(lines, s.features, tolerances)
+            matched = match_events(events, expected, t.window)
+            sensed = sensor.noise_at(c.pose.standoff_mm)
+            points = np.concatenate([line.points[line.valid] for line in lines]).reshape(-1, 3)
+            origins, directions = scan_rays(lines)
+            truth = np.zeros(len(t.state) + 1)
+            truth[-1] = turn
+            for f in edges:
+                kind = kind_of(f)
+                seen = Seen(
+                    matched[f.id],
+                    points,
+                    t.window,
+                    t.margins[f.id],
+                    t.outlier_mm,
+                    OUTLIER_SIGMAS * point_sigma(sensed, c.pose.ray_spacing_mm),
+                    kind.floor(sensed, c.pose.ray_spacing_mm),
+                    origins,
+                    directions,
+                    t.turns[f.id],
+                )
+                rows, values, _ = kind.measure(f, seen, t.state, t.rotation)
+                excess[f.id] += float(values[0] - rows[0] @ truth) / scans
+        return excess
+
+    level = excess_at(0.0)  # the same scans' misreads and grid, not turned
+    for degrees in (4.0, -4.0):
+        excess = excess_at(degrees)
+        for f in edges:
+            curvature = kind_of(f).turn_curvature(f, c.passing[f.id])
+            assert curvature is not None
+            planned = float(curvature.mean()) * math.radians(degrees) ** 2
+            assert planned == pytest.approx(-0.0246, abs=0.002)
+            found = excess[f.id] - level[f.id]
+            assert found == pytest.approx(planned, abs=0.006), (f.id, degrees, found)
+
+
 def _scans_finding(
     s: Any,
     sim: Any,

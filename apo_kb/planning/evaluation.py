@@ -225,14 +225,20 @@ def sample_rows(
         return np.zeros((0, 4)), np.zeros(0), np.zeros(0), np.zeros(0)
     var = point_variances(s, c.pose, ctx.sensor) / s.weight
     rows = direction_rows(s.measures, s.points, np.eye(3), True)
+    turned = _turn_second_order(f, s, ctx)
     if not kind_of(f).is_edge:
         extra = c.phase_errors.get(f.id)
-        if extra is None:
+        if extra is None and turned is None:
             return rows, var, np.zeros(len(s.points)), s.weight
-        # where the rays fall, the same for every point of the scan, moves some points
-        mean = extra.mean(axis=1)
-        spread = extra - mean[:, None]
-        return rows, np.diag(var) + spread @ spread.T / extra.shape[1], mean, s.weight
+        mean, covariance = np.zeros(len(s.points)), np.diag(var)
+        if extra is not None:
+            # where the rays fall, the same for every point of the scan, moves some points
+            mean = extra.mean(axis=1)
+            spread = extra - mean[:, None]
+            covariance = covariance + spread @ spread.T / extra.shape[1]
+        if turned is not None:
+            mean, covariance = mean + turned[0], covariance + turned[1]
+        return rows, covariance, mean, s.weight
     # the midpoint of the face's last point and where the next ray meets the face's
     # plane: half the point's error, where the edge falls between the rays (on a grid the
     # scan's points share), and one step on where the next ray's point is taken for the
@@ -240,7 +246,29 @@ def sample_rows(
     misread = c.misread.get(f.id, np.zeros((len(s.points), MISREAD_COLUMNS)))
     chance, shift, sunk, spread = misread[:, :4].T
     shared = grid_covariance([grid or edge_grid(f, c, ctx)])
-    return rows, np.diag(var / 4 + spread) + shared, chance * shift + sunk, s.weight
+    mean, covariance = chance * shift + sunk, np.diag(var / 4 + spread) + shared
+    if turned is not None:
+        mean, covariance = mean + turned[0], covariance + turned[1]
+    return rows, covariance, mean, s.weight
+
+
+def _turn_second_order(
+    f: PlannedFeature, s: Samples, ctx: Context
+) -> tuple[FloatArray, FloatArray] | None:
+    """What the turn of ``f``'s object about the vertical adds to its samples' errors
+    beyond the rows' linear term (:meth:`~apo_kb.primitives.base.Primitive.
+    turn_curvature` ``K``, the turn ``r`` of deviation ``σ``): the mean ``σ² K`` and,
+    as ``r²`` spreads about it (``var r² = 2 σ⁴``, the same ``r`` for all of them), the
+    covariance ``2 σ⁴ K Kᵀ``; None where the object does not turn or the kind is not
+    modelled.  (Until 2026-12-25 it was left out: on a rectangular hole turned by 2.5°,
+    whose edges lie 10.1 mm from the axis, the scans' fits found each edge
+    0.0094 mm a point farther out on average, and the trials' estimate erred by −0.0050
+    and −0.0061 mm where the plan said none (cause 48 in docs/calibration.md).)"""
+    turn = object_errors(f.slot == ctx.manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)[2]
+    curvature = kind_of(f).turn_curvature(f, s) if turn > 0.0 else None
+    if curvature is None or not curvature.any():
+        return None
+    return turn**2 * curvature, 2.0 * turn**4 * np.outer(curvature, curvature)
 
 
 @dataclass(frozen=True)

@@ -186,6 +186,31 @@ class Primitive:
         :meth:`~apo_kb.primitives.cylindrical_face.CylindricalFace.phase_errors`)."""
         return None
 
+    def turn_curvature(self, f: PlannedFeature, passing: Samples) -> FloatArray | None:
+        """Per passing sample: how much farther along its measured direction ``m`` the fit
+        finds the feature than its rows say, per squared radian of its object's turn about
+        the vertical through the origin: the turn's second order, which the rows, linear
+        in it, leave out.
+
+        A fit that reads its offset along ``m`` at its points' centroid, and its rows
+        there (a line, a plane), finds a point ``p`` of the feature turned by ``r`` at
+        ``m · (R p − c)`` against the rows' ``r m · (z × R p)``: they differ by
+        ``(r² / 2) m · p`` in the horizontal, so ``(m · p) / 2`` per squared radian,
+        whichever way the scan's planes cross it.  (A fit read at the feature's nominal
+        centre, a circle's, is not modelled: None.)
+
+        Example (a rectangular hole's edge 10 mm from the axis, measured across it):
+            >>> from apo_kb.sensor_geometry.samples import with_normal
+            >>> s = with_normal(np.array([[3.0, -10.0, 0.0]]), np.array([[0.0, 1.0, 0.0]]),
+            ...                 np.array([0]), np.zeros((1, 3)), np.array([0.0, 0.0, 1.0]))
+            >>> Primitive().turn_curvature(None, s).tolist()  # type: ignore[arg-type]
+            [-5.0]
+        """
+        if self.fit_at_centre:
+            return None
+        m, p = passing.measures[:, :2], passing.points[:, :2]
+        return np.asarray(0.5 * np.einsum("ij,ij->i", m, p), dtype=np.float64)
+
     def presence(self, f: PlannedFeature, passing: Samples, errors: Errors) -> FloatArray:
         """Per passing sample: the probability that its laser line still meets the
         feature when its object is off by ``errors`` (one: the displacement does not
