@@ -841,9 +841,8 @@ def test_a_shadow_covers_an_edge_where_the_scans_find_it_start_to_lag() -> None:
     the plan's boundary, the points lag by what the plan says: 0.074 and 0.072 mm in
     1,000 scans against 0.083 and 0.080 planned (the old plan: 0.035 and 0.038)."""
     from apo_kb.api import load_catalog
-    from apo_kb.sensing.association import expected_events, face_tolerances, feature_events
-    from apo_kb.sensing.simulate import simulated_sensor
-    from apo_kb.sensing.trial import Trial, rigid_bodies
+    from apo_kb.sensing.association import feature_events
+    from apo_kb.sensing.trial import Trial
 
     probe = ROOT / "benchmarks" / "probe"
     kb = load_catalog(probe / "cells.yaml", probe / "operations.yaml")
@@ -853,10 +852,7 @@ def test_a_shadow_covers_an_edge_where_the_scans_find_it_start_to_lag() -> None:
     covered, samples = c.covered["e1p"], c.passing["e1p"]
     lagging = np.flatnonzero(np.isfinite(covered[:, 1]))
     assert len(lagging) == 2
-    sensor = kb.sensors[s.instance.sensor].value
-    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    tolerances = face_tolerances(s, middle_noise(s, sensor))
-    expected = expected_events(sim, c, s.features, tolerances)
+    _, sim, tolerances, expected = _simulated(kb, s, c)
     # the fixed gear turns about the vertical through the origin; its flank, along x at
     # y = 0, moves towards the upper gear's tooth (+y) by x tan(turn)
     x = samples.points[lagging, 0]
@@ -898,24 +894,18 @@ def test_a_turned_edges_fit_finds_it_as_far_out_as_the_turns_second_order_says()
     from apo_kb.primitives.fits import point_sigma
     from apo_kb.primitives.level_rule import OUTLIER_SIGMAS
     from apo_kb.sensing.association import (
-        expected_events,
-        face_tolerances,
         feature_events,
         match_events,
     )
     from apo_kb.sensing.bodies import scan_rays
-    from apo_kb.sensing.simulate import simulated_sensor
-    from apo_kb.sensing.trial import Trial, rigid_bodies
+    from apo_kb.sensing.trial import Trial
 
     probe = ROOT / "benchmarks" / "probe"
     kb = load_catalog(probe / "cells.yaml", probe / "operations.yaml")
     s = plan(kb, "rh_r25")
     assert s.geometry is not None
     c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == 50.0)
-    sensor = kb.sensors[s.instance.sensor].value
-    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
-    tolerances = face_tolerances(s, middle_noise(s, sensor))
-    expected = expected_events(sim, c, s.features, tolerances)
+    sensor, sim, tolerances, expected = _simulated(kb, s, c)
     edges = [f for f in s.features if f.id in ("e1", "e2")]
 
     def excess_at(degrees: float, scans: int = 200) -> dict[str, float]:
@@ -961,6 +951,19 @@ def test_a_turned_edges_fit_finds_it_as_far_out_as_the_turns_second_order_says()
             assert planned == pytest.approx(-0.0246, abs=0.002)
             found = excess[f.id] - level[f.id]
             assert found == pytest.approx(planned, abs=0.006), (f.id, degrees, found)
+
+
+def _simulated(kb: Any, s: Any, c: Candidate) -> tuple[Any, Any, dict[str, float], Any]:
+    """The instance's sensor, its simulation over the trial's bodies, the edges' face
+    tolerances and the expected events at ``c``: what a test that scans by hand needs."""
+    from apo_kb.sensing.association import expected_events, face_tolerances
+    from apo_kb.sensing.simulate import simulated_sensor
+    from apo_kb.sensing.trial import rigid_bodies
+
+    sensor = kb.sensors[s.instance.sensor].value
+    sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
+    tolerances = face_tolerances(s, middle_noise(s, sensor))
+    return sensor, sim, tolerances, expected_events(sim, c, s.features, tolerances)
 
 
 def _scans_finding(
