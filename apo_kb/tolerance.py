@@ -101,6 +101,12 @@ class Tolerance:
     (:meth:`~apo_kb.sensor_geometry.scene.SceneGeometry.first_hits_past`): beyond the
     round-off of where it met the surface, far below any feature's size."""
 
+    pass_through_max_mm: float = 1e-2
+    """The farthest past a surface such a ray starts again where the caster keeps meeting
+    that surface behind the start (each time ten times farther, from
+    :attr:`pass_through_mm`): a ray that runs along a face can meet it again and again,
+    and a start a millimetre on would step over the other objects' surfaces there."""
+
     search_margin_mm: float = 1.0
     """What a scan's search window adds to the three deviations of the displacement
     within which a feature's points are looked for (``sensor_geometry/features.search_window``)."""

@@ -556,8 +556,10 @@ class SceneGeometry:
         A ray goes on from just past each surface it goes through
         (:attr:`~apo_kb.tolerance.Tolerance.pass_through_mm` on).  The single-precision
         caster may meet that surface again, a little behind the new start: then the ray
-        starts ten times farther on.  It goes through at most :data:`PASSES` surfaces;
-        past them it stops at the next."""
+        starts ten times farther on, each time it does, up to
+        :attr:`~apo_kb.tolerance.Tolerance.pass_through_max_mm` (a ray along the bundled
+        wall's face met it again four times, and started 1 mm on).  It goes through at
+        most :data:`PASSES` surfaces; past them it stops at the next."""
         distance = np.zeros(len(origins))
         owner = np.full(len(origins), -1, dtype=np.intp)
         start = np.array(origins, dtype=np.float64, copy=True)
@@ -571,7 +573,7 @@ class SceneGeometry:
             owner[going] = owners
             through = (owners >= 0) & passed[going, np.maximum(owners, 0)] & (passes < PASSES)
             again = through & (hits <= 0.0)  # the surface just gone through, met again
-            step[going[again]] *= 10.0
+            step[going[again]] = np.minimum(step[going[again]] * 10.0, TOL.pass_through_max_mm)
             advance = np.where(through, np.maximum(hits, 0.0) + step[going], hits)
             distance[going] += advance
             moved = going[through]

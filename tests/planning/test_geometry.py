@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
 from apo_kb.kb import read_catalog
-from apo_kb.sensor_geometry.scene import SceneGeometry, pose_matrix
+from apo_kb.sensor_geometry.scene import PASSES, SceneGeometry, pose_matrix
 from apo_kb.tolerance import TOL
 from tests.conftest import CATALOG
 
@@ -73,6 +75,38 @@ def test_a_ray_through_an_object_does_not_meet_it_again() -> None:
     distance, owner, _ = g.first_hits_past(origin, direction, passed)
     assert owner[0] == -1 or ids[owner[0]] != "block"
     assert distance[0] > 263.4 + 1.0  # beyond the block's near face
+
+
+def test_a_ray_that_keeps_meeting_a_face_it_passes_steps_on_no_more_than_the_cap(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A ray along a face may meet it again behind each new start, pass after pass (the
+    bundled wall's face, up to four times in a row for 48 probes of its plans).  Each time it
+    starts ten times farther on, but never more than ``TOL.pass_through_max_mm`` past:
+    a start a millimetre on could step over another object's surface."""
+    g = SceneGeometry(read_catalog(CATALOG).scenes["wall_cell"].value)
+    ids = g.object_ids
+    block = ids.index("block")
+    face = int(np.flatnonzero(g.combined[1] == block)[0])
+
+    class Stuck:
+        """A caster that meets the block's face at the start, whatever the start."""
+
+        def first(self, origins: np.ndarray, directions: np.ndarray) -> tuple[Any, Any]:
+            return np.zeros(len(origins)), np.full(len(origins), face)
+
+    monkeypatch.setattr(g, "_caster", Stuck())
+    origin, direction = np.zeros((1, 3)), np.array([[1.0, 0.0, 0.0]])
+    passed = np.array([[name == "block" for name in ids]])
+    distance, _, start = g.first_hits_past(origin, direction, passed)
+    # the steps grow tenfold from pass_through_mm up to the cap, then stay there
+    steps, step = [], TOL.pass_through_mm
+    for _ in range(PASSES):
+        step = min(step * 10.0, TOL.pass_through_max_mm)
+        steps.append(step)
+    assert distance[0] == pytest.approx(sum(steps))
+    assert start[0, 0] == pytest.approx(sum(steps))
+    assert max(steps) == TOL.pass_through_max_mm < 0.1
 
 
 def test_collision_of_a_box(scene: object) -> None:
