@@ -891,8 +891,7 @@ def test_a_turned_edges_fit_finds_it_as_far_out_as_the_turns_second_order_says()
     from apo_kb.api import load_catalog
     from apo_kb.primitives import kind_of
     from apo_kb.primitives.base import Seen
-    from apo_kb.primitives.fits import point_sigma
-    from apo_kb.primitives.level_rule import OUTLIER_SIGMAS
+    from apo_kb.primitives.level_rule import edge_outlier_mm
     from apo_kb.sensing.association import (
         feature_events,
         match_events,
@@ -931,7 +930,7 @@ def test_a_turned_edges_fit_finds_it_as_far_out_as_the_turns_second_order_says()
                     t.window,
                     t.margins[f.id],
                     t.outlier_mm,
-                    OUTLIER_SIGMAS * point_sigma(sensed, c.pose.ray_spacing_mm),
+                    edge_outlier_mm(sensed, c.pose.ray_spacing_mm),
                     kind.floor(sensed, c.pose.ray_spacing_mm),
                     origins,
                     directions,
@@ -951,6 +950,53 @@ def test_a_turned_edges_fit_finds_it_as_far_out_as_the_turns_second_order_says()
             assert planned == pytest.approx(-0.0246, abs=0.002)
             found = excess[f.id] - level[f.id]
             assert found == pytest.approx(planned, abs=0.006), (f.id, degrees, found)
+
+
+def test_a_flank_whose_points_lag_past_the_fits_limit_is_lost_as_often_as_the_plan_says() -> None:
+    """Cause 49, found on the study's gears (seed 1, operation 52 at 175°: 12 of 400
+    first fits failed where the plan counted none).  The fixed gear's flank has the three
+    crossings its fit needs; two lie 0.06 mm from the other gear's shadow on the probe's
+    gears at 175° (``benchmarks/probe``, ``gm_r25``).  Turned so that they lag beyond the
+    line fit's outlier limit, those two make the repeated-median line and the third is
+    left out, and the flank is not found.  With only the fixed gear turned (100 scans at
+    each turn) the scans find the flank as often as the plan's
+    :class:`~apo_kb.planning.lagging.LaggingFit` says; before cause 49 the plan kept
+    every lagging point (found always)."""
+    from apo_kb.api import load_catalog
+    from apo_kb.planning import evaluation
+    from apo_kb.planning.strategy import context
+    from apo_kb.primitives.fits import FittingError
+    from apo_kb.sensing.trial import Trial
+
+    probe = ROOT / "benchmarks" / "probe"
+    kb = load_catalog(probe / "cells.yaml", probe / "operations.yaml")
+    s = plan(kb, "gm_r25")
+    assert s.geometry is not None
+    c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == 175.0)
+    f = next(f for f in s.features if f.id == "e1p")
+    sensor, sim, tolerances, expected = _simulated(kb, s, c)
+    ctx = context(s, sensor)
+    fit = evaluation._lagging(f, c, ctx, evaluation.edge_grid(f, c, ctx))
+    covered, x = c.covered["e1p"], c.passing["e1p"].points[:, 0]
+    lagging = np.isfinite(covered[:, 1])
+    assert len(x) == f.min_points == 3 and int(lagging.sum()) == 2
+    for past in (-0.15, 0.1, 0.2, 0.4):  # the lag beyond the fit's limit (mm)
+        # the fixed gear turns about the vertical through the origin; its flank, along x
+        # at y = 0, moves towards the upper gear's tooth (+y) by x tan(turn)
+        target = float(covered[lagging, 1].max()) + fit.limit_mm + past
+        turn = math.atan(target / float(x[lagging].mean()))
+        lags = np.where(lagging, np.maximum(x * math.tan(turn) - covered[:, 1], 0.0), 0.0)
+        outcome = fit.outcomes(lags[None])
+        assert outcome is not None
+        failed = 0
+        for k in range(100):
+            t = Trial(s, sim, np.random.default_rng([49, k]), tolerances)
+            t.t_env[:], t.t_manip[:], t.r_env, t.r_manip = 0.0, 0.0, turn, 0.0
+            try:
+                t.observe(c, expected)
+            except FittingError:
+                failed += 1
+        assert float(outcome[0][0]) == pytest.approx(1 - failed / 100, abs=0.15), past
 
 
 def _simulated(kb: Any, s: Any, c: Candidate) -> tuple[Any, Any, dict[str, float], Any]:

@@ -69,7 +69,7 @@ import functools
 import itertools
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -81,11 +81,12 @@ from apo_kb.models.sensor import Sensor
 from apo_kb.models.task_instance import Uncertainty
 from apo_kb.planning.candidates import MISREAD_COLUMNS, Candidate
 from apo_kb.planning.coverage import enough_points
+from apo_kb.planning.lagging import LaggingFit
 from apo_kb.primitives import kind_of
 from apo_kb.primitives.fits import pooled_variance
-from apo_kb.primitives.level_rule import LevelRule
+from apo_kb.primitives.level_rule import LevelRule, edge_outlier_mm
 from apo_kb.primitives.rows import direction_rows
-from apo_kb.sensor_geometry.features import PlannedFeature, object_errors
+from apo_kb.sensor_geometry.features import PlannedFeature, object_errors, turn_limit
 from apo_kb.sensor_geometry.pose import Pose, ray_step
 from apo_kb.sensor_geometry.samples import Samples
 from apo_kb.tolerance import TOL
@@ -846,6 +847,10 @@ class _Part:
     """An edge's passing samples on the scan's grid of rays (:func:`edge_grid`), whose
     errors correlate with other edges' (None: a face, or no samples)."""
 
+    lagging: LaggingFit | None = None
+    """How an edge's fit leaves out points that lag it (:func:`_lagging`; None: a face,
+    or no samples)."""
+
 
 Alternatives = list[tuple[float, _Part]]
 """A feature's part as alternatives with their probabilities (one, with probability one,
@@ -906,7 +911,20 @@ def _one_part(f: PlannedFeature, c: Candidate, ctx: Context) -> _Part:
         c.covered.get(f.id, np.zeros((0, 3))),
         moved_by,
         grid,
+        None if grid is None else _lagging(f, c, ctx, grid),
     )
+
+
+def _lagging(f: PlannedFeature, c: Candidate, ctx: Context, grid: EdgeGrid) -> LaggingFit:
+    """Edge ``f``'s fit at ``c`` as it treats lagging points: its points' own errors
+    along their measured directions (half the measured point's, :func:`point_variances`,
+    and the rays' step, uniform), and the trial's limits."""
+    s, p = c.passing[f.id], c.pose
+    own = point_variances(s, p, ctx.sensor) / 4 + grid.steps**2 / 12
+    limit = edge_outlier_mm(ctx.sensor.noise_at(p.standoff_mm), p.ray_spacing_mm)
+    manipulated = f.slot == ctx.manipulated
+    turn = turn_limit(manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)
+    return LaggingFit.of(f, s, own, limit, turn)
 
 
 def _predict(parts: dict[str, Alternatives], ctx: Context) -> Prediction:
@@ -978,7 +996,7 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
     bias = np.zeros((len(scales), len(robot)))  # the estimate's mean error (env - manipulated)
     # per feature: its shadows, how its samples move the relative estimate and how they
     # follow the relative displacement (the environment object's less the manipulated's)
-    exposed: list[tuple[FloatArray, FloatArray, FloatArray]] = []
+    exposed: list[_Exposed] = []
     # per edge: its samples on the rays' grid and how they move the relative estimate
     edges: list[tuple[EdgeGrid, FloatArray]] = []
     # how the relative estimate's error follows the objects' own displacements: minus the
@@ -999,10 +1017,15 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
             size = fit.sensitivity.shape[1]
             part = parts[name]
             exposed.append(
-                (part.covered, sign * moved[:, :, start : start + size], sign * part.moved_by)
+                _Exposed(
+                    part.covered,
+                    sign * moved[:, :, start : start + size],
+                    sign * part.moved_by,
+                    part.lagging,
+                )
             )
             if part.grid is not None and size:
-                edges.append((part.grid, exposed[-1][1]))
+                edges.append((part.grid, exposed[-1].moves))
             start += size
     total += _across_edges(edges)
     if ctx.manipulated not in slots:
@@ -1013,7 +1036,7 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
     sigma = [math.sqrt(max(float(mixture[j, j]), 0.0)) for j in range(k)]
     enough = math.prod(parts[f.id].enough for f in ctx.features)
     inside = float(_success_probabilities(total, k, ctx.clearance_mm, ctx.lever_mm, bias).mean())
-    exposed = [(covered, moved[:, seen], rows) for covered, moved, rows in exposed]
+    exposed = [replace(e, moves=e.moves[:, seen]) for e in exposed]
     relative = _Relative(total, bias, follows[:, seen], env + robot)
     shadowed = _shadowed(relative, exposed, k, ctx.clearance_mm, ctx.lever_mm, inside)
     uncovered_ = shadowed / inside if inside > 0 else 1.0
@@ -1171,9 +1194,28 @@ class _Relative:
     """The covariance of the relative displacement in the estimate's unknowns."""
 
 
+@dataclass(frozen=True)
+class _Exposed:
+    """One edge feature's points that other objects' shadows may cover."""
+
+    covered: FloatArray
+    """Per point, :attr:`~apo_kb.planning.candidates.Candidate.covered`."""
+
+    moves: FloatArray
+    """How its points move the relative estimate (draws, DOFs, points:
+    :func:`estimate_errors`, negated for the manipulated object's features)."""
+
+    rows: FloatArray
+    """How its points follow the relative displacement, the environment object's less
+    the manipulated one's (:attr:`_Part.moved_by`, negated likewise)."""
+
+    lagging: LaggingFit | None
+    """How its fit leaves out points that lag (:attr:`_Part.lagging`)."""
+
+
 def _shadowed(
     relative: _Relative,
-    exposed: list[tuple[FloatArray, FloatArray, FloatArray]],
+    exposed: list[_Exposed],
     translations: int,
     clearance_mm: float,
     lever_mm: float | None,
@@ -1185,13 +1227,15 @@ def _shadowed(
     ``exposed`` holds per edge feature its points' :attr:`~apo_kb.planning.candidates.
     Candidate.covered` (how far each may move towards its face, ``d₁``, or the other
     way, ``d₂``, before a shadow covers it, and the deviation ``σ`` of that
-    displacement), how its samples move the relative estimate (draws, observed DOFs,
-    samples: :func:`estimate_errors`) and how they follow the relative displacement, the
-    environment object's less the manipulated one's (:attr:`_Part.moved_by`, negated for
-    the manipulated object's features).  Beyond ``d``, the scan shows the shadow's boundary, which
-    stays where it was while the edge moves on, so the point lags the edge by what the
-    displacement ``zσ`` goes beyond it, and the estimate by that lag times the point's
-    share in it.  The displacement is common to the exposed points (one ``z``, that of
+    displacement), how its samples move the relative estimate and how they follow the
+    relative displacement (:class:`_Exposed`).  Beyond ``d``, the scan shows the shadow's
+    boundary, which stays where it was while the edge moves on, so the point lags the
+    edge by what the displacement ``zσ`` goes beyond it, and the estimate by that lag
+    times the point's share in it, unless the fit leaves the point out: a lag beyond its
+    outlier limit leaves the point (or the others) out of a straight edge's fit, and the
+    observation fails where too few points stay (:mod:`~apo_kb.planning.lagging`; until
+    2026-12-25 every lagging point stayed in the fit, cause 49 in
+    docs/calibration.md).  The displacement is common to the exposed points (one ``z``, that of
     the point most exposed on each side in turn), and the estimate's own error is
     conditioned on it: a prior that the measurement does not wholly override leaves
     part of a large displacement in the estimate, on the side where the lag adds to it
@@ -1201,12 +1245,12 @@ def _shadowed(
     either way, half the time each.  (Until 2026-12-18 the estimate was taken to lag by
     the most exposed point's whole lag, apart from its own error, which is right only
     where that point is all the estimate has.)"""
-    exposed = [e for e in exposed if len(e[0]) and np.isfinite(e[0][:, :2]).any()]
+    exposed = [e for e in exposed if len(e.covered) and np.isfinite(e.covered[:, :2]).any()]
     if not exposed:
         return inside
-    covered = np.concatenate([c for c, _, _ in exposed])
-    moves = np.concatenate([m for _, m, _ in exposed], axis=2)
-    rows = np.concatenate([r for _, _, r in exposed])
+    covered = np.concatenate([e.covered for e in exposed])
+    moves = np.concatenate([e.moves for e in exposed], axis=2)
+    rows = np.concatenate([e.rows for e in exposed])
     sigma = np.maximum(covered[:, 2], TOL.length)
     z = np.arange(SHADOW_STEP / 2, SHADOW_REACH, SHADOW_STEP)
     weight = ndtr(z + SHADOW_STEP / 2) - ndtr(z - SHADOW_STEP / 2)
@@ -1225,16 +1269,35 @@ def _shadowed(
         nodes = np.flatnonzero(lag.any(axis=1))
         if not len(nodes):
             continue
-        lagged = np.einsum("gi,dji->gdj", lag[nodes], moves)  # grid, draws, DOFs
+        found, stays = _left_out(exposed, lag[nodes])
+        lagged = np.einsum("gi,dji->gdj", lag[nodes] * stays, moves)  # grid, draws, DOFs
         own = toward * z[nodes, None, None] * with_u[None]
         gain = np.zeros(len(nodes))
         args = (translations, clearance_mm, lever_mm)
         for face in (1.0, -1.0):  # the face's side of the edge, either way
             mean = relative.mean[None] + face * own
-            with_lag = _inside(spread[None], *args, mean - face * toward * lagged)
+            with_lag = found[:, None] * _inside(spread[None], *args, mean - face * toward * lagged)
             gain += 0.5 * (with_lag - _inside(spread[None], *args, mean)).mean(axis=1)
         out += float(weight[nodes] @ gain)
     return out
+
+
+def _left_out(exposed: list[_Exposed], lags: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Per row of ``lags`` (nodes × the exposed features' points, in order): the chance
+    that every exposed fit still finds its edge, and each point's chance to stay in its
+    fit (:meth:`~apo_kb.planning.lagging.LaggingFit.outcomes`)."""
+    found = np.ones(len(lags))
+    stays = np.ones_like(lags)
+    start = 0
+    for e in exposed:
+        end = start + len(e.covered)
+        mine = lags[:, start:end]
+        outcome = None if e.lagging is None or not mine.any() else e.lagging.outcomes(mine)
+        if outcome is not None:
+            found = found * outcome[0]
+            stays[:, start:end] = outcome[1]
+        start = end
+    return found, stays
 
 
 def _tails(covered: FloatArray, clearance_mm: float) -> FloatArray:

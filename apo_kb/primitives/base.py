@@ -211,6 +211,18 @@ class Primitive:
         m, p = passing.measures[:, :2], passing.points[:, :2]
         return np.asarray(0.5 * np.einsum("ij,ij->i", m, p), dtype=np.float64)
 
+    def lag_residuals(
+        self, f: PlannedFeature, passing: Samples, lags: FloatArray, max_turn: float
+    ) -> FloatArray | None:
+        """Per row of ``lags`` (each passing sample's point moved that far along its
+        measured direction, as a shadow's boundary lags the edge): each point's distance
+        from the line or curve by which :meth:`measure` leaves points out, where a point
+        farther than ``edge_outlier_mm`` is left out and, with fewer than ``min_points``
+        left, the feature is not found.  None: this kind leaves no lagging point out in a
+        way that can fail its fit (a circle falls back on its first fit through them
+        all)."""
+        return None
+
     def presence(self, f: PlannedFeature, passing: Samples, errors: Errors) -> FloatArray:
         """Per passing sample: the probability that its laser line still meets the
         feature when its object is off by ``errors`` (one: the displacement does not

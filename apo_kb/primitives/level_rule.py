@@ -47,7 +47,14 @@ from scipy.special import bdtrc, binom, gammaln, log_ndtr
 from apo_kb.models.sensor import Noise
 from apo_kb.primitives.fits import point_sigma
 
-__all__ = ["NODES", "OUTLIER_SIGMAS", "LevelRule", "face_outlier_mm", "kept_enough"]
+__all__ = [
+    "NODES",
+    "OUTLIER_SIGMAS",
+    "LevelRule",
+    "edge_outlier_mm",
+    "face_outlier_mm",
+    "kept_enough",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -94,6 +101,18 @@ def face_outlier_mm(noise: Noise) -> float:
         0.15
     """
     return OUTLIER_SIGMAS * point_sigma(noise, 0.0)
+
+
+def edge_outlier_mm(noise: Noise, spacing_mm: float) -> float:
+    """How far from its first line an edge point measured with ``noise`` by rays
+    ``spacing_mm`` apart may lie and be the edge's
+    (:attr:`~apo_kb.primitives.base.Seen.edge_outlier_mm`).
+
+    Example:
+        >>> round(edge_outlier_mm(Noise(sigma_range_mm=0.03, sigma_lateral_mm=0.04), 0.0), 6)
+        0.15
+    """
+    return OUTLIER_SIGMAS * point_sigma(noise, spacing_mm)
 
 
 def kept_enough(count: int, needed: int, ratio: float) -> float:

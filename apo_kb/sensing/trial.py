@@ -23,16 +23,15 @@ from apo_kb.planning.evaluation import (
 from apo_kb.planning.strategy import Strategy, middle_noise
 from apo_kb.primitives import feature_reaches, kind_of
 from apo_kb.primitives.base import Seen
-from apo_kb.primitives.fits import point_sigma
-from apo_kb.primitives.level_rule import OUTLIER_SIGMAS, face_outlier_mm
+from apo_kb.primitives.level_rule import edge_outlier_mm, face_outlier_mm
 from apo_kb.sensing.association import Expected, feature_events, match_events
 from apo_kb.sensing.bodies import ScanLine, SimulatedSensor, scan_rays
 from apo_kb.sensor_geometry.features import (
     PlannedFeature,
     displacement_reach,
-    object_errors,
     patch_margin,
     search_window,
+    turn_limit,
 )
 from apo_kb.sensor_geometry.scene import pose_matrix
 
@@ -159,7 +158,7 @@ class Trial:
         self.margins = {k: patch_margin(v, noise) for k, v in own.items()}
         # how far each object may have turned: three deviations of its rotation's error
         self.turns = {
-            f.id: 3 * object_errors(f.slot == self.manip_slot, u, self.rotation, s.lever_mm)[2]
+            f.id: turn_limit(f.slot == self.manip_slot, u, self.rotation, s.lever_mm)
             for f in s.features
         }
         self.outlier_mm = face_outlier_mm(noise)
@@ -218,7 +217,7 @@ class Trial:
         events = feature_events(lines, features, self.face_tolerances)
         edges = match_events(events, expected, self.window)
         sensed = self.sensor.sensor.noise_at(p.standoff_mm)
-        edge_outlier_mm = OUTLIER_SIGMAS * point_sigma(sensed, p.ray_spacing_mm)
+        edge_outlier = edge_outlier_mm(sensed, p.ray_spacing_mm)
         points = np.concatenate([line.points[line.valid] for line in lines]).reshape(-1, 3)
         origins, directions = scan_rays(lines)
         forecast = dict(self.errors)  # each belief's error after one more such scan
@@ -233,7 +232,7 @@ class Trial:
                         self.window,
                         self.margins[f.id],
                         self.outlier_mm,
-                        edge_outlier_mm,
+                        edge_outlier,
                         kind_of(f).floor(sensed, p.ray_spacing_mm),
                         origins,
                         directions,

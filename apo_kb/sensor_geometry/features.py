@@ -34,6 +34,7 @@ from apo_kb.tolerance import TOL
 
 __all__ = [
     "ON_FACE_SIGMAS",
+    "TURN_SIGMAS",
     "VERTICAL",
     "Errors",
     "FeatureGeometryError",
@@ -51,6 +52,7 @@ __all__ = [
     "relative_shift",
     "search_window",
     "smallest_spanning",
+    "turn_limit",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -273,6 +275,19 @@ def object_errors(
         return u.robot_position_sigma_mm, u.robot_position_sigma_mm, turn
     turn = math.radians(u.object_rotation_sigma_deg) if rotation else 0.0
     return u.object_position_sigma_mm, 0.0, turn
+
+
+TURN_SIGMAS = 3.0
+"""How many deviations of its object's rotation error a fitted line may turn from its
+edge's direction (:func:`turn_limit`)."""
+
+
+def turn_limit(manipulated: bool, u: Uncertainty, rotation: bool, lever_mm: float | None) -> float:
+    """How far an object may have turned (rad): ``TURN_SIGMAS`` deviations of its
+    rotation's error before sensing (:func:`object_errors`), the most that an edge's fitted
+    line turns from the edge's direction
+    (:func:`~apo_kb.primitives.fits.line_residuals`)."""
+    return TURN_SIGMAS * object_errors(manipulated, u, rotation, lever_mm)[2]
 
 
 def relative_shift(

@@ -106,7 +106,7 @@ def test_a_shadow_s_lag_is_integrated_with_the_error_it_comes_with(manipulated: 
     the manipulated object the relative error is minus that, its samples move the
     relative estimate the other way and follow the relative displacement negated: the
     same probability."""
-    from apo_kb.planning.evaluation import _Relative, _shadowed
+    from apo_kb.planning.evaluation import _Exposed, _Relative, _shadowed
 
     sigma, d, clearance, gain, noise = 0.3, 0.2, 0.06, 0.9, 0.02
     prior = sigma**2
@@ -122,7 +122,9 @@ def test_a_shadow_s_lag_is_integrated_with_the_error_it_comes_with(manipulated: 
     moves = np.full((1, 1, 3), sign * gain / 3)
     rows = np.full((3, 1), sign)
     inside = math.erf(clearance / math.sqrt(2 * variance))
-    predicted = _shadowed(relative, [(covered, moves, rows)], 1, clearance, None, inside)
+    predicted = _shadowed(
+        relative, [_Exposed(covered, moves, rows, None)], 1, clearance, None, inside
+    )
     rng = np.random.default_rng(0)
     n = 400_000
     u, nu = rng.normal(0, sigma, n), rng.normal(0, noise, n)
