@@ -10,14 +10,16 @@ more than that is left out, or, where the lagging points are the majority, the o
 are; with fewer than ``min_points`` left the edge is not found and the observation fails.
 A lag within the limit stays in the fit and moves the estimate.
 
-Each point's distance from that line is its lag's
-(:meth:`~apo_kb.primitives.base.Primitive.lag_residuals`) plus its own error: half its
-measured point's noise and the rays' step, uniform (the module docs of
-:mod:`~apo_kb.planning.evaluation`), less the line's share of it, which for a line through
-``n`` points leaves ``n / (n − 1)`` of a point's variance.  The chance that a point is
-left out is that of its distance passing the limit less that of its own error alone
-(which a point that lags nowhere has too, and which the prediction does not count
-elsewhere), and the points are left out independently.
+Which points the fit leaves out depends on the others' errors too: the repeated-median
+line turns by up to ``max_turn`` and, through points that scatter by their own errors,
+leans towards a point that lags at the end of a long edge (with the screwdriver's slot
+wall's seven crossings over 15 mm and one lagging 0.4 to 1.3 mm at the end, the lagging
+point lay about 0.17 mm nearer the line than its lag in scans with the bolt turned
+alone).  So the points are drawn :data:`LAG_DRAWS` times with their own errors (half the
+measured point's noise and the rays' step, each one's variance, as Gaussians; the same
+draws for every lag), moved by the lag, and put through the fit's own rule.  The chance
+that a point stays, and that enough stay, is then taken relative to the same draws
+without a lag, which the prediction does not count elsewhere.
 
 Until 2026-12-25 a lagging point was always taken to stay in the fit: on the laser's
 gears, whose fixed gear's flank has just the three crossings its fit needs and two of
@@ -32,17 +34,19 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.special import ndtr
 
 from apo_kb.primitives import kind_of
-from apo_kb.primitives.counts import at_least
 from apo_kb.sensor_geometry.features import PlannedFeature
 from apo_kb.sensor_geometry.samples import Samples
-from apo_kb.tolerance import TOL
 
-__all__ = ["LaggingFit"]
+__all__ = ["LAG_DRAWS", "LaggingFit"]
 
 FloatArray = NDArray[np.float64]
+
+
+LAG_DRAWS = 64
+"""How many draws of the points' own errors :meth:`LaggingFit.outcomes` takes (seeded:
+the same draws at every lag and every call)."""
 
 
 @dataclass(frozen=True)
@@ -56,8 +60,8 @@ class LaggingFit:
     """Its passing samples, as the prediction measures them."""
 
     deviation: FloatArray
-    """Per sample, the deviation of its point's distance from the fit's line by its own
-    error (mm)."""
+    """Per sample, the deviation of its point's own error along its measured direction
+    (mm)."""
 
     limit_mm: float
     """How far from the line a point may lie and stay in the fit (the trial's
@@ -77,26 +81,32 @@ class LaggingFit:
         max_turn: float,
     ) -> LaggingFit:
         """``f``'s fit over ``passing``, whose points' own errors have ``variances``."""
-        n = len(passing.points)
-        share = n / (n - 1) if n > 1 else 1.0
-        return cls(f, passing, np.sqrt(np.maximum(variances, 0.0) * share), limit_mm, max_turn)
+        return cls(f, passing, np.sqrt(np.maximum(variances, 0.0)), limit_mm, max_turn)
 
     def outcomes(self, lags: FloatArray) -> tuple[FloatArray, FloatArray] | None:
         """Per row of ``lags`` (the points' lags along their measured directions): the
-        chance that the fit still finds the edge, and each point's chance to stay in it;
-        None where the feature's kind leaves no point out by its lag."""
-        f = self.feature
-        residual = kind_of(f).lag_residuals(f, self.passing, lags, self.max_turn)
-        if residual is None or not math.isfinite(self.limit_mm):
+        chance that the fit still finds the edge, and each point's chance to stay in it,
+        each relative to the same draws without a lag; None where the feature's kind
+        leaves no point out by its lag."""
+        f, s = self.feature, self.passing
+        n = len(s.points)
+        if not math.isfinite(self.limit_mm) or not n:
             return None
-        sigma = np.maximum(self.deviation, TOL.length)[None, :]
+        own = np.random.default_rng(0).standard_normal((LAG_DRAWS, n)) * self.deviation
+        moved = np.concatenate([np.zeros((1, n)), lags])[:, None, :] + own[None]  # lag, draw
+        points = s.points[None, None] + moved[..., None] * s.measures[None, None]
+        residual = kind_of(f).lag_residuals(f, points.reshape(-1, n, 3), self.max_turn)
+        if residual is None:
+            return None
+        kept = residual.reshape(len(lags) + 1, LAG_DRAWS, n) <= self.limit_mm
+        stays = kept.mean(axis=1)
+        found = (kept.sum(axis=2) >= f.min_points).mean(axis=1)
+        return _relative(found[1:], found[0]), _relative(stays[1:], stays[0])
 
-        def beyond(distance: FloatArray) -> FloatArray:
-            return np.asarray(
-                ndtr((distance - self.limit_mm) / sigma) + ndtr((-distance - self.limit_mm) / sigma)
-            )
 
-        out = np.clip(beyond(residual) - beyond(np.zeros_like(residual)), 0.0, 1.0)
-        stays = 1.0 - out
-        found = np.array([at_least(row, f.min_points) for row in stays])
-        return found, stays
+def _relative(lagging: FloatArray, alone: FloatArray | float) -> FloatArray:
+    """``lagging`` over what the draws give without a lag (``alone``), at most one; one
+    where those never give it."""
+    base = np.broadcast_to(alone, np.shape(lagging))
+    ratio = np.divide(lagging, base, out=np.ones(np.shape(lagging)), where=base > 0)
+    return np.asarray(np.minimum(ratio, 1.0), dtype=np.float64)

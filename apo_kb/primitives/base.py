@@ -212,10 +212,10 @@ class Primitive:
         return np.asarray(0.5 * np.einsum("ij,ij->i", m, p), dtype=np.float64)
 
     def lag_residuals(
-        self, f: PlannedFeature, passing: Samples, lags: FloatArray, max_turn: float
+        self, f: PlannedFeature, points: FloatArray, max_turn: float
     ) -> FloatArray | None:
-        """Per row of ``lags`` (each passing sample's point moved that far along its
-        measured direction, as a shadow's boundary lags the edge): each point's distance
+        """Per set of ``f``'s edge points (``points``: sets, points, coordinates; the
+        points as a scan may give them, lagging behind a shadow): each point's distance
         from the line or curve by which :meth:`measure` leaves points out, where a point
         farther than ``edge_outlier_mm`` is left out and, with fewer than ``min_points``
         left, the feature is not found.  None: this kind leaves no lagging point out in a

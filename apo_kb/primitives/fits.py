@@ -47,6 +47,7 @@ __all__ = [
     "fit_line",
     "fit_plane",
     "line_residuals",
+    "line_residuals_batch",
     "point_sigma",
     "pooled_variance",
 ]
@@ -205,29 +206,51 @@ def line_residuals(
         FittingError: ``direction`` has no horizontal part (an upright edge, which a line
             in the horizontal plane cannot follow).
     """
-    xy = np.asarray(points, dtype=np.float64)[:, :2]
+    batch = line_residuals_batch(np.asarray(points, dtype=np.float64)[None], direction, max_turn)
+    return np.asarray(batch[0], dtype=np.float64)
+
+
+def line_residuals_batch(
+    points: FloatArray, direction: FloatArray, max_turn: float = math.inf
+) -> FloatArray:
+    """:func:`line_residuals` of each of a batch of point sets at once (``points``: sets,
+    points, coordinates; the residuals: sets, points).
+
+    Example:
+        >>> pts = np.array([[[0.0, 0.0], [1, 0.0], [2, 0.0]], [[0.0, 0.0], [1, 0.0], [2, 0.5]]])
+        >>> line_residuals_batch(pts, np.array([1.0, 0.0]), max_turn=0.0).round(3).tolist()
+        [[0.0, 0.0, 0.0], [0.0, 0.0, 0.5]]
+
+    Raises:
+        FittingError: ``direction`` has no horizontal part.
+    """
+    xy = np.asarray(points, dtype=np.float64)[:, :, :2]
     d = np.asarray(direction, dtype=np.float64)[:2]
     length = float(np.linalg.norm(d))
     if not length > TOL.length:
         raise FittingError("the edge is upright: its points give no line in the horizontal plane")
     d = d / length
     u, v = xy @ d, xy @ np.array([-d[1], d[0]])
-    du, dv = u[None, :] - u[:, None], v[None, :] - v[:, None]
+    du, dv = u[:, None, :] - u[:, :, None], v[:, None, :] - v[:, :, None]
     apart = np.abs(du) > TOL.length
     slopes = np.where(apart, dv / np.where(apart, du, 1.0), np.nan)
-    count = apart.sum(axis=1)
+    count = apart.sum(axis=2)
+    # each point's median slope to the others: its row sorted, the NaNs last
+    ranked, k = np.sort(slopes, axis=2), np.maximum(count, 1)[:, :, None]
+    middle = np.take_along_axis(ranked, np.concatenate([(k - 1) // 2, k // 2], axis=2), axis=2)
+    own = np.where(count > 0, middle.mean(axis=2), np.nan)
     has = count > 0
-    if has.any():  # each point's median slope: its row sorted, the NaNs last
-        ranked, k = np.sort(slopes[has], axis=1), count[has][:, None]
-        middle = np.take_along_axis(ranked, np.hstack([(k - 1) // 2, k // 2]), axis=1)
-        slope = float(np.median(middle.mean(axis=1)))
-    else:
-        slope = 0.0
+    ordered = np.sort(np.where(has, own, np.inf), axis=1)  # the points' medians, the none last
+    n = has.sum(axis=1)
+    m = np.maximum(n, 1)[:, None]
+    halves = np.take_along_axis(ordered, np.concatenate([(m - 1) // 2, m // 2], axis=1), axis=1)
+    slope = np.where(n > 0, halves.mean(axis=1), 0.0)
     if max_turn < math.pi / 2:
         steepest = math.tan(max(max_turn, 0.0))
-        slope = min(max(slope, -steepest), steepest)
-    offset = float(np.median(v - slope * u))
-    return np.asarray(np.abs(v - slope * u - offset) / math.hypot(1.0, slope))
+        slope = np.clip(slope, -steepest, steepest)
+    offset = np.median(v - slope[:, None] * u, axis=1)
+    residual = np.abs(v - slope[:, None] * u - offset[:, None]) / np.hypot(1.0, slope)[:, None]
+    return np.asarray(residual, dtype=np.float64)
 
 
 def fit_circle(

@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from apo_kb.primitives.base import Edge, Errors, Measured, ScanFrame, Seen, enough_for
 from apo_kb.primitives.counts import normal_cdf
-from apo_kb.primitives.fits import fit_line, line_residuals
+from apo_kb.primitives.fits import fit_line, line_residuals, line_residuals_batch
 from apo_kb.primitives.level_rule import LevelRule
 from apo_kb.sensor_geometry.features import PlannedFeature, edge_span
 from apo_kb.sensor_geometry.pose import Pose
@@ -162,31 +162,24 @@ class StraightEdge(Edge):
         return np.asarray(np.hypot(np.hypot(across, beyond), height))
 
     def lag_residuals(
-        self, f: PlannedFeature, passing: Samples, lags: FloatArray, max_turn: float
+        self, f: PlannedFeature, points: FloatArray, max_turn: float
     ) -> FloatArray | None:
         """Each point's distance from the repeated-median line of :meth:`measure`
-        (:func:`line_residuals`, turning no more than ``max_turn``), with the points moved
-        by each row of ``lags`` along their measured directions.  Where the lagging points
-        are the majority the line is theirs, and the others are the ones left out.
+        (:func:`~apo_kb.primitives.fits.line_residuals_batch`, turning no more than
+        ``max_turn``).  Where the lagging points are the majority the line is theirs, and
+        the others are the ones left out.
 
         Example (three crossings, the two nearer the edge's start lagging 0.5 mm):
-            >>> from apo_kb.sensor_geometry.samples import with_normal
             >>> from apo_kb.sensor_geometry.features import PlannedFeature
             >>> f = PlannedFeature("e", "hole", "straight_edge", "straight_edge",
             ...                    np.array([[0.0, 1.0, 0.0]]), False, np.zeros(3), 3.0,
             ...                    np.array([1.0, 0.0, 0.0]), min_points=3)
-            >>> s = with_normal(np.array([[-1.0, 0, 0], [0, 0, 0], [1, 0, 0]]),
-            ...                 np.tile([0.0, 1.0, 0.0], (3, 1)), np.arange(3), np.zeros((3, 3)),
-            ...                 np.array([0.0, 0.0, 1.0]))
-            >>> StraightEdge().lag_residuals(f, s, np.array([[0.5, 0.5, 0.0]]), 0.01).round(3)
+            >>> points = np.array([[[-1.0, 0.5, 0], [0, 0.5, 0], [1, 0, 0]]])
+            >>> StraightEdge().lag_residuals(f, points, 0.01).round(3)
             array([[0.  , 0.01, 0.48]])
         """
         assert f.direction is not None
-        out = np.empty_like(lags)
-        for row, lag in enumerate(lags):
-            moved = passing.points + lag[:, None] * passing.measures
-            out[row] = line_residuals(moved, f.direction, max_turn)
-        return out
+        return line_residuals_batch(points, f.direction, max_turn)
 
     def measure(self, f: PlannedFeature, seen: Seen, q: FloatArray, rotation: bool) -> Measured:
         """A line through the edge points within the search window that lie within
