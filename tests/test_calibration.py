@@ -732,7 +732,7 @@ def test_a_shadow_is_looked_for_where_the_line_crosses_the_moved_edge() -> None:
     s = with_normal(
         np.zeros((1, 3)), np.array([0.0, 1.0, 0.0]), np.array([0]), origin, np.array([0, 0, 1.0])
     )
-    way = _crossing_shift(s, np.array([0]), pose)[0]  # type: ignore[arg-type]
+    way = _crossing_shift(s, np.array([0]), pose, np.zeros(1))[0][0]  # type: ignore[arg-type]
     assert way @ np.array([0.0, 1.0, 0.0]) == pytest.approx(1.0)  # the edge, moved by 1
     assert np.cross(way, slit) == pytest.approx(np.zeros(3), abs=1e-12)  # along the line
     assert np.linalg.norm(way) == pytest.approx(1.0 / np.sin(alpha))
@@ -741,7 +741,8 @@ def test_a_shadow_is_looked_for_where_the_line_crosses_the_moved_edge() -> None:
         np.zeros((1, 3)), np.array([0.0, 1.0, 0.0]), np.array([0]), origin, np.array([0, 0, 1.0])
     )
     along = SimpleNamespace(**{**vars(pose), "slit": np.array([1.0, 0.0, 0.0])})
-    assert _crossing_shift(s_along, np.array([0]), along)[0] == pytest.approx([0.0, 1.0, 0.0])  # type: ignore[arg-type]
+    crossing, bend = _crossing_shift(s_along, np.array([0]), along, np.ones(1))  # type: ignore[arg-type]
+    assert crossing[0] == pytest.approx([0.0, 1.0, 0.0]) and bend[0] == 0.0
 
 
 def test_a_loop_whose_scans_all_misread_alike_does_not_scan_again(
@@ -1000,6 +1001,42 @@ def test_a_flank_whose_points_lag_past_the_fits_limit_is_lost_as_often_as_the_pl
             except FittingError:
                 failed += 1
         assert float(outcome[0][0]) == pytest.approx(1 - failed / 100, abs=0.2), past
+
+
+def test_a_turned_edges_crossing_is_where_the_laser_line_meets_the_turned_edge() -> None:
+    """Cause 50, found on the study's screwdriver (seed 4, operation 183 at −30°): the
+    slot wall's seventh crossing, 7.9 mm from the bolt's axis, moves with the bolt's turn
+    (deviation 5°) more than with its translation.  A laser line meets an edge turned by
+    ``r`` where the turned edge has moved by ``u``, which is not where it meets the edge
+    moved by ``u`` unturned: at ``u`` = 1.1 mm the two are 0.096 mm apart along the line
+    (0.13 the other way).  `_crossing_shift`'s bend puts the shadow probe at the turned
+    edge's crossing to within 0.02 mm (before cause 50 the probe went to the unturned
+    edge's)."""
+    from apo_kb.planning.candidates import _crossing_shift
+    from apo_kb.sensor_geometry.pose import ray_step
+
+    _, s = _study_operation(4, 183)
+    c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == -30.0)
+    samples = c.passing["e2p"]
+    j = int(np.argmax(samples.points[:, 0]))
+    p, m = samples.points[j], samples.measures[j]
+    lever = float(m[1] * p[0] - m[0] * p[1])  # m · (z × p)
+    assert lever > 7.5
+    keep = np.array([j])
+    crossing, bend = _crossing_shift(samples, keep, c.pose, np.array([1.0 / lever]))
+    unbent, none = _crossing_shift(samples, keep, c.pose, np.array([0.0]))
+    assert none[0] == 0.0
+    w = ray_step(samples.points[keep], samples.origins[keep], samples.normals[keep], c.pose)[0]
+    for u in (-1.5, -1.1, -0.7, 0.7, 1.1):
+        r = u / lever  # the bolt turned alone
+        cos, sin = math.cos(r), math.sin(r)
+        turned = np.array([[cos, -sin, 0.0], [sin, cos, 0.0], [0.0, 0.0, 1.0]])
+        normal = turned @ m
+        exact = p + (normal @ (turned @ p - p)) / (normal @ w) * w  # the line meets the edge
+        bent = p + u * crossing[0] / (1 + bend[0] * u)
+        assert np.linalg.norm(bent - exact) <= 0.025, u
+        if abs(u) >= 1.1:
+            assert np.linalg.norm(p + u * unbent[0] - exact) >= 0.09, u
 
 
 def _simulated(kb: Any, s: Any, c: Candidate) -> tuple[Any, Any, dict[str, float], Any]:

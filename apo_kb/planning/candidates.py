@@ -42,6 +42,7 @@ from apo_kb.sensor_geometry.features import (
     PlannedFeature,
     patch_margin,
     relative_shift,
+    relative_turn,
     search_window,
 )
 from apo_kb.sensor_geometry.pose import (
@@ -414,6 +415,9 @@ class _Reach(NamedTuple):
     crossing: FloatArray
     """Per sample: where its line's crossing goes per unit of that displacement
     (:func:`_crossing_shift`)."""
+    bend: FloatArray
+    """Per sample: how the edge's turn with that displacement stretches the crossing's
+    move, per unit (:func:`_crossing_shift`)."""
     towards: FloatArray
     """The signs of the two ways moved: towards the face, then the other way."""
 
@@ -433,7 +437,11 @@ def _covered_at(
     for r, (way, sample, deviations) in zip(reaches, moves, strict=True):
         s, p, keep = r.check.samples, r.check.candidate.pose, r.keep[sample]
         across = r.towards[way] * deviations * r.sigma[sample]
-        point = s.points[keep] + across[:, None] * r.crossing[sample]
+        stretch = 1.0 + r.bend[sample] * across
+        # (where the turned edge runs along the line or past it, the move is taken as
+        # the unturned edge's)
+        stretch = np.where(stretch > TOL.planarity, stretch, 1.0)
+        point = s.points[keep] + (across / stretch)[:, None] * r.crossing[sample]
         origins += [s.origins[keep], s.origins[keep] + (p.camera - p.origin)]
         targets += [point, point]
     if not sum(len(way) for way, _, _ in moves):
@@ -496,8 +504,9 @@ def _shadows_beside(
             if not len(keep):
                 continue
             check.shift_mm[keep] = sigma
-            crossing = _crossing_shift(check.samples, keep, check.candidate.pose)
-            reaches.append(_Reach(check, keep, sigma, crossing, np.array([sign, -sign])))
+            turn = relative_turn(check.samples.points[keep], check.samples.measures[keep], errors)
+            crossing, bend = _crossing_shift(check.samples, keep, check.candidate.pose, turn)
+            reaches.append(_Reach(check, keep, sigma, crossing, bend, np.array([sign, -sign])))
     # every step, both ways (way, step, sample)
     coarse = []
     for r in reaches:
@@ -535,19 +544,36 @@ def _shadows_beside(
         r.check.shadow_mm[r.keep] = np.minimum(r.check.shadow_mm[r.keep], reach)
 
 
-def _crossing_shift(s: Samples, keep: NDArray[np.intp], p: Pose) -> FloatArray:
+def _crossing_shift(
+    s: Samples, keep: NDArray[np.intp], p: Pose, turn: FloatArray
+) -> tuple[FloatArray, FloatArray]:
     """Per sample ``keep`` of ``s``: where its laser line crosses the edge when the edge
-    moves one unit along the sample's measured direction, relative to the sample's point.
-    The crossing moves along the line on the face's plane (:func:`~apo_kb.sensor_geometry.
-    pose.ray_step`), by the unit over the line's share across the edge; straight across
-    where the line runs along the edge (it then has no crossing to follow)."""
+    moves one unit along the sample's measured direction ``m``, relative to the sample's
+    point, and how the edge's turn with that move stretches it (``turn``: rad per unit,
+    :func:`~apo_kb.sensor_geometry.features.relative_turn`).
+
+    The crossing moves along the line on the face's plane (step ``w``,
+    :func:`~apo_kb.sensor_geometry.pose.ray_step`) by the unit over the line's share
+    across the edge, ``m · w``.  An edge turned by ``r`` is crossed where its turned
+    normal ``m + r (z × m)`` has moved by the unit: at ``u / (m · w + r (z × m) · w)``
+    steps for a move ``u``, so ``u w / (m · w)`` over ``1 + b u`` with the bend
+    ``b = turn (z × m) · w / (m · w)``.  Where the line runs along the edge (it then has
+    no crossing to follow) the point moves straight across, unbent.  Until 2026-12-25
+    the edge was taken as moved without turning: a screwdriver slot's crossing 7.9 mm
+    from the bolt's axis, moved by the bolt's 5° deviation, was found covered by the
+    blade's shadow from 0.64 mm, where the scans with the bolt turned alone show it
+    lag from about 0.85 mm (cause 50 in docs/calibration.md)."""
     step = ray_step(s.points[keep], s.origins[keep], s.normals[keep], p)
     measures = s.measures[keep]
     share = np.einsum("ij,ij->i", step, measures)
     length = np.linalg.norm(step, axis=1)
     across = np.abs(share) > TOL.planarity * np.maximum(length, TOL.length)
-    way = step / np.where(across, share, 1.0)[:, None]
-    return np.asarray(np.where(across[:, None], way, measures), dtype=np.float64)
+    safe = np.where(across, share, 1.0)
+    way = step / safe[:, None]
+    tangent = np.column_stack([-measures[:, 1], measures[:, 0], np.zeros(len(keep))])  # z × m
+    bend = np.where(across, turn * np.einsum("ij,ij->i", tangent, step) / safe, 0.0)
+    crossing = np.where(across[:, None], way, measures)
+    return np.asarray(crossing, dtype=np.float64), np.asarray(bend, dtype=np.float64)
 
 
 _Probed = tuple[_Check, NDArray[np.intp], FloatArray, FloatArray, float, FloatArray]

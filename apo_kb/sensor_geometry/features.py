@@ -50,6 +50,7 @@ __all__ = [
     "own_reach",
     "patch_margin",
     "relative_shift",
+    "relative_turn",
     "search_window",
     "smallest_spanning",
     "turn_limit",
@@ -313,6 +314,28 @@ def relative_shift(
             + (turn * turning) ** 2
         )
     return np.asarray(np.sqrt(variance), dtype=np.float64)
+
+
+def relative_turn(
+    points: FloatArray, measures: FloatArray, errors: tuple[Errors, Errors]
+) -> FloatArray:
+    """Per point (rows): how far the two objects have turned relative to each other, on
+    average, per millimetre of their relative displacement along the point's measured
+    direction (rad/mm): ``σ_r² (m · (z × p)) / σ²``, with ``σ_r²`` the relative turn's
+    variance and ``σ`` the displacement's deviation (:func:`relative_shift`); the
+    Gaussian's conditional mean.  Where the displacement at a point far from the axis is
+    mostly the turn, that is about one over the point's distance from the axis.
+
+    Example (a point 10 mm out moved only by the turn):
+        >>> p, m = np.array([[10.0, 0, 0]]), np.array([[0.0, 1, 0]])
+        >>> relative_turn(p, m, ((0.0, 0.0, 0.004), (0.0, 0.0, 0.0))).round(6).tolist()
+        [0.1]
+    """
+    turning = measures[:, 1] * points[:, 0] - measures[:, 0] * points[:, 1]  # m · (z × p)
+    spin = sum(turn**2 for _, _, turn in errors)
+    variance = relative_shift(points, measures, errors) ** 2
+    safe = np.where(variance > 0.0, variance, 1.0)
+    return np.asarray(np.where(variance > 0.0, spin * turning / safe, 0.0), dtype=np.float64)
 
 
 ON_FACE_SIGMAS = 3.0
