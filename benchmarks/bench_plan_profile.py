@@ -75,8 +75,9 @@ def main(argv: list[str] | None = None) -> int:
     for key in [*args.functions, "all plans"]:
         base = statistics.median(r[key] for r in results["base"])
         head = statistics.median(r[key] for r in results["head"])
-        ratio = head / base if base > 0 else float("nan")
-        print(f"{key}: median {base:.3f} s -> {head:.3f} s ({ratio:.2f}x)")
+        # (a function the base does not have, or never calls, has no ratio)
+        ratio = f"{head / base:.2f}x" if base > 0 else "not in the base"
+        print(f"{key}: median {base:.3f} s -> {head:.3f} s ({ratio})")
     return 0
 
 

@@ -96,16 +96,20 @@ def test_the_profile_benchmark_times_a_named_function_in_both_checkouts(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     """bench_plan_profile.py end to end, this checkout against itself, one run each: the
-    named function is found in the profile of both, and its median ratio is printed."""
+    named function is found in the profile of both, and its median ratio is printed; a
+    function the base never calls has no ratio."""
     sys.path.insert(0, str(ROOT / "benchmarks"))
     try:
         import bench_plan_profile as bench
     finally:
         sys.path.remove(str(ROOT / "benchmarks"))
-    assert bench.main([str(ROOT), str(ROOT), "--functions", "_shadows_beside", "--runs", "1"]) == 0
+    names = ["_shadows_beside", "no_such_function"]
+    assert bench.main([str(ROOT), str(ROOT), "--functions", *names, "--runs", "1"]) == 0
     lines = capsys.readouterr().out.splitlines()
     runs = [line for line in lines if line.startswith(("base", "head"))]
     assert len(runs) == 2
     assert all("_shadows_beside 0.000 s" not in line for line in runs)
     summary = next(line for line in lines if line.startswith("_shadows_beside: median"))
     assert summary.endswith("x)")
+    missing = next(line for line in lines if line.startswith("no_such_function: median"))
+    assert missing.endswith("(not in the base)")
