@@ -393,13 +393,13 @@ def test_a_displaced_objects_shadow_beside_an_edge_lowers_the_prediction() -> No
     """The prediction's side of the same cause (seed 1, operation 10: gears, where the
     gear above shadows the fixed gear's flank): some pose's flank points may be covered
     by the upper gear's shadow as the gears move, and the prediction counts the risk."""
-    from apo_kb.planning.evaluation import _tails
+    from apo_kb.planning.shadows import tails
 
     kb, operation = bench.build(bench.spec(1, 10))
     strategy = plan(kb, operation)
     clearance = strategy.instance.entry.clearance_mm
     risks = [
-        float(_tails(covered, clearance).max(initial=0.0))
+        float(tails(covered, clearance).max(initial=0.0))
         for c in strategy.candidates
         if c.feasible
         for covered in c.covered.values()

@@ -52,10 +52,11 @@ The model (docs/planning.md):
   Monte Carlo).
 * That is multiplied by the probability that every fit gets its points
   (:mod:`apo_kb.planning.coverage`) and that no other object's shadow moves an edge's
-  estimate beyond the clearance (:func:`_shadowed`; which exposed edge points to use is
-  chosen by :func:`predict`).  Where the object's displacement may take a laser line off
-  a feature (a plane near a circle's tangent), the prediction is the mean over the ways
-  those lines meet it or not, each worked out on the points of the lines that do.
+  estimate beyond the clearance (:func:`~apo_kb.planning.shadows.shadowed`; which
+  exposed edge points to use is chosen by :func:`predict`).  Where the object's
+  displacement may take a laser line off a feature (a plane near a circle's tangent),
+  the prediction is the mean over the ways those lines meet it or not, each worked out on
+  the points of the lines that do.
 
 Evaluators are pluggable (:data:`EVALUATORS`): ``success-probability``
 (default), ``joint-probability``, and ``accuracy`` (the smallest predicted
@@ -74,14 +75,19 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import block_diag
-from scipy.special import erf, gammaincinv, ndtr
+from scipy.special import gammaincinv
 
 from apo_kb.contact.subspace import complement_basis, float_rank, span_basis
 from apo_kb.models.sensor import Sensor
 from apo_kb.models.task_instance import Uncertainty
 from apo_kb.planning.candidates import MISREAD_COLUMNS, Candidate
 from apo_kb.planning.coverage import enough_points
+from apo_kb.planning.insertion import (
+    success_probabilities,
+    success_probability,
+)
 from apo_kb.planning.lagging import LaggingFit
+from apo_kb.planning.shadows import Exposed, Relative, shadowed, tails
 from apo_kb.primitives import kind_of
 from apo_kb.primitives.fits import pooled_variance
 from apo_kb.primitives.level_rule import LevelRule, edge_outlier_mm
@@ -204,7 +210,8 @@ class Prediction:
 
     uncovered: float = 1.0
     """Probability that no displaced object's shadow moves the estimate beyond the
-    clearance (:func:`_shadowed`, as the share of the insertion's probability it leaves)."""
+    clearance (:func:`~apo_kb.planning.shadows.shadowed`, as the share of the insertion's
+    probability it leaves)."""
 
     bias: FloatArray | None = None
     """Mean of the relative error's estimate in the observed DOFs, then the rotation
@@ -671,11 +678,12 @@ def predict(c: Candidate, ctx: Context) -> Prediction:
     ``c.misread``) to them.
 
     An edge point that a displaced object's shadow may cover adds to the estimate and
-    adds the risk of the shadow's boundary taken for the edge (:func:`_shadowed`).  So for
-    each edge feature with such points, the most exposed are left out, one more at a
-    time while the feature keeps its ``min_points``, and the subset predicted best is
-    kept; the measurement then expects the edge only at the points kept.  Only the
-    feature whose points change is worked out again for each subset."""
+    adds the risk of the shadow's boundary taken for the edge
+    (:func:`~apo_kb.planning.shadows.shadowed`).  So for each edge feature with such
+    points, the most exposed are left out, one more at a time while the feature keeps its
+    ``min_points``, and the subset predicted best is kept; the measurement then expects
+    the edge only at the points kept.  Only the feature whose points change is worked out
+    again for each subset."""
     parts = {f.id: _part(f, c, ctx) for f in ctx.features}
     best = _predict(parts, ctx)
     for f in ctx.features:
@@ -684,7 +692,7 @@ def predict(c: Candidate, ctx: Context) -> Prediction:
             continue
         measured = _measured(c, f.id)
         choice = (measured, parts[f.id])
-        order = np.argsort(-_tails(covered, ctx.clearance_mm), kind="stable")
+        order = np.argsort(-tails(covered, ctx.clearance_mm), kind="stable")
         exposed = int(np.isfinite(covered[:, :2]).any(axis=1).sum())
         for dropped in range(1, min(exposed, len(order) - f.min_points) + 1):
             keep = np.ones(len(order), dtype=bool)
@@ -996,7 +1004,7 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
     bias = np.zeros((len(scales), len(robot)))  # the estimate's mean error (env - manipulated)
     # per feature: its shadows, how its samples move the relative estimate and how they
     # follow the relative displacement (the environment object's less the manipulated's)
-    exposed: list[_Exposed] = []
+    exposed: list[Exposed] = []
     # per edge: its samples on the rays' grid and how they move the relative estimate
     edges: list[tuple[EdgeGrid, FloatArray]] = []
     # how the relative estimate's error follows the objects' own displacements: minus the
@@ -1017,7 +1025,7 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
             size = fit.sensitivity.shape[1]
             part = parts[name]
             exposed.append(
-                _Exposed(
+                Exposed(
                     part.covered,
                     sign * moved[:, :, start : start + size],
                     sign * part.moved_by,
@@ -1035,12 +1043,12 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
     mixture = total.mean(axis=0) + np.cov(bias.T, bias=True).reshape(total.shape[1:])
     sigma = [math.sqrt(max(float(mixture[j, j]), 0.0)) for j in range(k)]
     enough = math.prod(parts[f.id].enough for f in ctx.features)
-    inside = float(_success_probabilities(total, k, ctx.clearance_mm, ctx.lever_mm, bias).mean())
+    inside = float(success_probabilities(total, k, ctx.clearance_mm, ctx.lever_mm, bias).mean())
     exposed = [replace(e, moves=e.moves[:, seen]) for e in exposed]
-    relative = _Relative(total, bias, follows[:, seen], env + robot)
-    shadowed = _shadowed(relative, exposed, k, ctx.clearance_mm, ctx.lever_mm, inside)
-    uncovered_ = shadowed / inside if inside > 0 else 1.0
-    probability = min(1.0, shadowed * enough)  # (round-off may take it above 1)
+    relative = Relative(total, bias, follows[:, seen], env + robot)
+    uncovered = shadowed(relative, exposed, k, ctx.clearance_mm, ctx.lever_mm, inside)
+    uncovered_ = uncovered / inside if inside > 0 else 1.0
+    probability = min(1.0, uncovered * enough)  # (round-off may take it above 1)
     sigma_rot = math.sqrt(max(float(mixture[k, k]), 0.0)) if ctx.rotation else None
     return Prediction(
         sigma,
@@ -1138,176 +1146,6 @@ def _claim_column(nu: float, order: int) -> FloatArray:
     return column
 
 
-def _success_probabilities(
-    covariance: FloatArray,
-    translations: int,
-    clearance_mm: float,
-    lever_mm: float | None,
-    mean: FloatArray,
-) -> FloatArray:
-    """:func:`success_probability` for a stack of covariances and means (leading axis)."""
-    variances = np.diagonal(covariance, axis1=-2, axis2=-1)
-    return _inside(variances, translations, clearance_mm, lever_mm, mean)
-
-
-def _inside(
-    variances: FloatArray,
-    translations: int,
-    clearance_mm: float,
-    lever_mm: float | None,
-    mean: FloatArray,
-) -> FloatArray:
-    """:func:`_success_probabilities` from the errors' variances alone (any leading axes)."""
-    variances = np.maximum(variances, 0.0)
-    half = np.full(variances.shape[-1], clearance_mm)
-    half[translations:] = clearance_mm / (lever_mm or 1.0)
-    sigma = np.sqrt(variances)
-    scale = np.sqrt(2) * np.maximum(sigma, TOL.round_off)
-    inside = 0.5 * (erf((half - mean) / scale) + erf((half + mean) / scale))
-    exact = (np.abs(mean) <= half).astype(np.float64)
-    return np.asarray(np.where(sigma > 0, inside, exact).prod(axis=-1), dtype=np.float64)
-
-
-SHADOW_STEP = 0.125
-"""The step, in deviations of the relative displacement, of the grid over which
-:func:`_shadowed` integrates a shadow's lag (out to :data:`SHADOW_REACH`)."""
-
-SHADOW_REACH = 5.0
-"""How many deviations of the relative displacement :func:`_shadowed` integrates over."""
-
-
-@dataclass(frozen=True)
-class _Relative:
-    """The relative estimate's error before shadows, per draw of the claims' scales."""
-
-    covariance: FloatArray
-    """Its covariance in the observed DOFs (draws, DOFs, DOFs)."""
-
-    mean: FloatArray
-    """Its mean (draws, DOFs)."""
-
-    follows: FloatArray
-    """Minus its covariance with the objects' relative displacement: observed DOFs by the
-    estimate's unknowns (draws, DOFs, unknowns)."""
-
-    displaced: FloatArray
-    """The covariance of the relative displacement in the estimate's unknowns."""
-
-
-@dataclass(frozen=True)
-class _Exposed:
-    """One edge feature's points that other objects' shadows may cover."""
-
-    covered: FloatArray
-    """Per point, :attr:`~apo_kb.planning.candidates.Candidate.covered`."""
-
-    moves: FloatArray
-    """How its points move the relative estimate (draws, DOFs, points:
-    :func:`estimate_errors`, negated for the manipulated object's features)."""
-
-    rows: FloatArray
-    """How its points follow the relative displacement, the environment object's less
-    the manipulated one's (:attr:`_Part.moved_by`, negated likewise)."""
-
-    lagging: LaggingFit | None
-    """How its fit leaves out points that lag (:attr:`_Part.lagging`)."""
-
-
-def _shadowed(
-    relative: _Relative,
-    exposed: list[_Exposed],
-    translations: int,
-    clearance_mm: float,
-    lever_mm: float | None,
-    inside: float,
-) -> float:
-    """The insertion's probability (``inside`` without shadows) when other objects'
-    shadows may cover edge points: the mean over the objects' relative displacement.
-
-    ``exposed`` holds per edge feature its points' :attr:`~apo_kb.planning.candidates.
-    Candidate.covered` (how far each may move towards its face, ``d₁``, or the other
-    way, ``d₂``, before a shadow covers it, and the deviation ``σ`` of that
-    displacement), how its samples move the relative estimate and how they follow the
-    relative displacement (:class:`_Exposed`).  Beyond ``d``, the scan shows the shadow's
-    boundary, which stays where it was while the edge moves on, so the point lags the
-    edge by what the displacement ``zσ`` goes beyond it, and the estimate by that lag
-    times the point's share in it, unless the fit leaves the point out: a lag beyond its
-    outlier limit leaves the point (or the others) out of a straight edge's fit, and the
-    observation fails where too few points stay (:mod:`~apo_kb.planning.lagging`; until
-    2026-12-25 every lagging point stayed in the fit, cause 49 in
-    docs/calibration.md).  The displacement is common to the exposed points (one ``z``, that of
-    the point most exposed on each side in turn), and the estimate's own error is
-    conditioned on it: a prior that the measurement does not wholly override leaves
-    part of a large displacement in the estimate, on the side where the lag adds to it
-    (on a gear's flank seen past the other gear, the trials' estimate erred by 0.08 mm
-    at the lever for displacements of 0.35 to 0.6 mm where no shadow covered it, and by
-    0.15 where one did).  The face's side is not tracked: the estimate is taken as moved
-    either way, half the time each.  (Until 2026-12-18 the estimate was taken to lag by
-    the most exposed point's whole lag, apart from its own error, which is right only
-    where that point is all the estimate has.)"""
-    exposed = [e for e in exposed if len(e.covered) and np.isfinite(e.covered[:, :2]).any()]
-    if not exposed:
-        return inside
-    covered = np.concatenate([e.covered for e in exposed])
-    moves = np.concatenate([e.moves for e in exposed], axis=2)
-    rows = np.concatenate([e.rows for e in exposed])
-    sigma = np.maximum(covered[:, 2], TOL.length)
-    z = np.arange(SHADOW_STEP / 2, SHADOW_REACH, SHADOW_STEP)
-    weight = ndtr(z + SHADOW_STEP / 2) - ndtr(z - SHADOW_STEP / 2)
-    variances = np.diagonal(relative.covariance, axis1=1, axis2=2)
-    out = inside
-    for side in (0, 1):
-        ref = int(np.argmin(covered[:, side] / sigma))
-        if not math.isfinite(covered[ref, side]):
-            continue
-        g = rows[ref]
-        deviation = math.sqrt(max(float(g @ relative.displaced @ g), TOL.round_off))
-        with_u = -(relative.follows @ g) / deviation  # the error per deviation of it
-        spread = np.maximum(variances - with_u**2, 0.0)
-        toward = 1.0 if side == 0 else -1.0  # the edge moves towards its face, or away
-        lag = np.maximum(z[:, None] * sigma[None, :] - covered[None, :, side], 0.0)
-        nodes = np.flatnonzero(lag.any(axis=1))
-        if not len(nodes):
-            continue
-        found, stays = _left_out(exposed, lag[nodes])
-        lagged = np.einsum("gi,dji->gdj", lag[nodes] * stays, moves)  # grid, draws, DOFs
-        own = toward * z[nodes, None, None] * with_u[None]
-        gain = np.zeros(len(nodes))
-        args = (translations, clearance_mm, lever_mm)
-        for face in (1.0, -1.0):  # the face's side of the edge, either way
-            mean = relative.mean[None] + face * own
-            with_lag = found[:, None] * _inside(spread[None], *args, mean - face * toward * lagged)
-            gain += 0.5 * (with_lag - _inside(spread[None], *args, mean)).mean(axis=1)
-        out += float(weight[nodes] @ gain)
-    return out
-
-
-def _left_out(exposed: list[_Exposed], lags: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Per row of ``lags`` (nodes × the exposed features' points, in order): the chance
-    that every exposed fit still finds its edge, and each point's chance to stay in its
-    fit (:meth:`~apo_kb.planning.lagging.LaggingFit.outcomes`)."""
-    found = np.ones(len(lags))
-    stays = np.ones_like(lags)
-    start = 0
-    for e in exposed:
-        end = start + len(e.covered)
-        mine = lags[:, start:end]
-        outcome = None if e.lagging is None or not mine.any() else e.lagging.outcomes(mine)
-        if outcome is not None:
-            found = found * outcome[0]
-            stays[:, start:end] = outcome[1]
-        start = end
-    return found, stays
-
-
-def _tails(covered: FloatArray, clearance_mm: float) -> FloatArray:
-    """Per point of :attr:`~apo_kb.planning.candidates.Candidate.covered`: the chance that
-    a shadow covers it and its lag passes the clearance (by which :func:`predict` orders
-    the points it tries leaving out, the most exposed first)."""
-    sigma = np.maximum(covered[:, 2:3], TOL.length)
-    return np.asarray(ndtr(-(covered[:, :2] + clearance_mm) / sigma).sum(axis=1))
-
-
 def _enough(f: PlannedFeature, c: Candidate, ctx: Context) -> float:
     """:func:`~apo_kb.planning.coverage.enough_points` with the errors of ``f``'s object,
     and, for samples on a face's patch, the median-level rule as their points meet it: the
@@ -1321,21 +1159,6 @@ def _enough(f: PlannedFeature, c: Candidate, ctx: Context) -> float:
         sigma = math.sqrt(float(point_variances(passing, c.pose, ctx.sensor).mean()))
         rule = LevelRule(ctx.face_outlier_mm, sigma)
     return enough_points(f, passing, c.pose, errors, rule)
-
-
-def success_probability(
-    covariance: FloatArray,
-    translations: int,
-    clearance_mm: float,
-    lever_mm: float | None,
-    mean: FloatArray | None = None,
-) -> float:
-    """``∏ P(|e_j| ≤ c)`` over the first ``translations`` DOFs of a Gaussian relative
-    error of ``covariance`` about ``mean`` (zero when not given; ``erf(c / (√2 σ_j))``
-    then), times the rotation's factor when the covariance has a rotation row after
-    them."""
-    mu = np.zeros(len(covariance)) if mean is None else mean
-    return float(_success_probabilities(covariance, translations, clearance_mm, lever_mm, mu))
 
 
 def _success(c: Candidate, ctx: Context, p: Prediction) -> float:

@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 
 from apo_kb.parallel import shared_map
 from apo_kb.planning.candidates import Candidate
-from apo_kb.planning.evaluation import success_probability
+from apo_kb.planning.insertion import success_probability
 from apo_kb.planning.strategy import Strategy
 from apo_kb.primitives.fits import FittingError
 from apo_kb.sensing.association import Expected

@@ -97,21 +97,21 @@ def test_a_biased_error_is_less_likely_inside_the_clearance() -> None:
 
 @pytest.mark.parametrize("manipulated", [False, True])
 def test_a_shadow_s_lag_is_integrated_with_the_error_it_comes_with(manipulated: bool) -> None:
-    """:func:`_shadowed` against sampling the model it integrates: three samples measure
-    the displacement ``u`` (deviation 0.3 mm) of the edge's object and their mean updates
-    a prior of that deviation with gain ``K``; the third is covered by a shadow beyond
-    ``d = 0.2 mm`` towards its face and then lags the edge by ``u − d``.  The object's
-    estimate errs by ``−(1 − K) u + K (ν − lag / 3)``: the prior's share of ``u`` and the
-    lag's come together, on the side where the face is (either, half the time each).  On
-    the manipulated object the relative error is minus that, its samples move the
-    relative estimate the other way and follow the relative displacement negated: the
-    same probability."""
-    from apo_kb.planning.evaluation import _Exposed, _Relative, _shadowed
+    """:func:`~apo_kb.planning.shadows.shadowed` against sampling the model it integrates: three
+    samples measure the displacement ``u`` (deviation 0.3 mm) of the edge's object and their
+    mean updates a prior of that deviation with gain ``K``; the third is covered by a shadow
+    beyond ``d = 0.2 mm`` towards its face and then lags the edge by ``u − d``.  The
+    object's estimate errs by ``−(1 − K) u + K (ν − lag / 3)``: the prior's share of ``u``
+    and the lag's come together, on the side where the face is (either, half the time each).
+    On the manipulated object the relative error is minus that, its samples move the
+    relative estimate the other way and follow the relative displacement negated: the same
+    probability."""
+    from apo_kb.planning.shadows import Exposed, Relative, shadowed
 
     sigma, d, clearance, gain, noise = 0.3, 0.2, 0.06, 0.9, 0.02
     prior = sigma**2
     variance = (1 - gain) ** 2 * prior + gain**2 * noise**2
-    relative = _Relative(
+    relative = Relative(
         np.array([[[variance]]]),
         np.zeros((1, 1)),
         np.array([[[(1 - gain) * prior]]]),
@@ -122,8 +122,8 @@ def test_a_shadow_s_lag_is_integrated_with_the_error_it_comes_with(manipulated: 
     moves = np.full((1, 1, 3), sign * gain / 3)
     rows = np.full((3, 1), sign)
     inside = math.erf(clearance / math.sqrt(2 * variance))
-    predicted = _shadowed(
-        relative, [_Exposed(covered, moves, rows, None)], 1, clearance, None, inside
+    predicted = shadowed(
+        relative, [Exposed(covered, moves, rows, None)], 1, clearance, None, inside
     )
     rng = np.random.default_rng(0)
     n = 400_000

@@ -465,7 +465,8 @@ def test_the_loops_first_look_expects_the_plans_probability_where_edges_share_th
     (:func:`~apo_kb.planning.evaluation.between_features`, cause 45): over trials, the
     success it expects of inserting now is the plan's probability.  With the walls taken
     as independent it expected 0.514 where the plan gives 0.5515."""
-    from apo_kb.planning.evaluation import between_features, feature_errors, success_probability
+    from apo_kb.planning.evaluation import between_features, feature_errors
+    from apo_kb.planning.insertion import success_probability
     from apo_kb.planning.strategy import context
     from apo_kb.sensing.trial import Trial
 
