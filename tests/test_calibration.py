@@ -963,9 +963,9 @@ def test_a_flank_whose_points_lag_past_the_fits_limit_is_lost_as_often_as_the_pl
     each turn) the scans find the flank about as often as the plan's
     :class:`~apo_kb.planning.lagging.LaggingFit` says: at 0.15 mm short of the limit,
     and 0.1, 0.2 and 0.4 mm past it, in 0.99, 0.89, 0.63 and 0.05 of the scans, against
-    1.00, 0.72, 0.44 and 0.06 planned (the scans' lags are a little shorter than the
-    plan's, see cause 49 in docs/calibration.md).  Before cause 49 the plan kept every
-    lagging point, so it found the flank always."""
+    1.00, 0.72, 0.44 and 0.06 planned (the lags and the left-out point's mean distance
+    agree; its spread in the scans is smaller, see cause 49 in docs/calibration.md).
+    Before cause 49 the plan kept every lagging point, so it found the flank always."""
     from apo_kb.api import load_catalog
     from apo_kb.planning import evaluation
     from apo_kb.planning.strategy import context
