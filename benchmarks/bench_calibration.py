@@ -16,6 +16,11 @@ Spearman correlation over the candidates of one operation, and the regret of the
 
     python benchmarks/bench_calibration.py --seed 1 --operations 200 --trials 200 \\
         --jobs 2 -o calibration-seed1.json --svg calibration-seed1.svg
+
+A change of the model that moves a few operations' plans (``bench_predictions.py`` lists
+them) needs only those run again: ``--only 2,20,26 --update calibration-seed1.json`` runs
+them and reports the earlier run's records with theirs in place (a simulated pose's
+trials follow from its plan and the seed, so the others are what a whole run would give).
 """
 
 from __future__ import annotations
@@ -493,16 +498,32 @@ def main(argv: list[str] | None = None) -> int:
         help="instead of a study: what a perfectly calibrated model would score on the design "
         "of the study written to STUDY_JSON (see oracle())",
     )
+    parser.add_argument(
+        "--only",
+        metavar="I,J,...",
+        help="run only these operations (indices below --operations), for instance those "
+        "that bench_predictions.py says a change moves",
+    )
+    parser.add_argument(
+        "--update",
+        metavar="STUDY_JSON",
+        help="an earlier run's -o output, of the same --seed, --operations, --trials and "
+        "--sensor: report its records with those of the operations run now in their place",
+    )
     args = parser.parse_args(argv)
+    try:
+        indices = _indices(args.only, args.operations)
+        earlier = _earlier(args) if args.update else None
+    except ValueError as error:
+        print(f"bench_calibration.py: error: {error}", file=sys.stderr)
+        return 2
     if args.oracle:
         with open(args.oracle, encoding="utf-8") as stream:
             study = json.load(stream)["records"]
         for truth in ("predicted", "observed"):
             print(json.dumps(oracle(study, truth, seed=args.seed)))
         return 0
-    jobs = [
-        (spec(args.seed, i), args.trials, args.seed, args.sensor) for i in range(args.operations)
-    ]
+    jobs = [(spec(args.seed, i), args.trials, args.seed, args.sensor) for i in indices]
     start = time.perf_counter()
     with _operations_map(args) as mapped:
         records = []
@@ -513,8 +534,12 @@ def main(argv: list[str] | None = None) -> int:
                     f"{done}/{len(jobs)} operations, {time.perf_counter() - start:.0f} s",
                     file=sys.stderr,
                 )
+    if earlier is not None:
+        fresh = {record["spec"]["index"]: record for record in records}
+        records = [fresh.get(r["spec"]["index"], r) for r in earlier]
     figures = summary(records)
     figures["seconds"] = round(time.perf_counter() - start, 1)
+    figures["seed"], figures["trials"], figures["sensor"] = args.seed, args.trials, args.sensor
     figures["command"] = " ".join(
         ["python benchmarks/bench_calibration.py", *(argv or sys.argv[1:])]
     )
@@ -538,6 +563,61 @@ def main(argv: list[str] | None = None) -> int:
         with open(args.svg, "w", encoding="utf-8") as stream:
             stream.write(reliability_svg(figures["reliability"], f"seed {args.seed}"))
     return 0
+
+
+def _indices(only: str | None, operations: int) -> list[int]:
+    """The operations to run: ``only``'s comma-separated indices, or all ``operations``.
+
+    Raises:
+        ValueError: an index that is not a whole number below ``operations``.
+    """
+    if only is None:
+        return list(range(operations))
+    try:
+        chosen = sorted({int(item) for item in only.split(",") if item.strip()})
+    except ValueError:
+        raise ValueError(f"--only takes comma-separated operation indices, not {only!r}") from None
+    outside = [i for i in chosen if not 0 <= i < operations]
+    if outside:
+        raise ValueError(f"--only: operations {outside} are not among the {operations} run")
+    return chosen
+
+
+def _earlier(args: argparse.Namespace) -> list[dict[str, Any]]:
+    """The records of the run in ``args.update``, checked to be of the same study: its
+    operations those of ``--seed`` and ``--operations``, its poses simulated with
+    ``--trials``, and, where the run says so, the same ``--sensor``.
+
+    Raises:
+        ValueError: the file cannot be read, or is another study's.
+    """
+    try:
+        with open(args.update, encoding="utf-8") as stream:
+            study = json.load(stream)
+        records, figures = study["records"], study.get("summary", {})
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise ValueError(f"--update: cannot read a study from {args.update}: {error}") from None
+    if len(records) != args.operations:
+        raise ValueError(
+            f"--update: {args.update} has {len(records)} operations, not --operations "
+            f"{args.operations}"
+        )
+    for i, record in enumerate(records):
+        if record.get("spec") != asdict(spec(args.seed, i)):
+            raise ValueError(
+                f"--update: operation {i} of {args.update} is not that of --seed {args.seed}"
+            )
+        trials = {c.get("trials") for c in record.get("candidates", [])}
+        if trials - {args.trials}:
+            raise ValueError(
+                f"--update: operation {i} of {args.update} was simulated with "
+                f"{sorted(trials)} trials, not --trials {args.trials}"
+            )
+    if "sensor" in figures and figures["sensor"] != args.sensor:
+        raise ValueError(
+            f"--update: {args.update} was run with --sensor {figures['sensor']}, not {args.sensor}"
+        )
+    return list(records)
 
 
 if __name__ == "__main__":

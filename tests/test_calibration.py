@@ -116,6 +116,38 @@ def test_summary_on_hand_built_records() -> None:
     assert [row["count"] for row in figures["reliability"]] == [1, 1, 1, 1, 1]
 
 
+def test_a_run_of_a_few_operations_updates_an_earlier_runs_records(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--only`` runs the operations listed and ``--update`` puts them in place of an
+    earlier run's records, the others kept as they were; another study's file, or an
+    index outside the study, is refused with a message and exit 2."""
+    import json
+
+    earlier = tmp_path / "earlier.json"
+    study = ["--seed", "1", "--operations", "2", "--trials", "2", "--jobs", "1"]
+    assert bench.main([*study, "-o", str(earlier)]) == 0
+    records = json.loads(earlier.read_text(encoding="utf-8"))["records"]
+    records[0]["note"] = records[1]["note"] = "earlier"  # which records stay
+    earlier.write_text(json.dumps({"records": records}), encoding="utf-8")
+    updated = tmp_path / "updated.json"
+    argv = [*study, "--only", "1", "--update", str(earlier), "-o", str(updated)]
+    assert bench.main(argv) == 0
+    now = json.loads(updated.read_text(encoding="utf-8"))
+    assert [r.get("note") for r in now["records"]] == ["earlier", None]
+    assert now["records"][1] == {k: v for k, v in records[1].items() if k != "note"}
+    assert all(r["candidates"] for r in records)  # both planned and simulated
+    assert now["summary"]["poses"] == sum(len(r["candidates"]) for r in records)
+    capsys.readouterr()
+    seed2 = [*study[:1], "2", *study[2:]]
+    assert bench.main([*seed2, "--only", "1", "--update", str(earlier)]) == 2
+    assert "is not that of --seed 2" in capsys.readouterr().err
+    assert bench.main([*study, "--only", "1,7"]) == 2
+    assert "operations [7] are not among the 2 run" in capsys.readouterr().err
+    assert bench.main([*study, "--only", "1", "--update", str(tmp_path / "none.json")]) == 2
+    assert "cannot read a study" in capsys.readouterr().err
+
+
 def test_spearman() -> None:
     assert bench.spearman([1, 2, 3], [3, 2, 1]) == pytest.approx(-1.0)
     assert bench.spearman([1, 2], [1, 2]) is None
