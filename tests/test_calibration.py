@@ -364,8 +364,13 @@ def test_a_cameras_pixels_on_a_pegs_side_err_with_where_the_image_falls() -> Non
 
     kb, operation = bench.build(bench.spec(2, 18), "depth_camera")
     s = plan(kb, operation)
-    c = s.chosen
-    assert c is not None and s.geometry is not None
+    # the pose the study chose when the cause was found (since cause 51 a runner-up)
+    c = next(
+        c
+        for c in s.candidates
+        if c.feasible and round(c.pose.theta_deg, 2) == 51.34 and c.pose.elevation_deg == 40.0
+    )
+    assert s.geometry is not None
     sensor = kb.sensors[s.instance.sensor].value
     f = next(f for f in s.features if f.kind == "cylindrical_face")
     sim = simulated_sensor(sensor, rigid_bodies(s), s.geometry.engine)
@@ -1069,6 +1074,42 @@ def test_a_turned_edges_crossing_is_where_the_laser_line_meets_the_turned_edge()
         assert np.linalg.norm(bent - exact) <= 0.025, u
         if abs(u) >= 1.1:
             assert np.linalg.norm(p + u * unbent[0] - exact) >= 0.09, u
+
+
+def test_a_rims_way_with_a_line_lost_errs_by_the_displacement_that_loses_it() -> None:
+    """Cause 51, found on the study's peg (seed 4, operation 66 at 0°: a 4.9 mm peg, the
+    hole off by 0.243 mm, predicted 0.7786, 282 of 400 trials).  The laser line at
+    x = −4.95 mm, 0.08 mm inside the rim's tangent, meets the rim only while the hole has
+    moved less than that in +x; without its two points the rim's fit claims twice as
+    much, and the prior keeps more of a move that is then always large.  After the move
+    the trials err in x by +0.0195 mm on average (400 trials; standard error 0.004); the
+    plan, which conditions each way on the displacement that makes it
+    (``evaluation._conditioned``), by +0.0178.  Before cause 51 it had no mean there."""
+    from apo_kb.planning import evaluation
+    from apo_kb.planning.strategy import context
+    from apo_kb.primitives.fits import FittingError
+    from apo_kb.sensing.trial import Trial
+    from apo_kb.sensing.trials import _attempt
+
+    kb, s = _study_operation(4, 66)
+    c = next(c for c in s.candidates if c.feasible and c.pose.theta_deg == 0.0)
+    index = [k for k in s.candidates if k.feasible].index(c)
+    sensor, sim, tolerances, expected = _simulated(kb, s, c)
+    ctx = context(s, sensor)
+    predicted = evaluation.predict(c, ctx)
+    assert predicted.bias is not None
+    errors, between = evaluation.fit_errors(c, ctx)
+    after = []
+    for k in range(400):
+        t = Trial(s, sim, np.random.default_rng([4, index, k]), tolerances, True, errors, between)
+        seen = _attempt(t, c, expected)
+        if isinstance(seen, FittingError):
+            continue
+        t.move(seen.estimate)
+        after.append(t.true_error()[0])
+    found = float(np.mean(after))
+    assert found > 0.012  # the trials' mean, three standard errors from none
+    assert -float(predicted.bias[0]) == pytest.approx(found, abs=0.008)
 
 
 def _simulated(kb: Any, s: Any, c: Candidate) -> tuple[Any, Any, dict[str, float], Any]:

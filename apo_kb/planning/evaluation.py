@@ -75,7 +75,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import block_diag
-from scipy.special import gammaincinv
+from scipy.special import gammaincinv, ndtr
 
 from apo_kb.contact.subspace import complement_basis, float_rank, span_basis
 from apo_kb.models.sensor import Sensor
@@ -89,6 +89,7 @@ from apo_kb.planning.insertion import (
 from apo_kb.planning.lagging import LaggingFit
 from apo_kb.planning.shadows import Exposed, Relative, shadowed, tails
 from apo_kb.primitives import kind_of
+from apo_kb.primitives.base import LineMargin
 from apo_kb.primitives.fits import pooled_variance
 from apo_kb.primitives.level_rule import LevelRule, edge_outlier_mm
 from apo_kb.primitives.rows import direction_rows
@@ -859,6 +860,30 @@ class _Part:
     """How an edge's fit leaves out points that lag it (:func:`_lagging`; None: a face,
     or no samples)."""
 
+    given: tuple[Given, ...] = ()
+    """The laser lines this way of measuring the feature has meet it or not, each a
+    condition on its object's displacement (:func:`_part`; none: the feature's one way)."""
+
+
+@dataclass(frozen=True)
+class Given:
+    """A condition on an object's displacement that one way of measuring a feature comes
+    with: a laser line still meets the feature while ``row · x`` (``x`` the object's
+    displacement in the estimate's unknowns) stays below :attr:`margin_mm`, and misses it
+    beyond (:class:`~apo_kb.primitives.base.LineMargin`)."""
+
+    slot: str
+    """The object's slot."""
+
+    row: FloatArray
+    """The displacement's direction in the estimate's unknowns."""
+
+    margin_mm: float
+    """How far along it the line still meets the feature."""
+
+    met: bool
+    """Whether the line meets the feature in this way."""
+
 
 Alternatives = list[tuple[float, _Part]]
 """A feature's part as alternatives with their probabilities (one, with probability one,
@@ -889,6 +914,8 @@ def _part(f: PlannedFeature, c: Candidate, ctx: Context) -> Alternatives:
     if not fragile:
         return [(1.0, _one_part(f, c, ctx))]
     measured = _measured(c, f.id)
+    labels = np.unique(passing.line)
+    margins = kind_of(f).line_margins(f, passing)
     out: Alternatives = []
     for met in itertools.product((True, False), repeat=len(fragile)):
         weight = math.prod(
@@ -897,9 +924,24 @@ def _part(f: PlannedFeature, c: Candidate, ctx: Context) -> Alternatives:
         )
         keep = ~np.isin(line, [k for k, m in zip(fragile, met, strict=True) if not m])
         _measure(c, f.id, _narrowed(measured, keep))
-        out.append((weight, _one_part(f, c, ctx)))
+        given = tuple(
+            _given(f, margins[int(labels[k])], m, ctx)
+            for k, m in zip(fragile, met, strict=True)
+            if int(labels[k]) in margins
+        )
+        out.append((weight, replace(_one_part(f, c, ctx), given=given)))
     _measure(c, f.id, measured)
     return out
+
+
+def _given(f: PlannedFeature, m: LineMargin, met: bool, ctx: Context) -> Given:
+    """The condition that line margin ``m`` of ``f`` sets on its object's displacement,
+    in the estimate's unknowns: the translation along ``ctx.state``, then the turn about
+    the vertical through the origin, which moves the feature's centre by ``z × c``."""
+    row = ctx.state @ m.direction
+    if ctx.rotation:
+        row = np.append(row, float(m.direction @ np.cross([0.0, 0.0, 1.0], m.centre)))
+    return Given(f.slot, row, m.margin_mm, met)
 
 
 def _one_part(f: PlannedFeature, c: Candidate, ctx: Context) -> _Part:
@@ -1011,10 +1053,12 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
     # covariance of each object's error with its displacement (env, and manipulated)
     follows = np.broadcast_to(env + robot, total.shape).copy()
     first = 0
+    keeps: dict[str, FloatArray] = {}
     for slot, fits, group in zip(slots, groups, names, strict=True):
         prior = robot if slot == ctx.manipulated else env
         scale = scales[:, first : first + len(fits)]
         errors, means, moved, kept = estimate_errors(prior, fits, scale)
+        keeps[slot] = kept
         first += len(fits)
         total += errors
         follows += kept - prior
@@ -1036,6 +1080,8 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
                 edges.append((part.grid, exposed[-1].moves))
             start += size
     total += _across_edges(edges)
+    given = [g for name in parts for g in parts[name].given]
+    total, bias = _conditioned(total, bias, given, keeps, env, robot, ctx.manipulated)
     if ctx.manipulated not in slots:
         total += robot  # the manipulated object is where the robot thinks it is
     seen = ctx.observed  # the insertion needs the observed DOFs only
@@ -1059,6 +1105,62 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
         uncovered_,
         bias.mean(axis=0),
     )
+
+
+def _conditioned(
+    total: FloatArray,
+    bias: FloatArray,
+    given: list[Given],
+    keeps: dict[str, FloatArray],
+    env: FloatArray,
+    robot: FloatArray,
+    manipulated: str,
+) -> tuple[FloatArray, FloatArray]:
+    """The relative estimate's error (per draw: ``total`` covariance, ``bias`` mean, in
+    the estimate's unknowns) given the conditions its way of measuring comes with.
+
+    A laser line that meets a feature only while its object's displacement stays below a
+    margin along ``row`` (:class:`Given`) ties that way's estimate to the displacement: the
+    way that misses the line happens only with the object moved far along ``row``, and
+    a prior that its fewer points do not wholly override then keeps more of that move.
+    With ``w = row · x / s`` (``s²`` = ``row P₀ rowᵀ``) and the error's covariance with
+    it ``c = ∓ (I − K R) P₀ rowᵀ / s`` (:func:`estimate_errors`; minus for the environment
+    object, whose error is the relative error's, plus for the manipulated), the error
+    given ``w`` below the margin ``m`` (the line met) or above it (missed) has its mean
+    moved by ``c E[w]`` and its covariance by ``c cᵀ (Var[w] − 1)``, the truncated normal's
+    moments.  Several conditions are taken one after the other, as if independent.  Until
+    2026-12-25 each way was given the error of an unconditioned displacement: on a
+    generated peg's hole whose laser line 0.08 mm inside the rim's tangent is lost with
+    the hole moved that far (σ 0.243 mm), the six-point way erred by a mean the trials
+    show and the plan did not (cause 51 in docs/calibration.md)."""
+    for g in given:
+        prior = robot if g.slot == manipulated else env
+        s = math.sqrt(max(float(g.row @ prior @ g.row), 0.0))
+        kept = keeps.get(g.slot)
+        if kept is None or s <= TOL.length:
+            continue
+        sign = 1.0 if g.slot == manipulated else -1.0
+        c = sign * (kept @ g.row) / s  # draws, unknowns
+        m = g.margin_mm / s
+        mean, variance = _truncated_moments(m, below=g.met)
+        bias = bias + c * mean
+        total = total + (variance - 1.0) * c[:, :, None] * c[:, None, :]
+    return total, bias
+
+
+def _truncated_moments(m: float, below: bool) -> tuple[float, float]:
+    """The mean and variance of a standard normal given it lies below ``m`` (or above).
+
+    Example:
+        >>> [round(v, 4) for v in _truncated_moments(0.0, below=False)]
+        [0.7979, 0.3634]
+    """
+    density = math.exp(-0.5 * m * m) / math.sqrt(2 * math.pi)
+    mass = float(ndtr(m)) if below else float(ndtr(-m))
+    if mass <= TOL.round_off:
+        return (m, 0.0)
+    mean = -density / mass if below else density / mass
+    return mean, max(1.0 + m * mean - mean * mean, 0.0)
 
 
 def _across_edges(edges: list[tuple[EdgeGrid, FloatArray]]) -> FloatArray | float:

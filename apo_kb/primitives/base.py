@@ -40,6 +40,7 @@ from apo_kb.tolerance import TOL
 __all__ = [
     "Edge",
     "Errors",
+    "LineMargin",
     "Measured",
     "Primitive",
     "ScanFrame",
@@ -123,6 +124,24 @@ class Seen:
     """How far the feature's object may have turned about the vertical from where it is
     expected (rad): an edge's first line turns no more than this from the edge's
     expected direction (:func:`~apo_kb.primitives.fits.line_residuals`)."""
+
+
+@dataclass(frozen=True)
+class LineMargin:
+    """How far an object's displacement may go before a laser line no longer meets one of
+    its features: the line meets it while ``direction · (δ + r (z × centre))`` stays
+    below :attr:`margin_mm`, for a displacement ``δ`` and a turn ``r`` about the vertical
+    through the origin (:meth:`Primitive.line_margins`)."""
+
+    direction: FloatArray
+    """The displacement's direction that takes the line off the feature (per mm: the
+    crossings' move towards the edge of the feature, in mm per mm)."""
+
+    centre: FloatArray
+    """Where the turn moves the feature from: its centre."""
+
+    margin_mm: float
+    """How far along :attr:`direction` the displacement may go."""
 
 
 class Primitive:
@@ -228,6 +247,12 @@ class Primitive:
         feature when its object is off by ``errors`` (one: the displacement does not
         take the feature off a line that crosses it)."""
         return np.ones(len(passing.points))
+
+    def line_margins(self, f: PlannedFeature, passing: Samples) -> dict[int, LineMargin]:
+        """Per laser line (by ``passing.line``) that its object's displacement may take
+        off the feature: how far it may move first (:class:`LineMargin`).  None such
+        here."""
+        return {}
 
     def enough(
         self,

@@ -19,6 +19,7 @@ from scipy.special import ndtr
 from apo_kb.primitives.base import (
     Edge,
     Errors,
+    LineMargin,
     Measured,
     ScanFrame,
     Seen,
@@ -85,10 +86,20 @@ class CircularEdge(Edge):
             [0.977, 0.977]
         """
         out = np.ones(len(passing.points))
-        line = passing.line
         xy, z, turn = errors
         at = np.cross(VERTICAL, f.centre)  # where the rotation moves the centre
         spread = np.diag([xy**2, xy**2, z**2]) + turn**2 * np.outer(at, at)
+        for k, m in self.line_margins(f, passing).items():
+            deviation = math.sqrt(max(float(m.direction @ spread @ m.direction), 0.0))
+            out[passing.line == k] = float(ndtr(m.margin_mm / deviation)) if deviation > 0 else 1.0
+        return out
+
+    def line_margins(self, f: PlannedFeature, passing: Samples) -> dict[int, LineMargin]:
+        """Per laser plane that crosses the circle twice, how far the circle's centre may
+        move before the plane no longer crosses it (:meth:`presence`): along ``−g``,
+        ``g = n / (n · u)``, by ``R (1 − cos σ)``."""
+        out: dict[int, LineMargin] = {}
+        line = passing.line
         for k in np.unique(line):
             pair = np.flatnonzero(line == k)
             if len(pair) != 2:
@@ -104,10 +115,8 @@ class CircularEdge(Edge):
             facing = float(normal @ u)
             if abs(facing) <= TOL.zero:
                 continue
-            g = normal / facing
-            deviation = math.sqrt(max(float(g @ spread @ g), 0.0))
             margin = f.size * (1.0 - float(np.clip(radial[0] @ u, -1.0, 1.0)))
-            out[pair] = float(ndtr(margin / deviation)) if deviation > 0 else 1.0
+            out[int(k)] = LineMargin(-normal / facing, f.centre.copy(), margin)
         return out
 
     def edge_distance(self, f: PlannedFeature, points: FloatArray) -> FloatArray:
