@@ -15,7 +15,7 @@ Example:
     []
     >>> strategy = apo_kb.plan(kb, "peg_in_hole_r5")
     >>> strategy.template, round(strategy.chosen.probability, 3)
-    ('lrf_round_peg_into_hole', 0.526)
+    ('lrf_round_peg_into_hole', 0.507)
 """
 
 from __future__ import annotations

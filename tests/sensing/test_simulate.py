@@ -430,11 +430,18 @@ def test_the_loop_looks_for_the_moved_object_where_it_was_sent(kb: KnowledgeBase
 
 @pytest.mark.parametrize("instance", ["peg_in_hole_r5", "block_into_hole_w20"])
 def test_the_loops_first_look_expects_what_the_plan_predicts(
-    kb: KnowledgeBase, instance: str
+    kb: KnowledgeBase, instance: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """The error the loop expects of its first estimate (by which it decides whether to
     look again) is the plan's: over trials, its mean and spread after the correcting move
-    are the prediction's (which also averages over the fits' claims, drawn per trial)."""
+    are the prediction's (which also averages over the fits' claims, drawn per trial).
+
+    But for one thing: since cause 51 the plan conditions each way a circle's laser lines
+    meet it on the displacement that makes it, which gives the peg's estimate a mean error
+    (−0.0067 mm here); the loop's expectation does not condition on the lines its scan
+    met, so it is compared with the plan's without that (an open gap, docs/calibration.md
+    cause 51)."""
+    from apo_kb.planning import evaluation
     from apo_kb.planning.evaluation import feature_errors, predict
     from apo_kb.planning.strategy import context
     from apo_kb.sensing.trial import Trial
@@ -442,7 +449,14 @@ def test_the_loops_first_look_expects_what_the_plan_predicts(
     s, sensor, sim, tolerances, expected = _planned_scan(kb, instance)
     ctx = context(s, sensor)
     fits = feature_errors(s.chosen, ctx)
+    conditioned = predict(s.chosen, ctx)
+    monkeypatch.setattr(evaluation, "_conditioned", lambda total, bias, *_: (total, bias))
     predicted = predict(s.chosen, ctx)
+    assert conditioned.bias is not None and predicted.bias is not None
+    if instance == "peg_in_hole_r5":  # the gap: the conditioned mean, which the loop lacks
+        assert np.abs(conditioned.bias - predicted.bias).max() > 0.005
+    else:
+        assert conditioned.bias == pytest.approx(predicted.bias)
     means, spreads = [], []
     for k in range(40):
         t = Trial(s, sim, np.random.default_rng([0, k]), tolerances, True, fits)

@@ -352,4 +352,4 @@ cases:
      absent: ["template 'lrf_round_peg_into_hole' needs dimension 'radius_mm'"], lines: 1}
   - {id: template_sharing_a_task_models_id, argv: [plan, --no-bundled, --catalog, cat, peg_in_hole_r5], exit: 0,
      patch: [[cat/sensing-tasks/lrf-templates.yaml, "  - id: lrf_round_peg_into_hole", "  - id: insert_round_peg"]],
-     expect: ["template insert_round_peg", "predicted success 0.5263"]}
+     expect: ["template insert_round_peg", "predicted success 0.5070"]}
