@@ -93,7 +93,7 @@ from apo_kb.primitives.base import LineMargin
 from apo_kb.primitives.fits import pooled_variance
 from apo_kb.primitives.level_rule import LevelRule, edge_outlier_mm
 from apo_kb.primitives.rows import direction_rows
-from apo_kb.sensor_geometry.features import PlannedFeature, object_errors, turn_limit
+from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature, object_errors, turn_limit
 from apo_kb.sensor_geometry.pose import Pose, ray_step
 from apo_kb.sensor_geometry.samples import Samples
 from apo_kb.tolerance import TOL
@@ -940,7 +940,7 @@ def _given(f: PlannedFeature, m: LineMargin, met: bool, ctx: Context) -> Given:
     the vertical through the origin, which moves the feature's centre by ``z × c``."""
     row = ctx.state @ m.direction
     if ctx.rotation:
-        row = np.append(row, float(m.direction @ np.cross([0.0, 0.0, 1.0], m.centre)))
+        row = np.append(row, float(m.direction @ np.cross(VERTICAL, m.centre)))
     return Given(f.slot, row, m.margin_mm, met)
 
 

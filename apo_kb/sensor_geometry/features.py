@@ -291,6 +291,12 @@ def turn_limit(manipulated: bool, u: Uncertainty, rotation: bool, lever_mm: floa
     return TURN_SIGMAS * object_errors(manipulated, u, rotation, lever_mm)[2]
 
 
+def _turning(points: FloatArray, measures: FloatArray) -> FloatArray:
+    """Per point: ``m · (z × p)``, how far the point moves along its measured direction
+    per radian of its object's turn about the vertical through the origin."""
+    return np.asarray(measures[:, 1] * points[:, 0] - measures[:, 0] * points[:, 1])
+
+
 def relative_shift(
     points: FloatArray, measures: FloatArray, errors: tuple[Errors, Errors]
 ) -> FloatArray:
@@ -305,7 +311,7 @@ def relative_shift(
         >>> relative_shift(p, m, ((0.03, 0.0, 0.004), (0.0, 0.0, 0.0))).round(6).tolist()
         [0.05]
     """
-    turning = measures[:, 1] * points[:, 0] - measures[:, 0] * points[:, 1]  # m · (z × p)
+    turning = _turning(points, measures)
     variance = np.zeros(len(points))
     for xy, z, turn in errors:
         variance = variance + (
@@ -331,7 +337,7 @@ def relative_turn(
         >>> relative_turn(p, m, ((0.0, 0.0, 0.004), (0.0, 0.0, 0.0))).round(6).tolist()
         [0.1]
     """
-    turning = measures[:, 1] * points[:, 0] - measures[:, 0] * points[:, 1]  # m · (z × p)
+    turning = _turning(points, measures)
     spin = sum(turn**2 for _, _, turn in errors)
     variance = relative_shift(points, measures, errors) ** 2
     safe = np.where(variance > 0.0, variance, 1.0)
