@@ -561,8 +561,10 @@ def _crossing_shift(
     no crossing to follow) the point moves straight across, unbent.  Until 2026-12-25
     the edge was taken as moved without turning: a screwdriver slot's crossing 7.9 mm
     from the bolt's axis, moved by the bolt's 5° deviation, was found covered by the
-    blade's shadow from 0.64 mm, where the scans with the bolt turned alone show it
-    lag from about 0.85 mm (cause 50 in docs/calibration.md)."""
+    blade's shadow from 0.64 mm; the turned wall's crossing is covered from 0.67 mm, as
+    the scene's geometry has it (the scans' points seem to lag later still, from about
+    0.85 mm, because the fit's line leans towards them: cause 50 in
+    docs/calibration.md)."""
     step = ray_step(s.points[keep], s.origins[keep], s.normals[keep], p)
     measures = s.measures[keep]
     share = np.einsum("ij,ij->i", step, measures)
