@@ -89,7 +89,7 @@ from apo_kb.planning.insertion import (
 from apo_kb.planning.lagging import LaggingFit
 from apo_kb.planning.shadows import Exposed, Relative, shadowed, tails
 from apo_kb.primitives import kind_of
-from apo_kb.primitives.base import LineMargin
+from apo_kb.primitives.base import LineMargin, presence_of
 from apo_kb.primitives.fits import pooled_variance
 from apo_kb.primitives.level_rule import LevelRule, edge_outlier_mm
 from apo_kb.primitives.rows import direction_rows
@@ -892,20 +892,22 @@ unless its object's displacement may take some laser lines off it)."""
 
 def _part(f: PlannedFeature, c: Candidate, ctx: Context) -> Alternatives:
     """Feature ``f``'s part at ``c``, with its passing samples as they are: one part per
-    way the laser lines that may miss it (:meth:`~apo_kb.primitives.base.Primitive.
-    presence`, at most :data:`FRAGILE_LINES` of them, the most likely to) meet it or not,
-    with its probability, worked out on the samples of the lines that meet it."""
+    way the laser lines that may miss it (:func:`~apo_kb.primitives.base.presence_of` of
+    the kind's line margins, at most :data:`FRAGILE_LINES` of them, the most likely to)
+    meet it or not, with its probability, worked out on the samples of the lines that
+    meet it."""
     passing = c.passing.get(f.id)
     if passing is None or not len(passing.points):
         return [(1.0, _one_part(f, c, ctx))]
     manipulated = f.slot == ctx.manipulated
     errors = object_errors(manipulated, ctx.uncertainty, ctx.rotation, ctx.lever_mm)
-    presence = kind_of(f).presence(f, passing, errors)
+    margins = kind_of(f).line_margins(f, passing)
+    presence = presence_of(margins, passing, errors)
     if f.id in c.detected:  # and whether the face beside the edge gives the line a point
         presence = presence * c.detected[f.id]
     if presence.min() >= PRESENT:
         return [(1.0, _one_part(f, c, ctx))]
-    _, line = np.unique(passing.line, return_inverse=True)
+    labels, line = np.unique(passing.line, return_inverse=True)
     line = line.ravel()
     chance = np.ones(int(line.max(initial=-1)) + 1)
     np.minimum.at(chance, line, presence)
@@ -914,8 +916,6 @@ def _part(f: PlannedFeature, c: Candidate, ctx: Context) -> Alternatives:
     if not fragile:
         return [(1.0, _one_part(f, c, ctx))]
     measured = _measured(c, f.id)
-    labels = np.unique(passing.line)
-    margins = kind_of(f).line_margins(f, passing)
     out: Alternatives = []
     for met in itertools.product((True, False), repeat=len(fragile)):
         weight = math.prod(

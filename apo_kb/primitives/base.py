@@ -24,6 +24,7 @@ from typing import ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.special import ndtr
 
 from apo_kb.contact.subspace import complement_basis
 from apo_kb.contact.vectors import cross, unit_rows
@@ -48,6 +49,7 @@ __all__ = [
     "Surface",
     "centre_measured",
     "inliers",
+    "presence_of",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -244,9 +246,10 @@ class Primitive:
 
     def presence(self, f: PlannedFeature, passing: Samples, errors: Errors) -> FloatArray:
         """Per passing sample: the probability that its laser line still meets the
-        feature when its object is off by ``errors`` (one: the displacement does not
-        take the feature off a line that crosses it)."""
-        return np.ones(len(passing.points))
+        feature when its object is off by ``errors``, from :meth:`line_margins`
+        (:func:`presence_of`; one where the displacement does not take the feature off a
+        line that crosses it)."""
+        return presence_of(self.line_margins(f, passing), passing, errors)
 
     def line_margins(self, f: PlannedFeature, passing: Samples) -> dict[int, LineMargin]:
         """Per laser line (by ``passing.line``) that its object's displacement may take
@@ -334,6 +337,22 @@ class Edge(Primitive):
     """A kind measured from the steps of the scan's lines (an edge)."""
 
     is_edge = True
+
+
+def presence_of(margins: dict[int, LineMargin], passing: Samples, errors: Errors) -> FloatArray:
+    """Per passing sample: the probability that its laser line still meets the feature,
+    ``Φ(margin / s)`` for a line of ``margins`` (``s`` the deviation of the displacement
+    along the margin's direction under the object's ``errors``: per horizontal axis,
+    vertical, and the turn about the vertical at the feature's centre), one for the
+    others."""
+    out = np.ones(len(passing.points))
+    xy, z, turn = errors
+    for k, m in margins.items():
+        at = np.cross(VERTICAL, m.centre)  # where the rotation moves the centre
+        spread = np.diag([xy**2, xy**2, z**2]) + turn**2 * np.outer(at, at)
+        deviation = math.sqrt(max(float(m.direction @ spread @ m.direction), 0.0))
+        out[passing.line == k] = float(ndtr(m.margin_mm / deviation)) if deviation > 0 else 1.0
+    return out
 
 
 def enough_for(f: PlannedFeature, points: FloatArray, fit: str) -> FloatArray:

@@ -14,11 +14,9 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.special import ndtr
 
 from apo_kb.primitives.base import (
     Edge,
-    Errors,
     LineMargin,
     Measured,
     ScanFrame,
@@ -28,7 +26,7 @@ from apo_kb.primitives.base import (
     inliers,
 )
 from apo_kb.primitives.fits import fit_circle
-from apo_kb.sensor_geometry.features import VERTICAL, PlannedFeature
+from apo_kb.sensor_geometry.features import PlannedFeature
 from apo_kb.sensor_geometry.pose import Pose
 from apo_kb.sensor_geometry.samples import Samples, no_samples, with_normal
 from apo_kb.tolerance import TOL
@@ -61,21 +59,23 @@ class CircularEdge(Edge):
         lines = np.concatenate([np.flatnonzero(on), np.flatnonzero(on)])
         return with_normal(f.centre + f.size * radial, radial, lines, p.rays_from, frame.normal)
 
-    def presence(self, f: PlannedFeature, passing: Samples, errors: Errors) -> FloatArray:
-        """Per passing sample: the probability that its laser plane still crosses the
-        circle when the object is off by ``errors``.
+    def line_margins(self, f: PlannedFeature, passing: Samples) -> dict[int, LineMargin]:
+        """Per laser plane that crosses the circle twice, how far the circle's centre may
+        move before the plane no longer crosses it (which gives
+        :meth:`~apo_kb.primitives.base.Primitive.presence`).
 
         A plane crosses the circle where the circle's centre is less than the radius from
         the plane's line in the circle's plane.  The two crossings of one plane at ``p₁``,
         ``p₂`` lie at ``±σ`` about the direction ``u`` from the centre to that line,
         which is ``R cos σ`` away; the plane's normal ``n`` lies in the span of ``u`` and
         the circle's normal, and moving the centre by ``δ`` moves the line's distance by
-        ``−n·δ / (n·u)``.  So the plane still crosses while that stays below
-        ``R (1 − cos σ)``: with probability ``Φ(R (1 − cos σ) / s)``, ``s²`` its variance
-        under the object's errors (per horizontal axis, vertical, and the rotation about
-        the vertical at the centre).  On the bundled peg's hole, the plane 0.05 mm from
-        the rim's tangent lost both its crossings in 30 % of 300 simulated trials (the
-        hole's σ is 0.08 mm); this gives 27 %.
+        ``−n·δ / (n·u)``.  So the plane still crosses while the centre's move along
+        ``−g``, ``g = n / (n · u)``, stays below ``R (1 − cos σ)``: with probability
+        ``Φ(R (1 − cos σ) / s)``, ``s²`` its variance under the object's errors (per
+        horizontal axis, vertical, and the rotation about the vertical at the centre).
+        On the bundled peg's hole, the plane 0.05 mm from the rim's tangent lost both its
+        crossings in 30 % of 300 simulated trials (the hole's σ is 0.08 mm); this gives
+        27 %.
 
         Example:
             >>> from types import SimpleNamespace as S
@@ -85,19 +85,6 @@ class CircularEdge(Edge):
             >>> CircularEdge().presence(f, s, (0.5, 0.0, 0.0)).round(3).tolist()
             [0.977, 0.977]
         """
-        out = np.ones(len(passing.points))
-        xy, z, turn = errors
-        at = np.cross(VERTICAL, f.centre)  # where the rotation moves the centre
-        spread = np.diag([xy**2, xy**2, z**2]) + turn**2 * np.outer(at, at)
-        for k, m in self.line_margins(f, passing).items():
-            deviation = math.sqrt(max(float(m.direction @ spread @ m.direction), 0.0))
-            out[passing.line == k] = float(ndtr(m.margin_mm / deviation)) if deviation > 0 else 1.0
-        return out
-
-    def line_margins(self, f: PlannedFeature, passing: Samples) -> dict[int, LineMargin]:
-        """Per laser plane that crosses the circle twice, how far the circle's centre may
-        move before the plane no longer crosses it (:meth:`presence`): along ``−g``,
-        ``g = n / (n · u)``, by ``R (1 − cos σ)``."""
         out: dict[int, LineMargin] = {}
         line = passing.line
         for k in np.unique(line):
