@@ -1112,6 +1112,44 @@ def test_a_rims_way_with_a_line_lost_errs_by_the_displacement_that_loses_it() ->
     assert -float(predicted.bias[0]) == pytest.approx(found, abs=0.008)
 
 
+def test_a_hole_edges_misread_follows_the_block_whose_shadow_decides_it() -> None:
+    """Cause 52, found on the depth camera's study (seed 1, operation 32 at 10°, 40°: a
+    6.6 mm block slid along a wall into its hole, predicted 0.881, 158 of 200 trials).
+    Near the hole's corner the pixels across its edge mix the rim's depth with the
+    hole's side wall's, a point within the face's tolerance that the measurement takes
+    for the rim's, but only where the projector lights the wall, which the block above
+    shadows: how far the two rows nearest the corner misread follows where the block
+    is relative to the hole.  Regressed on that relative displacement over 300
+    noise-free scans, those rows' errors move by -0.41 and -0.95 mm per mm, which the
+    plan now says (:attr:`Candidate.misread`'s last column: -0.58 and -0.81, each about
+    0.06 one standard error from the scans); before cause 52 it took the block where it
+    lies nominally, and nothing followed."""
+    from apo_kb.sensing.association import feature_events, match_events
+    from apo_kb.sensing.trial import Trial
+
+    kb, operation = bench.build(bench.spec(1, 32), "depth_camera")
+    s = plan(kb, operation)
+    feasible = [c for c in s.candidates if c.feasible]
+    c = next(c for c in feasible if (c.pose.theta_deg, c.pose.elevation_deg) == (10.0, 40.0))
+    _, sim, tolerances, expected = _simulated(kb, s, c)
+    edge = next(f for f in s.features if f.id == "e1")
+    planned, follows = c.passing["e1"].points, c.misread["e1"][:, -1]
+    found: dict[int, list[tuple[float, float]]] = {}
+    for k in range(300):
+        t = Trial(s, sim, np.random.default_rng([1, 0, k]), tolerances)
+        lines = t.sensor.scan(c.pose.phased(t.phase), None, t._offsets())
+        events = feature_events(lines, s.features, tolerances)
+        for point in match_events(events, expected, t.window).get("e1", []):
+            row = int(np.argmin(np.abs(planned[:, 0] - point[0])))
+            error = point[1] - (edge.centre[1] + t.t_env[1])
+            found.setdefault(row, []).append((t.t_env[1] - t.t_manip[1], error))
+    slopes = {row: float(np.polyfit(*np.array(pairs).T, 1)[0]) for row, pairs in found.items()}
+    following = [row for row, slope in slopes.items() if abs(slope) > 0.3]
+    assert len(following) == 2  # the two rows nearest the corner
+    for row in following:
+        assert follows[row] == pytest.approx(slopes[row], abs=0.25)
+
+
 def _simulated(kb: Any, s: Any, c: Candidate) -> tuple[Any, Any, dict[str, float], Any]:
     """The instance's sensor, its simulation over the trial's bodies, the edges' face
     tolerances and the expected events at ``c``: what a test that scans by hand needs."""

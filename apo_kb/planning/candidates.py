@@ -74,7 +74,7 @@ MISREAD_PROBES = 8
 """Rays cast per edge sample across each ray step beyond it, for the chance that the
 measurement takes the rays beyond the edge for the face's (:func:`_misreads`)."""
 
-MISREAD_COLUMNS = 4 + MISREAD_PROBES
+MISREAD_COLUMNS = 4 + MISREAD_PROBES + 1
 """Columns of :attr:`Candidate.misread`."""
 
 ALONG_NODES = 5
@@ -82,6 +82,12 @@ ALONG_NODES = 5
 and at the crossings its object's displacement moves along the edge to, at the nodes of
 a Gauss–Hermite rule of this many points in deviations of that move (``shift_sigma``),
 whose weights average the probes' outcomes over the displacement."""
+
+RELATIVE_NODES = 5
+"""At how many relative displacements of the objects that do not move with an edge's
+object its misread's probes are followed (:func:`_relative_levels`), at the nodes of a
+Gauss–Hermite rule in deviations of that displacement along the sample's measured
+direction."""
 
 MISREAD_STEPS = 2
 """Ray steps beyond an edge sample over which its misread's run is followed: a depth
@@ -132,7 +138,10 @@ class Candidate:
     (mm²); then, at each of the :data:`MISREAD_PROBES` even fractions of a step at which
     the first ray beyond may fall past the edge, what the misread and that level add to
     the point's error along the measured direction (mm; its mean over the fractions is
-    the first column times the second plus the third)."""
+    the first column times the second plus the third); last, how much the error moves per
+    millimetre that the edge's object moves, along the measured direction, relative to
+    the objects that do not move with it, where they decide what lies beyond the edge
+    (:func:`_relative_levels`; the fourth column is what scatters beyond that)."""
 
     detected: dict[str, FloatArray] = field(default_factory=dict)
     """Edge feature id → for each of its passing samples (as in :attr:`passing`): how
@@ -617,6 +626,7 @@ def _step_probes(
     steps: int = 1,
     max_incidence_deg: float | None = None,
     second_line: bool = True,
+    relative: bool = False,
 ) -> list[_Probed]:
     """Rays cast at :data:`MISREAD_PROBES` even fractions of each of ``steps`` ray steps
     from each edge sample whose face lies on one side only (from each of its starts,
@@ -638,7 +648,12 @@ def _step_probes(
     −5°, the probes of the line 2.9 mm from the slot's centre then ran into the
     screwdriver above it, whose side is 3 mm from its axis, and the plan lost that line's
     point in 0.23 of scans, where 400 scans lost it in none (cause 46 in
-    docs/calibration.md).)"""
+    docs/calibration.md).)
+
+    With ``relative``, a sample some of whose probes from the nominal crossing end on
+    another object or are hidden by one is followed at :data:`RELATIVE_NODES` relative
+    displacements of those objects too (:func:`_relative_levels`): the starts then run
+    over both, relative displacements outermost, and their weights are the products."""
     origins, targets, cameras, owners, others = [], [], [], [], []
     fractions = (np.arange(MISREAD_PROBES) + 0.5) / MISREAD_PROBES
     ids = geometry.object_ids
@@ -669,7 +684,7 @@ def _step_probes(
         moved = np.arange(len(starts)) != len(starts) // 2  # the nominal crossing: middle
         through = moved[:, None, None] & other[None, None, :]
         others.append(np.broadcast_to(through, (len(starts), shape[1] * shape[2], len(ids))))
-        owners.append((check, keep, step, tolerance, weights, other))
+        owners.append((check, keep, step, tolerance, weights, other, probes))
     if not origins:
         return []
     o, t = np.concatenate(origins), np.concatenate(targets)
@@ -693,7 +708,7 @@ def _step_probes(
             lit = np.einsum("ij,ij->i", sight / length[:, None], normals)
             found &= (np.abs(lit) >= limit) & (np.sign(facing) == np.sign(lit))
     out, start = [], 0
-    for check, keep, step, tolerance, weights, other in owners:
+    for check, keep, step, tolerance, weights, other, probes in owners:
         n, per = len(keep), MISREAD_PROBES * steps * len(weights)  # weights: starts, samples
         count = n * per
         normal = np.tile(check.samples.normals[keep], (per, 1))
@@ -710,10 +725,113 @@ def _step_probes(
         )
         level, foreign = level.reshape(shape), foreign.reshape(shape)
         nominal = len(weights) // 2
+        flagged = foreign[nominal].any(axis=(0, 1)) & (check.shift_mm[keep] > 0.0)
         level = np.where(foreign[nominal][None], level[nominal][None], level)
+        if relative:
+            nodes, share = _relative_nodes()
+            level = np.tile(level, (RELATIVE_NODES, 1, 1, 1))
+            if flagged.any():
+                moved = _relative_levels(
+                    check,
+                    keep[flagged],
+                    probes[:, :, flagged],
+                    nodes,
+                    geometry,
+                    other,
+                    max_incidence_deg,
+                    second_line,
+                )
+                level[:, :, :, flagged] = moved.reshape(
+                    -1, steps, MISREAD_PROBES, int(flagged.sum())
+                )
+            weights = (share[:, None, None] * weights[None]).reshape(-1, len(keep))
         out.append((check, keep, step, level, tolerance, weights))
         start += count
     return out
+
+
+def _relative_nodes() -> tuple[FloatArray, FloatArray]:
+    """The :data:`RELATIVE_NODES` relative displacements, in deviations, and their weights
+    (summing to one)."""
+    nodes, weights = np.polynomial.hermite_e.hermegauss(RELATIVE_NODES)
+    return nodes, weights / weights.sum()
+
+
+def _relative_levels(
+    check: _Check,
+    keep: NDArray[np.intp],
+    probes: FloatArray,
+    nodes: FloatArray,
+    geometry: SceneGeometry,
+    other: NDArray[np.bool_],
+    max_incidence_deg: float | None,
+    second_line: bool,
+) -> FloatArray:
+    """How far from the face's plane each probe of samples ``keep`` ends (``probes``:
+    starts, steps and fractions, samples, 3), where the objects that do not move with the
+    edge's (``other``: a mask of the scene's objects) lie moved relative to it by each of
+    ``nodes`` deviations of the samples' relative displacement along their measured
+    directions (``check.shift_mm``): nodes, starts, steps and fractions, samples (NaN as
+    in :func:`_step_probes`).
+
+    In the edge's frame, the probes stay where they are and the other objects move: a
+    probe ends on the edge's own objects as from its start, or on another object first,
+    met by the probe from the nominal crossing (the place on the line, cause 46) moved
+    the other way; and its end must be seen along the second line of sight past both.
+    Where another object lights or hides what lies beyond an edge (a block above a hole
+    whose shadow falls on the hole's side wall below the rim, and a depth camera's pixel
+    across the rim that mixes the rim's depth with the wall's), how often the rays beyond
+    count as the face's changes with where that object is (cause 52 in
+    docs/calibration.md)."""
+    s, p = check.samples, check.candidate.pose
+    starts, m, k = probes.shape[:3]
+    origin = np.broadcast_to(s.origins[keep], probes.shape).reshape(-1, 3)
+    target = probes.reshape(-1, 3)
+    direction = target - origin
+    direction /= np.linalg.norm(direction, axis=1)[:, None]
+    count = len(origin)
+    through_others = np.broadcast_to(other, (count, len(other)))
+    through_own = np.broadcast_to(~other, (count, len(other)))
+    own, _, own_from = geometry.first_hits_past(origin, direction, through_others)
+    # the other objects, met from the nominal crossing's place on the line
+    nominal = np.broadcast_to(probes[starts // 2][None], probes.shape).reshape(-1, 3)
+    along = nominal - origin
+    along /= np.linalg.norm(along, axis=1)[:, None]
+    measures = np.broadcast_to(s.measures[keep], probes.shape).reshape(-1, 3)
+    sigma = np.broadcast_to(check.shift_mm[keep], probes.shape[:3]).ravel()
+    face = np.broadcast_to(s.normals[keep], probes.shape).reshape(-1, 3)
+    camera = p.camera - p.origin
+    out = np.full((len(nodes), count), np.nan)
+    for i, u in enumerate(nodes):
+        back = -(u * sigma)[:, None] * measures  # the rays moved against the objects' move
+        theirs, _, their_from = geometry.first_hits_past(origin + back, along, through_own)
+        mine = own <= theirs
+        reach = np.where(mine, own, theirs)
+        found = np.isfinite(reach)
+        ends = origin + direction * np.where(found, reach, 0.0)[:, None]
+        eye = origin + camera
+        sight = ends - eye
+        length = np.maximum(np.linalg.norm(sight, axis=1), TOL.length)
+        unit = sight / length[:, None]
+        slack = length - sight_slack(length)
+        seen_own, _, _ = geometry.first_hits_past(eye, unit, through_others)
+        seen_theirs, _, _ = geometry.first_hits_past(eye + back, unit, through_own)
+        found &= (seen_own >= slack) & (seen_theirs >= slack)
+        if max_incidence_deg is not None:
+            normals = np.where(
+                mine[:, None],
+                geometry.hit_normals(own_from, direction),
+                geometry.hit_normals(their_from, along),
+            )
+            facing = np.einsum("ij,ij->i", direction, normals)
+            limit = math.cos(math.radians(max_incidence_deg))
+            found &= np.abs(facing) >= limit
+            if second_line:
+                lit = np.einsum("ij,ij->i", unit, normals)
+                found &= (np.abs(lit) >= limit) & (np.sign(facing) == np.sign(lit))
+        level = np.einsum("ij,ij->i", ends - check.feature.centre, face)
+        out[i] = np.where(found, level, np.nan)
+    return out.reshape(len(nodes), starts, m, k)
 
 
 def _among(objects: NDArray[np.intp], chosen: NDArray[np.bool_]) -> NDArray[np.bool_]:
@@ -862,6 +980,7 @@ def _misreads(
         MISREAD_STEPS,
         max_incidence_deg,
         second_line,
+        relative=True,
     )
     for check, keep, step, level, tolerance, weights in probed:
         s = check.samples
@@ -896,10 +1015,19 @@ def _misreads(
             (found * gained).sum(axis=0) / np.maximum(at, TOL.round_off),
             average,
         )
-        spread = (found * (gained - profile) ** 2).sum(axis=(0, 1)) / np.maximum(
+        # how the error follows the other objects' relative displacement (the starts'
+        # outermost axis, :func:`_step_probes`), and what scatters beyond that
+        u = np.repeat(_relative_nodes()[0], k // RELATIVE_NODES)[:, None, None]
+        beyond = gained - profile
+        slope = (found * u * beyond).sum(axis=(0, 1)) / np.maximum(
+            (found * u**2).sum(axis=(0, 1)), TOL.round_off
+        )
+        spread = (found * (beyond - slope * u) ** 2).sum(axis=(0, 1)) / np.maximum(
             at.sum(axis=0), TOL.round_off
         )
-        check.misread[keep] = np.column_stack([mean, spread, profile.T])
+        sigma = check.shift_mm[keep]
+        follows = np.where(sigma > 0.0, -slope / np.maximum(sigma, TOL.length), 0.0)
+        check.misread[keep] = np.column_stack([mean, spread, profile.T, follows])
         check.detected[keep] *= kept
 
 

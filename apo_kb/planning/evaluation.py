@@ -70,7 +70,7 @@ import functools
 import itertools
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -80,7 +80,7 @@ from scipy.special import gammaincinv, ndtr
 from apo_kb.contact.subspace import complement_basis, float_rank, span_basis
 from apo_kb.models.sensor import Sensor
 from apo_kb.models.task_instance import Uncertainty
-from apo_kb.planning.candidates import MISREAD_COLUMNS, Candidate
+from apo_kb.planning.candidates import MISREAD_COLUMNS, MISREAD_PROBES, Candidate
 from apo_kb.planning.coverage import enough_points
 from apo_kb.planning.insertion import (
     success_probabilities,
@@ -318,7 +318,7 @@ def edge_grid(f: PlannedFeature, c: Candidate, ctx: Context) -> EdgeGrid:
     shift = misread[:, 1]
     # the profile over where the first ray beyond falls past the edge, along the fan: the
     # other way round where the edge's beyond lies against the fan
-    along_fan = misread[:, 4:]
+    along_fan = misread[:, 4 : 4 + MISREAD_PROBES]
     profile = np.where((shift * step < 0)[:, None], along_fan[:, ::-1], along_fan)
     # the object's displacement moves each point along its measured direction, by a step's
     # fraction that differs from point to point where the directions or levers differ
@@ -864,6 +864,12 @@ class _Part:
     """The laser lines this way of measuring the feature has meet it or not, each a
     condition on its object's displacement (:func:`_part`; none: the feature's one way)."""
 
+    follows: FloatArray = field(default_factory=lambda: np.zeros(0))
+    """Per passing sample, how much its point's error moves per millimetre that its
+    object moves along its measured direction relative to the objects that do not move
+    with it (the last column of :attr:`~apo_kb.planning.candidates.Candidate.misread`;
+    none: a face)."""
+
 
 @dataclass(frozen=True)
 class Given:
@@ -954,6 +960,7 @@ def _one_part(f: PlannedFeature, c: Candidate, ctx: Context) -> _Part:
         else direction_rows(s.measures, s.points, ctx.state, ctx.rotation)
     )
     grid = edge_grid(f, c, ctx) if s is not None and len(s.points) and kind_of(f).is_edge else None
+    misread = c.misread.get(f.id)
     return _Part(
         f.slot,
         _fitted(f, c, ctx, grid),
@@ -962,6 +969,7 @@ def _one_part(f: PlannedFeature, c: Candidate, ctx: Context) -> _Part:
         moved_by,
         grid,
         None if grid is None else _lagging(f, c, ctx, grid),
+        follows=np.zeros(len(moved_by)) if misread is None else misread[:, -1],
     )
 
 
@@ -1052,6 +1060,9 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
     # how the relative estimate's error follows the objects' own displacements: minus the
     # covariance of each object's error with its displacement (env, and manipulated)
     follows = np.broadcast_to(env + robot, total.shape).copy()
+    # how the relative estimate's error moves with the relative displacement through
+    # misreads that follow it (draws, unknowns, unknowns)
+    misread = np.zeros(total.shape)
     first = 0
     keeps: dict[str, FloatArray] = {}
     for slot, fits, group in zip(slots, groups, names, strict=True):
@@ -1078,8 +1089,12 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
             )
             if part.grid is not None and size:
                 edges.append((part.grid, exposed[-1].moves))
+            if part.follows.any():
+                e = exposed[-1]
+                misread += np.einsum("dki,i,ij->dkj", e.moves, part.follows, e.rows)
             start += size
     total += _across_edges(edges)
+    total, follows = _following(total, follows, misread, env + robot)
     given = [g for name in parts for g in parts[name].given]
     total, bias = _conditioned(total, bias, given, keeps, env, robot, ctx.manipulated)
     if ctx.manipulated not in slots:
@@ -1105,6 +1120,29 @@ def _predict_one(parts: dict[str, _Part], ctx: Context) -> Prediction:
         uncovered_,
         bias.mean(axis=0),
     )
+
+
+def _following(
+    total: FloatArray, follows: FloatArray, moved: FloatArray, displaced: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """The relative estimate's error (per draw: ``total`` covariance, ``follows`` minus
+    its covariance with the relative displacement, :class:`~apo_kb.planning.shadows.
+    Relative`) once it also moves by ``moved`` times the relative displacement (of
+    covariance ``displaced``): edge points whose misreads depend on where the objects that
+    do not move with the edge's object lie (the last column of :attr:`~apo_kb.planning.
+    candidates.Candidate.misread`) err with that displacement, which the prior's share of
+    the estimate errs with too.  Until 2026-12-25 a misread was taken where those objects
+    lie nominally: on a hole's edge seen past a block above it, the block's shadow decides
+    whether the pixels across the rim mix the rim's depth with the hole's side wall's, and
+    the edge's fit erred by 0.040 mm over the scans (0.042 without noise) where the plan
+    said 0.025 (cause 52 in docs/calibration.md)."""
+    if not moved.any():
+        return total, follows
+    turned = moved.transpose(0, 2, 1)
+    total = (
+        total + moved @ displaced @ turned - follows @ turned - moved @ follows.transpose(0, 2, 1)
+    )
+    return total, follows - moved @ displaced
 
 
 def _conditioned(

@@ -25,6 +25,7 @@ from apo_kb.planning.evaluation import (
     ray_grid_covariance,
     success_probability,
 )
+from apo_kb.planning.evaluation import _following as following
 from apo_kb.primitives import kind_of
 from tests.conftest import with_laser_limit
 
@@ -342,3 +343,18 @@ def test_the_joint_evaluator_is_the_independent_form_for_uncorrelated_errors() -
     independent = success_probability(full, 2, 0.06, 10.0, bias) * 0.9 * 0.95
     joint = EVALUATORS["joint-probability"](None, ctx, p)  # type: ignore[arg-type]
     assert joint == pytest.approx(independent, abs=0.01)
+
+
+def test_an_error_that_follows_the_displacement_changes_the_estimates_error_as_its_sum() -> None:
+    """Cause 52's term (``evaluation._following``): an estimate whose error is
+    ``-(1 - g) D`` (the prior's share of the displacement ``D``) gains ``g s D`` from a
+    point that errs by ``s`` per unit of ``D``; its variance is then that of the sum,
+    ``((1 - g) - g s)² σ²``, and its covariance with ``D`` that sum's."""
+    sigma2, g = 0.09**2, 0.6
+    for s in (-0.8, 0.0, 0.5, 1.7):
+        total = np.array([[[(1 - g) ** 2 * sigma2]]])
+        follows = np.array([[[(1 - g) * sigma2]]])  # minus Cov(E, D)
+        moved = np.array([[[g * s]]])
+        new_total, new_follows = following(total, follows, moved, np.array([[sigma2]]))
+        assert new_total[0, 0, 0] == pytest.approx(((1 - g) - g * s) ** 2 * sigma2)
+        assert new_follows[0, 0, 0] == pytest.approx(((1 - g) - g * s) * sigma2)
