@@ -785,53 +785,97 @@ def _relative_levels(
     docs/calibration.md)."""
     s, p = check.samples, check.candidate.pose
     starts, m, k = probes.shape[:3]
-    origin = np.broadcast_to(s.origins[keep], probes.shape).reshape(-1, 3)
-    target = probes.reshape(-1, 3)
-    direction = target - origin
-    direction /= np.linalg.norm(direction, axis=1)[:, None]
-    count = len(origin)
-    through_others = np.broadcast_to(other, (count, len(other)))
-    through_own = np.broadcast_to(~other, (count, len(other)))
-    own, _, own_from = geometry.first_hits_past(origin, direction, through_others)
-    # the other objects, met from the nominal crossing's place on the line
-    nominal = np.broadcast_to(probes[starts // 2][None], probes.shape).reshape(-1, 3)
-    along = nominal - origin
-    along /= np.linalg.norm(along, axis=1)[:, None]
-    measures = np.broadcast_to(s.measures[keep], probes.shape).reshape(-1, 3)
-    sigma = np.broadcast_to(check.shift_mm[keep], probes.shape[:3]).ravel()
-    face = np.broadcast_to(s.normals[keep], probes.shape).reshape(-1, 3)
     camera = p.camera - p.origin
-    out = np.full((len(nodes), count), np.nan)
-    for i, u in enumerate(nodes):
-        back = -(u * sigma)[:, None] * measures  # the rays moved against the objects' move
-        theirs, _, their_from = geometry.first_hits_past(origin + back, along, through_own)
-        mine = own <= theirs
-        reach = np.where(mine, own, theirs)
-        found = np.isfinite(reach)
-        ends = origin + direction * np.where(found, reach, 0.0)[:, None]
-        eye = origin + camera
+    ids = len(other)
+
+    def cast(
+        origins: FloatArray, directions: FloatArray, through: NDArray[np.bool_]
+    ) -> tuple[FloatArray, FloatArray]:
+        """The first hits past the objects ``through`` (a mask), and where each ray last
+        started."""
+        hits, _, last = geometry.first_hits_past(
+            origins, directions, np.broadcast_to(through, (len(origins), ids))
+        )
+        return hits, last
+
+    def seen(eye: FloatArray, ends: FloatArray, through: NDArray[np.bool_]) -> NDArray[np.bool_]:
+        """Whether ``eye`` sees each of ``ends`` past the objects ``through``."""
         sight = ends - eye
         length = np.maximum(np.linalg.norm(sight, axis=1), TOL.length)
-        unit = sight / length[:, None]
-        slack = length - sight_slack(length)
-        seen_own, _, _ = geometry.first_hits_past(eye, unit, through_others)
-        seen_theirs, _, _ = geometry.first_hits_past(eye + back, unit, through_own)
-        found &= (seen_own >= slack) & (seen_theirs >= slack)
-        if max_incidence_deg is not None:
-            normals = np.where(
-                mine[:, None],
-                geometry.hit_normals(own_from, direction),
-                geometry.hit_normals(their_from, along),
-            )
-            facing = np.einsum("ij,ij->i", direction, normals)
-            limit = math.cos(math.radians(max_incidence_deg))
-            found &= np.abs(facing) >= limit
-            if second_line:
-                lit = np.einsum("ij,ij->i", unit, normals)
-                found &= (np.abs(lit) >= limit) & (np.sign(facing) == np.sign(lit))
-        level = np.einsum("ij,ij->i", ends - check.feature.centre, face)
-        out[i] = np.where(found, level, np.nan)
-    return out.reshape(len(nodes), starts, m, k)
+        hits, _ = cast(eye, sight / length[:, None], through)
+        return np.asarray(hits >= length - sight_slack(length))
+
+    def steep(
+        directions: FloatArray, eye: FloatArray, ends: FloatArray, last: FloatArray
+    ) -> NDArray[np.bool_]:
+        """Whether the ray, or the second line of sight to its end, meets the surface
+        there too steeply."""
+        if max_incidence_deg is None:
+            return np.zeros(len(ends), dtype=bool)
+        normals = geometry.hit_normals(last, directions)
+        facing = np.einsum("ij,ij->i", directions, normals)
+        limit = math.cos(math.radians(max_incidence_deg))
+        out = np.abs(facing) < limit
+        if second_line:
+            sight = ends - eye
+            sight /= np.maximum(np.linalg.norm(sight, axis=1), TOL.length)[:, None]
+            lit = np.einsum("ij,ij->i", sight, normals)
+            out |= (np.abs(lit) < limit) | (np.sign(facing) != np.sign(lit))
+        return np.asarray(out)
+
+    # the edge's own objects, from every start, as :func:`_step_probes` meets them
+    origin = np.broadcast_to(s.origins[keep], probes.shape).reshape(-1, 3)
+    direction = probes.reshape(-1, 3) - origin
+    direction /= np.linalg.norm(direction, axis=1)[:, None]
+    own, own_from = cast(origin, direction, other)
+    own_ends = origin + direction * np.where(np.isfinite(own), own, 0.0)[:, None]
+    own_ok = np.isfinite(own) & seen(origin + camera, own_ends, other)
+    own_ok &= ~steep(direction, origin + camera, own_ends, own_from)
+    # the other objects, from the nominal crossing's place on the line, the same for
+    # every start
+    near = s.origins[keep]
+    nominal = np.broadcast_to(near, probes.shape[1:]).reshape(-1, 3)
+    along = probes[starts // 2].reshape(-1, 3) - nominal
+    along /= np.linalg.norm(along, axis=1)[:, None]
+    measures = np.broadcast_to(s.measures[keep], probes.shape[1:]).reshape(-1, 3)
+    sigma = np.broadcast_to(check.shift_mm[keep], probes.shape[1:3]).ravel()
+    face = s.normals[keep]
+    own_level = np.einsum(
+        "smkj,kj->smk", own_ends.reshape(probes.shape) - check.feature.centre, face
+    )
+    # every node at once: the rays moved against the objects' move (nodes, m k, 3)
+    back = -(nodes[:, None, None] * sigma[None, :, None]) * measures[None]
+    moved = (nominal[None] + back).reshape(-1, 3)
+    rays = np.broadcast_to(along, back.shape).reshape(-1, 3)
+    theirs, their_from = cast(moved, rays, ~other)
+    ends = nominal[None] + along[None] * np.where(np.isfinite(theirs), theirs, 0.0).reshape(
+        len(nodes), -1, 1
+    )
+    eye = nominal + camera
+    their_ok = np.isfinite(theirs) & seen(
+        np.broadcast_to(eye, back.shape).reshape(-1, 3), ends.reshape(-1, 3), other
+    )
+    their_ok &= seen((eye[None] + back).reshape(-1, 3), (ends + back).reshape(-1, 3), ~other)
+    their_ok &= ~steep(
+        rays, (eye[None] + back).reshape(-1, 3), (ends + back).reshape(-1, 3), their_from
+    )
+    their_level = np.einsum(
+        "nmkj,kj->nmk", ends.reshape(len(nodes), m, k, 3) - check.feature.centre, face
+    )
+    # the edge's own end, seen past the moved objects too, unless they end it first
+    mine = own.reshape(1, starts, m * k) <= theirs.reshape(len(nodes), 1, m * k)
+    lit = own_ok.reshape(1, starts, m * k) & mine
+    node, start, ray = np.nonzero(lit)
+    flat = start * m * k + ray
+    lit[node, start, ray] = seen(
+        origin[flat] + camera + back[node, ray], own_ends[flat] + back[node, ray], ~other
+    )
+    shape = (len(nodes), starts, m, k)
+    return np.where(
+        mine.reshape(shape),
+        np.where(lit.reshape(shape), own_level[None], np.nan),
+        np.where(their_ok.reshape(len(nodes), 1, m, k), their_level[:, None], np.nan),
+    )
 
 
 def _among(objects: NDArray[np.intp], chosen: NDArray[np.bool_]) -> NDArray[np.bool_]:
