@@ -1013,7 +1013,14 @@ def _misreads(
     beyond was followed, as one ray: a depth camera's mixed pixel needs the sub-ray a
     quarter step past it, and a run can be longer than a step.  On the bundled operations
     the predictions are the same with 2, 3 and 6 steps; with 1, the camera's peg changes
-    from 0.6816 to 0.6735.)"""
+    from 0.6816 to 0.6735.)
+
+    Where another object decides what the probes beyond a sample meet, they are followed
+    over the objects' relative displacement too (:func:`_step_probes` with ``relative``),
+    and the misread's regression on it is the last column: how the point's error follows
+    that displacement, per mm of the edge's object's relative to the others', along the
+    measured direction; the spread is what scatters beyond it (cause 52 in
+    docs/calibration.md)."""
     probed = _step_probes(
         parts,
         faces,
