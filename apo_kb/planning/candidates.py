@@ -587,11 +587,13 @@ def _crossing_shift(
     return np.asarray(crossing, dtype=np.float64), np.asarray(bend, dtype=np.float64)
 
 
-_Probed = tuple[_Check, NDArray[np.intp], FloatArray, FloatArray, float, FloatArray]
+_Probed = tuple[_Check, NDArray[np.intp], FloatArray, FloatArray, float, FloatArray, FloatArray]
 """One feature's probes (:func:`_step_probes`): the check, the samples probed, each one's
 ray step (pointing the way probed), the signed distance from the face's plane at which
 each probe (starts, steps, fractions, samples) ended (NaN: no surface there, or not
-seen), the feature's tolerance, and the weights of the starts (:func:`_along_starts`)."""
+seen), the feature's tolerance, the weights of the starts (:func:`_along_starts`), and
+per start the other objects' relative displacement it was probed at, in deviations (0:
+where they lie)."""
 
 
 def _along_starts(check: _Check, keep: NDArray[np.intp]) -> tuple[FloatArray, FloatArray]:
@@ -652,8 +654,9 @@ def _step_probes(
 
     With ``relative``, a sample some of whose probes from the nominal crossing end on
     another object or are hidden by one is followed at :data:`RELATIVE_NODES` relative
-    displacements of those objects too (:func:`_relative_levels`): the starts then run
-    over both, relative displacements outermost, and their weights are the products."""
+    displacements of those objects too (:func:`_relative_levels`): the feature's starts
+    then run over both, relative displacements outermost, and their weights are the
+    products (a feature without such a sample keeps its starts)."""
     origins, targets, cameras, owners, others = [], [], [], [], []
     fractions = (np.arange(MISREAD_PROBES) + 0.5) / MISREAD_PROBES
     ids = geometry.object_ids
@@ -727,25 +730,24 @@ def _step_probes(
         nominal = len(weights) // 2
         flagged = foreign[nominal].any(axis=(0, 1)) & (check.shift_mm[keep] > 0.0)
         level = np.where(foreign[nominal][None], level[nominal][None], level)
-        if relative:
+        displaced = np.zeros(len(weights))
+        if relative and flagged.any():
             nodes, share = _relative_nodes()
+            moved = _relative_levels(
+                check,
+                keep[flagged],
+                probes[:, :, flagged],
+                nodes,
+                geometry,
+                other,
+                max_incidence_deg,
+                second_line,
+            )
             level = np.tile(level, (RELATIVE_NODES, 1, 1, 1))
-            if flagged.any():
-                moved = _relative_levels(
-                    check,
-                    keep[flagged],
-                    probes[:, :, flagged],
-                    nodes,
-                    geometry,
-                    other,
-                    max_incidence_deg,
-                    second_line,
-                )
-                level[:, :, :, flagged] = moved.reshape(
-                    -1, steps, MISREAD_PROBES, int(flagged.sum())
-                )
+            level[:, :, :, flagged] = moved.reshape(-1, steps, MISREAD_PROBES, int(flagged.sum()))
             weights = (share[:, None, None] * weights[None]).reshape(-1, len(keep))
-        out.append((check, keep, step, level, tolerance, weights))
+            displaced = np.repeat(nodes, len(weights) // RELATIVE_NODES)
+        out.append((check, keep, step, level, tolerance, weights, displaced))
         start += count
     return out
 
@@ -1033,7 +1035,7 @@ def _misreads(
         second_line,
         relative=True,
     )
-    for check, keep, step, level, tolerance, weights in probed:
+    for check, keep, step, level, tolerance, weights, displaced in probed:
         s = check.samples
         shift = np.einsum("ij,ij->i", step, s.measures[keep])
         rays = s.points[keep] - s.origins[keep]
@@ -1068,7 +1070,7 @@ def _misreads(
         )
         # how the error follows the other objects' relative displacement (the starts'
         # outermost axis, :func:`_step_probes`), and what scatters beyond that
-        u = np.repeat(_relative_nodes()[0], k // RELATIVE_NODES)[:, None, None]
+        u = displaced[:, None, None]
         beyond = gained - profile
         slope = (found * u * beyond).sum(axis=(0, 1)) / np.maximum(
             (found * u**2).sum(axis=(0, 1)), TOL.round_off
@@ -1106,7 +1108,7 @@ def _face_runs(
     sample was taken as always found, where 1,500 scans found it in 85.3 % of trials;
     0.832 now.)"""
     probed = _step_probes(parts, faces, geometry, tolerances, bodies, True)
-    for check, keep, _, level, tolerance, weights in probed:
+    for check, keep, _, level, tolerance, weights, _ in probed:
         on = np.abs(np.nan_to_num(level[:, 0], nan=np.inf)) <= tolerance
         first_off = np.arange(MISREAD_PROBES)[None, :, None]
         run = np.where(~on, first_off, MISREAD_PROBES).min(axis=1)  # (starts, samples)
