@@ -1120,9 +1120,10 @@ def test_a_hole_edges_misread_follows_the_block_whose_shadow_decides_it() -> Non
     for the rim's, but only where the projector lights the wall, which the block above
     shadows: how far the two rows nearest the corner misread follows where the block
     is relative to the hole.  Regressed on that relative displacement over 300
-    noise-free scans, those rows' errors move by -0.41 and -0.95 mm per mm, which the
-    plan now says (:attr:`Candidate.misread`'s last column: -0.58 and -0.81, each about
-    0.06 one standard error from the scans); before cause 52 it took the block where it
+    noise-free scans, those rows' errors move by -0.41 and -0.95 mm per mm (standard
+    errors 0.052 and 0.050); the plan now says -0.58 and -0.81 (:attr:`Candidate.misread`'s
+    last column), 3.3 and 2.8 of those standard errors off, within the 0.25 asked here
+    but not within the scans' own scatter.  Before cause 52 it took the block where it
     lies nominally, and nothing followed."""
     from apo_kb.sensing.association import feature_events, match_events
     from apo_kb.sensing.trial import Trial

@@ -702,14 +702,9 @@ def _step_probes(
     seen, hidden_by, _ = geometry.first_hits_past(camera, sight / length[:, None], passed)
     visible = seen >= length - sight_slack(length)
     found &= visible
-    if max_incidence_deg is not None:
-        normals = geometry.hit_normals(surface, direction)
-        facing = np.einsum("ij,ij->i", direction, normals)
-        limit = math.cos(math.radians(max_incidence_deg))
-        found &= np.abs(facing) >= limit
-        if second_line:
-            lit = np.einsum("ij,ij->i", sight / length[:, None], normals)
-            found &= (np.abs(lit) >= limit) & (np.sign(facing) == np.sign(lit))
+    found &= ~_steep_at(
+        geometry, surface, direction, sight / length[:, None], max_incidence_deg, second_line
+    )
     out, start = [], 0
     for check, keep, step, tolerance, weights, other, probes in owners:
         n, per = len(keep), MISREAD_PROBES * steps * len(weights)  # weights: starts, samples
@@ -750,6 +745,31 @@ def _step_probes(
         out.append((check, keep, step, level, tolerance, weights, displaced))
         start += count
     return out
+
+
+def _steep_at(
+    geometry: SceneGeometry,
+    last: FloatArray,
+    directions: FloatArray,
+    sight: FloatArray,
+    max_incidence_deg: float | None,
+    second_line: bool,
+) -> NDArray[np.bool_]:
+    """Which probes (rows: the unit ``directions`` they went along, from ``last``, where
+    each last started, :meth:`~apo_kb.sensor_geometry.scene.SceneGeometry.first_hits_past`)
+    meet the surface they end on more steeply than ``max_incidence_deg`` (none: no limit),
+    or, with ``second_line``, are seen along the unit ``sight`` (from the second
+    viewpoint) more steeply or from the surface's other side: a depth camera's dropout."""
+    if max_incidence_deg is None:
+        return np.zeros(len(directions), dtype=bool)
+    normals = geometry.hit_normals(last, directions)
+    facing = np.einsum("ij,ij->i", directions, normals)
+    limit = math.cos(math.radians(max_incidence_deg))
+    steep = np.abs(facing) < limit
+    if second_line:
+        lit = np.einsum("ij,ij->i", sight, normals)
+        steep |= (np.abs(lit) < limit) | (np.sign(facing) != np.sign(lit))
+    return np.asarray(steep)
 
 
 def _relative_nodes() -> tuple[FloatArray, FloatArray]:
@@ -810,20 +830,10 @@ def _relative_levels(
     def steep(
         directions: FloatArray, eye: FloatArray, ends: FloatArray, last: FloatArray
     ) -> NDArray[np.bool_]:
-        """Whether the ray, or the second line of sight to its end, meets the surface
-        there too steeply."""
-        if max_incidence_deg is None:
-            return np.zeros(len(ends), dtype=bool)
-        normals = geometry.hit_normals(last, directions)
-        facing = np.einsum("ij,ij->i", directions, normals)
-        limit = math.cos(math.radians(max_incidence_deg))
-        out = np.abs(facing) < limit
-        if second_line:
-            sight = ends - eye
-            sight /= np.maximum(np.linalg.norm(sight, axis=1), TOL.length)[:, None]
-            lit = np.einsum("ij,ij->i", sight, normals)
-            out |= (np.abs(lit) < limit) | (np.sign(facing) != np.sign(lit))
-        return np.asarray(out)
+        """:func:`_steep_at` for rays ending at ``ends``, seen from ``eye``."""
+        sight = ends - eye
+        sight /= np.maximum(np.linalg.norm(sight, axis=1), TOL.length)[:, None]
+        return _steep_at(geometry, last, directions, sight, max_incidence_deg, second_line)
 
     # the edge's own objects, from every start, as :func:`_step_probes` meets them
     origin = np.broadcast_to(s.origins[keep], probes.shape).reshape(-1, 3)
